@@ -1,0 +1,62 @@
+//! Helpers shared by the integration tests.
+
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+/// The granavg binary under test.
+pub fn granavg() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granavg"))
+}
+
+/// Runs granavg with `args`.
+pub fn run(args: &[&str]) -> Output {
+    granavg().args(args).output().expect("granavg runs")
+}
+
+/// The repository root.
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `../shared`, where the public reference outputs live, if present.
+pub fn shared() -> Option<PathBuf> {
+    let p = repo().join("../shared");
+    p.is_dir().then_some(p)
+}
+
+/// Whether tests run under CI, where a missing engine is a failure, not a skip.
+pub fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
+}
+
+/// Finds an engine executable; under CI a missing one fails the test, elsewhere the
+/// test is skipped with a printed reason (returns `None`).
+pub fn engine(names: &[&str]) -> Option<PathBuf> {
+    for n in names {
+        if let Some(p) = which(n) {
+            return Some(p);
+        }
+    }
+    if in_ci() {
+        panic!("engine {names:?} is not installed, but CI=true requires it (.ci/run installs it)");
+    }
+    eprintln!("skipped: engine {names:?} is not installed");
+    None
+}
+
+fn which(name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join(name))
+        .find(|p| p.is_file())
+}
+
+/// A fresh temporary folder under the target directory.
+pub fn tempdir(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
