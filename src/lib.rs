@@ -5,3 +5,5 @@
 //! simulator and this engine.
 
 pub use granavg_model as model;
+
+pub mod volumes;
