@@ -1,4 +1,5 @@
 //! granavg's integration tests: one binary, one module per topic.
 
 mod cli;
+mod fixtures_engines;
 mod support;
