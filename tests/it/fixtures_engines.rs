@@ -353,7 +353,10 @@ fn liggghts_columns_mean_what_columns_md_says() {
         let d = c.min_image([a2[2] - a1[2], a2[3] - a1[3], a2[4] - a1[4]]);
         let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         let tight = |x: f64, y: f64, what: &str| {
-            assert!((x - y).abs() <= 1e-14 * y.abs().max(1e-3), "{what}: {x} vs {y}")
+            assert!(
+                (x - y).abs() <= 1e-14 * y.abs().max(1e-3),
+                "{what}: {x} vs {y}"
+            )
         };
         // pos: both wrapped into the box, particle 1 first
         for k in 0..3 {
@@ -367,7 +370,10 @@ fn liggghts_columns_mean_what_columns_md_says() {
             tight(r[18 + k] + r[21 + k], r[15 + k], "fn + ft");
             // ft = force − fn loses the digits of the normal force: compare on its scale
             let fscale = r[15].abs().max(r[16].abs()).max(r[17].abs());
-            assert!((kt * r[27 + k] + r[21 + k]).abs() <= 1e-14 * fscale, "ft = −k_t history");
+            assert!(
+                (kt * r[27 + k] + r[21 + k]).abs() <= 1e-14 * fscale,
+                "ft = −k_t history"
+            );
             tight(r[24 + k], a1[14 + k], "torque on particle 1");
         }
         tight(r[31], r1 + r2 - dist, "delta");
@@ -446,7 +452,10 @@ fn check_lammps(dir: &str, triclinic: bool) {
             let (a1, a2) = (atom(r[0]), atom(r[1]));
             let d = p.min_image([a1[x] - a2[x], a1[x + 1] - a2[x + 1], a1[x + 2] - a2[x + 2]]);
             for k in 0..3 {
-                assert!((d[k] - r[15 + k]).abs() <= 8.0 * EPS * 1e-2, "{dir} branch {k}");
+                assert!(
+                    (d[k] - r[15 + k]).abs() <= 8.0 * EPS * 1e-2,
+                    "{dir} branch {k}"
+                );
             }
             assert!(r[2] < a1[rad] + a2[rad]);
             // fx fy fz is the normal part only: parallel to d
