@@ -483,3 +483,94 @@ fn lammps_periodic3d_virial_of_contacts_is_engine_pressure() {
 fn lammps_triclinic_virial_of_contacts_is_engine_pressure() {
     check_lammps("lammps/triclinic", true);
 }
+
+// ---------------------------------------------------------------- LIGGGHTS 2D with walls
+
+#[test]
+fn liggghts_wall2d_pair_virial_wall_forces_and_force_balance() {
+    let e = expected("liggghts/wall2d");
+    let gamma = e["model"]["viscous_gamma"].as_f64().unwrap();
+    let dt = e["model"]["dt"].as_f64().unwrap();
+    let g: Vec<f64> = e["model"]["gravity"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let cs = parse_dump(&fixture("liggghts/wall2d/dump.contacts"));
+    let ws = parse_dump(&fixture("liggghts/wall2d/dump.walls"));
+    let ps = parse_dump(&fixture("liggghts/wall2d/dump.particles"));
+    assert_eq!(cs.len(), 2);
+    for ((c, w), p) in cs.iter().zip(&ws).zip(&ps) {
+        let sj = snapshots(&e)
+            .iter()
+            .find(|s| s["timestep"] == c.timestep)
+            .unwrap();
+        assert_eq!(c.rows.len() as u64, sj["n_contacts"].as_u64().unwrap());
+        // 2D: the pressure "volume" is the area Lx·Ly
+        let (_, l, _) = c.cell();
+        let area = sj["volume"].as_f64().unwrap();
+        assert!((l[0] * l[1] - area).abs() <= 4.0 * EPS * area);
+        let (wv, tol) = virial(&liggghts_contacts(c), area);
+        // in 2D the z components are 0 on both sides; only xx, yy, xy carry information
+        assert_virial_is_engine_pressure(sj, wv, tol);
+        // walls: the rows' forces are on the particles; the mesh feels minus their sum
+        let bottom: Vec<f64> = sj["wall_force_bottom"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        for k in 0..3 {
+            let sum: f64 = w.rows.iter().map(|r| r[15 + k]).sum();
+            let scale: f64 = w.rows.iter().map(|r| r[15 + k].abs()).sum();
+            assert!(
+                (sum + bottom[k]).abs() <= 4.0 * w.rows.len() as f64 * EPS * scale,
+                "wall force {k}: rows {sum} vs mesh {}",
+                bottom[k]
+            );
+        }
+        assert!(
+            w.rows.iter().all(|r| r[12] == 0.0),
+            "only the bottom mesh is touched"
+        );
+        // every disk: f = Σ pair + Σ wall + m g − γ v_half, and a true 2D state
+        let (id, vx, fx, m, z) = (
+            p.col("id"),
+            p.col("vx"),
+            p.col("fx"),
+            p.col("mass"),
+            p.col("z"),
+        );
+        let mut sum = std::collections::HashMap::<i64, [f64; 3]>::new();
+        for r in &c.rows {
+            for (pid, sign) in [(r[12] as i64, 1.0), (r[13] as i64, -1.0)] {
+                let e = sum.entry(pid).or_default();
+                for k in 0..3 {
+                    e[k] += sign * r[15 + k];
+                }
+            }
+        }
+        for r in &w.rows {
+            let e = sum.entry(r[14] as i64).or_default();
+            for k in 0..3 {
+                e[k] += r[15 + k];
+            }
+        }
+        for r in &p.rows {
+            assert_eq!(r[z], 0.0);
+            let f = sum.get(&(r[id] as i64)).copied().unwrap_or_default();
+            for k in 0..3 {
+                let vhalf = r[vx + k] - 0.5 * dt * r[fx + k] / r[m];
+                let want = f[k] + r[m] * g[k] - gamma * vhalf;
+                assert!(
+                    (want - r[fx + k]).abs() <= 1e-12,
+                    "timestep {} atom {} f{k}: {} vs {want}",
+                    p.timestep,
+                    r[id],
+                    r[fx + k]
+                );
+            }
+        }
+    }
+}
