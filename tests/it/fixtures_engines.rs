@@ -574,3 +574,145 @@ fn liggghts_wall2d_pair_virial_wall_forces_and_force_balance() {
         }
     }
 }
+
+// ---------------------------------------------------------------- LIGGGHTS collisions
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// The contact law of LIGGGHTS 3.8.0 `hooke/stiffness tangential history` as written in
+/// fixtures/liggghts/collision/README.md: force and torque on particle i.
+struct Hooke {
+    kn: f64,
+    kt: f64,
+    gamman: f64,
+    gammat: f64,
+    mu: f64,
+}
+
+struct Body {
+    x: [f64; 3],
+    v: [f64; 3],
+    w: [f64; 3],
+    r: f64,
+    m: f64,
+}
+
+impl Hooke {
+    fn on_i(&self, i: &Body, j: &Body, xi: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+        let d = [i.x[0] - j.x[0], i.x[1] - j.x[1], i.x[2] - j.x[2]];
+        let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let n = d.map(|c| c / dist);
+        let delta = i.r + j.r - dist;
+        let meff = i.m * j.m / (i.m + j.m);
+        let vr = [0, 1, 2].map(|k| i.v[k] - j.v[k]);
+        let vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
+        let (ci, cj) = (i.r - 0.5 * delta, j.r - 0.5 * delta);
+        let wsum = [0, 1, 2].map(|k| ci * i.w[k] + cj * j.w[k]);
+        let wxn = cross(wsum, n);
+        let vtr = [0, 1, 2].map(|k| vr[k] - vn * n[k] - wxn[k]);
+        let fnorm = self.kn * delta - meff * self.gamman * vn;
+        let mut ft = xi.map(|h| -self.kt * h);
+        let shear = self.kt * (xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]).sqrt();
+        let limit = self.mu * fnorm.abs();
+        // at the limit the stored history was rescaled to exactly μ|F_n| in the step: a tie
+        if shear > limit * (1.0 - 1e-12) {
+            ft = ft.map(|f| f * limit / shear);
+        } else {
+            for k in 0..3 {
+                ft[k] -= meff * self.gammat * vtr[k];
+            }
+        }
+        let f = [0, 1, 2].map(|k| fnorm * n[k] + ft[k]);
+        let t = cross(n, ft).map(|c| -ci * c);
+        (f, t)
+    }
+}
+
+#[test]
+fn liggghts_collisions_follow_the_documented_contact_law() {
+    let e = expected("liggghts/collision");
+    let m = &e["model"];
+    let law = Hooke {
+        kn: m["kn"].as_f64().unwrap(),
+        kt: m["kt"].as_f64().unwrap(),
+        gamman: m["gamman"].as_f64().unwrap(),
+        gammat: m["gammat"].as_f64().unwrap(),
+        mu: m["friction"].as_f64().unwrap(),
+    };
+    let dt = m["dt"].as_f64().unwrap();
+    for case in ["headon", "oblique"] {
+        let ps = parse_dump(&fixture(&format!("liggghts/collision/particles.{case}")));
+        let cs = parse_dump(&fixture(&format!("liggghts/collision/contacts.{case}")));
+        let mut rows = 0;
+        let mut local_differs = 0.0f64;
+        for (p, c) in ps.iter().zip(&cs) {
+            assert_eq!(p.timestep, c.timestep);
+            let body = |pid: f64, half: bool| {
+                let q = p.rows.iter().find(|q| q[0] == pid).unwrap();
+                let (r, mass) = (q[17], q[18]);
+                let inertia = 0.4 * mass * r * r;
+                let hv = if half { 0.5 * dt } else { 0.0 };
+                Body {
+                    x: [q[2], q[3], q[4]],
+                    v: [0, 1, 2].map(|k| q[5 + k] - hv * q[8 + k] / mass),
+                    w: [0, 1, 2].map(|k| q[11 + k] - hv * q[14 + k] / inertia),
+                    r,
+                    m: mass,
+                }
+            };
+            for r in &c.rows {
+                rows += 1;
+                let xi = [r[27], r[28], r[29]];
+                // the dump local row: the law with the full-step velocities
+                let (f, t) = law.on_i(&body(r[12], false), &body(r[13], false), xi);
+                // dump custom of particle i (its only contact): the law with half-step velocities
+                let (fs, ts) = law.on_i(&body(r[12], true), &body(r[13], true), xi);
+                let pi = p.rows.iter().find(|q| q[0] == r[12]).unwrap();
+                for k in 0..3 {
+                    assert!(
+                        (f[k] - r[15 + k]).abs() <= 1e-15,
+                        "{case} {}: F",
+                        c.timestep
+                    );
+                    assert!(
+                        (t[k] - r[24 + k]).abs() <= 1e-17,
+                        "{case} {}: torque",
+                        c.timestep
+                    );
+                    assert!(
+                        (fs[k] - pi[8 + k]).abs() <= 1e-15,
+                        "{case} {}: f",
+                        c.timestep
+                    );
+                    assert!(
+                        (ts[k] - pi[14 + k]).abs() <= 1e-17,
+                        "{case} {}: tq",
+                        c.timestep
+                    );
+                    local_differs = local_differs.max((r[15 + k] - pi[8 + k]).abs());
+                }
+            }
+        }
+        assert!(rows > 50, "{case}: the collision lasts {rows} dumped steps");
+        // with damping the two dumps really differ: the half-step distinction is needed
+        assert!(local_differs > 1e-6, "{case}: {local_differs}");
+    }
+    // head-on restitution against the linear spring-dashpot: e = exp(−πη/√(k_n/m_eff − η²)),
+    // η = γ_n/2; contact onset and end fall between steps, an error of order η·dt
+    let ps = parse_dump(&fixture("liggghts/collision/particles.headon"));
+    let (first, last) = (&ps[0].rows, &ps[ps.len() - 1].rows);
+    let e_measured = (last[1][5] - last[0][5]) / (first[0][5] - first[1][5]);
+    let meff = first[0][18] * first[1][18] / (first[0][18] + first[1][18]);
+    let eta = 0.5 * law.gamman;
+    let e_exact = (-std::f64::consts::PI * eta / (law.kn / meff - eta * eta).sqrt()).exp();
+    assert!(
+        (e_measured - e_exact).abs() <= 2.0 * eta * dt,
+        "restitution {e_measured} vs {e_exact}"
+    );
+}
