@@ -15,6 +15,27 @@ pub enum Position {
     File,
 }
 
+/// What went wrong, for callers that react differently (tests, `--allow-missing-contacts`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ErrorKind {
+    /// The file could not be opened or read.
+    Io,
+    /// The text is not what the format says (a bad header, a short row, a bad number).
+    #[default]
+    Syntax,
+    /// The file ended inside a snapshot.
+    Truncated,
+    /// The data is well formed but inconsistent (duplicate ids, unknown partners, boxes
+    /// that disagree).
+    Inconsistent,
+    /// granavg cannot tell what the columns mean: the user must say (an option is named).
+    Ambiguous,
+    /// Particle and contact snapshots do not pair by TIMESTEP.
+    Pairing,
+    /// The file is of no known format.
+    UnknownFormat,
+}
+
 /// An error reading or writing a file: one line, naming the file, the position and what
 /// was expected.
 #[derive(Debug, Error)]
@@ -22,6 +43,7 @@ pub struct ReadError {
     pub path: PathBuf,
     pub position: Position,
     pub message: String,
+    pub kind: ErrorKind,
 }
 
 impl ReadError {
@@ -31,6 +53,7 @@ impl ReadError {
             path: path.into(),
             position: Position::Line(line),
             message: message.into(),
+            kind: ErrorKind::Syntax,
         }
     }
 
@@ -44,6 +67,7 @@ impl ReadError {
             path: path.into(),
             position: Position::Timestep(timestep),
             message: message.into(),
+            kind: ErrorKind::Inconsistent,
         }
     }
 
@@ -53,7 +77,19 @@ impl ReadError {
             path: path.into(),
             position: Position::File,
             message: message.into(),
+            kind: ErrorKind::Syntax,
         }
+    }
+
+    /// An I/O failure on `path`.
+    pub fn io(path: impl Into<PathBuf>, err: &std::io::Error) -> Self {
+        ReadError::in_file(path, err.to_string()).with_kind(ErrorKind::Io)
+    }
+
+    /// The same error, classified as `kind`.
+    pub fn with_kind(mut self, kind: ErrorKind) -> Self {
+        self.kind = kind;
+        self
     }
 }
 

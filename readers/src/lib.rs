@@ -1,9 +1,27 @@
 //! File formats of DEM engines, to and from the granavg model.
 //!
-//! Every format is registered by name in one table (see the `format` module once it
-//! lands), LAMMPS-style, so that `--format` and `info` list exactly what is known.
-//! Readers stream: each call refills one [`granavg_model::Snapshot`] in place.
+//! Every format is registered by name in one table, [`format::FORMATS`], LAMMPS-style,
+//! so that `--format` and `info` list exactly what is known. Readers stream: each call
+//! refills one [`granavg_model::Snapshot`] in place. [`SnapshotStream`] pairs particle
+//! and contact snapshots by TIMESTEP.
 
+pub mod contact_layout;
 pub mod error;
+pub mod file_set;
+pub mod format;
+pub mod input_script;
+pub mod lammps;
+pub mod read_options;
+pub mod reader;
+pub mod snapshot_stream;
+pub mod source;
 
-pub use error::{Position, ReadError};
+pub use contact_layout::{ContactField, ContactLayout, SpecError};
+pub use error::{ErrorKind, Position, ReadError};
+pub use file_set::FileSet;
+pub use format::{Engine, Format, Kind, FORMATS};
+pub use input_script::InputScript;
+pub use read_options::ReadOptions;
+pub use reader::{ColumnInfo, ContactReader, ContactSnapshot, ParticleReader};
+pub use snapshot_stream::SnapshotStream;
+pub use source::{LineReader, Source};

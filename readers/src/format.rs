@@ -1,0 +1,221 @@
+//! The one table of every file format granavg knows, LAMMPS-style: each format is
+//! registered by name with its engine, its kind, a content sniffer and the constructor of
+//! its streaming reader.
+
+use crate::error::{ErrorKind, ReadError};
+use crate::read_options::ReadOptions;
+use crate::reader::{ContactReader, ParticleReader};
+use crate::source::Source;
+use std::fmt;
+use std::path::Path;
+
+/// The engine a format comes from (`--format`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Engine {
+    Liggghts,
+    Lammps,
+    Yade,
+    Mercury,
+}
+
+impl Engine {
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Liggghts => "liggghts",
+            Engine::Lammps => "lammps",
+            Engine::Yade => "yade",
+            Engine::Mercury => "mercury",
+        }
+    }
+}
+
+/// What a file holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    Particles,
+    Contacts,
+    Walls,
+}
+
+impl Kind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Particles => "particles",
+            Kind::Contacts => "contacts",
+            Kind::Walls => "walls",
+        }
+    }
+}
+
+impl fmt::Display for Kind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The start of a file, decompressed, for sniffing.
+pub struct Head<'a> {
+    pub path: &'a Path,
+    /// Up to [`HEAD_BYTES`] bytes.
+    pub bytes: &'a [u8],
+}
+
+/// How many bytes sniffers see.
+pub const HEAD_BYTES: usize = 64 * 1024;
+
+/// Opens a particle stream on one file.
+pub type ParticleOpener = fn(Source, &ReadOptions) -> Result<Box<dyn ParticleReader>, ReadError>;
+/// Opens a contact stream on one file; `wall` where the user gave it as a wall file.
+pub type ContactOpener =
+    fn(Source, &ReadOptions, bool) -> Result<Box<dyn ContactReader>, ReadError>;
+
+/// The reader constructor of a format.
+#[derive(Clone, Copy)]
+pub enum Open {
+    Particles(ParticleOpener),
+    Contacts(ContactOpener),
+}
+
+/// One registered format.
+pub struct Format {
+    /// The registered name (`lammps-dump-custom`, ...), shown by `info`.
+    pub name: &'static str,
+    /// Engines that write it (`--format` selects among them).
+    pub engines: &'static [Engine],
+    /// What it holds. Contact formats also serve as wall files.
+    pub kind: Kind,
+    pub description: &'static str,
+    /// Whether the content looks like this format (never decided by the extension alone).
+    pub sniff: fn(&Head) -> bool,
+    /// The TIMESTEP of a file's first snapshot, to order one-snapshot-per-file series;
+    /// `None` where the format does not carry it.
+    pub first_timestep: fn(&Head) -> Option<u64>,
+    pub open: Open,
+}
+
+impl fmt::Debug for Format {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Format")
+            .field("name", &self.name)
+            .field("kind", &self.kind)
+            .finish()
+    }
+}
+
+/// Every format, most specific first: `detect` takes the first whose sniffer accepts.
+pub static FORMATS: &[Format] = &[crate::lammps::DUMP_CUSTOM, crate::lammps::DUMP_LOCAL];
+
+/// The format registered as `name`.
+pub fn by_name(name: &str) -> Option<&'static Format> {
+    FORMATS.iter().find(|f| f.name == name)
+}
+
+/// Decides the format of `path` from its content (limited to `opts.engine` and, where
+/// given, to formats of `kind`).
+pub fn detect(
+    path: &Path,
+    opts: &ReadOptions,
+    kind: Option<Kind>,
+) -> Result<&'static Format, ReadError> {
+    let bytes = Source::head(path, HEAD_BYTES)?;
+    detect_head(
+        &Head {
+            path,
+            bytes: &bytes,
+        },
+        opts,
+        kind,
+    )
+}
+
+/// [`detect`] on a head already read.
+pub fn detect_head(
+    head: &Head,
+    opts: &ReadOptions,
+    kind: Option<Kind>,
+) -> Result<&'static Format, ReadError> {
+    let wanted = |f: &Format| {
+        opts.engine.map_or(true, |e| f.engines.contains(&e))
+            && kind.map_or(true, |k| {
+                f.kind == k || (k == Kind::Walls && f.kind == Kind::Contacts)
+            })
+    };
+    if let Some(f) = FORMATS.iter().find(|f| wanted(f) && (f.sniff)(head)) {
+        return Ok(f);
+    }
+    let what = match (opts.engine, kind) {
+        (Some(e), Some(k)) => format!("a {} {k} file", e.name()),
+        (Some(e), None) => format!("a {} file", e.name()),
+        (None, Some(k)) => format!("a {k} file of a known format"),
+        (None, None) => "a file of a known format".to_string(),
+    };
+    let names: Vec<&str> = FORMATS.iter().map(|f| f.name).collect();
+    Err(ReadError::in_file(
+        head.path,
+        format!("not {what} (known formats: {})", names.join(", ")),
+    )
+    .with_kind(ErrorKind::UnknownFormat))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_found() {
+        for (i, f) in FORMATS.iter().enumerate() {
+            assert!(FORMATS[..i].iter().all(|g| g.name != f.name), "{}", f.name);
+            assert_eq!(by_name(f.name).unwrap().name, f.name);
+        }
+    }
+
+    #[test]
+    fn content_decides_not_the_extension() {
+        let opts = ReadOptions::default();
+        let custom = b"ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ATOMS id x y z\n1 0 0 0\n";
+        let local = b"ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n0\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ENTRIES c_a[1] c_a[2]\n";
+        let p = Path::new("contacts.vtk");
+        assert_eq!(
+            detect_head(
+                &Head {
+                    path: p,
+                    bytes: custom
+                },
+                &opts,
+                None
+            )
+            .unwrap()
+            .name,
+            "lammps-dump-custom"
+        );
+        assert_eq!(
+            detect_head(
+                &Head {
+                    path: p,
+                    bytes: local
+                },
+                &opts,
+                None
+            )
+            .unwrap()
+            .name,
+            "lammps-dump-local"
+        );
+        let e = detect_head(
+            &Head {
+                path: p,
+                bytes: b"hello",
+            },
+            &opts,
+            None,
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("contacts.vtk: not a file of a known format"),
+            "{e}"
+        );
+    }
+}

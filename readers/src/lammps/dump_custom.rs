@@ -1,0 +1,632 @@
+//! The LAMMPS/LIGGGHTS text `dump custom` particle reader.
+
+use super::dump_header::{read_header, DumpHeader, DumpKind};
+use super::text::{
+    chunk_count, chunk_ranges, float_at, int_at, skip_space, take_front, take_front_mut, token_end,
+    uint_at, RowError,
+};
+use crate::error::{ErrorKind, ReadError};
+use crate::read_options::ReadOptions;
+use crate::reader::{ColumnInfo, ParticleReader};
+use crate::source::{LineReader, Source};
+use granavg_model::{Dimension, Snapshot, Vector};
+use rayon::prelude::*;
+use std::path::Path;
+
+/// How a position column is written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Coord {
+    /// `x`: inside the box for periodic axes.
+    Wrapped,
+    /// `xu`.
+    Unwrapped,
+    /// `xs`: fractional, wrapped.
+    Scaled,
+    /// `xsu`.
+    ScaledUnwrapped,
+}
+
+impl Coord {
+    fn unwrapped(self) -> bool {
+        matches!(self, Coord::Unwrapped | Coord::ScaledUnwrapped)
+    }
+    fn scaled(self) -> bool {
+        matches!(self, Coord::Scaled | Coord::ScaledUnwrapped)
+    }
+}
+
+/// What a column fills.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Target {
+    Id,
+    Type,
+    Pos(usize),
+    Vel(usize),
+    Omega(usize),
+    Force(usize),
+    Torque(usize),
+    Radius,
+    Diameter,
+    Mass,
+    Image(usize),
+    Ignore,
+}
+
+/// The meaning of every column, decided once per distinct ATOMS line.
+#[derive(Debug, Clone, Default)]
+struct Plan {
+    targets: Vec<Target>,
+    coord: Option<Coord>,
+    has: Has,
+    columns: Vec<ColumnInfo>,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Has {
+    kind: bool,
+    radius: bool,
+    mass: bool,
+    vel: bool,
+    omega: bool,
+    force: bool,
+    torque: bool,
+    image: bool,
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+type MakeTarget = fn(usize) -> Target;
+
+fn vector_of(name: &str) -> Option<(&'static str, usize, MakeTarget)> {
+    let groups: [(&[&str; 3], &'static str, MakeTarget); 5] = [
+        (&["vx", "vy", "vz"], "velocity", Target::Vel),
+        (
+            &["omegax", "omegay", "omegaz"],
+            "angular velocity",
+            Target::Omega,
+        ),
+        (&["fx", "fy", "fz"], "force", Target::Force),
+        (&["tqx", "tqy", "tqz"], "torque", Target::Torque),
+        (&["ix", "iy", "iz"], "image flag", Target::Image),
+    ];
+    for (names, what, t) in groups {
+        if let Some(k) = names.iter().position(|n| *n == name) {
+            return Some((what, k, t));
+        }
+    }
+    None
+}
+
+impl Plan {
+    fn new(cols: &[String], path: &Path, line: u64) -> Result<Plan, ReadError> {
+        let err = |m: String| ReadError::at_line(path, line, m);
+        // The position columns: unwrapped ones win over wrapped (then image flags are
+        // redundant), unscaled over scaled.
+        let coord_of = |c: Coord| -> [&'static str; 3] {
+            match c {
+                Coord::Wrapped => ["x", "y", "z"],
+                Coord::Unwrapped => ["xu", "yu", "zu"],
+                Coord::Scaled => ["xs", "ys", "zs"],
+                Coord::ScaledUnwrapped => ["xsu", "ysu", "zsu"],
+            }
+        };
+        let has_all = |c: Coord| coord_of(c).iter().all(|n| cols.iter().any(|x| x == n));
+        let coord = [
+            Coord::Unwrapped,
+            Coord::ScaledUnwrapped,
+            Coord::Wrapped,
+            Coord::Scaled,
+        ]
+        .into_iter()
+        .find(|&c| has_all(c));
+        let Some(coord) = coord else {
+            return Err(err(
+                "ITEM: ATOMS has no complete set of position columns (need x y z, xu yu zu, xs ys zs or xsu ysu zsu)".into(),
+            ));
+        };
+        let pos_names = coord_of(coord);
+        let mut plan = Plan {
+            coord: Some(coord),
+            ..Default::default()
+        };
+        let mut seen: Vec<Target> = Vec::new();
+        let image_all = ["ix", "iy", "iz"]
+            .iter()
+            .all(|n| cols.iter().any(|x| x == n));
+        let radius_col = cols.iter().any(|c| c == "radius");
+        for (j, name) in cols.iter().enumerate() {
+            let (t, meaning) = if name == "id" {
+                (Target::Id, "particle id".to_string())
+            } else if name == "type" {
+                (Target::Type, "particle type".to_string())
+            } else if let Some(k) = pos_names.iter().position(|n| n == name) {
+                let how = match coord {
+                    Coord::Wrapped if image_all && !coord.unwrapped() => {
+                        "wrapped; unwrapped with ix iy iz"
+                    }
+                    Coord::Wrapped => "as written",
+                    Coord::Unwrapped => "unwrapped",
+                    Coord::Scaled if image_all => "scaled; unwrapped with ix iy iz",
+                    Coord::Scaled => "scaled",
+                    Coord::ScaledUnwrapped => "scaled, unwrapped",
+                };
+                (Target::Pos(k), format!("position {} ({how})", AXES[k]))
+            } else if name == "radius" {
+                (Target::Radius, "radius".into())
+            } else if name == "diameter" && !radius_col {
+                (Target::Diameter, "radius (diameter / 2)".into())
+            } else if name == "mass" {
+                (Target::Mass, "mass".into())
+            } else if let Some((what, k, t)) = vector_of(name) {
+                if what == "image flag" && !image_all {
+                    (
+                        Target::Ignore,
+                        "ignored (image flag; incomplete set)".to_string(),
+                    )
+                } else if what == "image flag" && coord.unwrapped() {
+                    (
+                        t(k),
+                        format!(
+                            "image flag {} (kept; positions are unwrapped already)",
+                            AXES[k]
+                        ),
+                    )
+                } else {
+                    (t(k), format!("{what} {}", AXES[k]))
+                }
+            } else if [
+                "x", "y", "z", "xu", "yu", "zu", "xs", "ys", "zs", "xsu", "ysu", "zsu",
+            ]
+            .contains(&name.as_str())
+            {
+                (
+                    Target::Ignore,
+                    format!(
+                        "ignored (positions taken from {} {} {})",
+                        pos_names[0], pos_names[1], pos_names[2]
+                    ),
+                )
+            } else if name == "diameter" {
+                (Target::Ignore, "ignored (radius column used)".into())
+            } else {
+                (Target::Ignore, "ignored".into())
+            };
+            if t != Target::Ignore {
+                if seen.contains(&t) {
+                    return Err(err(format!("ITEM: ATOMS names column `{name}` twice")));
+                }
+                seen.push(t);
+            }
+            plan.targets.push(t);
+            plan.columns
+                .push(ColumnInfo::new(j + 1, name.clone(), meaning));
+        }
+        if !seen.contains(&Target::Id) {
+            return Err(err("ITEM: ATOMS has no `id` column".into()));
+        }
+        let all = |f: fn(usize) -> Target| (0..3).all(|k| seen.contains(&f(k)));
+        let any = |f: fn(usize) -> Target| (0..3).any(|k| seen.contains(&f(k)));
+        for (f, what) in [
+            (Target::Vel as fn(usize) -> Target, "vx vy vz"),
+            (Target::Omega, "omegax omegay omegaz"),
+            (Target::Force, "fx fy fz"),
+            (Target::Torque, "tqx tqy tqz"),
+        ] {
+            if any(f) && !all(f) {
+                return Err(err(format!(
+                    "ITEM: ATOMS has only some of {what}: give all three"
+                )));
+            }
+        }
+        plan.has = Has {
+            kind: seen.contains(&Target::Type),
+            radius: seen.contains(&Target::Radius) || seen.contains(&Target::Diameter),
+            mass: seen.contains(&Target::Mass),
+            vel: all(Target::Vel),
+            omega: all(Target::Omega),
+            force: all(Target::Force),
+            torque: all(Target::Torque),
+            image: all(Target::Image),
+        };
+        Ok(plan)
+    }
+}
+
+/// Mutable views of the rows of one chunk.
+struct Rows<'a> {
+    id: &'a mut [u64],
+    pos: &'a mut [Vector],
+    kind: Option<&'a mut [u32]>,
+    radius: Option<&'a mut [f64]>,
+    mass: Option<&'a mut [f64]>,
+    vel: Option<&'a mut [Vector]>,
+    omega: Option<&'a mut [Vector]>,
+    force: Option<&'a mut [Vector]>,
+    torque: Option<&'a mut [Vector]>,
+    image: Option<&'a mut [[i32; 3]]>,
+}
+
+impl<'a> Rows<'a> {
+    fn take_front(&mut self, n: usize) -> Rows<'a> {
+        Rows {
+            id: take_front_mut(&mut self.id, n),
+            pos: take_front_mut(&mut self.pos, n),
+            kind: take_front(&mut self.kind, n),
+            radius: take_front(&mut self.radius, n),
+            mass: take_front(&mut self.mass, n),
+            vel: take_front(&mut self.vel, n),
+            omega: take_front(&mut self.omega, n),
+            force: take_front(&mut self.force, n),
+            torque: take_front(&mut self.torque, n),
+            image: take_front(&mut self.image, n),
+        }
+    }
+}
+
+#[inline]
+fn set(v: &mut Option<&mut [Vector]>, i: usize, k: usize, x: f64) {
+    if let Some(s) = v {
+        s[i][k] = x;
+    }
+}
+
+/// Parses the rows of one chunk; on error returns the 0-based row within the chunk.
+fn parse_chunk(text: &[u8], targets: &[Target], rows: &mut Rows) -> Result<(), (usize, RowError)> {
+    let ncol = targets.len();
+    for (i, line) in text.split(|&b| b == b'\n').enumerate() {
+        if i == rows.id.len() {
+            break;
+        }
+        let mut p = 0;
+        for (j, &t) in targets.iter().enumerate() {
+            p = skip_space(line, p);
+            if p >= line.len() {
+                if j == 0 && line.is_empty() {
+                    return Err((
+                        i,
+                        RowError::Short {
+                            found: 0,
+                            expected: ncol,
+                        },
+                    ));
+                }
+                return Err((
+                    i,
+                    RowError::Short {
+                        found: j,
+                        expected: ncol,
+                    },
+                ));
+            }
+            if j == 0 && line[p..].starts_with(b"ITEM:") {
+                return Err((i, RowError::Item));
+            }
+            let r = match t {
+                Target::Ignore => Ok(token_end(line, p)),
+                Target::Id => uint_at(line, p, j).map(|(v, e)| {
+                    rows.id[i] = v;
+                    e
+                }),
+                Target::Type => uint_at(line, p, j).and_then(|(v, e)| {
+                    let v = u32::try_from(v).map_err(|_| RowError::Bad {
+                        col: j,
+                        token: v.to_string(),
+                        integer: true,
+                    })?;
+                    if let Some(s) = &mut rows.kind {
+                        s[i] = v;
+                    }
+                    Ok(e)
+                }),
+                Target::Image(k) => int_at(line, p, j).map(|(v, e)| {
+                    if let Some(s) = &mut rows.image {
+                        s[i][k] = v;
+                    }
+                    e
+                }),
+                _ => float_at(line, p, j).map(|(v, e)| {
+                    match t {
+                        Target::Pos(k) => rows.pos[i][k] = v,
+                        Target::Vel(k) => set(&mut rows.vel, i, k, v),
+                        Target::Omega(k) => set(&mut rows.omega, i, k, v),
+                        Target::Force(k) => set(&mut rows.force, i, k, v),
+                        Target::Torque(k) => set(&mut rows.torque, i, k, v),
+                        Target::Radius => {
+                            if let Some(s) = &mut rows.radius {
+                                s[i] = v;
+                            }
+                        }
+                        Target::Diameter => {
+                            if let Some(s) = &mut rows.radius {
+                                s[i] = 0.5 * v;
+                            }
+                        }
+                        Target::Mass => {
+                            if let Some(s) = &mut rows.mass {
+                                s[i] = v;
+                            }
+                        }
+                        _ => {}
+                    }
+                    e
+                }),
+            };
+            p = r.map_err(|e| (i, e))?;
+        }
+        if skip_space(line, p) < line.len() {
+            return Err((i, RowError::Long { expected: ncol }));
+        }
+    }
+    Ok(())
+}
+
+/// Turns a row error into a one-line message naming the column.
+pub(crate) fn row_message(e: &RowError, names: &[String], what: &str) -> String {
+    let name = |c: usize| names.get(c).map_or("?", String::as_str);
+    match e {
+        RowError::Short { found, expected } => format!(
+            "row has {found} values, expected {expected} ({})",
+            names.join(" ")
+        ),
+        RowError::Long { expected } => format!(
+            "row has more than {expected} values ({})",
+            names.join(" ")
+        ),
+        RowError::Bad { col, token, integer } => format!(
+            "column {} ({}) holds `{token}`, expected {}",
+            col + 1,
+            name(*col),
+            if *integer { "an integer" } else { "a number" }
+        ),
+        RowError::NonFinite { col, token } => format!(
+            "column {} ({}) holds `{token}`, expected a finite number (NaN and infinity are not data)",
+            col + 1,
+            name(*col)
+        ),
+        RowError::Item => format!("a new ITEM begins where {what} rows were expected: the snapshot has fewer rows than its header says"),
+    }
+}
+
+/// Reads a text `dump custom` file snapshot by snapshot.
+pub struct DumpCustomReader {
+    lines: LineReader,
+    header: DumpHeader,
+    plan: Plan,
+    plan_raw: Vec<u8>,
+    block: Vec<u8>,
+    opts: ReadOptions,
+    perm: Vec<usize>,
+}
+
+impl DumpCustomReader {
+    /// Reads `source`.
+    pub fn new(source: Source, opts: &ReadOptions) -> DumpCustomReader {
+        DumpCustomReader {
+            lines: LineReader::new(source),
+            header: DumpHeader::default(),
+            plan: Plan::default(),
+            plan_raw: Vec::new(),
+            block: Vec::new(),
+            opts: opts.clone(),
+            perm: Vec::new(),
+        }
+    }
+
+    /// The header of the last snapshot (units, box line, ...).
+    pub fn header(&self) -> &DumpHeader {
+        &self.header
+    }
+
+    /// The format's opener.
+    pub fn open(source: Source, opts: &ReadOptions) -> Result<Box<dyn ParticleReader>, ReadError> {
+        Ok(Box::new(Self::new(source, opts)))
+    }
+
+    fn fill(&mut self, snap: &mut Snapshot) -> Result<bool, ReadError> {
+        if !read_header(&mut self.lines, DumpKind::Atoms, &mut self.header)? {
+            return Ok(false);
+        }
+        let h = &self.header;
+        if self.plan_raw != h.columns_raw || self.plan.targets.is_empty() {
+            self.plan = Plan::new(&h.columns, self.lines.path(), h.columns_line)?;
+            self.plan_raw.clone_from(&h.columns_raw);
+        }
+        snap.timestep = h.timestep;
+        snap.time = h.time;
+        snap.sim_box = h.sim_box.clone();
+        if let Some(p) = self.opts.periodic {
+            snap.sim_box.set_periodic(p);
+        }
+        // The rows: grown with the data actually read, never from the header's count.
+        self.block.clear();
+        let first_row = self.lines.line() + 1;
+        let got = self.lines.read_lines_into(h.count, &mut self.block)?;
+        if got < h.count {
+            return Err(ReadError::at_line(
+                self.lines.path(),
+                self.lines.line() + 1,
+                format!(
+                    "file ends after {got} of the {} rows of TIMESTEP {} (NUMBER OF ATOMS at line {})",
+                    h.count,
+                    h.timestep,
+                    h.start_line
+                ),
+            )
+            .with_kind(ErrorKind::Truncated));
+        }
+        let n = got as usize;
+        let has = self.plan.has;
+        let p = &mut snap.particles;
+        p.id.clear();
+        p.id.resize(n, 0);
+        p.position.clear();
+        p.position.resize(n, Vector::zeros());
+        fn prep<T: Clone>(c: &mut granavg_model::Column<T>, on: bool, n: usize, zero: T) {
+            if on {
+                c.start().resize(n, zero);
+            } else {
+                c.set_absent();
+            }
+        }
+        prep(&mut p.kind, has.kind, n, 0);
+        prep(&mut p.radius, has.radius, n, 0.0);
+        prep(&mut p.mass, has.mass, n, 0.0);
+        prep(&mut p.velocity, has.vel, n, Vector::zeros());
+        prep(&mut p.omega, has.omega, n, Vector::zeros());
+        prep(&mut p.force, has.force, n, Vector::zeros());
+        prep(&mut p.torque, has.torque, n, Vector::zeros());
+        prep(&mut p.image, has.image, n, [0; 3]);
+        p.fixed.set_absent();
+        // Chunks of whole lines, parsed in parallel into disjoint row ranges.
+        let ranges = chunk_ranges(&self.block, chunk_count(self.block.len()));
+        let block = &self.block;
+        let counts: Vec<usize> = ranges
+            .par_iter()
+            .map(|&(s, e)| memchr::memchr_iter(b'\n', &block[s..e]).count())
+            .collect();
+        let mut rows = Rows {
+            id: &mut p.id,
+            pos: &mut p.position,
+            kind: p.kind.get_mut(),
+            radius: p.radius.get_mut(),
+            mass: p.mass.get_mut(),
+            vel: p.velocity.get_mut(),
+            omega: p.omega.get_mut(),
+            force: p.force.get_mut(),
+            torque: p.torque.get_mut(),
+            image: p.image.get_mut(),
+        };
+        let mut jobs = Vec::with_capacity(ranges.len());
+        let mut row0 = 0;
+        for (&(s, e), &c) in ranges.iter().zip(&counts) {
+            jobs.push((s, e, row0, rows.take_front(c)));
+            row0 += c;
+        }
+        let targets = &self.plan.targets;
+        let results: Vec<Result<(), (usize, RowError)>> = jobs
+            .into_par_iter()
+            .map(|(s, e, r0, mut rows)| {
+                parse_chunk(&block[s..e], targets, &mut rows).map_err(|(i, er)| (r0 + i, er))
+            })
+            .collect();
+        if let Some(Err((row, e))) = results.into_iter().find(|r| r.is_err()) {
+            return Err(ReadError::at_line(
+                self.lines.path(),
+                first_row + row as u64,
+                row_message(&e, &self.header.columns, "ATOMS"),
+            ));
+        }
+        self.finish(snap, first_row)?;
+        Ok(true)
+    }
+
+    /// Positions in model form, dimension, sort by id, duplicate check.
+    fn finish(&mut self, snap: &mut Snapshot, first_row: u64) -> Result<(), ReadError> {
+        let coord = self.plan.coord.unwrap_or(Coord::Wrapped);
+        let b = snap.sim_box.clone();
+        let p = &mut snap.particles;
+        if coord.scaled() {
+            p.position
+                .par_iter_mut()
+                .for_each(|x| *x = b.from_fractional(x));
+        }
+        if !coord.unwrapped() {
+            if let Some(img) = p.image.get() {
+                let cell = b.cell();
+                p.position
+                    .par_iter_mut()
+                    .zip(img.par_iter())
+                    .for_each(|(x, i)| {
+                        *x += cell * Vector::new(i[0] as f64, i[1] as f64, i[2] as f64);
+                    });
+            }
+        }
+        snap.dimension = match self.opts.dimension {
+            Some(d) => d,
+            None => {
+                let flat = p.position.par_iter().all(|x| x.z == 0.0)
+                    && p.velocity.get().none_or_all(|v| v.z == 0.0);
+                if flat && !p.is_empty() {
+                    Dimension::Two
+                } else {
+                    Dimension::Three
+                }
+            }
+        };
+        // Remember rows before sorting, to name the lines of a duplicate.
+        p.sort_by_id(&mut self.perm);
+        if let Some(w) = p.id.windows(2).position(|w| w[0] == w[1]) {
+            let id = p.id[w];
+            let lines = self.lines_of_id(id, first_row);
+            return Err(ReadError::at_line(
+                self.lines.path(),
+                lines.1,
+                format!(
+                    "duplicate particle id {id} in TIMESTEP {} (first at line {})",
+                    snap.timestep, lines.0
+                ),
+            )
+            .with_kind(ErrorKind::Inconsistent));
+        }
+        Ok(())
+    }
+
+    /// The lines of the first two rows with `id` (only on the error path).
+    fn lines_of_id(&self, id: u64, first_row: u64) -> (u64, u64) {
+        let col = self
+            .plan
+            .targets
+            .iter()
+            .position(|t| *t == Target::Id)
+            .unwrap_or(0);
+        let mut found = Vec::new();
+        for (i, line) in self.block.split(|&b| b == b'\n').enumerate() {
+            let mut p = 0;
+            for _ in 0..col {
+                p = token_end(line, skip_space(line, p));
+            }
+            p = skip_space(line, p);
+            if uint_at(line, p, col).map(|r| r.0) == Ok(id) {
+                found.push(first_row + i as u64);
+                if found.len() == 2 {
+                    break;
+                }
+            }
+        }
+        (
+            found.first().copied().unwrap_or(first_row),
+            found.get(1).copied().unwrap_or(first_row),
+        )
+    }
+}
+
+trait AllOrNone<T> {
+    fn none_or_all(self, f: impl Fn(&T) -> bool + Sync + Send) -> bool;
+}
+
+impl<T: Sync> AllOrNone<T> for Option<&[T]> {
+    fn none_or_all(self, f: impl Fn(&T) -> bool + Sync + Send) -> bool {
+        match self {
+            None => true,
+            Some(s) => s.par_iter().all(f),
+        }
+    }
+}
+
+impl ParticleReader for DumpCustomReader {
+    fn next(&mut self, snap: &mut Snapshot) -> Result<bool, ReadError> {
+        self.fill(snap)
+    }
+    fn path(&self) -> &Path {
+        self.lines.path()
+    }
+    fn snapshot_line(&self) -> u64 {
+        self.header.start_line
+    }
+    fn columns(&self) -> &[ColumnInfo] {
+        &self.plan.columns
+    }
+    fn format(&self) -> &'static str {
+        super::DUMP_CUSTOM.name
+    }
+}

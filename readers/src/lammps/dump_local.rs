@@ -1,0 +1,520 @@
+//! The `dump local` contact reader: LIGGGHTS `compute pair/gran/local` and
+//! `wall/gran/local`, LAMMPS `compute pair/local` + `property/local`.
+
+use super::dump_custom::row_message;
+use super::dump_header::{read_header, DumpHeader, DumpKind};
+use super::text::{
+    chunk_count, chunk_ranges, float_at, skip_space, take_front, take_front_mut, token_end,
+    uint_at, RowError,
+};
+use crate::contact_layout::{ContactField, ContactLayout, LIGGGHTS_KEYWORDS};
+use crate::error::{ErrorKind, ReadError};
+use crate::read_options::ReadOptions;
+use crate::reader::{ColumnInfo, ContactReader, ContactSnapshot};
+use crate::source::{LineReader, Source};
+use granavg_model::{Contacts, Partner, Snapshot, Vector};
+use rayon::prelude::*;
+use std::path::Path;
+
+/// What a column fills.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Target {
+    Id1,
+    Id2,
+    Periodic,
+    Vec(usize, usize),
+    Scalar(usize),
+    Ignore,
+}
+
+/// Vector fields in the order of [`vector_columns`].
+const VECTORS: [ContactField; 11] = [
+    ContactField::Pos1,
+    ContactField::Pos2,
+    ContactField::Vel1,
+    ContactField::Vel2,
+    ContactField::Force,
+    ContactField::Fn,
+    ContactField::Ft,
+    ContactField::Torque,
+    ContactField::History,
+    ContactField::Cp,
+    ContactField::Branch,
+];
+const SCALARS: [ContactField; 2] = [ContactField::Area, ContactField::Delta];
+
+fn vector_columns(c: &mut Contacts) -> [&mut granavg_model::Column<Vector>; 11] {
+    [
+        &mut c.pos1,
+        &mut c.pos2,
+        &mut c.vel1,
+        &mut c.vel2,
+        &mut c.force,
+        &mut c.force_normal,
+        &mut c.force_tangential,
+        &mut c.torque,
+        &mut c.history,
+        &mut c.contact_point,
+        &mut c.branch,
+    ]
+}
+
+struct Rows<'a> {
+    id1: &'a mut [u64],
+    partner: &'a mut [Partner],
+    vecs: [Option<&'a mut [Vector]>; 11],
+    scalars: [Option<&'a mut [f64]>; 2],
+    periodic: Option<&'a mut [bool]>,
+}
+
+impl<'a> Rows<'a> {
+    fn take_front(&mut self, n: usize) -> Rows<'a> {
+        Rows {
+            id1: take_front_mut(&mut self.id1, n),
+            partner: take_front_mut(&mut self.partner, n),
+            vecs: std::array::from_fn(|k| take_front(&mut self.vecs[k], n)),
+            scalars: std::array::from_fn(|k| take_front(&mut self.scalars[k], n)),
+            periodic: take_front(&mut self.periodic, n),
+        }
+    }
+}
+
+fn parse_chunk(
+    text: &[u8],
+    targets: &[Target],
+    wall: bool,
+    rows: &mut Rows,
+) -> Result<(), (usize, RowError)> {
+    let ncol = targets.len();
+    for (i, line) in text.split(|&b| b == b'\n').enumerate() {
+        if i == rows.id1.len() {
+            break;
+        }
+        let mut p = 0;
+        for (j, &t) in targets.iter().enumerate() {
+            p = skip_space(line, p);
+            if p >= line.len() {
+                return Err((
+                    i,
+                    RowError::Short {
+                        found: j,
+                        expected: ncol,
+                    },
+                ));
+            }
+            if j == 0 && line[p..].starts_with(b"ITEM:") {
+                return Err((i, RowError::Item));
+            }
+            let r = match t {
+                Target::Ignore => Ok(token_end(line, p)),
+                Target::Id1 => uint_at(line, p, j).map(|(v, e)| {
+                    rows.id1[i] = v;
+                    e
+                }),
+                Target::Id2 => uint_at(line, p, j).and_then(|(v, e)| {
+                    rows.partner[i] = if wall {
+                        Partner::Wall(u32::try_from(v).map_err(|_| RowError::Bad {
+                            col: j,
+                            token: v.to_string(),
+                            integer: true,
+                        })?)
+                    } else {
+                        Partner::Particle(v)
+                    };
+                    Ok(e)
+                }),
+                Target::Periodic => float_at(line, p, j).map(|(v, e)| {
+                    if let Some(s) = &mut rows.periodic {
+                        s[i] = v != 0.0;
+                    }
+                    e
+                }),
+                Target::Vec(f, k) => float_at(line, p, j).map(|(v, e)| {
+                    if let Some(s) = &mut rows.vecs[f] {
+                        s[i][k] = v;
+                    }
+                    e
+                }),
+                Target::Scalar(f) => float_at(line, p, j).map(|(v, e)| {
+                    if let Some(s) = &mut rows.scalars[f] {
+                        s[i] = v;
+                    }
+                    e
+                }),
+            };
+            p = r.map_err(|e| (i, e))?;
+        }
+        if skip_space(line, p) < line.len() {
+            return Err((i, RowError::Long { expected: ncol }));
+        }
+    }
+    Ok(())
+}
+
+/// How the layout was decided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Provenance {
+    /// From an option or the input script.
+    Given,
+    /// Inferred from the column count; confirmed numerically by `attach`.
+    Inferred,
+}
+
+/// Reads a `dump local` file of contacts snapshot by snapshot.
+pub struct DumpLocalReader {
+    lines: LineReader,
+    header: DumpHeader,
+    opts: ReadOptions,
+    wall: bool,
+    layout: ContactLayout,
+    targets: Vec<Target>,
+    columns: Vec<ColumnInfo>,
+    plan_raw: Vec<u8>,
+    provenance: Provenance,
+    confirmed: bool,
+    block: Vec<u8>,
+}
+
+impl DumpLocalReader {
+    /// Reads `source`; `wall` for a file given as wall contacts.
+    pub fn new(source: Source, opts: &ReadOptions, wall: bool) -> DumpLocalReader {
+        DumpLocalReader {
+            lines: LineReader::new(source),
+            header: DumpHeader::default(),
+            opts: opts.clone(),
+            wall,
+            layout: ContactLayout::default(),
+            targets: Vec::new(),
+            columns: Vec::new(),
+            plan_raw: Vec::new(),
+            provenance: Provenance::Given,
+            confirmed: false,
+            block: Vec::new(),
+        }
+    }
+
+    /// The format's opener.
+    pub fn open(
+        source: Source,
+        opts: &ReadOptions,
+        wall: bool,
+    ) -> Result<Box<dyn ContactReader>, ReadError> {
+        Ok(Box::new(Self::new(source, opts, wall)))
+    }
+
+    /// The layout in use (after the first snapshot).
+    pub fn layout(&self) -> &ContactLayout {
+        &self.layout
+    }
+
+    /// Whether the file holds particle–wall contacts (given as a wall file, or so said by
+    /// the input script's compute).
+    pub fn is_wall(&self) -> bool {
+        self.layout.wall
+    }
+
+    fn plan(&mut self) -> Result<(), ReadError> {
+        let h = &self.header;
+        let path = self.lines.path();
+        let at = |m: String| ReadError::at_line(path, h.columns_line, m);
+        let given = self
+            .opts
+            .contact_layout(&h.columns, self.wall)
+            .map_err(|e| at(e.0).with_kind(ErrorKind::Ambiguous))?;
+        let (mut layout, prov) = match given {
+            Some(l) => (l, Provenance::Given),
+            None => match infer(&h.columns, self.wall) {
+                Some(l) => (l, Provenance::Inferred),
+                None => {
+                    return Err(at(format!(
+                        "cannot tell what the {} columns `{}` mean: give --liggghts-keywords (the keywords of compute pair/gran/local), --input-script, or --contact-columns",
+                        h.columns.len(),
+                        abbreviate(&h.columns)
+                    ))
+                    .with_kind(ErrorKind::Ambiguous))
+                }
+            },
+        };
+        if layout.width() > h.columns.len() {
+            return Err(at(format!(
+                "the contact layout from {} needs {} columns, the file has {} (`{}`)",
+                layout.origin,
+                layout.width(),
+                h.columns.len(),
+                abbreviate(&h.columns)
+            ))
+            .with_kind(ErrorKind::Ambiguous));
+        }
+        // A layout from keywords must match the file exactly: a different count means the
+        // keywords are not the ones the file was written with.
+        if layout.origin == "--liggghts-keywords" && layout.width() != h.columns.len() {
+            return Err(at(format!(
+                "--liggghts-keywords give {} columns, the file has {}: the keywords differ from those the file was written with (or the history has another size): give --contact-columns",
+                layout.width(),
+                h.columns.len()
+            ))
+            .with_kind(ErrorKind::Ambiguous));
+        }
+        layout.columns.resize(h.columns.len(), None);
+        self.wall |= layout.wall;
+        layout.wall = self.wall;
+        self.targets = layout
+            .columns
+            .iter()
+            .map(|m| match *m {
+                None => Target::Ignore,
+                Some((ContactField::Id1, _)) => Target::Id1,
+                Some((ContactField::Id2, _)) => Target::Id2,
+                Some((ContactField::Periodic, _)) => Target::Periodic,
+                Some((f, c)) => match VECTORS.iter().position(|&v| v == f) {
+                    Some(k) => Target::Vec(k, c as usize),
+                    None => Target::Scalar(SCALARS.iter().position(|&s| s == f).unwrap_or(0)),
+                },
+            })
+            .collect();
+        self.columns = layout.describe(&h.columns);
+        if prov == Provenance::Inferred {
+            for c in &mut self.columns {
+                c.meaning.push_str(" [inferred from 35 columns]");
+            }
+        }
+        self.layout = layout;
+        self.provenance = prov;
+        self.plan_raw.clone_from(&self.header.columns_raw);
+        Ok(())
+    }
+
+    fn fill(&mut self, frame: &mut ContactSnapshot) -> Result<bool, ReadError> {
+        frame.clear();
+        if !read_header(&mut self.lines, DumpKind::Entries, &mut self.header)? {
+            return Ok(false);
+        }
+        if self.plan_raw != self.header.columns_raw || self.targets.is_empty() {
+            self.plan()?;
+        }
+        let h = &self.header;
+        frame.path.clear();
+        frame.path.push(self.lines.path());
+        frame.timestep = h.timestep;
+        frame.time = h.time;
+        let mut b = h.sim_box.clone();
+        if let Some(p) = self.opts.periodic {
+            b.set_periodic(p);
+        }
+        frame.sim_box = Some(b);
+        frame.box_line = h.box_line;
+        self.block.clear();
+        let first_row = self.lines.line() + 1;
+        frame.first_row_line = first_row;
+        let got = self.lines.read_lines_into(h.count, &mut self.block)?;
+        if got < h.count {
+            return Err(ReadError::at_line(
+                self.lines.path(),
+                self.lines.line() + 1,
+                format!(
+                    "file ends after {got} of the {} rows of TIMESTEP {} (NUMBER OF ENTRIES at line {})",
+                    h.count, h.timestep, h.start_line
+                ),
+            )
+            .with_kind(ErrorKind::Truncated));
+        }
+        let n = got as usize;
+        let c = &mut frame.contacts;
+        c.id1.clear();
+        c.id1.resize(n, 0);
+        c.partner.clear();
+        c.partner.resize(n, Partner::Wall(0));
+        let l = &self.layout;
+        for (col, f) in vector_columns(c).into_iter().zip(VECTORS) {
+            if l.has(f) {
+                col.start().resize(n, Vector::zeros());
+            } else {
+                col.set_absent();
+            }
+        }
+        for (col, f) in [&mut c.area, &mut c.overlap].into_iter().zip(SCALARS) {
+            if l.has(f) {
+                col.start().resize(n, 0.0);
+            } else {
+                col.set_absent();
+            }
+        }
+        if l.has(ContactField::Periodic) {
+            c.periodic.start().resize(n, false);
+        } else {
+            c.periodic.set_absent();
+        }
+        let block = &self.block;
+        let ranges = chunk_ranges(block, chunk_count(block.len()));
+        let counts: Vec<usize> = ranges
+            .par_iter()
+            .map(|&(s, e)| memchr::memchr_iter(b'\n', &block[s..e]).count())
+            .collect();
+        let mut rows = Rows {
+            id1: &mut c.id1,
+            partner: &mut c.partner,
+            vecs: [
+                c.pos1.get_mut(),
+                c.pos2.get_mut(),
+                c.vel1.get_mut(),
+                c.vel2.get_mut(),
+                c.force.get_mut(),
+                c.force_normal.get_mut(),
+                c.force_tangential.get_mut(),
+                c.torque.get_mut(),
+                c.history.get_mut(),
+                c.contact_point.get_mut(),
+                c.branch.get_mut(),
+            ],
+            scalars: [c.area.get_mut(), c.overlap.get_mut()],
+            periodic: c.periodic.get_mut(),
+        };
+        let mut jobs = Vec::with_capacity(ranges.len());
+        let mut row0 = 0;
+        for (&(s, e), &k) in ranges.iter().zip(&counts) {
+            jobs.push((s, e, row0, rows.take_front(k)));
+            row0 += k;
+        }
+        let targets = &self.targets;
+        let wall = self.wall;
+        let results: Vec<Result<(), (usize, RowError)>> = jobs
+            .into_par_iter()
+            .map(|(s, e, r0, mut rows)| {
+                parse_chunk(&block[s..e], targets, wall, &mut rows).map_err(|(i, er)| (r0 + i, er))
+            })
+            .collect();
+        if let Some(Err((row, e))) = results.into_iter().find(|r| r.is_err()) {
+            return Err(ReadError::at_line(
+                self.lines.path(),
+                first_row + row as u64,
+                row_message(&e, &self.header.columns, "ENTRIES"),
+            ));
+        }
+        // wall/gran/local writes zeros as contactPoint: the wall point is the contact point.
+        if self.wall && !c.contact_point.is_present() {
+            if let Some(w) = c.pos2.get() {
+                let w = w.to_vec();
+                c.contact_point.start().extend(w);
+            }
+        }
+        Ok(true)
+    }
+}
+
+fn abbreviate(cols: &[String]) -> String {
+    if cols.len() <= 6 {
+        cols.join(" ")
+    } else {
+        format!("{} {} .. {}", cols[0], cols[1], cols[cols.len() - 1])
+    }
+}
+
+/// The one layout a header allows without being told: 35 columns `c_ID[1]`..`c_ID[35]`
+/// of one compute, which only the full LIGGGHTS keyword list produces.
+fn infer(cols: &[String], wall: bool) -> Option<ContactLayout> {
+    let full: usize = LIGGGHTS_KEYWORDS.iter().map(|k| k.1).sum();
+    if cols.len() != full {
+        return None;
+    }
+    let id = cols.first()?.strip_prefix("c_")?.split_once('[')?.0;
+    let all_one_compute = cols
+        .iter()
+        .enumerate()
+        .all(|(k, c)| *c == format!("c_{id}[{}]", k + 1));
+    if !all_one_compute {
+        return None;
+    }
+    let kws: Vec<&str> = LIGGGHTS_KEYWORDS.iter().map(|k| k.0).collect();
+    let mut l = ContactLayout::from_liggghts_keywords(&kws, wall).ok()?;
+    l.origin = "inferred from 35 columns".into();
+    Some(l)
+}
+
+/// Numerical confirmation of an inferred layout: force = fn + ft, and the overlap agrees
+/// with the radii and positions of the particles.
+fn confirm(snap: &Snapshot, frame: &ContactSnapshot) -> Result<(), String> {
+    let c = &frame.contacts;
+    let (Some(f), Some(fnn), Some(ft)) = (
+        c.force.get(),
+        c.force_normal.get(),
+        c.force_tangential.get(),
+    ) else {
+        return Err("force, fn and ft columns are missing".into());
+    };
+    for i in 0..c.len() {
+        let sum = fnn[i] + ft[i];
+        let scale = f[i].norm().max(fnn[i].norm()).max(ft[i].norm());
+        if (f[i] - sum).norm() > 1e-4 * scale {
+            return Err(format!("row {}: force is not fn + ft", i + 1));
+        }
+    }
+    if let (Some(r), Some(d), Some(p1), Some(p2)) = (
+        snap.particles.radius.get(),
+        c.overlap.get(),
+        c.pos1.get(),
+        c.pos2.get(),
+    ) {
+        let mut index = granavg_model::IdIndex::default();
+        if index.rebuild(&snap.particles.id).is_err() {
+            return Ok(());
+        }
+        for i in 0..c.len() {
+            let Some(a) = index.get(c.id1[i]) else {
+                continue;
+            };
+            let expect = match c.partner[i] {
+                Partner::Particle(id2) => {
+                    let Some(b) = index.get(id2) else { continue };
+                    r[a] + r[b] - snap.sim_box.minimum_image(&(p1[i] - p2[i])).norm()
+                }
+                Partner::Wall(_) => r[a] - (p1[i] - p2[i]).norm(),
+            };
+            if (d[i] - expect).abs() > 1e-3 * r[a].max(f64::MIN_POSITIVE) {
+                return Err(format!(
+                    "row {}: delta {} is not r1 + r2 - |x1 - x2| = {expect}",
+                    i + 1,
+                    d[i]
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+impl ContactReader for DumpLocalReader {
+    fn next(&mut self, frame: &mut ContactSnapshot) -> Result<bool, ReadError> {
+        self.fill(frame)
+    }
+
+    fn attach(
+        &mut self,
+        particles: &Snapshot,
+        frame: &mut ContactSnapshot,
+    ) -> Result<(), ReadError> {
+        if self.provenance == Provenance::Inferred && !self.confirmed && !frame.contacts.is_empty()
+        {
+            confirm(particles, frame).map_err(|why| {
+                ReadError::at_line(
+                    &frame.path,
+                    self.header.columns_line,
+                    format!(
+                        "the 35 columns look like all keywords of pair/gran/local, but {why}: give --liggghts-keywords, --input-script or --contact-columns"
+                    ),
+                )
+                .with_kind(ErrorKind::Ambiguous)
+            })?;
+            self.confirmed = true;
+        }
+        Ok(())
+    }
+
+    fn path(&self) -> &Path {
+        self.lines.path()
+    }
+    fn columns(&self) -> &[ColumnInfo] {
+        &self.columns
+    }
+    fn format(&self) -> &'static str {
+        super::DUMP_LOCAL.name
+    }
+}

@@ -1,0 +1,67 @@
+//! What the user said about the input files (the shared options of `average` and `info`).
+
+use crate::contact_layout::{ContactLayout, SpecError};
+use crate::format::Engine;
+use crate::input_script::InputScript;
+use granavg_model::Dimension;
+
+/// Options that shape how files are read.
+#[derive(Debug, Clone, Default)]
+pub struct ReadOptions {
+    /// `--format`: only formats of this engine (`None` = auto, decided from content).
+    pub engine: Option<Engine>,
+    /// `--contact-columns` as given.
+    pub contact_columns: Option<String>,
+    /// `--liggghts-keywords` as given.
+    pub liggghts_keywords: Option<String>,
+    /// `--input-script`, read.
+    pub input_script: Option<InputScript>,
+    /// `--periodic`: axes made periodic where files do not say.
+    pub periodic: Option<[bool; 3]>,
+    /// `--dimension`: `None` decides per snapshot (2 where every z and vz is 0).
+    pub dimension: Option<Dimension>,
+}
+
+impl ReadOptions {
+    /// Parses `--periodic` (`xyz`, `xy`, `z`, ...).
+    pub fn parse_periodic(s: &str) -> Result<[bool; 3], SpecError> {
+        let mut p = [false; 3];
+        for c in s.chars() {
+            match c {
+                'x' => p[0] = true,
+                'y' => p[1] = true,
+                'z' => p[2] = true,
+                _ => {
+                    return Err(SpecError(format!(
+                        "--periodic `{s}`: expected axes among x, y, z (e.g. xy)"
+                    )))
+                }
+            }
+        }
+        Ok(p)
+    }
+
+    /// The layout of a contact file whose header names `header`, from (in this order)
+    /// `--contact-columns`, `--liggghts-keywords`, `--input-script`. `Ok(None)` where none
+    /// of them applies: the reader then infers or refuses.
+    pub fn contact_layout(
+        &self,
+        header: &[String],
+        wall: bool,
+    ) -> Result<Option<ContactLayout>, SpecError> {
+        if let Some(spec) = &self.contact_columns {
+            return ContactLayout::parse_spec(spec, wall)
+                .map(Some)
+                .map_err(|e| SpecError(format!("--contact-columns: {}", e.0)));
+        }
+        if let Some(list) = &self.liggghts_keywords {
+            return ContactLayout::parse_liggghts_keywords(list, wall)
+                .map(Some)
+                .map_err(|e| SpecError(format!("--liggghts-keywords: {}", e.0)));
+        }
+        if let Some(script) = &self.input_script {
+            return script.layout_for_header(header);
+        }
+        Ok(None)
+    }
+}

@@ -1,0 +1,108 @@
+//! The streaming reader traits every format implements.
+
+use crate::error::ReadError;
+use granavg_model::{Contacts, Real, SimBox, Snapshot};
+use std::path::{Path, PathBuf};
+
+/// What one column of a file was understood as (for `granavg info`).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct ColumnInfo {
+    /// 1-based column index (or array index for formats without columns).
+    pub index: usize,
+    /// The name the file gives it (`x`, `c_cpgl[13]`, `radius`, ...).
+    pub name: String,
+    /// What granavg took it to mean (`position x`, `id1`, `ignored`, ...).
+    pub meaning: String,
+}
+
+impl ColumnInfo {
+    pub fn new(index: usize, name: impl Into<String>, meaning: impl Into<String>) -> Self {
+        ColumnInfo {
+            index,
+            name: name.into(),
+            meaning: meaning.into(),
+        }
+    }
+}
+
+/// A stream of particle snapshots.
+///
+/// Each call of [`ParticleReader::next`] refills the caller's snapshot in place (its
+/// buffers are kept), so memory does not grow with the number of snapshots. Particles are
+/// handed out sorted by id.
+pub trait ParticleReader: Send {
+    /// Refills `snap` with the next snapshot; `Ok(false)` at the end of the stream.
+    /// Fills `timestep`, `time`, `sim_box`, `dimension` and `particles`; leaves the
+    /// contacts alone.
+    fn next(&mut self, snap: &mut Snapshot) -> Result<bool, ReadError>;
+    /// The file the last snapshot came from.
+    fn path(&self) -> &Path;
+    /// The line where the last snapshot began (0 for formats without lines).
+    fn snapshot_line(&self) -> u64 {
+        0
+    }
+    /// The columns of the last snapshot, as understood.
+    fn columns(&self) -> &[ColumnInfo];
+    /// The registered format name (see [`crate::format::FORMATS`]).
+    fn format(&self) -> &'static str;
+}
+
+/// One snapshot of contacts, as a contact file gives it.
+#[derive(Debug, Clone, Default)]
+pub struct ContactSnapshot {
+    pub timestep: u64,
+    pub time: Option<Real>,
+    /// The box the contact file states, where it states one.
+    pub sim_box: Option<SimBox>,
+    pub contacts: Contacts,
+    /// The file this snapshot came from.
+    pub path: PathBuf,
+    /// Line of the box header (0 where the format has none), for box disagreements.
+    pub box_line: u64,
+    /// Line of the first contact row where contact `i` is on line `first_row_line + i`
+    /// (0 where rows are not lines).
+    pub first_row_line: u64,
+}
+
+impl ContactSnapshot {
+    /// Empties for refilling, keeping buffers.
+    pub fn clear(&mut self) {
+        self.timestep = 0;
+        self.time = None;
+        self.sim_box = None;
+        self.contacts.clear();
+        self.box_line = 0;
+        self.first_row_line = 0;
+    }
+
+    /// An error about contact `row`, at its line where rows are lines.
+    pub fn row_error(&self, row: usize, message: impl Into<String>) -> ReadError {
+        if self.first_row_line > 0 {
+            ReadError::at_line(&self.path, self.first_row_line + row as u64, message)
+        } else {
+            ReadError::at_timestep(&self.path, self.timestep, message)
+        }
+    }
+}
+
+/// A stream of contact snapshots (particle–particle, or particle–wall).
+pub trait ContactReader: Send {
+    /// Refills `frame` with the next snapshot; `Ok(false)` at the end of the stream.
+    fn next(&mut self, frame: &mut ContactSnapshot) -> Result<bool, ReadError>;
+    /// Completes `frame` once the particle snapshot of the same TIMESTEP is known: formats
+    /// whose contacts carry no ids match them to particles here, and inferred column
+    /// layouts are confirmed numerically. The default does nothing.
+    fn attach(
+        &mut self,
+        _particles: &Snapshot,
+        _frame: &mut ContactSnapshot,
+    ) -> Result<(), ReadError> {
+        Ok(())
+    }
+    /// The file the last snapshot came from.
+    fn path(&self) -> &Path;
+    /// The columns of the last snapshot, as understood.
+    fn columns(&self) -> &[ColumnInfo];
+    /// The registered format name.
+    fn format(&self) -> &'static str;
+}

@@ -1,0 +1,295 @@
+//! Particle snapshots paired with their contact and wall snapshots by TIMESTEP.
+
+use crate::error::{ErrorKind, ReadError};
+use crate::reader::{ContactReader, ContactSnapshot, ParticleReader};
+use granavg_model::{Contacts, IdIndex, Partner, SimBox, Snapshot};
+use std::path::PathBuf;
+
+/// One contact input (contacts or walls) and the snapshot read ahead from it.
+struct Side {
+    reader: Box<dyn ContactReader>,
+    frame: ContactSnapshot,
+    /// `frame` holds a snapshot not yet paired.
+    ahead: bool,
+    wall: bool,
+}
+
+impl Side {
+    fn fill(&mut self) -> Result<(), ReadError> {
+        if !self.ahead {
+            self.frame.clear();
+            self.ahead = self.reader.next(&mut self.frame)?;
+        }
+        Ok(())
+    }
+}
+
+/// The stream `granavg average` consumes: each call refills one [`Snapshot`] with a
+/// particle snapshot and the contacts of the same TIMESTEP.
+///
+/// A particle snapshot without contacts, or a contact snapshot without particles, is an
+/// error naming it, unless `allow_missing_contacts` (then the snapshot has
+/// `has_contacts == false`, and unpaired contact snapshots are skipped). Contacts are
+/// checked against the particles (known ids, same box) and completed: where the file
+/// gives no branch vector, `branch = x1 − x2` by minimum image (from the file's `pos1`,
+/// `pos2` where given, else from the particle positions).
+pub struct SnapshotStream {
+    particles: Box<dyn ParticleReader>,
+    contacts: Option<Side>,
+    walls: Option<Side>,
+    allow_missing_contacts: bool,
+    index: IdIndex,
+    last: Option<(u64, PathBuf)>,
+    skipped: Vec<String>,
+}
+
+impl SnapshotStream {
+    /// Pairs `particles` with `contacts` and `walls`.
+    pub fn new(
+        particles: Box<dyn ParticleReader>,
+        contacts: Option<Box<dyn ContactReader>>,
+        walls: Option<Box<dyn ContactReader>>,
+        allow_missing_contacts: bool,
+    ) -> Self {
+        let side = |r: Box<dyn ContactReader>, wall| Side {
+            reader: r,
+            frame: ContactSnapshot::default(),
+            ahead: false,
+            wall,
+        };
+        SnapshotStream {
+            particles,
+            contacts: contacts.map(|r| side(r, false)),
+            walls: walls.map(|r| side(r, true)),
+            allow_missing_contacts,
+            index: IdIndex::default(),
+            last: None,
+            skipped: Vec::new(),
+        }
+    }
+
+    /// Warnings about snapshots skipped under `allow_missing_contacts`.
+    pub fn warnings(&self) -> &[String] {
+        &self.skipped
+    }
+
+    /// The particle reader (for its columns and path).
+    pub fn particle_reader(&self) -> &dyn ParticleReader {
+        self.particles.as_ref()
+    }
+
+    /// The id → row index of the last snapshot's particles.
+    pub fn index(&self) -> &IdIndex {
+        &self.index
+    }
+
+    /// Refills `snap` with the next paired snapshot; `Ok(false)` at the end.
+    pub fn next(&mut self, snap: &mut Snapshot) -> Result<bool, ReadError> {
+        snap.clear();
+        if !self.particles.next(snap)? {
+            for side in [&mut self.contacts, &mut self.walls].into_iter().flatten() {
+                side.fill()?;
+                while side.ahead {
+                    let what = if side.wall { "wall" } else { "contact" };
+                    let msg = format!(
+                        "{what} snapshot at TIMESTEP {} has no particle snapshot (the particle files end before it)",
+                        side.frame.timestep
+                    );
+                    if !self.allow_missing_contacts {
+                        return Err(ReadError::at_timestep(
+                            &side.frame.path,
+                            side.frame.timestep,
+                            msg,
+                        )
+                        .with_kind(ErrorKind::Pairing));
+                    }
+                    self.skipped.push(msg);
+                    side.ahead = false;
+                    side.fill()?;
+                }
+            }
+            return Ok(false);
+        }
+        let t = snap.timestep;
+        let ppath = self.particles.path().to_path_buf();
+        if let Some((last, lpath)) = &self.last {
+            if t <= *last {
+                return Err(ReadError::at_line(
+                    &ppath,
+                    self.particles.snapshot_line().max(1),
+                    format!(
+                        "TIMESTEP {t} does not follow TIMESTEP {last} (of {}): snapshots must be in increasing TIMESTEP order",
+                        lpath.display()
+                    ),
+                )
+                .with_kind(ErrorKind::Pairing));
+            }
+        }
+        self.last = Some((t, ppath.clone()));
+        self.index.rebuild(&snap.particles.id).map_err(|id| {
+            ReadError::at_timestep(&ppath, t, format!("duplicate particle id {id}"))
+        })?;
+        for (side, is_walls) in [(&mut self.contacts, false), (&mut self.walls, true)] {
+            let Some(side) = side else { continue };
+            side.fill()?;
+            while side.ahead && side.frame.timestep < t {
+                let msg = format!(
+                    "{} snapshot at TIMESTEP {} has no particle snapshot of the same TIMESTEP",
+                    if side.wall { "wall" } else { "contact" },
+                    side.frame.timestep
+                );
+                if !self.allow_missing_contacts {
+                    return Err(
+                        ReadError::at_timestep(&side.frame.path, side.frame.timestep, msg)
+                            .with_kind(ErrorKind::Pairing),
+                    );
+                }
+                self.skipped.push(msg);
+                side.ahead = false;
+                side.fill()?;
+            }
+            if !(side.ahead && side.frame.timestep == t) {
+                let msg = format!(
+                    "particle snapshot at TIMESTEP {t} has no {} snapshot of the same TIMESTEP (give --allow-missing-contacts to accept this)",
+                    if side.wall { "wall" } else { "contact" }
+                );
+                if !self.allow_missing_contacts {
+                    return Err(
+                        ReadError::at_timestep(&ppath, t, msg).with_kind(ErrorKind::Pairing)
+                    );
+                }
+                self.skipped.push(msg);
+                continue;
+            }
+            side.ahead = false;
+            check_box(&snap.sim_box, &ppath, &side.frame)?;
+            side.reader.attach(snap, &mut side.frame)?;
+            complete(snap, &self.index, &mut side.frame, &ppath)?;
+            let target = if is_walls {
+                &mut snap.walls
+            } else {
+                &mut snap.contacts
+            };
+            std::mem::swap(target, &mut side.frame.contacts);
+            if !is_walls {
+                snap.has_contacts = true;
+            }
+        }
+        Ok(true)
+    }
+}
+
+/// The contact file's box must be the particle file's.
+pub fn check_box(
+    pbox: &SimBox,
+    ppath: &std::path::Path,
+    frame: &ContactSnapshot,
+) -> Result<(), ReadError> {
+    let Some(cbox) = &frame.sim_box else {
+        return Ok(());
+    };
+    let l = pbox.lengths();
+    let scale =
+        l.x.abs()
+            .max(l.y.abs())
+            .max(l.z.abs())
+            .max(f64::MIN_POSITIVE);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * scale;
+    let same = (0..3).all(|k| close(cbox.lo[k], pbox.lo[k]) && close(cbox.hi[k], pbox.hi[k]))
+        && (0..3).all(|k| close(cbox.tilt[k], pbox.tilt[k]));
+    if same {
+        return Ok(());
+    }
+    let show = |b: &SimBox| {
+        format!(
+            "[{} {}] x [{} {}] x [{} {}]{}",
+            b.lo.x,
+            b.hi.x,
+            b.lo.y,
+            b.hi.y,
+            b.lo.z,
+            b.hi.z,
+            if b.is_triclinic() {
+                format!(" tilt {:?}", b.tilt)
+            } else {
+                String::new()
+            }
+        )
+    };
+    let msg = format!(
+        "box {} differs from the box {} of {} at TIMESTEP {}",
+        show(cbox),
+        show(pbox),
+        ppath.display(),
+        frame.timestep
+    );
+    Err(if frame.box_line > 0 {
+        ReadError::at_line(&frame.path, frame.box_line, msg)
+    } else {
+        ReadError::at_timestep(&frame.path, frame.timestep, msg)
+    }
+    .with_kind(ErrorKind::Inconsistent))
+}
+
+/// Checks that contacts name known particles and fills the branch vector where absent.
+pub fn complete(
+    snap: &Snapshot,
+    index: &IdIndex,
+    frame: &mut ContactSnapshot,
+    ppath: &std::path::Path,
+) -> Result<(), ReadError> {
+    let c = &frame.contacts;
+    let unknown = |row: usize, id: u64| {
+        frame
+            .row_error(
+                row,
+                format!(
+                    "contact names particle id {id}, which the particle snapshot at TIMESTEP {} ({}) does not have",
+                    snap.timestep,
+                    ppath.display()
+                ),
+            )
+            .with_kind(ErrorKind::Inconsistent)
+    };
+    let mut all_particles = true;
+    for (i, (&id1, p)) in c.id1.iter().zip(&c.partner).enumerate() {
+        if index.get(id1).is_none() {
+            return Err(unknown(i, id1));
+        }
+        match *p {
+            Partner::Particle(id2) => {
+                if index.get(id2).is_none() {
+                    return Err(unknown(i, id2));
+                }
+            }
+            Partner::Wall(_) => all_particles = false,
+        }
+    }
+    if !frame.contacts.branch.is_present() && all_particles {
+        fill_branch(&mut frame.contacts, snap, index);
+    }
+    Ok(())
+}
+
+fn fill_branch(c: &mut Contacts, snap: &Snapshot, index: &IdIndex) {
+    let b = &snap.sim_box;
+    let n = c.len();
+    let out = c.branch.start();
+    out.reserve(n);
+    match (c.pos1.get(), c.pos2.get()) {
+        (Some(p1), Some(p2)) => {
+            out.extend(p1.iter().zip(p2).map(|(a, bb)| b.minimum_image(&(a - bb))));
+        }
+        _ => {
+            let x = &snap.particles.position;
+            for (&id1, p) in c.id1.iter().zip(&c.partner) {
+                let Partner::Particle(id2) = *p else {
+                    unreachable!("checked above")
+                };
+                // Both ids were checked against the index by `complete`.
+                let (i, j) = (index.get(id1).unwrap_or(0), index.get(id2).unwrap_or(0));
+                out.push(b.minimum_image(&(x[i] - x[j])));
+            }
+        }
+    }
+}
