@@ -5,6 +5,23 @@
 //! The weights of one particle sum to the fraction of it inside the averaging region; in
 //! periodic boxes the parts sticking out wrap around to the other side.
 
+// `!(a < b)` is deliberate throughout: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod cartesian_grid;
+pub mod cylindrical_rings;
+pub mod disk_geometry;
+pub mod geometry_spec;
+pub mod slab_fraction;
+pub mod sphere_geometry;
+pub mod tanh_sinh;
+pub mod volumes_error;
+
+pub use cartesian_grid::CartesianGrid;
+pub use cylindrical_rings::CylindricalRings;
+pub use geometry_spec::GeometrySpec;
+pub use volumes_error::VolumesError;
+
 use granavg_model::{Dimension, Matrix, Real, Vector};
 
 /// How a particle is shared among volumes (contract `--weight`).

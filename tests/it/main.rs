@@ -3,3 +3,4 @@
 mod cli;
 mod fixtures_engines;
 mod support;
+mod volumes;

@@ -1,0 +1,325 @@
+//! Cylindrical rings about an axis along z: annuli for 2D data, cylindrical shells over
+//! the whole height of the box for 3D data.
+//!
+//! Rings have equal widths between `r_min` and `r_max`. Components are written in the
+//! local (e_r, e_φ, e_z) frame at the particle centre (contract). On the axis itself
+//! (distance exactly 0) the frame is defined as e_r = x̂, e_φ = ŷ, so that it is
+//! deterministic and never NaN.
+//!
+//! Weights:
+//! - `center`: rings are half-open `[R_lo, R_hi)`, the last one closed at `r_max`.
+//! - `slices`: the paper's straight cuts: planes perpendicular to e_r at the particle
+//!   centre, at radial distances R_lo and R_hi from the axis. A particle that reaches past
+//!   the axis (d < a) is cut on both sides: the points at radial coordinate −ρ on the far
+//!   side are at distance ρ from the axis, so the slab between −R_hi and −R_lo is added.
+//!   The weights then still sum to the fraction inside `[r_min, r_max]`.
+//! - `exact`: the disk ∩ annulus area from circle–circle lens areas (2D); in 3D its
+//!   quadrature over z (see [`sphere_geometry::ball_shell_volume`]).
+//!
+//! In z the shells are unbounded: the parts of a particle above or below the box are
+//! counted (they belong to the box in a periodic z, and are walls otherwise).
+
+use super::{disk_geometry, slab_fraction, sphere_geometry, Volumes, VolumesError, WeightScheme};
+use granavg_model::{Dimension, Matrix, Real, SimBox, Vector};
+use std::f64::consts::PI;
+
+/// Rings of equal width about an axis along z.
+#[derive(Debug, Clone)]
+pub struct CylindricalRings {
+    center: [Real; 2],
+    r_min: Real,
+    r_max: Real,
+    n: usize,
+    dr: Real,
+    /// Height of the shells (the box's z extent) in 3D; 1 in 2D.
+    height: Real,
+    z_mid: Real,
+    dim: Dimension,
+}
+
+impl CylindricalRings {
+    /// `rings` rings between `r_min` and `r_max` about the axis through `center`.
+    pub fn new(
+        sim_box: &SimBox,
+        dim: Dimension,
+        center: [Real; 2],
+        r_min: Real,
+        r_max: Real,
+        rings: usize,
+    ) -> Result<Self, VolumesError> {
+        if !(r_min >= 0.0 && r_min < r_max && r_max.is_finite()) || rings == 0 {
+            return Err(VolumesError::EmptyRange {
+                what: "--r-min/--r-max",
+                axis: "r",
+                lo: r_min,
+                hi: r_max,
+            });
+        }
+        let (height, z_mid) = match dim {
+            Dimension::Two => (1.0, 0.0),
+            Dimension::Three => {
+                let (lo, hi) = (sim_box.lo.z, sim_box.hi.z);
+                if !(lo < hi) || !(hi - lo).is_finite() {
+                    return Err(VolumesError::EmptyRange {
+                        what: "the box",
+                        axis: "z",
+                        lo,
+                        hi,
+                    });
+                }
+                (hi - lo, 0.5 * (lo + hi))
+            }
+        };
+        Ok(CylindricalRings {
+            center,
+            r_min,
+            r_max,
+            n: rings,
+            dr: (r_max - r_min) / rings as Real,
+            height,
+            z_mid,
+            dim,
+        })
+    }
+
+    /// Inner and outer radius of ring `v`.
+    pub fn bounds(&self, v: usize) -> (Real, Real) {
+        let lo = self.r_min + v as Real * self.dr;
+        let hi = if v + 1 == self.n {
+            self.r_max
+        } else {
+            self.r_min + (v + 1) as Real * self.dr
+        };
+        (lo, hi)
+    }
+
+    /// Distance of `x` from the axis, from coordinates local to the axis.
+    fn distance(&self, x: &Vector) -> Real {
+        (x.x - self.center[0]).hypot(x.y - self.center[1])
+    }
+
+    /// Ring index of radius `r` (clamped into `0..n`).
+    fn ring_of(&self, r: Real) -> usize {
+        let i = ((r - self.r_min) / self.dr).floor();
+        if i < 0.0 {
+            0
+        } else {
+            (i as usize).min(self.n - 1)
+        }
+    }
+}
+
+impl Volumes for CylindricalRings {
+    fn len(&self) -> usize {
+        self.n
+    }
+
+    fn measure(&self, v: usize) -> Real {
+        let (lo, hi) = self.bounds(v);
+        PI * (hi - lo) * (hi + lo) * self.height
+    }
+
+    fn weights(
+        &self,
+        x: &Vector,
+        a: Real,
+        dim: Dimension,
+        scheme: WeightScheme,
+        out: &mut Vec<(u32, Real)>,
+    ) {
+        out.clear();
+        if !(x.x.is_finite() && x.y.is_finite() && a.is_finite()) {
+            return;
+        }
+        let d = self.distance(x);
+        if scheme == WeightScheme::Center || a <= 0.0 {
+            if d >= self.r_min && d <= self.r_max {
+                out.push((self.ring_of(d) as u32, 1.0));
+            }
+            return;
+        }
+        // Radii the particle covers; past the axis it folds back onto [0, a − d].
+        let r_lo = (d - a).max(0.0);
+        let r_hi = d + a;
+        if r_hi < self.r_min || r_lo > self.r_max {
+            return;
+        }
+        let first = self.ring_of(r_lo);
+        let last = self.ring_of(r_hi);
+        let vol = match dim {
+            Dimension::Two => PI * a * a,
+            Dimension::Three => 4.0 / 3.0 * PI * a * a * a,
+        };
+        for v in first..=last {
+            let (lo, hi) = self.bounds(v);
+            let w = match scheme {
+                WeightScheme::Slices => {
+                    let near = slab_fraction::slab_fraction(dim, (lo - d) / a, (hi - d) / a);
+                    let far = if d < a {
+                        slab_fraction::slab_fraction(dim, (-hi - d) / a, (-lo - d) / a)
+                    } else {
+                        0.0
+                    };
+                    near + far
+                }
+                _ => {
+                    let m = match dim {
+                        Dimension::Two => disk_geometry::disk_annulus_area(a, d, lo, hi),
+                        Dimension::Three => sphere_geometry::ball_shell_volume(a, d, lo, hi),
+                    };
+                    (m / vol).min(1.0)
+                }
+            };
+            if w > 0.0 {
+                out.push((v as u32, w));
+            }
+        }
+    }
+
+    /// Rows e_r, e_φ, e_z at `x`; on the axis e_r = x̂.
+    fn frame(&self, x: &Vector) -> Matrix {
+        let dx = x.x - self.center[0];
+        let dy = x.y - self.center[1];
+        let d = dx.hypot(dy);
+        let (c, s) = if d > 0.0 && d.is_finite() {
+            (dx / d, dy / d)
+        } else {
+            (1.0, 0.0)
+        };
+        Matrix::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
+    }
+
+    fn axis_names(&self) -> [&'static str; 3] {
+        ["r", "phi", "z"]
+    }
+
+    fn describe(&self, v: usize) -> Vec<(String, Real)> {
+        let (lo, hi) = self.bounds(v);
+        vec![
+            ("r_lo".to_string(), lo),
+            ("r_hi".to_string(), hi),
+            ("r".to_string(), 0.5 * (lo + hi)),
+        ]
+    }
+
+    fn neighbours(&self, v: usize, axis: usize) -> (Option<usize>, Option<usize>) {
+        if axis != 0 {
+            return (None, None);
+        }
+        ((v > 0).then(|| v - 1), (v + 1 < self.n).then_some(v + 1))
+    }
+
+    fn centre(&self, v: usize, axis: usize) -> Real {
+        match axis {
+            0 => {
+                let (lo, hi) = self.bounds(v);
+                0.5 * (lo + hi)
+            }
+            2 if self.dim == Dimension::Three => self.z_mid,
+            _ => 0.0,
+        }
+    }
+
+    fn binned_axes(&self) -> Vec<usize> {
+        vec![0]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rings(dim: Dimension, r_min: Real, r_max: Real, n: usize) -> CylindricalRings {
+        let b = SimBox::orthogonal(
+            Vector::new(-1.0, -1.0, 0.0),
+            Vector::new(1.0, 1.0, 0.5),
+            [false; 3],
+        );
+        CylindricalRings::new(&b, dim, [0.25, -0.5], r_min, r_max, n).unwrap()
+    }
+
+    fn weights(
+        g: &CylindricalRings,
+        x: [Real; 3],
+        a: Real,
+        dim: Dimension,
+        s: WeightScheme,
+    ) -> Vec<(u32, Real)> {
+        let mut out = Vec::new();
+        g.weights(&Vector::from(x), a, dim, s, &mut out);
+        out
+    }
+
+    #[test]
+    fn frame_is_local_and_defined_on_the_axis() {
+        let g = rings(Dimension::Two, 0.0, 1.0, 4);
+        let f = g.frame(&Vector::new(0.25, 0.5, 0.0));
+        // e_r = ŷ, e_φ = −x̂ at a point straight above the axis.
+        assert!((f.row(0) - Vector::new(0.0, 1.0, 0.0).transpose()).norm() < 1e-15);
+        assert!((f.row(1) - Vector::new(-1.0, 0.0, 0.0).transpose()).norm() < 1e-15);
+        assert_eq!(g.frame(&Vector::new(0.25, -0.5, 0.3)), Matrix::identity());
+    }
+
+    #[test]
+    fn particle_on_the_axis_is_whole_and_finite() {
+        for dim in [Dimension::Two, Dimension::Three] {
+            let g = rings(dim, 0.0, 1.0, 10);
+            for s in [
+                WeightScheme::Center,
+                WeightScheme::Slices,
+                WeightScheme::Exact,
+            ] {
+                let w = weights(&g, [0.25, -0.5, 0.1], 0.35, dim, s);
+                assert!(w.iter().all(|e| e.1.is_finite() && e.1 > 0.0));
+                let t: Real = w.iter().map(|e| e.1).sum();
+                assert!((t - 1.0).abs() < 1e-13, "{dim:?} {s:?} {t}");
+            }
+            // Exact, centred on the axis: ring 0 holds the disk/sphere part with r < 0.1.
+            let w = weights(&g, [0.25, -0.5, 0.1], 0.35, dim, WeightScheme::Exact);
+            let want = match dim {
+                // Disk: (0.1/0.35)².
+                Dimension::Two => (0.1f64 / 0.35).powi(2),
+                // Ball ∩ cylinder r < ρ₀: π ρ₀² 2z₀ + the two caps above z₀, over (4/3)π a³.
+                Dimension::Three => {
+                    let (a, r): (Real, Real) = (0.35, 0.1);
+                    let z0 = (a * a - r * r).sqrt();
+                    let h = a - z0;
+                    (r * r * 2.0 * z0 + 2.0 * h * h * (3.0 * a - h) / 3.0) / (4.0 / 3.0 * a.powi(3))
+                }
+            };
+            assert!(
+                (w[0].1 - want).abs() < 1e-13,
+                "{dim:?} {} vs {want}",
+                w[0].1
+            );
+        }
+    }
+
+    #[test]
+    fn center_ties_and_edges() {
+        let g = rings(Dimension::Two, 0.1, 0.5, 4);
+        let c = |r: Real| {
+            weights(
+                &g,
+                [0.25 + r, -0.5, 0.0],
+                0.01,
+                Dimension::Two,
+                WeightScheme::Center,
+            )
+        };
+        assert_eq!(c(0.2), vec![(1, 1.0)]);
+        assert_eq!(c(0.5), vec![(3, 1.0)]);
+        assert!(c(0.05).is_empty() && c(0.51).is_empty());
+        assert_eq!(
+            g.describe(1),
+            vec![
+                ("r_lo".into(), 0.2),
+                ("r_hi".into(), 0.30000000000000004),
+                ("r".into(), 0.25)
+            ]
+        );
+        assert!((g.measure(0) - PI * (0.04 - 0.01)).abs() < 1e-15);
+        assert_eq!(g.neighbours(0, 0), (None, Some(1)));
+        assert_eq!(g.neighbours(3, 0), (Some(2), None));
+    }
+}
