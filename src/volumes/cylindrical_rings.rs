@@ -14,7 +14,9 @@
 //!   side are at distance ρ from the axis, so the slab between −R_hi and −R_lo is added.
 //!   The weights then still sum to the fraction inside `[r_min, r_max]`.
 //! - `exact`: the disk ∩ annulus area from circle–circle lens areas (2D); in 3D its
-//!   quadrature over z (see [`sphere_geometry::ball_shell_volume`]).
+//!   quadrature over z (see [`sphere_geometry::ball_cylinder_volume`]); each ring's share is
+//!   the difference of the shares inside its outer and inner circle (cylinder), computed once
+//!   per boundary, so the shares telescope.
 //!
 //! In z the shells are unbounded: the parts of a particle above or below the box are
 //! counted (they belong to the box in a periodic z, and are walls otherwise).
@@ -146,30 +148,41 @@ impl Volumes for CylindricalRings {
         }
         let first = self.ring_of(r_lo);
         let last = self.ring_of(r_hi);
+        if scheme == WeightScheme::Slices {
+            for v in first..=last {
+                let (lo, hi) = self.bounds(v);
+                let near = slab_fraction::slab_fraction(dim, (lo - d) / a, (hi - d) / a);
+                let far = if d < a {
+                    slab_fraction::slab_fraction(dim, (-hi - d) / a, (-lo - d) / a)
+                } else {
+                    0.0
+                };
+                let w = (near + far).min(1.0);
+                if w > 0.0 {
+                    out.push((v as u32, w));
+                }
+            }
+            return;
+        }
+        // Exact: the part inside the circle (cylinder) of each boundary radius, once per
+        // boundary; a ring's share is the difference of its two boundaries', so the
+        // shares telescope to the part inside [r_min, r_max].
         let vol = match dim {
             Dimension::Two => PI * a * a,
             Dimension::Three => 4.0 / 3.0 * PI * a * a * a,
         };
-        for v in first..=last {
-            let (lo, hi) = self.bounds(v);
-            let w = match scheme {
-                WeightScheme::Slices => {
-                    let near = slab_fraction::slab_fraction(dim, (lo - d) / a, (hi - d) / a);
-                    let far = if d < a {
-                        slab_fraction::slab_fraction(dim, (-hi - d) / a, (-lo - d) / a)
-                    } else {
-                        0.0
-                    };
-                    near + far
-                }
-                _ => {
-                    let m = match dim {
-                        Dimension::Two => disk_geometry::disk_annulus_area(a, d, lo, hi),
-                        Dimension::Three => sphere_geometry::ball_shell_volume(a, d, lo, hi),
-                    };
-                    (m / vol).min(1.0)
-                }
+        let inside = |r: Real| -> Real {
+            let m = match dim {
+                Dimension::Two => disk_geometry::lens_area(a, r, d),
+                Dimension::Three => sphere_geometry::ball_cylinder_volume(a, d, r),
             };
+            (m / vol).clamp(0.0, 1.0)
+        };
+        let mut below = inside(self.bounds(first).0);
+        for v in first..=last {
+            let above = inside(self.bounds(v).1);
+            let w = above - below;
+            below = above;
             if w > 0.0 {
                 out.push((v as u32, w));
             }

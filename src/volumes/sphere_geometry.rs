@@ -2,7 +2,7 @@
 //! in 3D): the closed-form disk cross-sections of [`disk_geometry`] integrated over z
 //! with [`tanh_sinh`] between the heights where the cross-section is not smooth.
 //!
-//! Tolerance: each piece is refined until successive levels agree to 1e-15 a³, so the
+//! Tolerance: each piece is refined until successive levels agree to 1e-14 a³ (the error of the last level is far smaller: the convergence is quadratic in the level), so the
 //! weight (volume / (4π a³/3)) is accurate to better than 1e-13 absolute, which the
 //! tests check against closed forms (caps, octants, halves).
 
@@ -100,7 +100,7 @@ pub fn ball_prism_volume(a: Real, poly: &[[Real; 2]; 4], q: [Real; 2], z0: Real,
             );
         }
     }
-    let tol = 1e-15 * a * a * a;
+    let tol = 1e-14 * a * a * a;
     integrate_pieces(
         |z| {
             let rho = ((a - z) * (a + z)).max(0.0).sqrt();
@@ -113,40 +113,43 @@ pub fn ball_prism_volume(a: Real, poly: &[[Real; 2]; 4], q: [Real; 2], z0: Real,
 }
 
 /// Volume of the ball of radius `a` whose centre is at distance `d` from the z axis,
-/// inside the cylindrical shell `r_lo ≤ r ≤ r_hi` (unbounded in z).
-pub fn ball_shell_volume(a: Real, d: Real, r_lo: Real, r_hi: Real) -> Real {
-    if !(a > 0.0) {
+/// inside the cylinder `r ≤ r_cyl` (unbounded in z): 2∫₀^a L(ρ(z), r_cyl, d) dz with the
+/// lens L, split where the cross-section circle touches the cylinder (ρ = |d − r_cyl| or
+/// ρ = d + r_cyl).
+pub fn ball_cylinder_volume(a: Real, d: Real, r_cyl: Real) -> Real {
+    if !(a > 0.0) || !(r_cyl > 0.0) || d >= a + r_cyl {
         return 0.0;
     }
-    // The cross-section is even in z: integrate over [0, a] and double.
+    if d + a <= r_cyl {
+        return 4.0 / 3.0 * std::f64::consts::PI * a * a * a;
+    }
     let mut breaks = [0.0; MAX_BREAKS];
     breaks[1] = a;
     let mut len = 2;
-    for r in [r_lo, r_hi] {
-        if r <= 0.0 {
-            continue;
-        }
-        // The cross-section circle (radius ρ(z)) touches the circle r internally or
-        // externally: ρ = |d − r| or ρ = d + r.
-        for rho in [(d - r).abs(), d + r] {
-            if rho < a {
-                let z = ((a - rho) * (a + rho)).sqrt();
-                if z > 0.0 && z < a && len < MAX_BREAKS {
-                    breaks[len] = z;
-                    len += 1;
-                }
+    for rho in [(d - r_cyl).abs(), d + r_cyl] {
+        if rho < a {
+            let z = ((a - rho) * (a + rho)).sqrt();
+            if z > 0.0 && z < a {
+                breaks[len] = z;
+                len += 1;
             }
         }
     }
-    let tol = 0.5e-15 * a * a * a;
+    let tol = 0.5e-14 * a * a * a;
     2.0 * integrate_pieces(
         |z| {
             let rho = ((a - z) * (a + z)).max(0.0).sqrt();
-            disk_geometry::disk_annulus_area(rho, d, r_lo, r_hi)
+            disk_geometry::lens_area(rho, r_cyl, d)
         },
         &mut breaks[..len],
         tol,
     )
+}
+
+/// Volume of the ball of radius `a` whose centre is at distance `d` from the z axis,
+/// inside the cylindrical shell `r_lo ≤ r ≤ r_hi` (unbounded in z).
+pub fn ball_shell_volume(a: Real, d: Real, r_lo: Real, r_hi: Real) -> Real {
+    (ball_cylinder_volume(a, d, r_hi) - ball_cylinder_volume(a, d, r_lo)).max(0.0)
 }
 
 #[cfg(test)]

@@ -422,3 +422,85 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn degenerate_particles_and_grids() {
+    let b = SimBox::orthogonal(Vector::zeros(), Vector::new(1.0, 1.0, 1.0), [false; 3]);
+    let g = CartesianGrid::new(&b, Dimension::Three, &[4, 4, 4], None).unwrap();
+    let r = CylindricalRings::new(&b, Dimension::Three, [0.5, 0.5], 0.0, 0.5, 5).unwrap();
+    for v in [&g as &dyn Volumes, &r] {
+        for s in SCHEMES {
+            // A zero-radius particle is a point: all of it where its centre is.
+            let w = weights(v, Vector::new(0.3, 0.55, 0.6), 0.0, Dimension::Three, s);
+            assert_eq!(w.len(), 1);
+            assert_eq!(w[0].1, 1.0);
+            // Non-finite input gets no weight (the caller warns), never NaN weights.
+            assert!(weights(
+                v,
+                Vector::new(Real::NAN, 0.5, 0.5),
+                0.1,
+                Dimension::Three,
+                s
+            )
+            .is_empty());
+            assert!(weights(
+                v,
+                Vector::new(0.5, 0.5, 0.5),
+                Real::INFINITY,
+                Dimension::Three,
+                s
+            )
+            .is_empty());
+        }
+    }
+    // 2D data has no z binning: asking for it is an error naming the flag.
+    let e = CartesianGrid::new(&b, Dimension::Two, &[4, 4, 2], None).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("--bins 4,4,2: 2D data has no z binning"),
+        "{e}"
+    );
+    // A 2D box whose z extent is empty is fine for 2D data.
+    let flat = SimBox::orthogonal(Vector::zeros(), Vector::new(1.0, 1.0, 0.0), [false; 3]);
+    assert!(CartesianGrid::new(&flat, Dimension::Two, &[4, 4], None).is_ok());
+    assert!(CartesianGrid::new(&flat, Dimension::Three, &[4, 4], None).is_err());
+}
+
+#[test]
+fn thin_shells_in_3d_conserve_and_stay_near_slices() {
+    // Shells 1/200 of a diameter wide about an axis 50 radii away: shares are positive,
+    // sum to 1, and the exact shares differ from the straight-cut ones only by the
+    // curvature of the shells over the particle, O(a/R) = 2 %.
+    let a: Real = 0.004;
+    let d = 0.2;
+    let dr = 2.0 * a / 200.0;
+    let b = SimBox::orthogonal(
+        Vector::new(-1.0, -1.0, 0.0),
+        Vector::new(1.0, 1.0, 1.0),
+        [false; 3],
+    );
+    let g = CylindricalRings::new(
+        &b,
+        Dimension::Three,
+        [0.0, 0.0],
+        0.1,
+        0.3,
+        (0.2 / dr).round() as usize,
+    )
+    .unwrap();
+    let x = Vector::new(-d * 0.28, d * 0.96, 0.5);
+    let e = weights(&g, x, a, Dimension::Three, WeightScheme::Exact);
+    let s = weights(&g, x, a, Dimension::Three, WeightScheme::Slices);
+    assert_well_formed(&e, g.len());
+    assert!((total(&e) - 1.0).abs() < 1e-12 && (total(&s) - 1.0).abs() < 1e-12);
+    let worst = e
+        .iter()
+        .zip(&s)
+        .map(|(p, q)| (p.1 - q.1).abs())
+        .fold(0.0, Real::max);
+    let peak = s.iter().map(|p| p.1).fold(0.0, Real::max);
+    assert!(
+        worst < 0.03 * peak && worst > 1e-6 * peak,
+        "{worst} vs peak {peak}"
+    );
+}
