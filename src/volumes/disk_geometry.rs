@@ -8,22 +8,77 @@ use super::slab_fraction::phi_minus_sin;
 use granavg_model::Real;
 use std::f64::consts::PI;
 
+/// Most vertices of a clipped polygon handled without allocating.
+const MAX_VERTS: usize = 24;
+
 /// Area of the disk of radius `r` centred at the origin inside the convex polygon
-/// `poly` (vertices counter-clockwise).
+/// `poly` (vertices counter-clockwise, at most 16).
 ///
-/// The polygon is the signed sum of the triangles (origin, P_i, P_{i+1}); each triangle
-/// meets the disk in straight pieces (where the edge runs inside the circle: triangle
-/// area ½ u × v) and circular sectors (where it runs outside: ½ r² ∠(u, v)).
+/// The polygon is first clipped to the disk's bounding square (exactly, for the
+/// axis-parallel edges of Cartesian cells), so that a cell much larger than the particle
+/// does not bring its far corners into the arithmetic. The clipped polygon is then the
+/// signed sum of the triangles (origin, P_i, P_{i+1}); each triangle meets the disk in
+/// straight pieces (where the edge runs inside the circle: triangle area ½ u × v) and
+/// circular sectors (where it runs outside: ½ r² ∠(u, v)).
 pub fn disk_polygon_area(r: Real, poly: &[[Real; 2]]) -> Real {
-    if !(r > 0.0) {
+    if !(r > 0.0) || poly.len() < 3 || poly.len() > 16 {
         return 0.0;
     }
-    let m = poly.len();
+    let mut a = [[0.0; 2]; MAX_VERTS];
+    let mut b = [[0.0; 2]; MAX_VERTS];
+    a[..poly.len()].copy_from_slice(poly);
+    let mut n = poly.len();
+    // Keep the side k·x ≥ −r of each of the square's four sides.
+    for (axis, sign) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)] {
+        n = clip(&a[..n], &mut b, axis, sign, r);
+        a = b;
+        if n < 3 {
+            return 0.0;
+        }
+    }
     let mut area = 0.0;
-    for i in 0..m {
-        area += triangle_disk_area(r, poly[i], poly[(i + 1) % m]);
+    for i in 0..n {
+        area += triangle_disk_area(r, a[i], a[(i + 1) % n]);
     }
     area.clamp(0.0, PI * r * r)
+}
+
+/// Sutherland–Hodgman: the part of `poly` with `sign · x[axis] ≥ −r`, into `out`.
+fn clip(
+    poly: &[[Real; 2]],
+    out: &mut [[Real; 2]; MAX_VERTS],
+    axis: usize,
+    sign: Real,
+    r: Real,
+) -> usize {
+    let inside = |p: &[Real; 2]| sign * p[axis] >= -r;
+    let bound = -sign * r;
+    let mut n = 0;
+    for i in 0..poly.len() {
+        let p = poly[i];
+        let q = poly[(i + 1) % poly.len()];
+        let (pi, qi) = (inside(&p), inside(&q));
+        if pi && n < MAX_VERTS {
+            out[n] = p;
+            n += 1;
+        }
+        if pi != qi && n < MAX_VERTS {
+            // Crossing point on the clip line; exact along an edge parallel to the axis
+            // perpendicular to it (q[o] == p[o]).
+            let o = 1 - axis;
+            let t = (bound - p[axis]) / (q[axis] - p[axis]);
+            let mut x = [0.0; 2];
+            x[axis] = bound;
+            x[o] = if q[o] == p[o] {
+                p[o]
+            } else {
+                p[o] + t * (q[o] - p[o])
+            };
+            out[n] = x;
+            n += 1;
+        }
+    }
+    n
 }
 
 /// Signed area of the disk (radius `r`, origin) ∩ triangle (origin, `p`, `q`).
@@ -39,7 +94,9 @@ fn triangle_disk_area(r: Real, p: [Real; 2], q: [Real; 2]) -> Real {
     // |p + t d|² = r²  ⇔  aa t² + 2 b t + c = 0.
     let b = dot(p, d);
     let c = dot(p, p) - r * r;
-    let disc = b * b - aa * c;
+    // b² − aa·c = |d|² r² − (p × d)², without the cancellation of the first form.
+    let pd = cross(p, d);
+    let disc = aa * r * r - pd * pd;
     let (mut t1, mut t2) = (0.0, 0.0);
     if disc > 0.0 {
         let sq = disc.sqrt();

@@ -178,6 +178,17 @@ mod tests {
     }
 
     #[test]
+    fn small_ball_in_a_huge_cell_keeps_its_precision() {
+        // A ball of radius 1e-3 cut by x = 0 and z = 0 in a cell 1e6 radii wide: a quarter.
+        let a = 1e-3;
+        let v = 4.0 / 3.0 * PI * a * a * a;
+        let w = ball_prism_volume(a, &rect(0.0, 1e3, -1e3, 1e3), [0.0, 0.0], 0.0, 1e3) / v;
+        assert!((w - 0.25).abs() < 1e-13, "{w}");
+        let w = ball_prism_volume(a, &rect(-1e3, 0.0, -1e3, 0.0), [0.0, 0.0], -1e3, 0.0) / v;
+        assert!((w - 0.125).abs() < 1e-13, "{w}");
+    }
+
+    #[test]
     fn sheared_prism_equals_a_slab_when_only_z_cuts() {
         // A sheared prism that holds the ball sideways: only the z planes cut.
         let a = 1.0;
