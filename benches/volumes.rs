@@ -57,33 +57,37 @@ fn bench(c: &mut Criterion) {
     assert_eq!(n, 27_000);
     let a = 0.45;
     let grid = CartesianGrid::new(&b, Dimension::Three, &[10, 10, 10], None).unwrap();
-    let rings = CylindricalRings::new(&b, Dimension::Three, [15.0, 15.0], 0.0, 21.3, 50).unwrap();
+    let rings = CylindricalRings::new(&b, Dimension::Three, [15.0, 15.0], 0.0, 22.0, 50).unwrap();
     let mut out = Vec::with_capacity(64);
     let mut g = c.benchmark_group("weights");
     g.throughput(Throughput::Elements(n as u64));
-    for (name, s) in [
+    let schemes = [
         ("center", WeightScheme::Center),
         ("slices", WeightScheme::Slices),
         ("exact", WeightScheme::Exact),
-    ] {
-        // Every particle lies in the periodic box: all are weighted, each to a total of 1.
-        let (count, total) = weigh(&grid, &x, a, s, &mut out);
-        assert_eq!(count, n, "{name}: particles weighted");
-        assert!(
-            (total - n as Real).abs() < 1e-9 * n as Real,
-            "{name}: total weight {total}"
-        );
+    ];
+    for (name, s) in schemes {
         g.bench_function(format!("cartesian-10x10x10/{name}"), |bch| {
+            // Every particle lies in the periodic box: all are weighted, each to a total
+            // of 1 (checked here, so only the benchmarks selected pay for it).
+            let (count, total) = weigh(&grid, &x, a, s, &mut out);
+            assert_eq!(count, n, "{name}: particles weighted");
+            assert!(
+                (total - n as Real).abs() < 1e-9 * n as Real,
+                "{name}: total weight {total}"
+            );
             bch.iter(|| black_box(weigh(&grid, black_box(&x), a, s, &mut out)))
         });
     }
-    for (name, s) in [
-        ("slices", WeightScheme::Slices),
-        ("exact", WeightScheme::Exact),
-    ] {
-        let (count, _) = weigh(&rings, &x, a, s, &mut out);
-        assert_eq!(count, n, "{name}: particles weighted in rings");
+    for (name, s) in schemes {
         g.bench_function(format!("rings-50/{name}"), |bch| {
+            // The rings reach r = 22 > the box's half diagonal: every particle inside.
+            let (count, total) = weigh(&rings, &x, a, s, &mut out);
+            assert_eq!(count, n, "{name}: particles weighted in rings");
+            assert!(
+                (total - n as Real).abs() < 1e-9 * n as Real,
+                "{name}: total weight {total}"
+            );
             bch.iter(|| black_box(weigh(&rings, black_box(&x), a, s, &mut out)))
         });
     }

@@ -34,8 +34,19 @@ pub struct CartesianGrid {
     /// |row k of `inv`|: fractional units per unit of length normal to the planes s_k.
     gnorm: [Real; 3],
     n: [usize; 3],
+    /// `1 / n` per axis: cell k's planes are at s = k / n, computed as k · (1/n) the same
+    /// way everywhere so that neighbouring cells share their plane exactly.
+    inv_n: [Real; 3],
     periodic: [bool; 3],
     dim: Dimension,
+}
+
+/// ⌊x⌋ as an integer without a libm call (x86-64's baseline has no rounding
+/// instruction); saturates like `as` for huge values, NaN gives 0.
+#[inline]
+fn floor_i64(x: Real) -> i64 {
+    let t = x as i64;
+    t - ((t as Real) > x) as i64
 }
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -120,6 +131,7 @@ impl CartesianGrid {
             inv,
             gnorm,
             n,
+            inv_n: n.map(|k| 1.0 / k as Real),
             periodic,
             dim,
         })
@@ -166,7 +178,11 @@ impl CartesianGrid {
         let mut s = self.inv * (x - self.origin);
         for k in 0..3 {
             if self.periodic[k] {
-                s[k] -= s[k].floor();
+                s[k] -= if s[k].abs() < 1e15 {
+                    floor_i64(s[k]) as Real
+                } else {
+                    s[k].floor()
+                };
                 if s[k] >= 1.0 {
                     // −tiny − (−1) rounds to 1.
                     s[k] = 0.0;
@@ -182,7 +198,7 @@ impl CartesianGrid {
             if !(0.0..=1.0).contains(&s[k]) {
                 return;
             }
-            ijk[k] = ((s[k] * self.n[k] as Real).floor() as usize).min(self.n[k] - 1);
+            ijk[k] = (floor_i64(s[k] * self.n[k] as Real) as usize).min(self.n[k] - 1);
         }
         out.push((self.flat(ijk), 1.0));
     }
@@ -191,25 +207,26 @@ impl CartesianGrid {
     /// half-extent `e` at `s` can touch: `(first, count)`; count 0 when it misses.
     fn range(&self, k: usize, s: Real, e: Real) -> (i64, usize) {
         let n = self.n[k] as Real;
-        let lo = ((s - e) * n).floor();
-        let hi = ((s + e) * n).floor();
+        let lo = floor_i64((s - e) * n);
+        let hi = floor_i64((s + e) * n);
         let (lo, hi) = if self.periodic[k] {
             (lo, hi)
         } else {
-            (lo.max(0.0), hi.min(n - 1.0))
+            (lo.max(0), hi.min(self.n[k] as i64 - 1))
         };
         if hi < lo {
             (0, 0)
         } else {
-            (lo as i64, (hi - lo) as usize + 1)
+            (lo, (hi - lo) as usize + 1)
         }
     }
 
-    /// Fraction of the particle between the planes of raw cell `i` along axis `k`.
-    fn axis_fraction(&self, dim: Dimension, k: usize, i: i64, s: Real, e: Real) -> Real {
-        let n = self.n[k] as Real;
-        let lo = (i as Real / n - s) / e;
-        let hi = ((i + 1) as Real / n - s) / e;
+    /// Fraction of the particle between the planes of raw cell `i` along axis `k`
+    /// (`inv_e` = 1 / the particle's fractional half-extent along k).
+    #[inline]
+    fn axis_fraction(&self, dim: Dimension, k: usize, i: i64, s: Real, inv_e: Real) -> Real {
+        let lo = (i as Real * self.inv_n[k] - s) * inv_e;
+        let hi = ((i + 1) as Real * self.inv_n[k] - s) * inv_e;
         slab_fraction::slab_fraction(dim, lo, hi)
     }
 
@@ -232,9 +249,10 @@ impl CartesianGrid {
             let (first, count) = self.range(k, s[k], e);
             let start = out.len();
             let nk = self.n[k];
+            let inv_e = 1.0 / e;
             for m in 0..count {
                 let i = first + m as i64;
-                let f = self.axis_fraction(dim, k, i, s[k], e);
+                let f = self.axis_fraction(dim, k, i, s[k], inv_e);
                 if m < nk {
                     out.push((self.wrap(k, i) as u32, f));
                 } else {
@@ -285,9 +303,10 @@ impl CartesianGrid {
             let e = a * self.gnorm[k];
             let (first, count) = self.range(k, s[k], e);
             let start = out.len();
+            let inv_e = 1.0 / e;
             for m in 0..count {
                 let i = first + m as i64;
-                let f = self.axis_fraction(dim, k, i, s[k], e);
+                let f = self.axis_fraction(dim, k, i, s[k], inv_e);
                 out.push((self.wrap(k, i) as u32, f));
             }
             if self.periodic[k]
@@ -342,10 +361,9 @@ impl CartesianGrid {
     fn cell_intersection(&self, s: &Vector, a: Real, dim: Dimension, raw: [i64; 3]) -> Real {
         let h = &self.cell;
         // Fractional offsets of the cell's low corner from the particle centre.
-        let sx0 = raw[0] as Real / self.n[0] as Real - s[0];
-        let sx1 = (raw[0] + 1) as Real / self.n[0] as Real - s[0];
-        let sy0 = raw[1] as Real / self.n[1] as Real - s[1];
-        let sy1 = (raw[1] + 1) as Real / self.n[1] as Real - s[1];
+        let plane = |k: usize, i: i64| i as Real * self.inv_n[k] - s[k];
+        let (sx0, sx1) = (plane(0, raw[0]), plane(0, raw[0] + 1));
+        let (sy0, sy1) = (plane(1, raw[1]), plane(1, raw[1] + 1));
         let p = |sx: Real, sy: Real| [h[(0, 0)] * sx + h[(0, 1)] * sy, h[(1, 1)] * sy];
         let poly = [p(sx0, sy0), p(sx1, sy0), p(sx1, sy1), p(sx0, sy1)];
         match dim {
@@ -353,9 +371,7 @@ impl CartesianGrid {
             Dimension::Three => {
                 let lz = h[(2, 2)];
                 let (z0, z1) = if self.axes(dim) == 3 {
-                    let sz0 = raw[2] as Real / self.n[2] as Real - s[2];
-                    let sz1 = (raw[2] + 1) as Real / self.n[2] as Real - s[2];
-                    (sz0 * lz, sz1 * lz)
+                    (plane(2, raw[2]) * lz, plane(2, raw[2] + 1) * lz)
                 } else {
                     (-a, a)
                 };
