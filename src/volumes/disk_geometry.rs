@@ -187,6 +187,25 @@ mod tests {
     }
 
     #[test]
+    fn disk_cut_by_a_tilted_edge_is_a_segment() {
+        // A big parallelogram whose left edge is the line through (0.3, 0) with direction
+        // (1, 2)/√5: the disk (r = 1) part to its right of it is the segment beyond the
+        // chord at distance 0.3·2/√5 from the centre, half-angle acos(that).
+        let s5 = 5f64.sqrt();
+        let poly = [
+            [0.3 - 10.0, -20.0],
+            [40.0, -20.0],
+            [40.0 + 20.0, 20.0],
+            [0.3 + 10.0, 20.0],
+        ];
+        let h = 0.6 / s5;
+        let th = h.acos();
+        let seg = th - h * (1.0 - h * h).sqrt();
+        let got = disk_polygon_area(1.0, &poly);
+        assert!((got - seg).abs() < 1e-14, "{got} vs {seg}");
+    }
+
+    #[test]
     fn lens_by_hand_and_limits() {
         // Two unit disks at distance 1: 2π/3 − √3/2.
         assert!((lens_area(1.0, 1.0, 1.0) - (2.0 * PI / 3.0 - 3f64.sqrt() / 2.0)).abs() < 1e-15);

@@ -504,3 +504,37 @@ fn thin_shells_in_3d_conserve_and_stay_near_slices() {
         "{worst} vs peak {peak}"
     );
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Triclinic periodic boxes binned in fractional coordinates: every particle's
+    /// weights sum to 1 under every scheme, 2D (parallelogram cells, closed form) and 3D
+    /// (sheared prisms, quadrature), also for particles bigger than a cell.
+    #[test]
+    fn triclinic_weights_sum_to_one(d3 in any::<bool>(), tilt in prop::array::uniform3(-0.5..0.5f64),
+                                    bins in prop::collection::vec(1usize..5, 3),
+                                    u in prop::array::uniform3(0.0..1.0f64), rel in 0.05..1.2f64) {
+        let dim = if d3 { Dimension::Three } else { Dimension::Two };
+        let l = Vector::new(2.0, 1.5, 1.0);
+        let t = if d3 { [tilt[0] * l.x, tilt[1] * l.x, tilt[2] * l.y] } else { [tilt[0] * l.x, 0.0, 0.0] };
+        let b = SimBox {
+            lo: Vector::new(-1.0, 0.5, 2.0),
+            hi: Vector::new(1.0, 2.0, 3.0),
+            tilt: t,
+            boundary: [[granavg::model::Boundary::Periodic; 2]; 3],
+        };
+        let nb = if d3 { &bins[..3] } else { &bins[..2] };
+        let g = CartesianGrid::new(&b, dim, nb, None).unwrap();
+        let a = rel * 0.25;
+        let mut x = b.from_fractional(&Vector::from(u));
+        if !d3 {
+            x.z = 0.0;
+        }
+        for s in SCHEMES {
+            let w = weights(&g, x, a, dim, s);
+            assert_well_formed(&w, g.len());
+            prop_assert!((total(&w) - 1.0).abs() < 1e-12, "{:?} {:?}", s, total(&w));
+        }
+    }
+}
