@@ -11,10 +11,13 @@ pub mod file_set;
 pub mod format;
 pub mod input_script;
 pub mod lammps;
+pub mod mercury;
 pub mod read_options;
 pub mod reader;
 pub mod snapshot_stream;
 pub mod source;
+pub mod vtk;
+pub mod yade;
 
 pub use contact_layout::{ContactField, ContactLayout, SpecError};
 pub use error::{ErrorKind, Position, ReadError};

@@ -2,5 +2,6 @@
 
 mod cli;
 mod fixtures_engines;
+mod readers_yade;
 mod support;
 mod volumes;

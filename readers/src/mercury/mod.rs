@@ -1,0 +1,1 @@
+//! MercuryDPM (placeholder)

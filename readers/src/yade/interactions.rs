@@ -1,0 +1,358 @@
+//! YADE interactions from VTK files into contacts, with YADE's conventions turned into the
+//! model's: YADE's `normalForce`/`shearForce` act on the SECOND body (`id2`), the model wants
+//! the force on `id1`, so every force is negated; the branch is `x1 − x2` of the touching
+//! images.
+
+use super::image_matcher::{ImageMatcher, Match};
+use super::names::YadeNames;
+use crate::error::ReadError;
+use crate::vtk::{CellKind, VtkArray, VtkData};
+use granavg_model::{Contacts, Partner, Snapshot, Vector};
+use std::path::Path;
+
+fn find<'a>(data: &'a VtkData, names: &[String]) -> Option<&'a VtkArray> {
+    names.iter().find_map(|n| data.cell_array(n))
+}
+
+/// Builds `matcher` for the spheres of `snap`, wrapping into its box where that is periodic.
+fn rebuild(matcher: &mut ImageMatcher, snap: &Snapshot) {
+    let p = &snap.particles;
+    let rmin = p
+        .radius
+        .get()
+        .and_then(|r| r.iter().copied().reduce(f64::min))
+        .unwrap_or(0.0);
+    // Distinct centres are at least about 2 r − δ apart; the files round far below 5 % of r.
+    let tol = 0.05 * rmin;
+    let per = snap.sim_box.periodic();
+    let cell = per
+        .iter()
+        .any(|&q| q)
+        .then(|| (snap.sim_box.lo, snap.sim_box.cell(), per));
+    matcher.rebuild(&p.position, cell, tol);
+}
+
+struct Pair {
+    a: Match,
+    b: Match,
+}
+
+/// Fills the common columns of one contact between matched spheres `a` and `b`.
+fn push_pair(snap: &Snapshot, pair: &Pair, h: &granavg_model::Matrix, out: &mut Contacts) -> Vector {
+    let p = &snap.particles;
+    let img = |m: &Match| {
+        p.position[m.row] + h * Vector::new(m.image[0] as f64, m.image[1] as f64, m.image[2] as f64)
+    };
+    let x1 = img(&pair.a);
+    let x2 = img(&pair.b);
+    let branch = x1 - x2;
+    out.id1.push(p.id[pair.a.row]);
+    out.partner.push(Partner::Particle(p.id[pair.b.row]));
+    out.branch.push(branch);
+    out.pos1.push(p.position[pair.a.row]);
+    out.pos2.push(p.position[pair.b.row]);
+    out.periodic.push(pair.a.image != pair.b.image);
+    if let Some(r) = p.radius.get() {
+        out.overlap.push(r[pair.a.row] + r[pair.b.row] - branch.norm());
+    }
+    branch
+}
+
+fn start_columns(out: &mut Contacts, with_overlap: bool) {
+    out.clear();
+    out.set_all_absent();
+    out.branch.start();
+    out.pos1.start();
+    out.pos2.start();
+    out.periodic.start();
+    if with_overlap {
+        out.overlap.start();
+    }
+}
+
+fn vector_or_scalar<'a>(
+    path: &Path,
+    data: &'a VtkData,
+    names: &[String],
+    n: usize,
+) -> Result<Option<&'a VtkArray>, ReadError> {
+    match find(data, names) {
+        None => Ok(None),
+        Some(a) if (a.components == 3 || a.components == 1) && a.tuples() == n => Ok(Some(a)),
+        Some(a) => Err(ReadError::at_line(
+            path,
+            a.line,
+            format!(
+                "array {} has {} tuples of {} components, expected {n} of 3 (or 1)",
+                a.name,
+                a.tuples(),
+                a.components
+            ),
+        )),
+    }
+}
+
+/// Interactions from `yade.export.VTKExporter.exportInteractions`: a POLYDATA of LINES, one
+/// per interaction, from body 1's position to body 2's position plus `hSize·cellDist`, with no
+/// ids. Each endpoint is matched to a sphere of `snap` (the spheres of the same state, with
+/// the periodic cell as box), up to a periodic image. Cell arrays named as in `names` give
+/// the forces; vectors are YADE's (on body 2) and are negated into the model's (on id1).
+pub fn interactions_from_exporter(
+    path: &Path,
+    data: &VtkData,
+    names: &YadeNames,
+    snap: &Snapshot,
+    matcher: &mut ImageMatcher,
+    out: &mut Contacts,
+    warnings: &mut Vec<String>,
+) -> Result<(), ReadError> {
+    let n = data.n_cells();
+    if n > 0 && data.cell_kind != CellKind::Lines {
+        return Err(ReadError::at_line(path, data.cells_line, "expected LINES (one per interaction)"));
+    }
+    rebuild(matcher, snap);
+    let h = *matcher.cell();
+    let fnv = vector_or_scalar(path, data, &names.normal_force, n)?;
+    let ftv = vector_or_scalar(path, data, &names.shear_force, n)?;
+    let ftot = vector_or_scalar(path, data, &names.total_force, n)?;
+    start_columns(out, snap.particles.radius.is_present());
+    let mut branches = Vec::with_capacity(0);
+    for c in 0..n {
+        let cell = data.cell(c);
+        if cell.len() != 2 {
+            return Err(ReadError::at_line(
+                path,
+                data.cells_line,
+                format!("interaction {c}: a line of {} points, expected 2", cell.len()),
+            ));
+        }
+        let m = |k: usize| -> Result<Match, ReadError> {
+            let x = Vector::from(data.point(cell[k]));
+            matcher.find(&x).ok_or_else(|| {
+                ReadError::at_line(
+                    path,
+                    data.points_line + 1 + cell[k] as u64,
+                    format!(
+                        "interaction {c}: endpoint ({}, {}, {}) is no sphere centre, nor a periodic image of one",
+                        x.x, x.y, x.z
+                    ),
+                )
+            })
+        };
+        let pair = Pair { a: m(0)?, b: m(1)? };
+        if pair.a.row == pair.b.row {
+            return Err(ReadError::at_line(
+                path,
+                data.cells_line,
+                format!("interaction {c}: both endpoints are sphere {}", snap.particles.id[pair.a.row]),
+            ));
+        }
+        branches.push(push_pair(snap, &pair, &h, out));
+    }
+    fill_forces(path, fnv, ftv, ftot, &branches, names, data, out, warnings)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn fill_forces(
+    _path: &Path,
+    fnv: Option<&VtkArray>,
+    ftv: Option<&VtkArray>,
+    ftot: Option<&VtkArray>,
+    branches: &[Vector],
+    names: &YadeNames,
+    data: &VtkData,
+    out: &mut Contacts,
+    warnings: &mut Vec<String>,
+) -> Result<(), ReadError> {
+    let n = branches.len();
+    if let Some(a) = fnv {
+        let col = out.force_normal.start();
+        if a.components == 3 {
+            col.extend((0..n).map(|i| -Vector::from(a.vector(i))));
+        } else {
+            // forceN = normalForce · n12 with n12 from body 1 to body 2: on id1 the normal
+            // force is forceN along x1 − x2.
+            col.extend((0..n).map(|i| a.values[i] * branches[i].normalize()));
+            warnings.push(format!(
+                "{}: normal force given as a scalar ({}); taken as YADE's signed normalForce·n along the branch",
+                _path.display(),
+                a.name
+            ));
+        }
+    }
+    match ftv {
+        Some(a) if a.components == 3 => {
+            out.force_tangential
+                .start()
+                .extend((0..n).map(|i| -Vector::from(a.vector(i))));
+        }
+        Some(a) => warnings.push(format!(
+            "{}: tangential force {} is a scalar (no direction): tangential and total force are left absent (NaN downstream)",
+            _path.display(),
+            a.name
+        )),
+        None => {
+            if let Some(a) = names.unsigned_shear_force.iter().find_map(|nm| data.cell_array(nm)) {
+                warnings.push(format!(
+                    "{}: {} holds |shearForce| per component, its sign is lost: tangential and total force are left absent (NaN downstream)",
+                    _path.display(),
+                    a.name
+                ));
+            }
+        }
+    }
+    if let Some(a) = ftot {
+        if a.components == 3 {
+            out.force.start().extend((0..n).map(|i| -Vector::from(a.vector(i))));
+        }
+    }
+    if out.total_force(0).is_none() && n > 0 && fnv.is_none() {
+        warnings.push(format!(
+            "{}: no force arrays (expected {} / {}): contact forces are absent",
+            _path.display(),
+            names.normal_force.join("|"),
+            names.shear_force.join("|")
+        ));
+    }
+    Ok(())
+}
+
+/// Interactions from VTKRecorder's `intr` recorder (`*-intrs.*.vtp`).
+///
+/// Its points are the (wrapped) body positions, indexed by the lines; cell arrays `forceN`
+/// (YADE's signed `normalForce·n`) and `absForceT` (`|shearForce|` per component, sign lost).
+/// YADE 2023.02a writes an interaction that crosses the periodic cell as two extra points
+/// (an image of body 1, then one of body 2) and two copies of its values, but no line for it.
+/// With V values, L lines and P points there are C = (V − L)/2 such interactions, and the
+/// bodies are the first P − 2C points. Walking the values in order, a crossing interaction is
+/// a pair of identical consecutive values; the walk must use up exactly L lines and C pairs.
+/// Tangential and total force stay absent (see the warning).
+pub fn interactions_from_recorder(
+    path: &Path,
+    data: &VtkData,
+    names: &YadeNames,
+    snap: &Snapshot,
+    matcher: &mut ImageMatcher,
+    out: &mut Contacts,
+    warnings: &mut Vec<String>,
+) -> Result<(), ReadError> {
+    let lines = data.n_cells();
+    if lines > 0 && data.cell_kind != CellKind::Lines {
+        return Err(ReadError::in_file(path, "expected Lines (one per interaction)"));
+    }
+    let fna = find(data, &names.normal_force);
+    let fta = names.unsigned_shear_force.iter().find_map(|nm| data.cell_array(nm));
+    let values = match (fna, fta) {
+        (Some(a), _) => a.tuples(),
+        (None, Some(a)) => a.tuples(),
+        (None, None) => lines,
+    };
+    if let (Some(a), Some(b)) = (fna, fta) {
+        if a.tuples() != b.tuples() {
+            return Err(ReadError::in_file(
+                path,
+                format!("arrays {} and {} have {} and {} tuples", a.name, b.name, a.tuples(), b.tuples()),
+            ));
+        }
+    }
+    if values < lines || (values - lines) % 2 != 0 || data.n_points() < values - lines {
+        return Err(ReadError::in_file(
+            path,
+            format!(
+                "{values} interaction values for {lines} lines and {} points: not VTKRecorder's layout (values = lines + 2 × crossing, points = bodies + 2 × crossing)",
+                data.n_points()
+            ),
+        ));
+    }
+    let crossing = (values - lines) / 2;
+    let bodies = data.n_points() - 2 * crossing;
+    rebuild(matcher, snap);
+    let h = *matcher.cell();
+    start_columns(out, snap.particles.radius.is_present());
+    let same = |i: usize, j: usize| -> bool {
+        let eq = |a: Option<&VtkArray>| {
+            a.map_or(true, |a| {
+                let c = a.components;
+                a.values[i * c..(i + 1) * c] == a.values[j * c..(j + 1) * c]
+            })
+        };
+        eq(fna) && eq(fta)
+    };
+    let find_pt = |pt: usize, what: &str| -> Result<Match, ReadError> {
+        let x = Vector::from(data.point(pt));
+        matcher.find(&x).ok_or_else(|| {
+            ReadError::in_file(
+                path,
+                format!("{what}: point {pt} ({}, {}, {}) is no sphere centre, nor a periodic image of one", x.x, x.y, x.z),
+            )
+        })
+    };
+    let mut value_rows: Vec<usize> = Vec::new();
+    let mut branches: Vec<Vector> = Vec::new();
+    let (mut k, mut l, mut c) = (0usize, 0usize, 0usize);
+    while k < values {
+        let is_pair = c < crossing && k + 1 < values && same(k, k + 1) && (fna.is_some() || fta.is_some());
+        let pair = if is_pair {
+            // ptA is an image of body 1 next to body 2, ptB one of body 2 next to body 1.
+            let a = find_pt(bodies + 2 * c, &format!("crossing interaction {c}"))?;
+            let b_img = find_pt(bodies + 2 * c + 1, &format!("crossing interaction {c}"))?;
+            // The touching pair is (ptA, body 2 as wrapped): body 2's wrapped image is ptB's
+            // row with no shift.
+            let b = Match { row: b_img.row, image: [0; 3] };
+            c += 1;
+            k += 2;
+            Pair { a, b }
+        } else {
+            if l == lines {
+                return Err(ReadError::in_file(
+                    path,
+                    format!("cannot align VTKRecorder's values with its lines: value {k} is left over after {lines} lines and {c} of {crossing} crossing interactions"),
+                ));
+            }
+            let cell = data.cell(l);
+            if cell.len() != 2 {
+                return Err(ReadError::in_file(path, format!("line {l} has {} points, expected 2", cell.len())));
+            }
+            if cell[0] >= bodies || cell[1] >= bodies {
+                return Err(ReadError::in_file(path, format!("line {l} names a point beyond the {bodies} bodies")));
+            }
+            let a = find_pt(cell[0], &format!("line {l}"))?;
+            let b = find_pt(cell[1], &format!("line {l}"))?;
+            l += 1;
+            value_rows.push(k);
+            k += 1;
+            Pair { a, b }
+        };
+        if is_pair {
+            value_rows.push(k - 2);
+        }
+        if pair.a.row == pair.b.row {
+            return Err(ReadError::in_file(path, format!("interaction at value {} joins sphere {} to itself", value_rows.last().unwrap_or(&0), snap.particles.id[pair.a.row])));
+        }
+        branches.push(push_pair(snap, &pair, &h, out));
+    }
+    if l != lines || c != crossing {
+        return Err(ReadError::in_file(
+            path,
+            format!("cannot align VTKRecorder's values with its lines: used {l} of {lines} lines and {c} of {crossing} crossing interactions"),
+        ));
+    }
+    if let Some(a) = fna {
+        if a.components != 1 {
+            return Err(ReadError::in_file(path, format!("array {} has {} components, expected 1", a.name, a.components)));
+        }
+        out.force_normal
+            .start()
+            .extend(value_rows.iter().zip(&branches).map(|(&k, b)| a.values[k] * b.normalize()));
+    } else {
+        warnings.push(format!("{}: no forceN array: normal forces are absent", path.display()));
+    }
+    if let Some(a) = fta {
+        warnings.push(format!(
+            "{}: {} holds |shearForce| per component, its sign is lost: tangential and total force are left absent (NaN downstream)",
+            path.display(),
+            a.name
+        ));
+    }
+    Ok(())
+}

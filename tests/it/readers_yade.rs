@@ -1,0 +1,360 @@
+//! YADE's files (fixtures/yade/, made by fixtures/yade/make_packing.py with YADE 2023.02a)
+//! read into the model and checked against YADE's own numbers in expected.json.
+
+use granavg_model::{Contacts, Matrix, Snapshot, Vector};
+use granavg_readers::vtk::{read_vtk, VtkData};
+use granavg_readers::yade::{
+    cell_from_vtk, interactions_from_exporter, interactions_from_recorder, read_text,
+    spheres_from_vtk, ImageMatcher, YadeNames,
+};
+use std::path::{Path, PathBuf};
+
+fn case(name: &str) -> PathBuf {
+    crate::support::repo().join("fixtures/yade").join(name)
+}
+
+fn file_with(dir: &Path, prefix: &str) -> PathBuf {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.file_name().unwrap().to_str().unwrap().starts_with(prefix))
+        .collect();
+    v.sort();
+    assert_eq!(v.len(), 1, "one file {prefix}* in {}", dir.display());
+    v.pop().unwrap()
+}
+
+struct Expected {
+    stress: Matrix,
+    volume: f64,
+    n_real: usize,
+    n_spheres: usize,
+    /// (id1, id2) → (force on id2, x2 − x1), full precision.
+    contacts: Vec<(u64, u64, Vector, Vector)>,
+}
+
+fn expected(dir: &Path) -> Expected {
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("expected.json")).unwrap()).unwrap();
+    let s = &j["getStress"];
+    let stress = Matrix::from_fn(|r, c| s[r][c].as_f64().unwrap());
+    let vec3 = |v: &serde_json::Value| Vector::from_fn(|k, _| v[k].as_f64().unwrap());
+    let contacts = j["contacts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["id1"].as_u64().unwrap(),
+                c["id2"].as_u64().unwrap(),
+                vec3(&c["force_on_id2"]),
+                vec3(&c["x2_minus_x1"]),
+            )
+        })
+        .collect();
+    Expected {
+        stress,
+        volume: j["cell_volume"].as_f64().unwrap(),
+        n_real: j["n_real_interactions"].as_u64().unwrap() as usize,
+        n_spheres: j["n_spheres"].as_u64().unwrap() as usize,
+        contacts,
+    }
+}
+
+/// Reads cell, spheres and interactions of one writer.
+fn read_state(dir: &Path, cell: &str, spheres: &str, intrs: &str, recorder: bool) -> (Snapshot, Vec<String>) {
+    let mut bytes = Vec::new();
+    let mut data = VtkData::default();
+    let names = YadeNames::default();
+    let mut snap = Snapshot::default();
+    let p = file_with(dir, cell);
+    read_vtk(&p, &mut bytes, &mut data).unwrap();
+    snap.sim_box = cell_from_vtk(&p, &data).unwrap();
+    let p = file_with(dir, spheres);
+    read_vtk(&p, &mut bytes, &mut data).unwrap();
+    spheres_from_vtk(&p, &data, &names, &mut snap).unwrap();
+    let p = file_with(dir, intrs);
+    read_vtk(&p, &mut bytes, &mut data).unwrap();
+    let mut warnings = Vec::new();
+    let mut m = ImageMatcher::default();
+    let mut contacts = Contacts::default();
+    if recorder {
+        interactions_from_recorder(&p, &data, &names, &snap, &mut m, &mut contacts, &mut warnings).unwrap();
+    } else {
+        interactions_from_exporter(&p, &data, &names, &snap, &mut m, &mut contacts, &mut warnings).unwrap();
+    }
+    snap.contacts = contacts;
+    snap.has_contacts = true;
+    (snap, warnings)
+}
+
+/// σ_ab = (1/V) Σ_c f1_a (x1 − x2)_b: the contract's −(1/V) Σ_p Σ_c f_a l_b summed over both
+/// particles of each contact (l = x_c − x_p), which no longer needs the contact point.
+fn virial(c: &Contacts, v: f64, force: impl Fn(usize) -> Vector) -> Matrix {
+    let b = c.branch.get().unwrap();
+    let mut s = Matrix::zeros();
+    for (i, l) in b.iter().enumerate() {
+        s += force(i) * l.transpose();
+    }
+    s / v
+}
+
+/// The largest error %g rounding (6 significant digits, relative error ≤ 5e-6 per written
+/// number) can put into σ: each force component and each of the two positions and the cell
+/// shift in each branch component.
+fn rounding_bound(snap: &Snapshot, v: f64) -> Matrix {
+    let c = &snap.contacts;
+    let (b, p1, p2) = (c.branch.get().unwrap(), c.pos1.get().unwrap(), c.pos2.get().unwrap());
+    let e = 5e-6;
+    let mut s = Matrix::zeros();
+    for i in 0..c.len() {
+        let f = c.total_force(i).unwrap();
+        let fa = f.abs();
+        let shift = (b[i] - (p1[i] - p2[i])).abs();
+        let dl = (p1[i].abs() + p2[i].abs() + shift) * e;
+        // The normal and tangential parts are rounded separately.
+        let df = (c.force_normal.get().unwrap()[i].abs() + c.force_tangential.get().unwrap()[i].abs()) * e;
+        s += df * b[i].abs().transpose() + fa * dl.transpose();
+    }
+    s / v
+}
+
+fn check_exporter_virial(name: &str) -> (Matrix, Matrix, Matrix) {
+    let dir = case(name);
+    let ex = expected(&dir);
+    let (snap, warnings) = read_state(&dir, "exp-periCell", "exp-spheres", "exp-intrs", false);
+    assert!(warnings.is_empty(), "{warnings:?}");
+    assert_eq!(snap.particles.len(), ex.n_spheres);
+    assert_eq!(snap.contacts.len(), ex.n_real, "one contact per real interaction");
+    let v = snap.sim_box.measure(granavg_model::Dimension::Three);
+    // The cell file is written with %g: its volume agrees to 3 × 5e-6.
+    assert!((v - ex.volume).abs() <= 1.5e-5 * ex.volume, "{v} vs {}", ex.volume);
+    let sigma = virial(&snap.contacts, ex.volume, |i| snap.contacts.total_force(i).unwrap());
+    let bound = rounding_bound(&snap, ex.volume);
+    for a in 0..3 {
+        for b in 0..3 {
+            let err = (sigma[(a, b)] + ex.stress[(a, b)]).abs();
+            assert!(
+                err <= bound[(a, b)],
+                "{name}: sigma_{a}{b} = {} vs -getStress = {}, |diff| {err} > rounding bound {}",
+                sigma[(a, b)],
+                -ex.stress[(a, b)],
+                bound[(a, b)]
+            );
+        }
+    }
+    // Contact by contact: ids, branch and force against YADE's full-precision numbers.
+    let c = &snap.contacts;
+    for i in 0..c.len() {
+        let granavg_model::Partner::Particle(id2) = c.partner[i] else { panic!() };
+        let (_, _, f2, d) = ex
+            .contacts
+            .iter()
+            .find(|e| e.0 == c.id1[i] && e.1 == id2)
+            .unwrap_or_else(|| panic!("contact {}-{id2} is one of YADE's", c.id1[i]));
+        let l = c.branch.get().unwrap()[i];
+        assert!((l + d).norm() <= 1e-5 * snap.sim_box.lengths().norm(), "branch = x1 - x2");
+        assert!((c.total_force(i).unwrap() + f2).norm() <= 1e-5 * f2.norm(), "force on id1 = -force on id2");
+    }
+    (sigma, ex.stress, bound)
+}
+
+#[test]
+fn vtkexporter_iso_whole_cell_virial_equals_minus_getstress() {
+    check_exporter_virial("iso");
+}
+
+#[test]
+fn vtkexporter_sheared_cell_pins_the_index_order_of_getstress() {
+    let (sigma, stress, bound) = check_exporter_virial("sheared");
+    // getStress is far from symmetric here (29.7 vs 18.9): comparing with the transpose
+    // fails, so the first index of getStress is the force index.
+    let err_t = (sigma[(0, 1)] + stress[(1, 0)]).abs();
+    assert!(err_t > 100.0 * bound[(0, 1)], "{err_t}");
+    assert!((stress[(0, 1)] - stress[(1, 0)]).abs() > 5.0);
+}
+
+#[test]
+fn vtkrecorder_intrs_are_realigned_and_carry_the_normal_virial() {
+    for name in ["iso", "sheared"] {
+        let dir = case(name);
+        let ex = expected(&dir);
+        let (snap, warnings) = read_state(&dir, "rec-pericell", "rec-spheres", "rec-intrs", true);
+        assert_eq!(snap.contacts.len(), ex.n_real, "{name}");
+        assert!(warnings.iter().any(|w| w.contains("absForceT") && w.contains("sign is lost")), "{warnings:?}");
+        assert!(snap.contacts.force_tangential.get().is_none());
+        assert!(snap.contacts.total_force(0).is_none(), "total force absent, NaN downstream");
+        // Normal part of YADE's virial from its own per-contact numbers: (f2·n) n ⊗ (x2 − x1).
+        let mut expect = Matrix::zeros();
+        for (_, _, f2, d) in &ex.contacts {
+            let n = d.normalize();
+            expect += (f2.dot(&n) * n) * d.transpose();
+        }
+        expect /= ex.volume;
+        let fnorm = snap.contacts.force_normal.get().unwrap();
+        let sigma_n = virial(&snap.contacts, ex.volume, |i| fnorm[i]);
+        // Points are Float32 (relative 6e-8); forceN is Float64: 1e-6 of the largest entry.
+        let scale = expect.abs().max();
+        for a in 0..3 {
+            for b in 0..3 {
+                assert!(
+                    (sigma_n[(a, b)] + expect[(a, b)]).abs() <= 1e-6 * scale,
+                    "{name}: normal sigma_{a}{b} {} vs {}",
+                    sigma_n[(a, b)],
+                    -expect[(a, b)]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn vtkrecorder_binary_zlib_equals_ascii() {
+    for name in ["iso", "sheared"] {
+        let dir = case(name);
+        let (a, _) = read_state(&dir, "rec-pericell", "rec-spheres", "rec-intrs", true);
+        let (b, _) = read_state(&dir, "rec-pericell", "recbin-spheres", "recbin-intrs", true);
+        assert_eq!(a.particles, b.particles, "{name}");
+        assert_eq!(a.contacts, b.contacts, "{name}");
+    }
+}
+
+#[test]
+fn vtkrecorder_spheres_agree_with_vtkio() {
+    let dir = case("iso");
+    let p = file_with(&dir, "rec-spheres");
+    let mut bytes = Vec::new();
+    let mut data = VtkData::default();
+    read_vtk(&p, &mut bytes, &mut data).unwrap();
+    let vtk = vtkio::Vtk::import(&p).expect("vtkio reads the spheres file");
+    let vtkio::model::DataSet::UnstructuredGrid { pieces, .. } = vtk.data else { panic!() };
+    let vtkio::model::Piece::Inline(piece) = &pieces[0] else { panic!() };
+    let pts: Vec<f64> = piece.points.cast_into::<f64>().unwrap();
+    assert_eq!(pts, data.points);
+    let radii = piece
+        .data
+        .point
+        .iter()
+        .find_map(|a| match a {
+            vtkio::model::Attribute::DataArray(d) if d.name == "radii" => d.data.cast_into::<f64>(),
+            _ => None,
+        })
+        .unwrap();
+    assert_eq!(radii, data.point_array("radii").unwrap().values);
+}
+
+#[test]
+fn text_exports_match_the_vtk_spheres() {
+    let dir = case("iso");
+    let ex = expected(&dir);
+    let (vtk, _) = read_state(&dir, "exp-periCell", "exp-spheres", "exp-intrs", false);
+    for f in ["text-x_y_z_r.txt", "text-id_x_y_z_r_matId.txt"] {
+        let p = dir.join(f);
+        let mut s = Snapshot::default();
+        read_text(&p, &std::fs::read_to_string(&p).unwrap(), &mut s).unwrap();
+        assert_eq!(s.particles.len(), ex.n_spheres, "{f}");
+        assert_eq!(s.particles.id, (0..ex.n_spheres as u64).collect::<Vec<_>>());
+        assert_eq!(s.particles.radius.get(), vtk.particles.radius.get(), "{f}");
+        // text writes state.pos unwrapped, VTKExporter wraps it: equal up to the cell.
+        let l = vtk.sim_box.lengths();
+        for (x, y) in s.particles.position.iter().zip(&vtk.particles.position) {
+            let d = vtk.sim_box.minimum_image(&(x - y));
+            assert!(d.norm() <= 1e-5 * l.norm(), "{f}: {x} vs {y}");
+        }
+        assert_eq!(s.particles.kind.is_present(), f.contains("matId"));
+    }
+}
+
+// ---- bad input: one exact error line each ----
+
+fn legacy_err(text: &str) -> String {
+    let mut d = VtkData::default();
+    granavg_readers::vtk::parse_legacy(Path::new("bad.vtk"), text, &mut d)
+        .unwrap_err()
+        .to_string()
+}
+
+const SPHERES: &str = "# vtk DataFile Version 3.0.\ncomment\nASCII\n\nDATASET POLYDATA\nPOINTS 2 double\n0 0 0\n1 0 0\n\nPOINT_DATA 2\nSCALARS radius double 1\nLOOKUP_TABLE default\n0.5\n0.5\n";
+
+#[test]
+fn legacy_vtk_bad_input_errors() {
+    assert_eq!(
+        legacy_err(&SPHERES.replace("1 0 0\n", "1 0\n")),
+        "bad.vtk:13: POINTS: value 6 of 6 is 'POINT_DATA', expected a finite number"
+    );
+    assert_eq!(legacy_err(&SPHERES[..SPHERES.len() - 4]), "bad.vtk:13: radius (line 11): file ends after 1 of 2 values");
+    assert_eq!(
+        legacy_err(&SPHERES.replace("\n0.5\n0.5", "\n0.5\nabc")),
+        "bad.vtk:14: radius: value 2 of 2 is 'abc', expected a finite number"
+    );
+    assert_eq!(
+        legacy_err(&SPHERES.replace("\n0.5\n0.5", "\n0.5\nnan")),
+        "bad.vtk:14: radius: value 2 of 2 is 'nan', expected a finite number"
+    );
+    assert_eq!(legacy_err("hello\n"), "bad.vtk:1: expected '# vtk DataFile Version ...', found 'hello'");
+    assert_eq!(
+        legacy_err(&SPHERES.replace("POINT_DATA 2", "POINT_DATA 3")),
+        "bad.vtk:10: POINT_DATA 3 does not match the 2 points"
+    );
+    assert_eq!(
+        legacy_err(&format!("{SPHERES}LINES 1 3\n2 0 7\n")),
+        "bad.vtk:16: LINES cell 0 names point 7, but there are 2 points"
+    );
+}
+
+#[test]
+fn exporter_interaction_naming_no_sphere_is_an_error() {
+    let mut d = VtkData::default();
+    let mut s = Snapshot::default();
+    granavg_readers::vtk::parse_legacy(Path::new("s.vtk"), SPHERES, &mut d).unwrap();
+    spheres_from_vtk(Path::new("s.vtk"), &d, &YadeNames::default(), &mut s).unwrap();
+    let intrs = "# vtk DataFile Version 3.0.\ncomment\nASCII\n\nDATASET POLYDATA\nPOINTS 2 double\n0 0 0\n0.9 0.3 0\nLINES 1 3\n2 0 1\n";
+    let mut di = VtkData::default();
+    granavg_readers::vtk::parse_legacy(Path::new("i.vtk"), intrs, &mut di).unwrap();
+    let e = interactions_from_exporter(
+        Path::new("i.vtk"),
+        &di,
+        &YadeNames::default(),
+        &s,
+        &mut ImageMatcher::default(),
+        &mut Contacts::default(),
+        &mut Vec::new(),
+    )
+    .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "i.vtk:8: interaction 0: endpoint (0.9, 0.3, 0) is no sphere centre, nor a periodic image of one"
+    );
+}
+
+#[test]
+fn spheres_without_radius_or_with_duplicate_ids_are_errors() {
+    let mut d = VtkData::default();
+    let mut s = Snapshot::default();
+    let t = SPHERES.replace("SCALARS radius", "SCALARS size");
+    granavg_readers::vtk::parse_legacy(Path::new("s.vtk"), &t, &mut d).unwrap();
+    assert_eq!(
+        spheres_from_vtk(Path::new("s.vtk"), &d, &YadeNames::default(), &mut s).unwrap_err().to_string(),
+        "s.vtk: no sphere radius array (expected one of radius, radii)"
+    );
+    let t = format!("{SPHERES}SCALARS id double 1\nLOOKUP_TABLE default\n4\n4\n");
+    granavg_readers::vtk::parse_legacy(Path::new("s.vtk"), &t, &mut d).unwrap();
+    assert_eq!(
+        spheres_from_vtk(Path::new("s.vtk"), &d, &YadeNames::default(), &mut s).unwrap_err().to_string(),
+        "s.vtk: duplicate sphere id 4"
+    );
+}
+
+#[test]
+fn text_bad_input_errors() {
+    let err = |t: &str| {
+        let mut s = Snapshot::default();
+        read_text(Path::new("t.txt"), t, &mut s).unwrap_err().to_string()
+    };
+    assert_eq!(err("#format x_y_z_r\n1\t2\t3\t0.5\n1\t2\t3\n"), "t.txt:3: row has 3 columns, x_y_z_r has 4");
+    assert_eq!(err("#format x_y_z_r\n1\t2\tx\t0.5\n"), "t.txt:2: column 3 is 'x', expected a finite number");
+    assert_eq!(err("#format x_y_z_r\n1\t2\t3\tinf\n"), "t.txt:2: column 4 is 'inf', expected a finite number");
+    assert_eq!(err("#format id_x_y_z_r_matId\n3\t0\t0\t0\t1\t0\n3\t1\t0\t0\t1\t0\n"), "t.txt: duplicate particle id 3");
+    assert_eq!(err("#format liggghts_in\n"), "t.txt:1: format 'liggghts_in' is not supported (expected x_y_z_r, x_y_z_r_matId, id_x_y_z_r_matId or x_y_z_r_attrs)");
+    assert_eq!(err("0 0 0 1\n"), "t.txt:1: expected '#format <name>', found '0 0 0 1'");
+}
