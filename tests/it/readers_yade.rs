@@ -184,7 +184,7 @@ fn vtkrecorder_intrs_are_realigned_and_carry_the_normal_virial() {
         assert!(warnings.iter().any(|w| w.contains("absForceT") && w.contains("sign is lost")), "{warnings:?}");
         assert!(snap.contacts.force_tangential.get().is_none());
         assert!(snap.contacts.total_force(0).is_none(), "total force absent, NaN downstream");
-        // Normal part of YADE's virial from its own per-contact numbers: (f2·n) n ⊗ (x2 − x1).
+        // Normal part of σ = −getStress from YADE's own per-contact numbers: (1/V) Σ (f2·n) n ⊗ (x2 − x1).
         let mut expect = Matrix::zeros();
         for (_, _, f2, d) in &ex.contacts {
             let n = d.normalize();
@@ -198,10 +198,10 @@ fn vtkrecorder_intrs_are_realigned_and_carry_the_normal_virial() {
         for a in 0..3 {
             for b in 0..3 {
                 assert!(
-                    (sigma_n[(a, b)] + expect[(a, b)]).abs() <= 1e-6 * scale,
+                    (sigma_n[(a, b)] - expect[(a, b)]).abs() <= 1e-6 * scale,
                     "{name}: normal sigma_{a}{b} {} vs {}",
                     sigma_n[(a, b)],
-                    -expect[(a, b)]
+                    expect[(a, b)]
                 );
             }
         }
@@ -229,14 +229,14 @@ fn vtkrecorder_spheres_agree_with_vtkio() {
     let vtk = vtkio::Vtk::import(&p).expect("vtkio reads the spheres file");
     let vtkio::model::DataSet::UnstructuredGrid { pieces, .. } = vtk.data else { panic!() };
     let vtkio::model::Piece::Inline(piece) = &pieces[0] else { panic!() };
-    let pts: Vec<f64> = piece.points.cast_into::<f64>().unwrap();
+    let pts: Vec<f64> = piece.points.clone().cast_into::<f64>().unwrap();
     assert_eq!(pts, data.points);
     let radii = piece
         .data
         .point
         .iter()
         .find_map(|a| match a {
-            vtkio::model::Attribute::DataArray(d) if d.name == "radii" => d.data.cast_into::<f64>(),
+            vtkio::model::Attribute::DataArray(d) if d.name == "radii" => d.data.clone().cast_into::<f64>(),
             _ => None,
         })
         .unwrap();
@@ -280,7 +280,7 @@ const SPHERES: &str = "# vtk DataFile Version 3.0.\ncomment\nASCII\n\nDATASET PO
 fn legacy_vtk_bad_input_errors() {
     assert_eq!(
         legacy_err(&SPHERES.replace("1 0 0\n", "1 0\n")),
-        "bad.vtk:13: POINTS: value 6 of 6 is 'POINT_DATA', expected a finite number"
+        "bad.vtk:10: POINTS: value 6 of 6 is 'POINT_DATA', expected a finite number"
     );
     assert_eq!(legacy_err(&SPHERES[..SPHERES.len() - 4]), "bad.vtk:13: radius (line 11): file ends after 1 of 2 values");
     assert_eq!(

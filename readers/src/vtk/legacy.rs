@@ -255,10 +255,14 @@ fn read_numbers(
     start_line: u64,
 ) -> Result<(), ReadError> {
     out.clear();
+    let mut last = start_line;
     for i in 0..n {
         match tok.next_token() {
             Some((t, l)) => match parse_finite(t) {
-                Some(v) => out.push(v),
+                Some(v) => {
+                    out.push(v);
+                    last = l;
+                }
                 None => {
                     return Err(ReadError::at_line(
                         path,
@@ -270,7 +274,7 @@ fn read_numbers(
             None => {
                 return Err(ReadError::at_line(
                     path,
-                    tok.line(),
+                    last,
                     format!("{what} (line {start_line}): file ends after {i} of {n} values"),
                 ))
             }

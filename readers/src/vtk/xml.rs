@@ -11,6 +11,63 @@ use crate::error::ReadError;
 use std::io::Read;
 use std::path::Path;
 
+/// The bytes after AppendedData's `_` marker.
+struct Appended<'a> {
+    data: &'a [u8],
+    base64: bool,
+}
+
+/// Base64 characters, skipping whitespace, decoded in units (each unit ends with its own
+/// padding, as VTK writes a header and its payload).
+#[derive(Clone)]
+struct Base64Chars<'a> {
+    src: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Base64Chars<'a> {
+    fn new(src: &'a [u8]) -> Self {
+        Base64Chars { src, pos: 0 }
+    }
+
+    fn next_char(&mut self) -> Option<u8> {
+        while let Some(&c) = self.src.get(self.pos) {
+            self.pos += 1;
+            if !c.is_ascii_whitespace() {
+                return Some(c);
+            }
+        }
+        None
+    }
+
+    /// Decodes one unit of `n` bytes (4·⌈n/3⌉ characters) into `out`.
+    fn decode(&mut self, n: usize, out: &mut Vec<u8>) -> Option<()> {
+        let val = |c: u8| -> Option<u32> {
+            Some(match c {
+                b'A'..=b'Z' => (c - b'A') as u32,
+                b'a'..=b'z' => (c - b'a') as u32 + 26,
+                b'0'..=b'9' => (c - b'0') as u32 + 52,
+                b'+' => 62,
+                b'/' => 63,
+                b'=' => 0,
+                _ => return None,
+            })
+        };
+        let mut left = n;
+        while left > 0 {
+            let mut g = 0u32;
+            for _ in 0..4 {
+                g = (g << 6) | val(self.next_char()?)?;
+            }
+            let bytes = [(g >> 16) as u8, (g >> 8) as u8, g as u8];
+            let k = left.min(3);
+            out.extend_from_slice(&bytes[..k]);
+            left -= k;
+        }
+        Some(())
+    }
+}
+
 #[derive(Default)]
 struct ArrayTag {
     ty: String,
@@ -32,18 +89,18 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
     let header_end = appended_at.unwrap_or(bytes.len());
     let header = std::str::from_utf8(&bytes[..header_end])
         .map_err(|e| err(format!("XML header is not UTF-8 (byte {})", e.valid_up_to())))?;
-    let raw: Option<&[u8]> = match appended_at {
+    let raw: Option<Appended> = match appended_at {
         Some(a) => {
             let rest = &bytes[a..];
             let gt = find(rest, b">").ok_or_else(|| err("unterminated <AppendedData> tag".into()))?;
             let tag = std::str::from_utf8(&rest[..gt]).unwrap_or("");
-            if let Some(enc) = attr(tag, "encoding") {
-                if enc != "raw" {
-                    return Err(err(format!("AppendedData encoding '{enc}' is not supported (expected raw)")));
-                }
-            }
+            let base64 = match attr(tag, "encoding") {
+                None | Some("raw") => false,
+                Some("base64") => true,
+                Some(enc) => return Err(err(format!("AppendedData encoding '{enc}' is not supported (expected raw or base64)"))),
+            };
             let us = find(&rest[gt..], b"_").ok_or_else(|| err("AppendedData has no '_' marker".into()))?;
-            Some(&rest[gt + us + 1..])
+            Some(Appended { data: &rest[gt + us + 1..], base64 })
         }
         None => None,
     };
@@ -90,7 +147,7 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
             }
             if name == "DataArray" && !stack.iter().any(|s| s == "DataArray") {
                 if let Some(a) = current.take() {
-                    finish_array(path, a, raw, little_endian, header_u64, compressed, out, &mut conn, &mut offs, &mut scratch)?;
+                    finish_array(path, a, raw.as_ref(), little_endian, header_u64, compressed, out, &mut conn, &mut offs, &mut scratch)?;
                 }
             }
             continue;
@@ -134,7 +191,7 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
                     text: String::new(),
                 };
                 if self_closing {
-                    finish_array(path, a, raw, little_endian, header_u64, compressed, out, &mut conn, &mut offs, &mut scratch)?;
+                    finish_array(path, a, raw.as_ref(), little_endian, header_u64, compressed, out, &mut conn, &mut offs, &mut scratch)?;
                 } else {
                     current = Some(a);
                 }
@@ -163,7 +220,7 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
 fn finish_array(
     path: &Path,
     a: ArrayTag,
-    raw: Option<&[u8]>,
+    raw: Option<&Appended>,
     little_endian: bool,
     header_u64: bool,
     compressed: bool,
@@ -234,7 +291,7 @@ fn finish_array(
 fn decode(
     path: &Path,
     a: &ArrayTag,
-    raw: Option<&[u8]>,
+    raw: Option<&Appended>,
     little_endian: bool,
     header_u64: bool,
     compressed: bool,
@@ -259,12 +316,19 @@ fn decode(
             }
             Ok(())
         }
-        "appended" => {
-            let raw = raw.ok_or_else(|| err("format appended but the file has no AppendedData".into()))?;
-            let off = a.offset.ok_or_else(|| err("format appended without an offset".into()))?;
-            let data = raw.get(off..).ok_or_else(|| err(format!("offset {off} is beyond the appended data")))?;
+        "appended" | "binary" => {
             let hs = if header_u64 { 8 } else { 4 };
-            let read_uint = |b: &[u8], i: usize| -> Option<usize> {
+            let truncated = || err("binary data is truncated".into());
+            // Where the array's bytes (raw) or base64 characters begin.
+            let (src, base64): (&[u8], bool) = if a.format == "binary" {
+                (a.text.as_bytes(), true)
+            } else {
+                let raw = raw.ok_or_else(|| err("format appended but the file has no AppendedData".into()))?;
+                let off = a.offset.ok_or_else(|| err("format appended without an offset".into()))?;
+                let src = raw.data.get(off..).ok_or_else(|| err(format!("offset {off} is beyond the appended data")))?;
+                (src, raw.base64)
+            };
+            let uint = |b: &[u8], i: usize| -> Option<usize> {
                 let s = b.get(i * hs..(i + 1) * hs)?;
                 let v = if hs == 8 {
                     let a: [u8; 8] = s.try_into().ok()?;
@@ -275,34 +339,81 @@ fn decode(
                 };
                 usize::try_from(v).ok()
             };
-            let truncated = || err("appended data is truncated".into());
-            scratch.clear();
-            if compressed {
-                let nb = read_uint(data, 0).ok_or_else(truncated)?;
-                let bs = read_uint(data, 1).ok_or_else(truncated)?;
-                let last = read_uint(data, 2).ok_or_else(truncated)?;
+            // The header (block table, or byte count) and then the payload. In base64 VTK
+            // encodes the header and the payload separately, each with its own padding.
+            let mut header: Vec<u8> = Vec::new();
+            let body: Vec<u8>;
+            let body_raw: &[u8];
+            let mut chars = Base64Chars::new(src);
+            let header_len = if compressed {
+                if base64 {
+                    // 3 ints are 12 or 24 bytes: whole base64 groups, so they decode alone.
+                    let mut first = chars.clone();
+                    first.decode(3 * hs, &mut header).ok_or_else(truncated)?;
+                } else {
+                    header.extend_from_slice(src.get(..3 * hs).ok_or_else(truncated)?);
+                }
+                let nb = uint(&header, 0).ok_or_else(truncated)?;
                 // The block table must be in the file before anything is sized from it.
-                if nb.checked_add(3).and_then(|n| n.checked_mul(hs)).map_or(true, |n| n > data.len()) {
+                let len = nb.checked_add(3).and_then(|n| n.checked_mul(hs)).ok_or_else(truncated)?;
+                if len > src.len() {
                     return Err(truncated());
                 }
-                let mut at = (3 + nb) * hs;
+                len
+            } else {
+                hs
+            };
+            header.clear();
+            if base64 {
+                chars.decode(header_len, &mut header).ok_or_else(truncated)?;
+            } else {
+                header.extend_from_slice(src.get(..header_len).ok_or_else(truncated)?);
+            }
+            let payload_len = if compressed {
+                let nb = uint(&header, 0).ok_or_else(truncated)?;
+                let mut total = 0usize;
                 for b in 0..nb {
-                    let cs = read_uint(data, 3 + b).ok_or_else(truncated)?;
-                    let block = data.get(at..at.checked_add(cs).ok_or_else(truncated)?).ok_or_else(truncated)?;
+                    total = total.checked_add(uint(&header, 3 + b).ok_or_else(truncated)?).ok_or_else(truncated)?;
+                }
+                total
+            } else {
+                uint(&header, 0).ok_or_else(truncated)?
+            };
+            if base64 {
+                if payload_len / 3 * 4 > src.len() {
+                    return Err(truncated());
+                }
+                let mut b = Vec::new();
+                chars.decode(payload_len, &mut b).ok_or_else(truncated)?;
+                body = b;
+                body_raw = &body;
+            } else {
+                body_raw = src
+                    .get(header_len..header_len.checked_add(payload_len).ok_or_else(truncated)?)
+                    .ok_or_else(truncated)?;
+            }
+            scratch.clear();
+            if compressed {
+                let nb = uint(&header, 0).ok_or_else(truncated)?;
+                let bs = uint(&header, 1).ok_or_else(truncated)?;
+                let last = uint(&header, 2).ok_or_else(truncated)?;
+                let mut at = 0usize;
+                for b in 0..nb {
+                    let cs = uint(&header, 3 + b).ok_or_else(truncated)?;
+                    let block = body_raw.get(at..at + cs).ok_or_else(truncated)?;
                     let before = scratch.len();
+                    let want = if b + 1 == nb && last != 0 { last } else { bs };
                     flate2::read::ZlibDecoder::new(block)
+                        .take(want as u64 + 1)
                         .read_to_end(scratch)
                         .map_err(|e| err(format!("zlib block {b}: {e}")))?;
-                    let want = if b + 1 == nb && last != 0 { last } else { bs };
                     if scratch.len() - before != want {
                         return Err(err(format!("zlib block {b} holds {} bytes, expected {want}", scratch.len() - before)));
                     }
                     at += cs;
                 }
             } else {
-                let n = read_uint(data, 0).ok_or_else(truncated)?;
-                let body = data.get(hs..hs.checked_add(n).ok_or_else(truncated)?).ok_or_else(truncated)?;
-                scratch.extend_from_slice(body);
+                scratch.extend_from_slice(body_raw);
             }
             if scratch.len() % width != 0 {
                 return Err(err(format!("{} bytes are not a whole number of {}", scratch.len(), a.ty)));

@@ -37,21 +37,25 @@ struct Pair {
     b: Match,
 }
 
-/// Fills the common columns of one contact between matched spheres `a` and `b`.
-fn push_pair(snap: &Snapshot, pair: &Pair, h: &granavg_model::Matrix, out: &mut Contacts) -> Vector {
+/// The branch `x1 − x2` of matched images `a` and `b`.
+fn image_branch(snap: &Snapshot, pair: &Pair, h: &granavg_model::Matrix) -> Vector {
     let p = &snap.particles;
     let img = |m: &Match| {
         p.position[m.row] + h * Vector::new(m.image[0] as f64, m.image[1] as f64, m.image[2] as f64)
     };
-    let x1 = img(&pair.a);
-    let x2 = img(&pair.b);
-    let branch = x1 - x2;
+    img(&pair.a) - img(&pair.b)
+}
+
+/// Fills the common columns of one contact between spheres of rows `pair.a.row`,
+/// `pair.b.row` with branch `x1 − x2`.
+fn push_pair(snap: &Snapshot, pair: &Pair, branch: Vector, periodic: bool, out: &mut Contacts) -> Vector {
+    let p = &snap.particles;
     out.id1.push(p.id[pair.a.row]);
     out.partner.push(Partner::Particle(p.id[pair.b.row]));
     out.branch.push(branch);
     out.pos1.push(p.position[pair.a.row]);
     out.pos2.push(p.position[pair.b.row]);
-    out.periodic.push(pair.a.image != pair.b.image);
+    out.periodic.push(periodic);
     if let Some(r) = p.radius.get() {
         out.overlap.push(r[pair.a.row] + r[pair.b.row] - branch.norm());
     }
@@ -147,7 +151,9 @@ pub fn interactions_from_exporter(
                 format!("interaction {c}: both endpoints are sphere {}", snap.particles.id[pair.a.row]),
             ));
         }
-        branches.push(push_pair(snap, &pair, &h, out));
+        let branch = image_branch(snap, &pair, &h);
+        let periodic = pair.a.image != pair.b.image;
+        branches.push(push_pair(snap, &pair, branch, periodic, out));
     }
     fill_forces(path, fnv, ftv, ftot, &branches, names, data, out, warnings)
 }
@@ -293,12 +299,11 @@ pub fn interactions_from_recorder(
     while k < values {
         let is_pair = c < crossing && k + 1 < values && same(k, k + 1) && (fna.is_some() || fta.is_some());
         let pair = if is_pair {
-            // ptA is an image of body 1 next to body 2, ptB one of body 2 next to body 1.
+            // The two extra points are images of body 1 and body 2 (which images depends on
+            // YADE's wrap bookkeeping and is not always the touching one, so only their rows
+            // are used; the branch is the minimum image).
             let a = find_pt(bodies + 2 * c, &format!("crossing interaction {c}"))?;
-            let b_img = find_pt(bodies + 2 * c + 1, &format!("crossing interaction {c}"))?;
-            // The touching pair is (ptA, body 2 as wrapped): body 2's wrapped image is ptB's
-            // row with no shift.
-            let b = Match { row: b_img.row, image: [0; 3] };
+            let b = find_pt(bodies + 2 * c + 1, &format!("crossing interaction {c}"))?;
             c += 1;
             k += 2;
             Pair { a, b }
@@ -329,7 +334,13 @@ pub fn interactions_from_recorder(
         if pair.a.row == pair.b.row {
             return Err(ReadError::in_file(path, format!("interaction at value {} joins sphere {} to itself", value_rows.last().unwrap_or(&0), snap.particles.id[pair.a.row])));
         }
-        branches.push(push_pair(snap, &pair, &h, out));
+        let p = &snap.particles.position;
+        let (branch, periodic) = if is_pair {
+            (snap.sim_box.minimum_image(&(p[pair.a.row] - p[pair.b.row])), true)
+        } else {
+            (image_branch(snap, &pair, &h), pair.a.image != pair.b.image)
+        };
+        branches.push(push_pair(snap, &pair, branch, periodic, out));
     }
     if l != lines || c != crossing {
         return Err(ReadError::in_file(
