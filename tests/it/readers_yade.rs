@@ -62,7 +62,13 @@ fn expected(dir: &Path) -> Expected {
 }
 
 /// Reads cell, spheres and interactions of one writer.
-fn read_state(dir: &Path, cell: &str, spheres: &str, intrs: &str, recorder: bool) -> (Snapshot, Vec<String>) {
+fn read_state(
+    dir: &Path,
+    cell: &str,
+    spheres: &str,
+    intrs: &str,
+    recorder: bool,
+) -> (Snapshot, Vec<String>) {
     let mut bytes = Vec::new();
     let mut data = VtkData::default();
     let names = YadeNames::default();
@@ -79,9 +85,27 @@ fn read_state(dir: &Path, cell: &str, spheres: &str, intrs: &str, recorder: bool
     let mut m = ImageMatcher::default();
     let mut contacts = Contacts::default();
     if recorder {
-        interactions_from_recorder(&p, &data, &names, &snap, &mut m, &mut contacts, &mut warnings).unwrap();
+        interactions_from_recorder(
+            &p,
+            &data,
+            &names,
+            &snap,
+            &mut m,
+            &mut contacts,
+            &mut warnings,
+        )
+        .unwrap();
     } else {
-        interactions_from_exporter(&p, &data, &names, &snap, &mut m, &mut contacts, &mut warnings).unwrap();
+        interactions_from_exporter(
+            &p,
+            &data,
+            &names,
+            &snap,
+            &mut m,
+            &mut contacts,
+            &mut warnings,
+        )
+        .unwrap();
     }
     snap.contacts = contacts;
     snap.has_contacts = true;
@@ -104,7 +128,11 @@ fn virial(c: &Contacts, v: f64, force: impl Fn(usize) -> Vector) -> Matrix {
 /// shift in each branch component.
 fn rounding_bound(snap: &Snapshot, v: f64) -> Matrix {
     let c = &snap.contacts;
-    let (b, p1, p2) = (c.branch.get().unwrap(), c.pos1.get().unwrap(), c.pos2.get().unwrap());
+    let (b, p1, p2) = (
+        c.branch.get().unwrap(),
+        c.pos1.get().unwrap(),
+        c.pos2.get().unwrap(),
+    );
     let e = 5e-6;
     let mut s = Matrix::zeros();
     for i in 0..c.len() {
@@ -113,7 +141,9 @@ fn rounding_bound(snap: &Snapshot, v: f64) -> Matrix {
         let shift = (b[i] - (p1[i] - p2[i])).abs();
         let dl = (p1[i].abs() + p2[i].abs() + shift) * e;
         // The normal and tangential parts are rounded separately.
-        let df = (c.force_normal.get().unwrap()[i].abs() + c.force_tangential.get().unwrap()[i].abs()) * e;
+        let df = (c.force_normal.get().unwrap()[i].abs()
+            + c.force_tangential.get().unwrap()[i].abs())
+            * e;
         s += df * b[i].abs().transpose() + fa * dl.transpose();
     }
     s / v
@@ -125,11 +155,21 @@ fn check_exporter_virial(name: &str) -> (Matrix, Matrix, Matrix) {
     let (snap, warnings) = read_state(&dir, "exp-periCell", "exp-spheres", "exp-intrs", false);
     assert!(warnings.is_empty(), "{warnings:?}");
     assert_eq!(snap.particles.len(), ex.n_spheres);
-    assert_eq!(snap.contacts.len(), ex.n_real, "one contact per real interaction");
+    assert_eq!(
+        snap.contacts.len(),
+        ex.n_real,
+        "one contact per real interaction"
+    );
     let v = snap.sim_box.measure(granavg_model::Dimension::Three);
     // The cell file is written with %g: its volume agrees to 3 × 5e-6.
-    assert!((v - ex.volume).abs() <= 1.5e-5 * ex.volume, "{v} vs {}", ex.volume);
-    let sigma = virial(&snap.contacts, ex.volume, |i| snap.contacts.total_force(i).unwrap());
+    assert!(
+        (v - ex.volume).abs() <= 1.5e-5 * ex.volume,
+        "{v} vs {}",
+        ex.volume
+    );
+    let sigma = virial(&snap.contacts, ex.volume, |i| {
+        snap.contacts.total_force(i).unwrap()
+    });
     let bound = rounding_bound(&snap, ex.volume);
     for a in 0..3 {
         for b in 0..3 {
@@ -146,15 +186,23 @@ fn check_exporter_virial(name: &str) -> (Matrix, Matrix, Matrix) {
     // Contact by contact: ids, branch and force against YADE's full-precision numbers.
     let c = &snap.contacts;
     for i in 0..c.len() {
-        let granavg_model::Partner::Particle(id2) = c.partner[i] else { panic!() };
+        let granavg_model::Partner::Particle(id2) = c.partner[i] else {
+            panic!()
+        };
         let (_, _, f2, d) = ex
             .contacts
             .iter()
             .find(|e| e.0 == c.id1[i] && e.1 == id2)
             .unwrap_or_else(|| panic!("contact {}-{id2} is one of YADE's", c.id1[i]));
         let l = c.branch.get().unwrap()[i];
-        assert!((l + d).norm() <= 1e-5 * snap.sim_box.lengths().norm(), "branch = x1 - x2");
-        assert!((c.total_force(i).unwrap() + f2).norm() <= 1e-5 * f2.norm(), "force on id1 = -force on id2");
+        assert!(
+            (l + d).norm() <= 1e-5 * snap.sim_box.lengths().norm(),
+            "branch = x1 - x2"
+        );
+        assert!(
+            (c.total_force(i).unwrap() + f2).norm() <= 1e-5 * f2.norm(),
+            "force on id1 = -force on id2"
+        );
     }
     (sigma, ex.stress, bound)
 }
@@ -181,9 +229,17 @@ fn vtkrecorder_intrs_are_realigned_and_carry_the_normal_virial() {
         let ex = expected(&dir);
         let (snap, warnings) = read_state(&dir, "rec-pericell", "rec-spheres", "rec-intrs", true);
         assert_eq!(snap.contacts.len(), ex.n_real, "{name}");
-        assert!(warnings.iter().any(|w| w.contains("absForceT") && w.contains("sign is lost")), "{warnings:?}");
+        assert!(
+            warnings
+                .iter()
+                .any(|w| w.contains("absForceT") && w.contains("sign is lost")),
+            "{warnings:?}"
+        );
         assert!(snap.contacts.force_tangential.get().is_none());
-        assert!(snap.contacts.total_force(0).is_none(), "total force absent, NaN downstream");
+        assert!(
+            snap.contacts.total_force(0).is_none(),
+            "total force absent, NaN downstream"
+        );
         // Normal part of σ = −getStress from YADE's own per-contact numbers: (1/V) Σ (f2·n) n ⊗ (x2 − x1).
         let mut expect = Matrix::zeros();
         for (_, _, f2, d) in &ex.contacts {
@@ -227,8 +283,12 @@ fn vtkrecorder_spheres_agree_with_vtkio() {
     let mut data = VtkData::default();
     read_vtk(&p, &mut bytes, &mut data).unwrap();
     let vtk = vtkio::Vtk::import(&p).expect("vtkio reads the spheres file");
-    let vtkio::model::DataSet::UnstructuredGrid { pieces, .. } = vtk.data else { panic!() };
-    let vtkio::model::Piece::Inline(piece) = &pieces[0] else { panic!() };
+    let vtkio::model::DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
+        panic!()
+    };
+    let vtkio::model::Piece::Inline(piece) = &pieces[0] else {
+        panic!()
+    };
     let pts: Vec<f64> = piece.points.clone().cast_into::<f64>().unwrap();
     assert_eq!(pts, data.points);
     let radii = piece
@@ -236,7 +296,9 @@ fn vtkrecorder_spheres_agree_with_vtkio() {
         .point
         .iter()
         .find_map(|a| match a {
-            vtkio::model::Attribute::DataArray(d) if d.name == "radii" => d.data.clone().cast_into::<f64>(),
+            vtkio::model::Attribute::DataArray(d) if d.name == "radii" => {
+                d.data.clone().cast_into::<f64>()
+            }
             _ => None,
         })
         .unwrap();
@@ -282,7 +344,10 @@ fn legacy_vtk_bad_input_errors() {
         legacy_err(&SPHERES.replace("1 0 0\n", "1 0\n")),
         "bad.vtk:10: POINTS: value 6 of 6 is 'POINT_DATA', expected a finite number"
     );
-    assert_eq!(legacy_err(&SPHERES[..SPHERES.len() - 4]), "bad.vtk:13: radius (line 11): file ends after 1 of 2 values");
+    assert_eq!(
+        legacy_err(&SPHERES[..SPHERES.len() - 4]),
+        "bad.vtk:13: radius (line 11): file ends after 1 of 2 values"
+    );
     assert_eq!(
         legacy_err(&SPHERES.replace("\n0.5\n0.5", "\n0.5\nabc")),
         "bad.vtk:14: radius: value 2 of 2 is 'abc', expected a finite number"
@@ -291,7 +356,10 @@ fn legacy_vtk_bad_input_errors() {
         legacy_err(&SPHERES.replace("\n0.5\n0.5", "\n0.5\nnan")),
         "bad.vtk:14: radius: value 2 of 2 is 'nan', expected a finite number"
     );
-    assert_eq!(legacy_err("hello\n"), "bad.vtk:1: expected '# vtk DataFile Version ...', found 'hello'");
+    assert_eq!(
+        legacy_err("hello\n"),
+        "bad.vtk:1: expected '# vtk DataFile Version ...', found 'hello'"
+    );
     assert_eq!(
         legacy_err(&SPHERES.replace("POINT_DATA 2", "POINT_DATA 3")),
         "bad.vtk:10: POINT_DATA 3 does not match the 2 points"
@@ -334,13 +402,17 @@ fn spheres_without_radius_or_with_duplicate_ids_are_errors() {
     let t = SPHERES.replace("SCALARS radius", "SCALARS size");
     granavg_readers::vtk::parse_legacy(Path::new("s.vtk"), &t, &mut d).unwrap();
     assert_eq!(
-        spheres_from_vtk(Path::new("s.vtk"), &d, &YadeNames::default(), &mut s).unwrap_err().to_string(),
+        spheres_from_vtk(Path::new("s.vtk"), &d, &YadeNames::default(), &mut s)
+            .unwrap_err()
+            .to_string(),
         "s.vtk: no sphere radius array (expected one of radius, radii)"
     );
     let t = format!("{SPHERES}SCALARS id double 1\nLOOKUP_TABLE default\n4\n4\n");
     granavg_readers::vtk::parse_legacy(Path::new("s.vtk"), &t, &mut d).unwrap();
     assert_eq!(
-        spheres_from_vtk(Path::new("s.vtk"), &d, &YadeNames::default(), &mut s).unwrap_err().to_string(),
+        spheres_from_vtk(Path::new("s.vtk"), &d, &YadeNames::default(), &mut s)
+            .unwrap_err()
+            .to_string(),
         "s.vtk: duplicate sphere id 4"
     );
 }
@@ -349,12 +421,29 @@ fn spheres_without_radius_or_with_duplicate_ids_are_errors() {
 fn text_bad_input_errors() {
     let err = |t: &str| {
         let mut s = Snapshot::default();
-        read_text(Path::new("t.txt"), t, &mut s).unwrap_err().to_string()
+        read_text(Path::new("t.txt"), t, &mut s)
+            .unwrap_err()
+            .to_string()
     };
-    assert_eq!(err("#format x_y_z_r\n1\t2\t3\t0.5\n1\t2\t3\n"), "t.txt:3: row has 3 columns, x_y_z_r has 4");
-    assert_eq!(err("#format x_y_z_r\n1\t2\tx\t0.5\n"), "t.txt:2: column 3 is 'x', expected a finite number");
-    assert_eq!(err("#format x_y_z_r\n1\t2\t3\tinf\n"), "t.txt:2: column 4 is 'inf', expected a finite number");
-    assert_eq!(err("#format id_x_y_z_r_matId\n3\t0\t0\t0\t1\t0\n3\t1\t0\t0\t1\t0\n"), "t.txt: duplicate particle id 3");
+    assert_eq!(
+        err("#format x_y_z_r\n1\t2\t3\t0.5\n1\t2\t3\n"),
+        "t.txt:3: row has 3 columns, x_y_z_r has 4"
+    );
+    assert_eq!(
+        err("#format x_y_z_r\n1\t2\tx\t0.5\n"),
+        "t.txt:2: column 3 is 'x', expected a finite number"
+    );
+    assert_eq!(
+        err("#format x_y_z_r\n1\t2\t3\tinf\n"),
+        "t.txt:2: column 4 is 'inf', expected a finite number"
+    );
+    assert_eq!(
+        err("#format id_x_y_z_r_matId\n3\t0\t0\t0\t1\t0\n3\t1\t0\t0\t1\t0\n"),
+        "t.txt: duplicate particle id 3"
+    );
     assert_eq!(err("#format liggghts_in\n"), "t.txt:1: format 'liggghts_in' is not supported (expected x_y_z_r, x_y_z_r_matId, id_x_y_z_r_matId or x_y_z_r_attrs)");
-    assert_eq!(err("0 0 0 1\n"), "t.txt:1: expected '#format <name>', found '0 0 0 1'");
+    assert_eq!(
+        err("0 0 0 1\n"),
+        "t.txt:1: expected '#format <name>', found '0 0 0 1'"
+    );
 }

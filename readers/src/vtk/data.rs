@@ -15,11 +15,7 @@ pub struct VtkArray {
 impl VtkArray {
     /// Number of tuples.
     pub fn tuples(&self) -> usize {
-        if self.components == 0 {
-            0
-        } else {
-            self.values.len() / self.components
-        }
+        self.values.len().checked_div(self.components).unwrap_or(0)
     }
 
     /// Tuple `i` as a 3-vector (first three components).
@@ -93,7 +89,11 @@ impl VtkData {
 
     /// Point `i`.
     pub fn point(&self, i: usize) -> [f64; 3] {
-        [self.points[3 * i], self.points[3 * i + 1], self.points[3 * i + 2]]
+        [
+            self.points[3 * i],
+            self.points[3 * i + 1],
+            self.points[3 * i + 2],
+        ]
     }
 
     /// The point indices of cell `c`.

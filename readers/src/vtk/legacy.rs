@@ -19,7 +19,10 @@ pub fn parse_legacy(path: &Path, text: &str, out: &mut VtkData) -> Result<(), Re
     if !first.starts_with("# vtk DataFile") {
         return Err(err(
             1,
-            format!("expected '# vtk DataFile Version ...', found '{}'", clip(first)),
+            format!(
+                "expected '# vtk DataFile Version ...', found '{}'",
+                clip(first)
+            ),
         ));
     }
     let mut tok = Tokens::new(text);
@@ -28,7 +31,10 @@ pub fn parse_legacy(path: &Path, text: &str, out: &mut VtkData) -> Result<(), Re
     match tok.next_token() {
         Some((t, _)) if t.eq_ignore_ascii_case("ASCII") => {}
         Some((t, l)) if t.eq_ignore_ascii_case("BINARY") => {
-            return Err(err(l, "binary legacy VTK is not supported (expected ASCII)".into()))
+            return Err(err(
+                l,
+                "binary legacy VTK is not supported (expected ASCII)".into(),
+            ))
         }
         Some((t, l)) => return Err(err(l, format!("expected ASCII, found '{}'", clip(t)))),
         None => return Err(err(tok.line(), "file ends before the ASCII line".into())),
@@ -70,11 +76,14 @@ pub fn parse_legacy(path: &Path, text: &str, out: &mut VtkData) -> Result<(), Re
                         ));
                     }
                     for _ in 0..m {
-                        let (p, l) = int_token(&mut tok, path, &format!("{k} cell {c}: a point index"))?;
+                        let (p, l) =
+                            int_token(&mut tok, path, &format!("{k} cell {c}: a point index"))?;
                         if p >= npts {
                             return Err(err(
                                 l,
-                                format!("{k} cell {c} names point {p}, but there are {npts} points"),
+                                format!(
+                                    "{k} cell {c} names point {p}, but there are {npts} points"
+                                ),
                             ));
                         }
                         out.connectivity.push(p);
@@ -97,7 +106,11 @@ pub fn parse_legacy(path: &Path, text: &str, out: &mut VtkData) -> Result<(), Re
             "POINT_DATA" | "CELL_DATA" => {
                 let n = count(&mut tok, path, &k)?;
                 let is_point = k == "POINT_DATA";
-                let expected = if is_point { out.n_points() } else { out.n_cells() };
+                let expected = if is_point {
+                    out.n_points()
+                } else {
+                    out.n_cells()
+                };
                 if n != expected {
                     return Err(err(
                         line,
@@ -110,9 +123,8 @@ pub fn parse_legacy(path: &Path, text: &str, out: &mut VtkData) -> Result<(), Re
                 section = Some((is_point, n));
             }
             "SCALARS" | "VECTORS" | "NORMALS" | "TENSORS" => {
-                let (is_point, n) = section.ok_or_else(|| {
-                    err(line, format!("{k} before POINT_DATA or CELL_DATA"))
-                })?;
+                let (is_point, n) = section
+                    .ok_or_else(|| err(line, format!("{k} before POINT_DATA or CELL_DATA")))?;
                 let (name, _) = expect(&mut tok, path, &format!("a name after {k}"))?;
                 let name = name.to_string();
                 let _ty = expect(&mut tok, path, &format!("a data type after {k} {name}"))?;
@@ -127,12 +139,13 @@ pub fn parse_legacy(path: &Path, text: &str, out: &mut VtkData) -> Result<(), Re
                     if !rest.is_empty() {
                         comps = match rest.parse::<usize>() {
                             Ok(c) if (1..=4).contains(&c) => c,
-                            _ => {
-                                return Err(err(
-                                    line,
-                                    format!("SCALARS {name}: expected a component count 1..4, found '{}'", clip(rest)),
-                                ))
-                            }
+                            _ => return Err(err(
+                                line,
+                                format!(
+                                    "SCALARS {name}: expected a component count 1..4, found '{}'",
+                                    clip(rest)
+                                ),
+                            )),
                         };
                     }
                     let mut peek = tok.clone();
@@ -210,13 +223,20 @@ pub fn parse_legacy(path: &Path, text: &str, out: &mut VtkData) -> Result<(), Re
             _ => {
                 return Err(err(
                     line,
-                    format!("unexpected '{}' (expected a VTK section keyword)", clip(key)),
+                    format!(
+                        "unexpected '{}' (expected a VTK section keyword)",
+                        clip(key)
+                    ),
                 ))
             }
         }
     }
     if out.points_line == 0 {
-        return Err(ReadError::at_line(path, tok.line(), "file ends without a POINTS section"));
+        return Err(ReadError::at_line(
+            path,
+            tok.line(),
+            "file ends without a POINTS section",
+        ));
     }
     Ok(())
 }
@@ -236,9 +256,16 @@ fn expect<'a>(tok: &mut Tokens<'a>, path: &Path, what: &str) -> Result<(&'a str,
 
 fn int_token(tok: &mut Tokens<'_>, path: &Path, what: &str) -> Result<(usize, u64), ReadError> {
     let (t, l) = expect(tok, path, what)?;
-    t.parse::<usize>()
-        .map(|v| (v, l))
-        .map_err(|_| ReadError::at_line(path, l, format!("{what}: expected a non-negative integer, found '{}'", clip(t))))
+    t.parse::<usize>().map(|v| (v, l)).map_err(|_| {
+        ReadError::at_line(
+            path,
+            l,
+            format!(
+                "{what}: expected a non-negative integer, found '{}'",
+                clip(t)
+            ),
+        )
+    })
 }
 
 fn count(tok: &mut Tokens<'_>, path: &Path, what: &str) -> Result<usize, ReadError> {
@@ -267,7 +294,11 @@ fn read_numbers(
                     return Err(ReadError::at_line(
                         path,
                         l,
-                        format!("{what}: value {} of {n} is '{}', expected a finite number", i + 1, clip(t)),
+                        format!(
+                            "{what}: value {} of {n} is '{}', expected a finite number",
+                            i + 1,
+                            clip(t)
+                        ),
                     ))
                 }
             },

@@ -27,12 +27,22 @@ pub fn parse_vtk(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
     let head = &bytes[..bytes.len().min(64)];
     if head.starts_with(b"# vtk") {
         let text = std::str::from_utf8(bytes).map_err(|e| {
-            ReadError::in_file(path, format!("legacy VTK is not text (invalid UTF-8 at byte {})", e.valid_up_to()))
+            ReadError::in_file(
+                path,
+                format!(
+                    "legacy VTK is not text (invalid UTF-8 at byte {})",
+                    e.valid_up_to()
+                ),
+            )
         })?;
         parse_legacy(path, text, out)
     } else if head.trim_ascii_start().starts_with(b"<") {
         parse_xml(path, bytes, out)
     } else {
-        Err(ReadError::at_line(path, 1, "not a VTK file (expected '# vtk DataFile' or an XML <VTKFile>)"))
+        Err(ReadError::at_line(
+            path,
+            1,
+            "not a VTK file (expected '# vtk DataFile' or an XML <VTKFile>)",
+        ))
     }
 }

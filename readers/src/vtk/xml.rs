@@ -87,20 +87,32 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
     // The XML part ends where raw appended data begins.
     let appended_at = find(bytes, b"<AppendedData");
     let header_end = appended_at.unwrap_or(bytes.len());
-    let header = std::str::from_utf8(&bytes[..header_end])
-        .map_err(|e| err(format!("XML header is not UTF-8 (byte {})", e.valid_up_to())))?;
+    let header = std::str::from_utf8(&bytes[..header_end]).map_err(|e| {
+        err(format!(
+            "XML header is not UTF-8 (byte {})",
+            e.valid_up_to()
+        ))
+    })?;
     let raw: Option<Appended> = match appended_at {
         Some(a) => {
             let rest = &bytes[a..];
-            let gt = find(rest, b">").ok_or_else(|| err("unterminated <AppendedData> tag".into()))?;
+            let gt =
+                find(rest, b">").ok_or_else(|| err("unterminated <AppendedData> tag".into()))?;
             let tag = std::str::from_utf8(&rest[..gt]).unwrap_or("");
-            let base64 = match attr(tag, "encoding") {
-                None | Some("raw") => false,
-                Some("base64") => true,
-                Some(enc) => return Err(err(format!("AppendedData encoding '{enc}' is not supported (expected raw or base64)"))),
-            };
-            let us = find(&rest[gt..], b"_").ok_or_else(|| err("AppendedData has no '_' marker".into()))?;
-            Some(Appended { data: &rest[gt + us + 1..], base64 })
+            let base64 =
+                match attr(tag, "encoding") {
+                    None | Some("raw") => false,
+                    Some("base64") => true,
+                    Some(enc) => return Err(err(format!(
+                        "AppendedData encoding '{enc}' is not supported (expected raw or base64)"
+                    ))),
+                };
+            let us = find(&rest[gt..], b"_")
+                .ok_or_else(|| err("AppendedData has no '_' marker".into()))?;
+            Some(Appended {
+                data: &rest[gt + us + 1..],
+                base64,
+            })
         }
         None => None,
     };
@@ -130,24 +142,47 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
         }
         let rest = &header[lt..];
         if rest.starts_with("<?") {
-            pos = lt + rest.find("?>").ok_or_else(|| err("unterminated <? ?>".into()))? + 2;
+            pos = lt
+                + rest
+                    .find("?>")
+                    .ok_or_else(|| err("unterminated <? ?>".into()))?
+                + 2;
             continue;
         }
         if rest.starts_with("<!--") {
-            pos = lt + rest.find("-->").ok_or_else(|| err("unterminated comment".into()))? + 3;
+            pos = lt
+                + rest
+                    .find("-->")
+                    .ok_or_else(|| err("unterminated comment".into()))?
+                + 3;
             continue;
         }
-        let gt = rest.find('>').ok_or_else(|| err("unterminated tag".into()))?;
+        let gt = rest
+            .find('>')
+            .ok_or_else(|| err("unterminated tag".into()))?;
         let tag = &rest[1..gt];
         pos = lt + gt + 1;
         if let Some(name) = tag.strip_prefix('/') {
             let name = name.trim();
             if stack.pop().as_deref() != Some(name) {
-                return Err(err(format!("closing </{name}> does not match the open element")));
+                return Err(err(format!(
+                    "closing </{name}> does not match the open element"
+                )));
             }
             if name == "DataArray" && !stack.iter().any(|s| s == "DataArray") {
                 if let Some(a) = current.take() {
-                    finish_array(path, a, raw.as_ref(), little_endian, header_u64, compressed, out, &mut conn, &mut offs, &mut scratch)?;
+                    finish_array(
+                        path,
+                        a,
+                        raw.as_ref(),
+                        little_endian,
+                        header_u64,
+                        compressed,
+                        out,
+                        &mut conn,
+                        &mut offs,
+                        &mut scratch,
+                    )?;
                 }
             }
             continue;
@@ -165,7 +200,11 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
                 compressed = match attr(tag, "compressor") {
                     None | Some("") => false,
                     Some("vtkZLibDataCompressor") => true,
-                    Some(c) => return Err(err(format!("compressor {c} is not supported (only vtkZLibDataCompressor)"))),
+                    Some(c) => {
+                        return Err(err(format!(
+                            "compressor {c} is not supported (only vtkZLibDataCompressor)"
+                        )))
+                    }
                 };
             }
             "Piece" => {
@@ -179,7 +218,9 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
                 let section = stack.last().cloned().unwrap_or_default();
                 let components = usize_attr(path, tag, "NumberOfComponents")?.unwrap_or(1);
                 if components == 0 || components > 64 {
-                    return Err(err(format!("DataArray has NumberOfComponents {components}")));
+                    return Err(err(format!(
+                        "DataArray has NumberOfComponents {components}"
+                    )));
                 }
                 let a = ArrayTag {
                     ty: attr(tag, "type").unwrap_or("").to_string(),
@@ -191,7 +232,18 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
                     text: String::new(),
                 };
                 if self_closing {
-                    finish_array(path, a, raw.as_ref(), little_endian, header_u64, compressed, out, &mut conn, &mut offs, &mut scratch)?;
+                    finish_array(
+                        path,
+                        a,
+                        raw.as_ref(),
+                        little_endian,
+                        header_u64,
+                        compressed,
+                        out,
+                        &mut conn,
+                        &mut offs,
+                        &mut scratch,
+                    )?;
                 } else {
                     current = Some(a);
                 }
@@ -230,7 +282,16 @@ fn finish_array(
     scratch: &mut Vec<u8>,
 ) -> Result<(), ReadError> {
     let mut values = Vec::new();
-    decode(path, &a, raw, little_endian, header_u64, compressed, &mut values, scratch)?;
+    decode(
+        path,
+        &a,
+        raw,
+        little_endian,
+        header_u64,
+        compressed,
+        &mut values,
+        scratch,
+    )?;
     let err = |msg: String| ReadError::in_file(path, msg);
     match a.section.as_str() {
         "Points" => out.points = values,
@@ -252,36 +313,41 @@ fn finish_array(
             }
             arr.values = values;
         }
-        "Lines" | "Verts" | "Polys" | "Strips" | "Cells" => match a.name.as_str() {
-            "connectivity" => *conn = values,
-            "offsets" => {
-                *offs = values;
-                if !offs.is_empty() {
-                    if out.cell_kind != CellKind::None {
-                        return Err(err(format!("{} cells besides other cells are not supported", a.section)));
-                    }
-                    out.cell_kind = match a.section.as_str() {
-                        "Lines" => CellKind::Lines,
-                        "Verts" => CellKind::Vertices,
-                        "Cells" => CellKind::Cells,
-                        _ => CellKind::Polygons,
-                    };
-                    let mut prev = 0usize;
-                    out.connectivity.clear();
-                    out.offsets.clear();
-                    for &o in offs.iter() {
-                        let o = o as usize;
-                        if o < prev || o > conn.len() {
-                            return Err(err(format!("{} offsets are not increasing within the {} connectivity values", a.section, conn.len())));
+        "Lines" | "Verts" | "Polys" | "Strips" | "Cells" => {
+            match a.name.as_str() {
+                "connectivity" => *conn = values,
+                "offsets" => {
+                    *offs = values;
+                    if !offs.is_empty() {
+                        if out.cell_kind != CellKind::None {
+                            return Err(err(format!(
+                                "{} cells besides other cells are not supported",
+                                a.section
+                            )));
                         }
-                        prev = o;
-                        out.offsets.push(o);
+                        out.cell_kind = match a.section.as_str() {
+                            "Lines" => CellKind::Lines,
+                            "Verts" => CellKind::Vertices,
+                            "Cells" => CellKind::Cells,
+                            _ => CellKind::Polygons,
+                        };
+                        let mut prev = 0usize;
+                        out.connectivity.clear();
+                        out.offsets.clear();
+                        for &o in offs.iter() {
+                            let o = o as usize;
+                            if o < prev || o > conn.len() {
+                                return Err(err(format!("{} offsets are not increasing within the {} connectivity values", a.section, conn.len())));
+                            }
+                            prev = o;
+                            out.offsets.push(o);
+                        }
+                        out.connectivity.extend(conn.iter().map(|&c| c as usize));
                     }
-                    out.connectivity.extend(conn.iter().map(|&c| c as usize));
                 }
+                _ => {}
             }
-            _ => {}
-        },
+        }
         _ => {}
     }
     Ok(())
@@ -311,7 +377,12 @@ fn decode(
             for (i, t) in a.text.split_ascii_whitespace().enumerate() {
                 match parse_finite(t) {
                     Some(v) => values.push(v),
-                    None => return Err(err(format!("value {} is '{t}', expected a finite number", i + 1))),
+                    None => {
+                        return Err(err(format!(
+                            "value {} is '{t}', expected a finite number",
+                            i + 1
+                        )))
+                    }
                 }
             }
             Ok(())
@@ -323,19 +394,34 @@ fn decode(
             let (src, base64): (&[u8], bool) = if a.format == "binary" {
                 (a.text.as_bytes(), true)
             } else {
-                let raw = raw.ok_or_else(|| err("format appended but the file has no AppendedData".into()))?;
-                let off = a.offset.ok_or_else(|| err("format appended without an offset".into()))?;
-                let src = raw.data.get(off..).ok_or_else(|| err(format!("offset {off} is beyond the appended data")))?;
+                let raw = raw.ok_or_else(|| {
+                    err("format appended but the file has no AppendedData".into())
+                })?;
+                let off = a
+                    .offset
+                    .ok_or_else(|| err("format appended without an offset".into()))?;
+                let src = raw
+                    .data
+                    .get(off..)
+                    .ok_or_else(|| err(format!("offset {off} is beyond the appended data")))?;
                 (src, raw.base64)
             };
             let uint = |b: &[u8], i: usize| -> Option<usize> {
                 let s = b.get(i * hs..(i + 1) * hs)?;
                 let v = if hs == 8 {
                     let a: [u8; 8] = s.try_into().ok()?;
-                    if little_endian { u64::from_le_bytes(a) } else { u64::from_be_bytes(a) }
+                    if little_endian {
+                        u64::from_le_bytes(a)
+                    } else {
+                        u64::from_be_bytes(a)
+                    }
                 } else {
                     let a: [u8; 4] = s.try_into().ok()?;
-                    (if little_endian { u32::from_le_bytes(a) } else { u32::from_be_bytes(a) }) as u64
+                    (if little_endian {
+                        u32::from_le_bytes(a)
+                    } else {
+                        u32::from_be_bytes(a)
+                    }) as u64
                 };
                 usize::try_from(v).ok()
             };
@@ -355,7 +441,10 @@ fn decode(
                 }
                 let nb = uint(&header, 0).ok_or_else(truncated)?;
                 // The block table must be in the file before anything is sized from it.
-                let len = nb.checked_add(3).and_then(|n| n.checked_mul(hs)).ok_or_else(truncated)?;
+                let len = nb
+                    .checked_add(3)
+                    .and_then(|n| n.checked_mul(hs))
+                    .ok_or_else(truncated)?;
                 if len > src.len() {
                     return Err(truncated());
                 }
@@ -365,7 +454,9 @@ fn decode(
             };
             header.clear();
             if base64 {
-                chars.decode(header_len, &mut header).ok_or_else(truncated)?;
+                chars
+                    .decode(header_len, &mut header)
+                    .ok_or_else(truncated)?;
             } else {
                 header.extend_from_slice(src.get(..header_len).ok_or_else(truncated)?);
             }
@@ -373,7 +464,9 @@ fn decode(
                 let nb = uint(&header, 0).ok_or_else(truncated)?;
                 let mut total = 0usize;
                 for b in 0..nb {
-                    total = total.checked_add(uint(&header, 3 + b).ok_or_else(truncated)?).ok_or_else(truncated)?;
+                    total = total
+                        .checked_add(uint(&header, 3 + b).ok_or_else(truncated)?)
+                        .ok_or_else(truncated)?;
                 }
                 total
             } else {
@@ -408,7 +501,10 @@ fn decode(
                         .read_to_end(scratch)
                         .map_err(|e| err(format!("zlib block {b}: {e}")))?;
                     if scratch.len() - before != want {
-                        return Err(err(format!("zlib block {b} holds {} bytes, expected {want}", scratch.len() - before)));
+                        return Err(err(format!(
+                            "zlib block {b} holds {} bytes, expected {want}",
+                            scratch.len() - before
+                        )));
                     }
                     at += cs;
                 }
@@ -416,18 +512,27 @@ fn decode(
                 scratch.extend_from_slice(body_raw);
             }
             if scratch.len() % width != 0 {
-                return Err(err(format!("{} bytes are not a whole number of {}", scratch.len(), a.ty)));
+                return Err(err(format!(
+                    "{} bytes are not a whole number of {}",
+                    scratch.len(),
+                    a.ty
+                )));
             }
             for (i, c) in scratch.chunks_exact(width).enumerate() {
                 let v = to_f64(&a.ty, c, little_endian);
                 if !v.is_finite() {
-                    return Err(err(format!("value {} is {v}, expected a finite number", i + 1)));
+                    return Err(err(format!(
+                        "value {} is {v}, expected a finite number",
+                        i + 1
+                    )));
                 }
                 values.push(v);
             }
             Ok(())
         }
-        f => Err(err(format!("format '{f}' is not supported (write ascii, or appended raw)"))),
+        f => Err(err(format!(
+            "format '{f}' is not supported (write ascii, or appended raw)"
+        ))),
     }
 }
 
@@ -436,7 +541,11 @@ fn to_f64(ty: &str, c: &[u8], le: bool) -> f64 {
         ($t:ty, $n:expr) => {{
             let mut a = [0u8; $n];
             a.copy_from_slice(c);
-            (if le { <$t>::from_le_bytes(a) } else { <$t>::from_be_bytes(a) }) as f64
+            (if le {
+                <$t>::from_le_bytes(a)
+            } else {
+                <$t>::from_be_bytes(a)
+            }) as f64
         }};
     }
     match ty {
@@ -480,7 +589,10 @@ fn usize_attr(path: &Path, tag: &str, key: &str) -> Result<Option<usize>, ReadEr
     match attr(tag, key) {
         None => Ok(None),
         Some(v) => v.trim().parse::<usize>().map(Some).map_err(|_| {
-            ReadError::in_file(path, format!("attribute {key}=\"{v}\": expected a non-negative integer"))
+            ReadError::in_file(
+                path,
+                format!("attribute {key}=\"{v}\": expected a non-negative integer"),
+            )
         }),
     }
 }
@@ -502,7 +614,10 @@ mod tests {
     fn appended_zlib_round_trip() {
         use std::io::Write;
         // Two Float64 values in one zlib block, as VTK writes them (UInt32 header).
-        let payload: Vec<u8> = [1.5f64, -2.25].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let payload: Vec<u8> = [1.5f64, -2.25]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
         let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
         z.write_all(&payload).unwrap();
         let comp = z.finish().unwrap();

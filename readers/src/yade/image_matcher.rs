@@ -63,7 +63,11 @@ impl ImageMatcher {
         let per_axis = ((x.len() as f64).cbrt().floor() as usize).clamp(1, 256);
         for k in 0..3 {
             let edge = h.column(k).norm();
-            let max_bins = if tol > 0.0 { (edge / (2.0 * tol)).floor() as usize } else { per_axis };
+            let max_bins = if tol > 0.0 {
+                (edge / (2.0 * tol)).floor() as usize
+            } else {
+                per_axis
+            };
             self.nb[k] = per_axis.min(max_bins.max(1));
         }
         self.frac.clear();
@@ -154,7 +158,9 @@ impl ImageMatcher {
             for &iy in &ry {
                 for &iz in &rz {
                     let bin = (ix as usize * self.nb[1] + iy as usize) * self.nb[2] + iz as usize;
-                    for &row in &self.order[self.starts[bin] as usize..self.starts[bin + 1] as usize] {
+                    for &row in
+                        &self.order[self.starts[bin] as usize..self.starts[bin + 1] as usize]
+                    {
                         let mut d = s - self.frac[row as usize];
                         for k in 0..3 {
                             if self.periodic[k] {
@@ -206,17 +212,39 @@ mod tests {
     #[test]
     fn finds_images_in_a_tilted_cell() {
         let h = Matrix::new(2.0, 0.5, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0);
-        let x = vec![Vector::new(0.1, 0.1, 0.1), Vector::new(1.0, 1.0, 1.0), Vector::new(1.9, 0.2, 1.5)];
+        let x = vec![
+            Vector::new(0.1, 0.1, 0.1),
+            Vector::new(1.0, 1.0, 1.0),
+            Vector::new(1.9, 0.2, 1.5),
+        ];
         let mut m = ImageMatcher::default();
         m.rebuild(&x, Some((Vector::zeros(), h, [true; 3])), 1e-6);
         // Sphere 2 shifted by a + 2b − c, with a little round-off.
         let p = x[2] + h * Vector::new(1.0, 2.0, -1.0) + Vector::repeat(1e-8);
-        assert_eq!(m.find(&p), Some(Match { row: 2, image: [1, 2, -1] }));
-        assert_eq!(m.find(&x[0]), Some(Match { row: 0, image: [0, 0, 0] }));
+        assert_eq!(
+            m.find(&p),
+            Some(Match {
+                row: 2,
+                image: [1, 2, -1]
+            })
+        );
+        assert_eq!(
+            m.find(&x[0]),
+            Some(Match {
+                row: 0,
+                image: [0, 0, 0]
+            })
+        );
         assert_eq!(m.find(&Vector::new(0.6, 0.6, 0.6)), None);
         // Without a cell nothing wraps.
         m.rebuild(&x, None, 1e-6);
-        assert_eq!(m.find(&x[1]), Some(Match { row: 1, image: [0, 0, 0] }));
+        assert_eq!(
+            m.find(&x[1]),
+            Some(Match {
+                row: 1,
+                image: [0, 0, 0]
+            })
+        );
         assert_eq!(m.find(&(x[1] + h * Vector::new(1.0, 0.0, 0.0))), None);
     }
 }

@@ -48,7 +48,13 @@ fn image_branch(snap: &Snapshot, pair: &Pair, h: &granavg_model::Matrix) -> Vect
 
 /// Fills the common columns of one contact between spheres of rows `pair.a.row`,
 /// `pair.b.row` with branch `x1 − x2`.
-fn push_pair(snap: &Snapshot, pair: &Pair, branch: Vector, periodic: bool, out: &mut Contacts) -> Vector {
+fn push_pair(
+    snap: &Snapshot,
+    pair: &Pair,
+    branch: Vector,
+    periodic: bool,
+    out: &mut Contacts,
+) -> Vector {
     let p = &snap.particles;
     out.id1.push(p.id[pair.a.row]);
     out.partner.push(Partner::Particle(p.id[pair.b.row]));
@@ -57,7 +63,8 @@ fn push_pair(snap: &Snapshot, pair: &Pair, branch: Vector, periodic: bool, out: 
     out.pos2.push(p.position[pair.b.row]);
     out.periodic.push(periodic);
     if let Some(r) = p.radius.get() {
-        out.overlap.push(r[pair.a.row] + r[pair.b.row] - branch.norm());
+        out.overlap
+            .push(r[pair.a.row] + r[pair.b.row] - branch.norm());
     }
     branch
 }
@@ -112,7 +119,11 @@ pub fn interactions_from_exporter(
 ) -> Result<(), ReadError> {
     let n = data.n_cells();
     if n > 0 && data.cell_kind != CellKind::Lines {
-        return Err(ReadError::at_line(path, data.cells_line, "expected LINES (one per interaction)"));
+        return Err(ReadError::at_line(
+            path,
+            data.cells_line,
+            "expected LINES (one per interaction)",
+        ));
     }
     rebuild(matcher, snap);
     let h = *matcher.cell();
@@ -127,7 +138,10 @@ pub fn interactions_from_exporter(
             return Err(ReadError::at_line(
                 path,
                 data.cells_line,
-                format!("interaction {c}: a line of {} points, expected 2", cell.len()),
+                format!(
+                    "interaction {c}: a line of {} points, expected 2",
+                    cell.len()
+                ),
             ));
         }
         let m = |k: usize| -> Result<Match, ReadError> {
@@ -148,7 +162,10 @@ pub fn interactions_from_exporter(
             return Err(ReadError::at_line(
                 path,
                 data.cells_line,
-                format!("interaction {c}: both endpoints are sphere {}", snap.particles.id[pair.a.row]),
+                format!(
+                    "interaction {c}: both endpoints are sphere {}",
+                    snap.particles.id[pair.a.row]
+                ),
             ));
         }
         let branch = image_branch(snap, &pair, &h);
@@ -209,7 +226,9 @@ fn fill_forces(
     }
     if let Some(a) = ftot {
         if a.components == 3 {
-            out.force.start().extend((0..n).map(|i| -Vector::from(a.vector(i))));
+            out.force
+                .start()
+                .extend((0..n).map(|i| -Vector::from(a.vector(i))));
         }
     }
     if out.total_force(0).is_none() && n > 0 && fnv.is_none() {
@@ -244,10 +263,16 @@ pub fn interactions_from_recorder(
 ) -> Result<(), ReadError> {
     let lines = data.n_cells();
     if lines > 0 && data.cell_kind != CellKind::Lines {
-        return Err(ReadError::in_file(path, "expected Lines (one per interaction)"));
+        return Err(ReadError::in_file(
+            path,
+            "expected Lines (one per interaction)",
+        ));
     }
     let fna = find(data, &names.normal_force);
-    let fta = names.unsigned_shear_force.iter().find_map(|nm| data.cell_array(nm));
+    let fta = names
+        .unsigned_shear_force
+        .iter()
+        .find_map(|nm| data.cell_array(nm));
     let values = match (fna, fta) {
         (Some(a), _) => a.tuples(),
         (None, Some(a)) => a.tuples(),
@@ -257,7 +282,13 @@ pub fn interactions_from_recorder(
         if a.tuples() != b.tuples() {
             return Err(ReadError::in_file(
                 path,
-                format!("arrays {} and {} have {} and {} tuples", a.name, b.name, a.tuples(), b.tuples()),
+                format!(
+                    "arrays {} and {} have {} and {} tuples",
+                    a.name,
+                    b.name,
+                    a.tuples(),
+                    b.tuples()
+                ),
             ));
         }
     }
@@ -297,7 +328,8 @@ pub fn interactions_from_recorder(
     let mut branches: Vec<Vector> = Vec::new();
     let (mut k, mut l, mut c) = (0usize, 0usize, 0usize);
     while k < values {
-        let is_pair = c < crossing && k + 1 < values && same(k, k + 1) && (fna.is_some() || fta.is_some());
+        let is_pair =
+            c < crossing && k + 1 < values && same(k, k + 1) && (fna.is_some() || fta.is_some());
         let pair = if is_pair {
             // The two extra points are images of body 1 and body 2 (which images depends on
             // YADE's wrap bookkeeping and is not always the touching one, so only their rows
@@ -316,10 +348,16 @@ pub fn interactions_from_recorder(
             }
             let cell = data.cell(l);
             if cell.len() != 2 {
-                return Err(ReadError::in_file(path, format!("line {l} has {} points, expected 2", cell.len())));
+                return Err(ReadError::in_file(
+                    path,
+                    format!("line {l} has {} points, expected 2", cell.len()),
+                ));
             }
             if cell[0] >= bodies || cell[1] >= bodies {
-                return Err(ReadError::in_file(path, format!("line {l} names a point beyond the {bodies} bodies")));
+                return Err(ReadError::in_file(
+                    path,
+                    format!("line {l} names a point beyond the {bodies} bodies"),
+                ));
             }
             let a = find_pt(cell[0], &format!("line {l}"))?;
             let b = find_pt(cell[1], &format!("line {l}"))?;
@@ -332,11 +370,21 @@ pub fn interactions_from_recorder(
             value_rows.push(k - 2);
         }
         if pair.a.row == pair.b.row {
-            return Err(ReadError::in_file(path, format!("interaction at value {} joins sphere {} to itself", value_rows.last().unwrap_or(&0), snap.particles.id[pair.a.row])));
+            return Err(ReadError::in_file(
+                path,
+                format!(
+                    "interaction at value {} joins sphere {} to itself",
+                    value_rows.last().unwrap_or(&0),
+                    snap.particles.id[pair.a.row]
+                ),
+            ));
         }
         let p = &snap.particles.position;
         let (branch, periodic) = if is_pair {
-            (snap.sim_box.minimum_image(&(p[pair.a.row] - p[pair.b.row])), true)
+            (
+                snap.sim_box.minimum_image(&(p[pair.a.row] - p[pair.b.row])),
+                true,
+            )
         } else {
             (image_branch(snap, &pair, &h), pair.a.image != pair.b.image)
         };
@@ -350,13 +398,25 @@ pub fn interactions_from_recorder(
     }
     if let Some(a) = fna {
         if a.components != 1 {
-            return Err(ReadError::in_file(path, format!("array {} has {} components, expected 1", a.name, a.components)));
+            return Err(ReadError::in_file(
+                path,
+                format!(
+                    "array {} has {} components, expected 1",
+                    a.name, a.components
+                ),
+            ));
         }
-        out.force_normal
-            .start()
-            .extend(value_rows.iter().zip(&branches).map(|(&k, b)| a.values[k] * b.normalize()));
+        out.force_normal.start().extend(
+            value_rows
+                .iter()
+                .zip(&branches)
+                .map(|(&k, b)| a.values[k] * b.normalize()),
+        );
     } else {
-        warnings.push(format!("{}: no forceN array: normal forces are absent", path.display()));
+        warnings.push(format!(
+            "{}: no forceN array: normal forces are absent",
+            path.display()
+        ));
     }
     if let Some(a) = fta {
         warnings.push(format!(

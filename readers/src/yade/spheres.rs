@@ -44,7 +44,10 @@ pub fn spheres_from_vtk(
     let radius = find(data, &names.radius).ok_or_else(|| {
         ReadError::in_file(
             path,
-            format!("no sphere radius array (expected one of {})", names.radius.join(", ")),
+            format!(
+                "no sphere radius array (expected one of {})",
+                names.radius.join(", ")
+            ),
         )
     })?;
     check(radius, 1)?;
@@ -60,7 +63,11 @@ pub fn spheres_from_vtk(
                     return Err(ReadError::at_line(
                         path,
                         a.line,
-                        format!("array {}: value {} is {v}, expected a non-negative integer id", a.name, i + 1),
+                        format!(
+                            "array {}: value {} is {v}, expected a non-negative integer id",
+                            a.name,
+                            i + 1
+                        ),
                     ));
                 }
                 v as u64
@@ -77,7 +84,11 @@ pub fn spheres_from_vtk(
             return Err(ReadError::at_line(
                 path,
                 radius.line,
-                format!("array {}: radius {} is {v}, expected a positive number", radius.name, i + 1),
+                format!(
+                    "array {}: radius {} is {v}, expected a positive number",
+                    radius.name,
+                    i + 1
+                ),
             ));
         }
         r.push(v);
@@ -98,7 +109,10 @@ pub fn spheres_from_vtk(
     }
     p.sort_by_id(&mut Vec::new());
     if let Some(w) = p.id.windows(2).find(|w| w[0] == w[1]) {
-        return Err(ReadError::in_file(path, format!("duplicate sphere id {}", w[0])));
+        return Err(ReadError::in_file(
+            path,
+            format!("duplicate sphere id {}", w[0]),
+        ));
     }
     Ok(())
 }
@@ -113,7 +127,10 @@ pub fn cell_from_vtk(path: &Path, data: &VtkData) -> Result<SimBox, ReadError> {
         return Err(ReadError::at_line(
             path,
             data.points_line,
-            format!("a periodic cell has 8 corner points, the file has {}", data.n_points()),
+            format!(
+                "a periodic cell has 8 corner points, the file has {}",
+                data.n_points()
+            ),
         ));
     }
     let pt = |i: usize| Vector::from(data.point(i));
@@ -146,7 +163,11 @@ pub fn cell_from_vtk(path: &Path, data: &VtkData) -> Result<SimBox, ReadError> {
     }
     let lengths = Vector::new(a.x, b.y, c.z);
     if lengths.iter().any(|&l| l <= 0.0) {
-        return Err(ReadError::at_line(path, data.points_line, "cell has a non-positive edge length"));
+        return Err(ReadError::at_line(
+            path,
+            data.points_line,
+            "cell has a non-positive edge length",
+        ));
     }
     Ok(SimBox {
         lo: o,

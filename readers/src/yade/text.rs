@@ -37,7 +37,13 @@ pub fn read_text(path: &Path, text: &str, snap: &mut Snapshot) -> Result<(), Rea
     let format = first
         .strip_prefix("#format ")
         .map(str::trim)
-        .ok_or_else(|| ReadError::at_line(path, 1, format!("expected '#format <name>', found '{}'", clip(first))))?;
+        .ok_or_else(|| {
+            ReadError::at_line(
+                path,
+                1,
+                format!("expected '#format <name>', found '{}'", clip(first)),
+            )
+        })?;
     let mut cols: Vec<Col> = match format {
         "x_y_z_r" => vec![Col::X, Col::Y, Col::Z, Col::R],
         "x_y_z_r_matId" => vec![Col::X, Col::Y, Col::Z, Col::R, Col::Mat],
@@ -98,15 +104,34 @@ pub fn read_text(path: &Path, text: &str, snap: &mut Snapshot) -> Result<(), Rea
         let mut seen = 0usize;
         for (k, tok) in t.split_ascii_whitespace().enumerate() {
             let Some(&col) = cols.get(k) else {
-                return Err(ReadError::at_line(path, lno, format!("row has more than the {} columns of {format}", cols.len())));
+                return Err(ReadError::at_line(
+                    path,
+                    lno,
+                    format!("row has more than the {} columns of {format}", cols.len()),
+                ));
             };
             seen += 1;
             let val = parse_finite(tok).ok_or_else(|| {
-                ReadError::at_line(path, lno, format!("column {} is '{}', expected a finite number", k + 1, clip(tok)))
+                ReadError::at_line(
+                    path,
+                    lno,
+                    format!(
+                        "column {} is '{}', expected a finite number",
+                        k + 1,
+                        clip(tok)
+                    ),
+                )
             })?;
             let int = |what: &str| -> Result<u64, ReadError> {
                 if val < 0.0 || val.fract() != 0.0 || val > 9.0e15 {
-                    Err(ReadError::at_line(path, lno, format!("column {} ({what}) is {tok}, expected a non-negative integer", k + 1)))
+                    Err(ReadError::at_line(
+                        path,
+                        lno,
+                        format!(
+                            "column {} ({what}) is {tok}, expected a non-negative integer",
+                            k + 1
+                        ),
+                    ))
                 } else {
                     Ok(val as u64)
                 }
@@ -118,13 +143,19 @@ pub fn read_text(path: &Path, text: &str, snap: &mut Snapshot) -> Result<(), Rea
                 Col::Z => x[2] = val,
                 Col::R => {
                     if val <= 0.0 {
-                        return Err(ReadError::at_line(path, lno, format!("radius {tok} is not positive")));
+                        return Err(ReadError::at_line(
+                            path,
+                            lno,
+                            format!("radius {tok} is not positive"),
+                        ));
                     }
                     p.radius.push(val)
                 }
                 Col::Mat => {
                     let m = int("matId")?;
-                    p.kind.push(u32::try_from(m).map_err(|_| ReadError::at_line(path, lno, format!("matId {tok} is too large")))?)
+                    p.kind.push(u32::try_from(m).map_err(|_| {
+                        ReadError::at_line(path, lno, format!("matId {tok} is too large"))
+                    })?)
                 }
                 Col::Mass => p.mass.push(val),
                 Col::V(c) => v[c] = val,
@@ -155,7 +186,10 @@ pub fn read_text(path: &Path, text: &str, snap: &mut Snapshot) -> Result<(), Rea
     }
     p.sort_by_id(&mut Vec::new());
     if let Some(w) = p.id.windows(2).find(|w| w[0] == w[1]) {
-        return Err(ReadError::in_file(path, format!("duplicate particle id {}", w[0])));
+        return Err(ReadError::in_file(
+            path,
+            format!("duplicate particle id {}", w[0]),
+        ));
     }
     Ok(())
 }
@@ -193,7 +227,10 @@ mod tests {
         let mut s = Snapshot::default();
         read_text(Path::new("a.txt"), t, &mut s).unwrap();
         assert_eq!(s.particles.id, vec![7]);
-        assert_eq!(s.particles.velocity.get().unwrap()[0], Vector::new(0.1, 0.2, 0.3));
+        assert_eq!(
+            s.particles.velocity.get().unwrap()[0],
+            Vector::new(0.1, 0.2, 0.3)
+        );
         assert!(s.particles.omega.get().is_none());
     }
 }
