@@ -139,13 +139,15 @@ pub fn parse_legacy(path: &Path, text: &str, out: &mut VtkData) -> Result<(), Re
                     if !rest.is_empty() {
                         comps = match rest.parse::<usize>() {
                             Ok(c) if (1..=4).contains(&c) => c,
-                            _ => return Err(err(
-                                line,
-                                format!(
+                            _ => {
+                                return Err(err(
+                                    line,
+                                    format!(
                                     "SCALARS {name}: expected a component count 1..4, found '{}'",
                                     clip(rest)
                                 ),
-                            )),
+                                ))
+                            }
                         };
                     }
                     let mut peek = tok.clone();

@@ -99,14 +99,15 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
             let gt =
                 find(rest, b">").ok_or_else(|| err("unterminated <AppendedData> tag".into()))?;
             let tag = std::str::from_utf8(&rest[..gt]).unwrap_or("");
-            let base64 =
-                match attr(tag, "encoding") {
-                    None | Some("raw") => false,
-                    Some("base64") => true,
-                    Some(enc) => return Err(err(format!(
+            let base64 = match attr(tag, "encoding") {
+                None | Some("raw") => false,
+                Some("base64") => true,
+                Some(enc) => {
+                    return Err(err(format!(
                         "AppendedData encoding '{enc}' is not supported (expected raw or base64)"
-                    ))),
-                };
+                    )))
+                }
+            };
             let us = find(&rest[gt..], b"_")
                 .ok_or_else(|| err("AppendedData has no '_' marker".into()))?;
             Some(Appended {
