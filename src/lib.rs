@@ -6,4 +6,6 @@
 
 pub use granavg_model as model;
 
+pub mod engine;
+pub mod output;
 pub mod volumes;

@@ -1,6 +1,10 @@
 //! granavg's integration tests: one binary, one module per topic.
 
 mod cli;
+mod engine_flow;
+mod engine_lattice;
+mod engine_output;
+mod engine_scenes;
 mod fixtures_engines;
 mod readers_yade;
 mod support;

@@ -1,0 +1,518 @@
+//! The averaging engine: Eq. (1) of the paper over every volume, snapshot after snapshot.
+
+use super::accumulator::Accumulator;
+use super::config::{AverageConfig, Coordinates};
+use super::contact_geometry::ContactData;
+use super::error::EngineError;
+use super::field_table::FieldTable;
+use super::fields::Deriver;
+use super::layout::*;
+use super::warnings::Warnings;
+use crate::volumes::Volumes;
+use granavg_model::{Contacts, Dimension, IdIndex, Matrix, Partner, Real, Snapshot, Vector};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// Particles per parallel work item. Fixed, so the work split does not depend on the
+/// number of threads (it would not matter for the result anyway: per-particle results
+/// are independent and merged serially in particle order).
+const CHUNK: usize = 2048;
+
+/// One contact list entry of a particle: which list, which contact, which side.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    walls: bool,
+    second: bool,
+    index: u32,
+}
+
+/// Per-chunk results: `(row, volume, weight)` in particle order, and scratch.
+#[derive(Debug, Default)]
+struct ChunkBuf {
+    weights: Vec<(u32, u32, Real)>,
+    scratch: Vec<(u32, Real)>,
+}
+
+/// Averages snapshots into the fields of every volume.
+///
+/// Feed it snapshots with [`Averager::add_snapshot`] (it keeps no snapshot, only sums),
+/// then call [`Averager::finish`]. Results are bit-identical for every number of rayon
+/// threads: per-particle work runs in parallel, sums are formed serially in particle
+/// order.
+pub struct Averager {
+    volumes: Box<dyn Volumes>,
+    config: AverageConfig,
+    acc: Accumulator,
+    centres: Vec<Vector>,
+    box_lengths: Option<Vector>,
+    periodic: [bool; 3],
+    index: IdIndex,
+    entry_start: Vec<u32>,
+    entries: Vec<Entry>,
+    fill: Vec<u32>,
+    q: Vec<[Real; PARTICLE_WIDTH]>,
+    chunks: Vec<ChunkBuf>,
+    sums: Vec<Real>,
+    warnings: Warnings,
+    in_window: u64,
+    used: u64,
+    seen: u64,
+    first_time: Option<Real>,
+    last_time: Option<Real>,
+}
+
+impl Averager {
+    /// An averager over `volumes` with `config`.
+    pub fn new(volumes: Box<dyn Volumes>, config: AverageConfig) -> Self {
+        let n = volumes.len();
+        let centres = (0..n)
+            .map(|v| {
+                Vector::new(
+                    volumes.centre(v, 0),
+                    volumes.centre(v, 1),
+                    volumes.centre(v, 2),
+                )
+            })
+            .collect();
+        let acc = Accumulator::new(n * WIDTH, config.blocks);
+        Averager {
+            volumes,
+            config,
+            acc,
+            centres,
+            box_lengths: None,
+            periodic: [false; 3],
+            index: IdIndex::default(),
+            entry_start: Vec::new(),
+            entries: Vec::new(),
+            fill: Vec::new(),
+            q: Vec::new(),
+            chunks: Vec::new(),
+            sums: vec![0.0; n * WIDTH],
+            warnings: Warnings::default(),
+            in_window: 0,
+            used: 0,
+            seen: 0,
+            first_time: None,
+            last_time: None,
+        }
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &AverageConfig {
+        &self.config
+    }
+
+    /// The volumes.
+    pub fn volumes(&self) -> &dyn Volumes {
+        self.volumes.as_ref()
+    }
+
+    /// Snapshots averaged so far.
+    pub fn snapshots_used(&self) -> u64 {
+        self.used
+    }
+
+    /// Snapshots offered so far (in the window or not).
+    pub fn snapshots_seen(&self) -> u64 {
+        self.seen
+    }
+
+    /// Warnings so far.
+    pub fn warnings(&self) -> &[String] {
+        self.warnings.list()
+    }
+
+    /// The time of a snapshot: its own, or TIMESTEP × dt.
+    pub fn time_of(&self, snap: &Snapshot) -> Option<Real> {
+        snap.time
+            .or_else(|| self.config.window.dt.map(|dt| snap.timestep as Real * dt))
+    }
+
+    /// Whether the snapshot at `time` (TIMESTEP `timestep`) lies in the time window;
+    /// an error where the window needs a time the snapshot lacks.
+    pub fn in_time_window(&self, timestep: u64, time: Option<Real>) -> Result<bool, EngineError> {
+        let w = &self.config.window;
+        if w.t_min.is_none() && w.t_max.is_none() {
+            return Ok(true);
+        }
+        let t = time.ok_or(EngineError::NoTime { timestep })?;
+        Ok(w.t_min.map_or(true, |lo| t >= lo) && w.t_max.map_or(true, |hi| t <= hi))
+    }
+
+    /// Averages `snap` if it lies in the time window and is one of every K-th there.
+    /// Returns whether it was used.
+    pub fn add_snapshot(&mut self, snap: &Snapshot) -> Result<bool, EngineError> {
+        self.seen += 1;
+        let time = self.time_of(snap);
+        if !self.in_time_window(snap.timestep, time)? {
+            return Ok(false);
+        }
+        self.in_window += 1;
+        if (self.in_window - 1) % self.config.window.every.max(1) as u64 != 0 {
+            return Ok(false);
+        }
+        snap.validate(&mut self.index)
+            .map_err(|source| EngineError::Model {
+                timestep: snap.timestep,
+                source,
+            })?;
+        self.check_radii(snap)?;
+        self.note_missing(snap);
+        if self.box_lengths.is_none() {
+            self.box_lengths = Some(snap.sim_box.lengths());
+        }
+        self.periodic = snap.sim_box.periodic();
+        self.build_entries(snap);
+        self.compute_particles(snap);
+        self.accumulate(snap);
+        self.acc.add(&self.sums);
+        self.used += 1;
+        if let Some(t) = time {
+            self.first_time.get_or_insert(t);
+            self.last_time = Some(t);
+        }
+        Ok(true)
+    }
+
+    fn check_radii(&self, snap: &Snapshot) -> Result<(), EngineError> {
+        match snap.particles.radius.get() {
+            Some(r) => {
+                for (row, &a) in r.iter().enumerate() {
+                    if !(a.is_finite() && a > 0.0) {
+                        return Err(EngineError::BadRadius {
+                            timestep: snap.timestep,
+                            id: snap.particles.id[row],
+                            radius: a,
+                        });
+                    }
+                }
+                Ok(())
+            }
+            None => match self.config.radius {
+                Some(a) if a.is_finite() && a > 0.0 => Ok(()),
+                Some(a) => Err(EngineError::BadRadius {
+                    timestep: snap.timestep,
+                    id: snap.particles.id.first().copied().unwrap_or(0),
+                    radius: a,
+                }),
+                None if snap.particles.is_empty() => Ok(()),
+                None => Err(EngineError::NoRadius {
+                    timestep: snap.timestep,
+                }),
+            },
+        }
+    }
+
+    fn note_missing(&mut self, snap: &Snapshot) {
+        let t = snap.timestep;
+        let p = &snap.particles;
+        let w = &mut self.warnings;
+        if !p.velocity.is_present() && !p.is_empty() {
+            w.once("velocity", || format!("snapshot at TIMESTEP {t} has no velocities: flux, v, mom, ekin, sigdyn, gradv, D, W, omega_c, omega_star are NaN"));
+        }
+        if !p.mass.is_present() && self.config.density.is_none() && !p.is_empty() {
+            w.once("mass", || format!("snapshot at TIMESTEP {t} has no masses and no --density was given: rho, mom, ekin, sigdyn are NaN"));
+        }
+        if !p.omega.is_present() && !p.is_empty() {
+            w.once("omega", || format!("snapshot at TIMESTEP {t} has no angular velocities: spin, omega, omega_star are NaN"));
+        }
+        if !snap.has_contacts {
+            w.once("contacts", || format!("snapshot at TIMESTEP {t} has no contact data: fabric, sigma, eps, couple, kappa, stiffnesses and contacts are NaN"));
+            return;
+        }
+        for (name, list) in [("contacts", &snap.contacts), ("walls", &snap.walls)] {
+            if list.is_empty() {
+                continue;
+            }
+            if list.total_force(0).is_none() {
+                w.once(&format!("force-{name}"), || format!("{name} at TIMESTEP {t} carry no force (need force, or fn and ft): sigma, couple, stiffnesses are NaN"));
+            }
+            if self.config.kt.is_none() && !list.history.is_present() {
+                w.once("xi", || format!("{name} at TIMESTEP {t} carry no tangential displacement (history) and no --kt was given: kappa and torque_resistance are NaN; eps uses Delta = delta n only"));
+            }
+            let has_walls = list.partner.iter().any(|p| matches!(p, Partner::Wall(_)));
+            if has_walls && !list.contact_point.is_present() && !list.overlap.is_present() {
+                w.once("wall-delta", || format!("wall contacts at TIMESTEP {t} carry neither contact point nor overlap: eps and kappa of their volumes are NaN"));
+            }
+        }
+    }
+
+    /// Lists, for every particle row, its contact entries (contact order, id1 sides
+    /// and partner sides interleaved as they come).
+    fn build_entries(&mut self, snap: &Snapshot) {
+        let n = snap.particles.len();
+        self.entry_start.clear();
+        self.entry_start.resize(n + 1, 0);
+        let lists: [(&Contacts, bool); 2] = [(&snap.contacts, false), (&snap.walls, true)];
+        let index = &self.index;
+        if snap.has_contacts {
+            for (list, _) in lists {
+                for (i, &id1) in list.id1.iter().enumerate() {
+                    self.entry_start[index.get(id1).expect("validated") + 1] += 1;
+                    if let Partner::Particle(id2) = list.partner[i] {
+                        self.entry_start[index.get(id2).expect("validated") + 1] += 1;
+                    }
+                }
+            }
+        }
+        for r in 0..n {
+            self.entry_start[r + 1] += self.entry_start[r];
+        }
+        let total = self.entry_start[n] as usize;
+        self.entries.clear();
+        self.entries.resize(
+            total,
+            Entry {
+                walls: false,
+                second: false,
+                index: 0,
+            },
+        );
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.entry_start[..n]);
+        if snap.has_contacts {
+            for (list, walls) in lists {
+                for (i, &id1) in list.id1.iter().enumerate() {
+                    let r1 = index.get(id1).expect("validated");
+                    self.entries[self.fill[r1] as usize] = Entry {
+                        walls,
+                        second: false,
+                        index: i as u32,
+                    };
+                    self.fill[r1] += 1;
+                    if let Partner::Particle(id2) = list.partner[i] {
+                        let r2 = index.get(id2).expect("validated");
+                        self.entries[self.fill[r2] as usize] = Entry {
+                            walls,
+                            second: true,
+                            index: i as u32,
+                        };
+                        self.fill[r2] += 1;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Every particle's Q^p V^p of Eq. (1) and its weights, in parallel.
+    fn compute_particles(&mut self, snap: &Snapshot) {
+        let n = snap.particles.len();
+        self.q.resize(n, [0.0; PARTICLE_WIDTH]);
+        let nchunks = n.div_ceil(CHUNK);
+        if self.chunks.len() < nchunks {
+            self.chunks.resize_with(nchunks, ChunkBuf::default);
+        }
+        let p = &snap.particles;
+        let default_radius = self.config.radius.unwrap_or(Real::NAN);
+        let radii = p.radius.get();
+        let radius = move |row: usize| radii.map_or(default_radius, |r| r[row]);
+        let config = &self.config;
+        let volumes = self.volumes.as_ref();
+        let data = ContactData {
+            positions: &p.position,
+            radius: &radius,
+            index: &self.index,
+            sim_box: &snap.sim_box,
+            config,
+        };
+        let entries = &self.entries;
+        let starts = &self.entry_start;
+        let any_periodic = snap.sim_box.periodic().iter().any(|&b| b);
+        self.q
+            .par_chunks_mut(CHUNK)
+            .zip(self.chunks[..nchunks].par_iter_mut())
+            .enumerate()
+            .for_each(|(ci, (qs, buf))| {
+                buf.weights.clear();
+                for (k, q) in qs.iter_mut().enumerate() {
+                    let row = ci * CHUNK + k;
+                    let es = &entries[starts[row] as usize..starts[row + 1] as usize];
+                    *q = particle_q(snap, row, radius(row), es, &data, volumes);
+                    let x = if any_periodic {
+                        snap.sim_box.wrap(&p.position[row])
+                    } else {
+                        p.position[row]
+                    };
+                    volumes.weights(
+                        &x,
+                        radius(row),
+                        config.dimension,
+                        config.weight,
+                        &mut buf.scratch,
+                    );
+                    buf.weights
+                        .extend(buf.scratch.iter().map(|&(v, w)| (row as u32, v, w)));
+                }
+            });
+    }
+
+    /// Σ_p w_p Q^p V^p per volume, serially in particle order (fixed-order reduction).
+    fn accumulate(&mut self, snap: &Snapshot) {
+        self.sums.iter_mut().for_each(|s| *s = 0.0);
+        let nchunks = snap.particles.len().div_ceil(CHUNK);
+        for buf in &self.chunks[..nchunks] {
+            for &(row, vol, w) in &buf.weights {
+                let q = &self.q[row as usize];
+                let (vol, row) = (vol as usize, row as usize);
+                let offset = self.centroid_offset(snap, row, vol);
+                let s = &mut self.sums[vol * WIDTH..(vol + 1) * WIDTH];
+                for (acc, &x) in s[..PARTICLE_WIDTH].iter_mut().zip(q.iter()) {
+                    *acc += w * x;
+                }
+                for a in 0..3 {
+                    s[CENTROID + a] += w * q[NU] * offset[a];
+                }
+            }
+        }
+    }
+
+    /// Particle position relative to the centre of volume `vol`, in the volume's
+    /// coordinates (x, y, z or r, φ, z), taking the periodic image nearest the volume.
+    fn centroid_offset(&self, snap: &Snapshot, row: usize, vol: usize) -> Vector {
+        let x = snap.particles.position[row];
+        let c = self.centres[vol];
+        match self.config.coordinates {
+            Coordinates::Cartesian => snap.sim_box.minimum_image(&(x - c)),
+            Coordinates::Cylindrical { center } => {
+                let (dx, dy) = (x.x - center[0], x.y - center[1]);
+                let r = dx.hypot(dy);
+                let mut dphi = dy.atan2(dx) - c.y;
+                dphi -= (dphi / (2.0 * PI)).round() * 2.0 * PI;
+                let mut dz = snap
+                    .sim_box
+                    .minimum_image(&Vector::new(0.0, 0.0, x.z - c.z))
+                    .z;
+                if self.config.dimension == Dimension::Two {
+                    dz = 0.0;
+                }
+                Vector::new(r - c.x, dphi, dz)
+            }
+        }
+    }
+
+    /// The fields of every volume, time-averaged, with standard errors.
+    pub fn finish(self) -> FieldTable {
+        let Averager {
+            volumes,
+            config,
+            acc,
+            centres,
+            box_lengths,
+            periodic,
+            mut warnings,
+            used,
+            first_time,
+            last_time,
+            ..
+        } = self;
+        if used == 0 {
+            warnings.push(
+                "no snapshot was averaged (none in the time window): every field is NaN"
+                    .to_string(),
+            );
+        }
+        let deriver = Deriver {
+            volumes: volumes.as_ref(),
+            config: &config,
+            centres: &centres,
+            box_lengths,
+            periodic,
+        };
+        let mean = acc.mean();
+        let blocks = acc.block_means();
+        let mut table = FieldTable::build(&deriver, &mean, &blocks, &mut warnings);
+        table.meta.snapshots_used = used;
+        table.meta.block_len = acc.block_len();
+        table.meta.time_window = first_time.zip(last_time).map(|(a, b)| [a, b]);
+        table.warnings = warnings.into_vec();
+        table
+    }
+}
+
+/// V^p Q^p of every row of Eq. (1) and tables 1–3 for particle `row`, in the volume
+/// frame at the particle's centre.
+fn particle_q(
+    snap: &Snapshot,
+    row: usize,
+    a: Real,
+    entries: &[Entry],
+    data: &ContactData,
+    volumes: &dyn Volumes,
+) -> [Real; PARTICLE_WIDTH] {
+    let cfg = data.config;
+    let p = &snap.particles;
+    let x = p.position[row];
+    let vp = match cfg.dimension {
+        Dimension::Two => PI * a * a * cfg.height,
+        Dimension::Three => 4.0 / 3.0 * PI * a * a * a,
+    };
+    let m = match (p.mass.get(), cfg.density) {
+        (Some(m), _) => m[row],
+        (None, Some(rho)) => rho * vp,
+        (None, None) => Real::NAN,
+    };
+    let nan = Vector::repeat(Real::NAN);
+    let v = p.velocity.get().map_or(nan, |v| v[row]);
+    let w = p.omega.get().map_or(nan, |w| w[row]);
+    let mut nn = Matrix::zeros();
+    let mut fl = Matrix::zeros();
+    let mut dl = Matrix::zeros();
+    let mut lfl = Matrix::zeros();
+    let mut ldl = Matrix::zeros();
+    for e in entries {
+        let list = if e.walls { &snap.walls } else { &snap.contacts };
+        let s = data.side(list, e.index as usize, e.second);
+        nn += s.n * s.n.transpose();
+        fl += s.f * s.l.transpose();
+        let xi_eps = if s.xi.iter().all(|c| c.is_finite()) {
+            s.xi
+        } else {
+            Vector::zeros()
+        };
+        dl += (s.n * s.delta + xi_eps) * s.l.transpose();
+        lfl += s.l.cross(&s.f) * s.l.transpose();
+        ldl += s.l.cross(&(s.n * s.delta + s.xi)) * s.l.transpose();
+    }
+    let r = volumes.frame(&x);
+    let rt = r.transpose();
+    let rot = |t: &Matrix| r * t * rt;
+    let v = r * v;
+    let w = r * w;
+    let mut q = [0.0; PARTICLE_WIDTH];
+    q[NU] = vp;
+    q[MASS] = m;
+    put_vec(&mut q, FLUX, &(v * vp));
+    put_vec(&mut q, MOM, &(v * m));
+    q[EKIN] = 0.5 * m * v.norm_squared();
+    put_mat(&mut q, SIGDYN, &(v * v.transpose() * m));
+    let per_area = vp / (a * a);
+    if snap.has_contacts {
+        put_mat(&mut q, FABRIC, &(rot(&nn) * vp));
+        put_mat(&mut q, SIGMA, &(-rot(&fl)));
+        put_mat(&mut q, EPS, &(rot(&dl) * per_area));
+        put_mat(&mut q, COUPLE, &(-rot(&lfl)));
+        put_mat(&mut q, KAPPA, &(rot(&ldl) * per_area));
+        q[CONTACTS] = entries.len() as Real;
+    } else {
+        for k in [FABRIC, SIGMA, EPS, COUPLE, KAPPA] {
+            q[k..k + 9].iter_mut().for_each(|x| *x = Real::NAN);
+        }
+        q[CONTACTS] = Real::NAN;
+    }
+    put_vec(&mut q, SPIN, &(w * vp));
+    q
+}
+
+fn put_vec(q: &mut [Real], at: usize, v: &Vector) {
+    q[at..at + 3].copy_from_slice(v.as_slice());
+}
+
+/// Row-major, so that entry `3 a + b` is component `ab`.
+fn put_mat(q: &mut [Real], at: usize, m: &Matrix) {
+    for a in 0..3 {
+        for b in 0..3 {
+            q[at + 3 * a + b] = m[(a, b)];
+        }
+    }
+}

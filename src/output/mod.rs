@@ -1,0 +1,13 @@
+//! Writers of a [`crate::engine::FieldTable`]: CSV, JSON, VTK and SVG plots, each written
+//! to a temporary file and renamed into place, so a failed run never leaves a
+//! complete-looking output.
+
+pub mod atomic_file;
+pub mod csv_writer;
+pub mod error;
+pub mod json_writer;
+pub mod plots;
+pub mod vtk_writer;
+
+pub use atomic_file::AtomicFile;
+pub use error::OutputError;

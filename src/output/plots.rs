@@ -1,0 +1,1 @@
+//! SVG profiles (filled in below).

@@ -1,0 +1,227 @@
+//! Lattices under uniform overlap: ν, F, σ, ε and the mean-field stiffness, exactly.
+
+use crate::engine_scenes::*;
+use granavg::engine::{AverageConfig, Branch, Coordinates};
+use granavg::model::{Dimension, Partner, Real, SimBox, Snapshot, Vector};
+use std::f64::consts::PI;
+
+const TOL: Real = 1e-12;
+
+fn diag_check(t: &granavg::engine::FieldTable, name: &str, axes: &[&str], want: Real) {
+    for (i, a) in axes.iter().enumerate() {
+        for (j, b) in axes.iter().enumerate() {
+            let got = t.get(0, &format!("{name}_{a}{b}")).unwrap();
+            let w = if i == j { want } else { 0.0 };
+            // off-diagonal terms are zero up to rounding of the diagonal's size
+            assert!(
+                (got - w).abs() <= TOL * want.abs(),
+                "{name}_{a}{b}: {got:e} vs {w:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn hexagonal_lattice_whole_box_2d() {
+    let (a, delta, k, h) = (0.5e-3, 0.01e-3, 2.0e4, 0.25);
+    let lat = hexagonal(12, 10, a, delta, k);
+    let n = lat.snap.particles.len() as Real;
+    for branch in [Branch::Contact, Branch::Radius] {
+        let mut cfg = AverageConfig::new(Dimension::Two);
+        cfg.branch = branch;
+        cfg.height = h;
+        let t = average(whole_box(&lat.snap), cfg, &[&lat.snap]);
+        let area = lat.volume;
+        // ν = N π a² H / (A H); every disk has C = 6 contacts, so tr F = 6 ν, F = 3 ν I.
+        let nu = n * PI * a * a / area;
+        close(t.get(0, "nu").unwrap(), nu, TOL, "nu");
+        close(t.get(0, "fabric_tr").unwrap(), 6.0 * nu, TOL, "tr F = nu C");
+        diag_check(&t, "fabric", &["x", "y"], 3.0 * nu);
+        // σ = (1/V) Σ_p Σ_c k δ |l| n n = N k δ |l| 3 I / (A H), |l| = a − δ/2 or a.
+        let l = if branch == Branch::Contact {
+            a - delta / 2.0
+        } else {
+            a
+        };
+        diag_check(
+            &t,
+            "sigma",
+            &["x", "y"],
+            n * k * delta * l * 3.0 / (area * h),
+        );
+        // ε = (δ/a) I with the radius branch, δ(2a − δ)/(2a²) I with the contact point.
+        let eps = if branch == Branch::Contact {
+            delta * (2.0 * a - delta) / (2.0 * a * a)
+        } else {
+            delta / a
+        };
+        diag_check(&t, "eps", &["x", "y"], eps);
+        // Mean field: Ē = (k_n'/2π) tr F with k_n' = k/H the stiffness per unit height.
+        close(
+            t.get(0, "bulk_stiffness").unwrap(),
+            k / h / (2.0 * PI) * t.get(0, "fabric_tr").unwrap(),
+            TOL,
+            "mean-field bulk stiffness",
+        );
+        close(t.get(0, "contacts").unwrap(), 6.0 * n, TOL, "contacts");
+        // Isotropic: no deviator to divide by, no orientation; both NaN, never garbage.
+        assert!(t.get(0, "shear_stiffness").unwrap().is_nan());
+        assert!(t.get(0, "fabric_angle").unwrap().is_nan());
+        // No tangential displacement in the data: κ is NaN, with a warning.
+        assert!(t.get(0, "kappa_zx").unwrap().is_nan());
+        assert!(
+            t.warnings.iter().any(|w| w.contains("kappa")),
+            "{:?}",
+            t.warnings
+        );
+        // 2D leaves out z rows and columns, except where only z survives.
+        assert!(t.column("sigma_xz").is_none() && t.column("flux_z").is_none());
+        assert!(t.column("spin_z").is_some() && t.column("couple_zy").is_some());
+        assert!(t.column("spin_x").is_none());
+    }
+}
+
+#[test]
+fn contact_points_from_the_file_give_the_same_stress() {
+    // LIGGGHTS' contactPoint is x1 + a1/(a1+a2) (x2 − x1); given explicitly (and wrapped
+    // into the box for periodic contacts) it must give the default's answer.
+    let (a, delta, k) = (1.0, 0.02, 1.0e3);
+    let mut lat = hexagonal(6, 4, a, delta, k);
+    let base = average(
+        whole_box(&lat.snap),
+        AverageConfig::new(Dimension::Two),
+        &[&lat.snap],
+    );
+    let s = &mut lat.snap;
+    let pos: std::collections::HashMap<u64, Vector> = s
+        .particles
+        .id
+        .iter()
+        .copied()
+        .zip(s.particles.position.iter().copied())
+        .collect();
+    let cps: Vec<Vector> = (0..s.contacts.len())
+        .map(|i| {
+            let Partner::Particle(id2) = s.contacts.partner[i] else {
+                unreachable!()
+            };
+            let x1 = pos[&s.contacts.id1[i]];
+            s.sim_box
+                .wrap(&(x1 + s.sim_box.minimum_image(&(pos[&id2] - x1)) * 0.5))
+        })
+        .collect();
+    s.contacts.contact_point.start().extend(cps);
+    let with_cp = average(
+        whole_box(&lat.snap),
+        AverageConfig::new(Dimension::Two),
+        &[&lat.snap],
+    );
+    for name in ["sigma_xx", "sigma_yy", "sigma_xy", "eps_xx", "eps_yy"] {
+        close(
+            with_cp.get(0, name).unwrap(),
+            base.get(0, name).unwrap(),
+            1e-12,
+            name,
+        );
+    }
+}
+
+#[test]
+fn fcc_lattice_whole_box_3d() {
+    let (a, delta, k) = (1.0e-3, 0.02e-3, 5.0e4);
+    let lat = fcc(3, a, delta, k);
+    let n = lat.snap.particles.len() as Real;
+    assert_eq!(n, 108.0);
+    let t = average(
+        whole_box(&lat.snap),
+        AverageConfig::new(Dimension::Three),
+        &[&lat.snap],
+    );
+    let v = lat.volume;
+    let nu = n * 4.0 / 3.0 * PI * a * a * a / v;
+    close(t.get(0, "nu").unwrap(), nu, TOL, "nu");
+    close(
+        t.get(0, "fabric_tr").unwrap(),
+        12.0 * nu,
+        TOL,
+        "tr F = nu C",
+    );
+    let axes = ["x", "y", "z"];
+    // Σ over the 12 FCC neighbours of n n = 4 I.
+    diag_check(&t, "fabric", &axes, 4.0 * nu);
+    diag_check(
+        &t,
+        "sigma",
+        &axes,
+        n * k * delta * (a - delta / 2.0) * 4.0 / v,
+    );
+    diag_check(&t, "eps", &axes, delta * (2.0 * a - delta) / (2.0 * a * a));
+    // tr σ / tr ε = (12 N k δ (a − δ/2)/V) / (3 δ (2a − δ)/(2a²)) = 4 N k a² / V = k tr F / (4π a).
+    close(
+        t.get(0, "bulk_stiffness").unwrap(),
+        k * t.get(0, "fabric_tr").unwrap() / (4.0 * PI * a),
+        TOL,
+        "3D mean-field bulk stiffness",
+    );
+    assert!(t.column("sigma_xz").is_some() && t.column("spin_x").is_some());
+}
+
+#[test]
+fn few_contacts_give_nan_eps_with_a_warning() {
+    // Two disks, one contact: the fabric has rank one and cannot be inverted.
+    let mut s = Snapshot {
+        dimension: Dimension::Two,
+        sim_box: SimBox::orthogonal(Vector::zeros(), Vector::new(10.0, 10.0, 1.0), [false; 3]),
+        has_contacts: true,
+        ..Snapshot::default()
+    };
+    s.particles.id.extend([1, 2]);
+    s.particles
+        .position
+        .extend([Vector::new(3.0, 5.0, 0.0), Vector::new(4.9, 5.0, 0.0)]);
+    s.particles.radius.start().extend([1.0, 1.0]);
+    s.contacts.id1.push(1);
+    s.contacts.partner.push(Partner::Particle(2));
+    s.contacts.force.start().push(Vector::new(-0.1, 0.0, 0.0));
+    let t = average(whole_box(&s), AverageConfig::new(Dimension::Two), &[&s]);
+    for name in [
+        "eps_xx",
+        "eps_xy",
+        "eps_yy",
+        "bulk_stiffness",
+        "shear_stiffness",
+        "eps_tr",
+    ] {
+        let x = t.get(0, name).unwrap();
+        assert!(x.is_nan(), "{name} = {x}");
+    }
+    assert!(t.get(0, "sigma_xx").unwrap() > 0.0, "compression positive");
+    assert!(
+        t.warnings
+            .iter()
+            .any(|w| w.contains("volume 0") && w.contains("singular")),
+        "{:?}",
+        t.warnings
+    );
+    // An empty cell next to it: NaN everywhere, with its own warning.
+    let grid = TestGrid {
+        lo: Vector::zeros(),
+        hi: Vector::new(10.0, 10.0, 1.0),
+        n: [2, 1, 1],
+        dim: Dimension::Two,
+    };
+    let t = average(
+        Box::new(grid),
+        config(Dimension::Two, Coordinates::Cartesian),
+        &[&s],
+    );
+    assert!(t.get(1, "nu").unwrap() == 0.0 && t.get(1, "v_x").unwrap().is_nan());
+    assert!(t.rows[1].iter().all(|x| !x.is_infinite()));
+    assert!(
+        t.warnings
+            .iter()
+            .any(|w| w.contains("volume 1") && w.contains("no particle")),
+        "{:?}",
+        t.warnings
+    );
+}

@@ -1,0 +1,186 @@
+//! Output files read back by independent readers, and the averaging's own invariants
+//! (thread-count independence, block standard errors).
+
+use crate::engine_scenes::*;
+use crate::support::tempdir;
+use granavg::engine::{AverageConfig, Averager};
+use granavg::model::{Dimension, Real, SimBox, Snapshot, Vector};
+use granavg::output::csv_writer::write_csv;
+use granavg::output::json_writer::{write_json, Provenance};
+
+#[test]
+fn csv_and_json_round_trip_with_nan() {
+    let lat = hexagonal(6, 4, 1.0, 0.02, 1.0e3);
+    let t = average(
+        whole_box(&lat.snap),
+        AverageConfig::new(Dimension::Two),
+        &[&lat.snap],
+    );
+    let dir = tempdir("engine_output_csv");
+    let csv_path = dir.join("fields.csv");
+    write_csv(&t, &csv_path).unwrap();
+    let mut r = csv::Reader::from_path(&csv_path).unwrap();
+    let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(header, t.names());
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(rows.len(), 1);
+    for (c, cell) in rows[0].iter().enumerate() {
+        let x: Real = cell.parse().unwrap();
+        let want = t.rows[0][c];
+        assert!(
+            x == want || (x.is_nan() && want.is_nan()),
+            "{}: {cell} vs {want}",
+            header[c]
+        );
+    }
+    let json_path = dir.join("fields.json");
+    write_json(&t, &Provenance::default(), &json_path).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json_path).unwrap()).unwrap();
+    let row = &v["rows"][0];
+    assert_eq!(row["nu"].as_f64().unwrap(), t.get(0, "nu").unwrap());
+    assert!(row["kappa_zx"].is_null(), "NaN is null in JSON");
+    assert_eq!(v["columns"]["sigma_xy"]["unit"], "Pa");
+    assert!(v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| w.as_str().unwrap().contains("kappa")));
+    // No temporary files are left behind.
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
+}
+
+/// A disordered periodic 2D packing: perturbed forces and velocities so that every field
+/// has non-trivial digits.
+fn disordered() -> Snapshot {
+    let mut lat = hexagonal(80, 60, 1.0, 0.02, 1.0e3);
+    let mut rng = Lcg(42);
+    let s = &mut lat.snap;
+    for f in s.contacts.force.get_mut().unwrap() {
+        *f += Vector::new(rng.next() - 0.5, rng.next() - 0.5, 0.0);
+    }
+    let n = s.particles.len();
+    s.particles
+        .velocity
+        .start()
+        .extend((0..n).map(|_| Vector::new(rng.next(), rng.next(), 0.0)));
+    s.particles
+        .omega
+        .start()
+        .extend((0..n).map(|_| Vector::new(0.0, 0.0, rng.next())));
+    let nc = s.contacts.len();
+    s.contacts
+        .history
+        .start()
+        .extend((0..nc).map(|_| Vector::new(rng.next() * 1e-3, rng.next() * 1e-3, 0.0)));
+    lat.snap
+}
+
+#[test]
+fn results_are_bit_identical_for_every_thread_count() {
+    let s = disordered();
+    assert!(s.particles.len() > 2 * 2048, "several work chunks");
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let grid = TestGrid {
+                lo: s.sim_box.lo,
+                hi: s.sim_box.hi,
+                n: [5, 4, 1],
+                dim: Dimension::Two,
+            };
+            average(
+                Box::new(grid),
+                AverageConfig::new(Dimension::Two),
+                &[&s, &s],
+            )
+        })
+    };
+    let one = run(1);
+    for threads in [2, 3] {
+        let other = run(threads);
+        for (a, b) in one.rows.iter().zip(&other.rows) {
+            for (x, y) in a.iter().zip(b) {
+                assert_eq!(x.to_bits(), y.to_bits());
+            }
+        }
+    }
+    // The fields are really there (not all NaN).
+    assert!(one.get(3, "kappa_zx").unwrap().is_finite());
+    assert!(one.get(3, "eps_xy").unwrap().is_finite());
+}
+
+#[test]
+fn standard_errors_come_from_blocks() {
+    // One particle whose mass is t in snapshot t = 0..63. With 32 blocks kept, 64
+    // snapshots end as 16 blocks of 4: block means of m are 4k + 1.5 (k = 0..15),
+    // Σ (4k + 1.5 − 31.5)² = 16 Σ (k − 7.5)² = 16·340, sem = sqrt(5440 / (16·15)) / V.
+    let mut s = Snapshot {
+        dimension: Dimension::Two,
+        sim_box: SimBox::orthogonal(Vector::zeros(), Vector::new(2.0, 2.0, 1.0), [false; 3]),
+        ..Snapshot::default()
+    };
+    s.particles.id.push(1);
+    s.particles.position.push(Vector::new(1.0, 1.0, 0.0));
+    s.particles.radius.start().push(0.1);
+    s.particles.mass.start().push(0.0);
+    let mut av = Averager::new(whole_box(&s), AverageConfig::new(Dimension::Two));
+    for t in 0..64 {
+        s.timestep = t;
+        s.particles.mass.get_mut().unwrap()[0] = t as Real;
+        assert!(av.add_snapshot(&s).unwrap());
+    }
+    let t = av.finish();
+    let v = 4.0;
+    close(t.get(0, "rho").unwrap(), 31.5 / v, 1e-15, "rho");
+    close(
+        t.get(0, "rho_sem").unwrap(),
+        (5440.0f64 / 240.0).sqrt() / v,
+        1e-14,
+        "rho_sem",
+    );
+    // ν is the same in every snapshot: its error is rounding only.
+    assert!(t.get(0, "nu_sem").unwrap() <= 1e-15 * t.get(0, "nu").unwrap());
+    assert_eq!(t.meta.blocks, 16);
+    assert_eq!(t.meta.block_len, 4);
+}
+
+#[test]
+fn time_window_and_every() {
+    let lat = hexagonal(6, 4, 1.0, 0.02, 1.0e3);
+    let mut cfg = AverageConfig::new(Dimension::Two);
+    cfg.window.t_min = Some(0.2);
+    cfg.window.t_max = Some(0.8);
+    cfg.window.dt = Some(1e-3);
+    cfg.window.every = 2;
+    let mut av = Averager::new(whole_box(&lat.snap), cfg);
+    let mut s = lat.snap.clone();
+    let mut used = Vec::new();
+    for step in (0..=1000).step_by(100) {
+        s.timestep = step;
+        if av.add_snapshot(&s).unwrap() {
+            used.push(step);
+        }
+    }
+    // In the window (inclusive): 200..=800, 7 snapshots; every 2nd of them.
+    assert_eq!(used, vec![200, 400, 600, 800]);
+    let t = av.finish();
+    assert_eq!(t.meta.snapshots_used, 4);
+    assert_eq!(t.meta.time_window, Some([0.2, 0.8]));
+    // A window without any time to compare with is an error naming the snapshot.
+    let mut cfg = AverageConfig::new(Dimension::Two);
+    cfg.window.t_min = Some(0.0);
+    let mut av = Averager::new(whole_box(&lat.snap), cfg);
+    let err = av.add_snapshot(&s).unwrap_err().to_string();
+    assert!(
+        err.contains("TIMESTEP 1000") && err.contains("--dt"),
+        "{err}"
+    );
+}
