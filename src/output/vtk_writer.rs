@@ -1,1 +1,168 @@
-//! VTK output.
+//! `fields.vtr` (Cartesian cells as a rectilinear grid) or `fields.vtu` (rings as
+//! polygon cells), every CSV column as cell data, for ParaView.
+
+use super::atomic_file::AtomicFile;
+use super::error::OutputError;
+use crate::engine::{Coordinates, FieldTable};
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+use vtkio::model::{
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, Extent, IOBuffer, Piece,
+    RectilinearGridPiece, UnstructuredGridPiece, Version, VertexNumbers, Vtk,
+};
+
+/// Segments of the circles that outline a ring.
+const RING_SEGMENTS: usize = 96;
+
+/// Writes `table` into `dir` as `fields.vtr` or `fields.vtu`; returns the path written.
+pub fn write_vtk(table: &FieldTable, dir: &Path) -> Result<PathBuf, OutputError> {
+    let (name, data) = match table.meta.config.coordinates {
+        Coordinates::Cartesian => ("fields.vtr", rectilinear(table)),
+        Coordinates::Cylindrical { center } => ("fields.vtu", rings(table, center)),
+    };
+    let path = dir.join(name);
+    let vtk = Vtk {
+        version: Version::new((1, 0)),
+        title: "granavg fields".into(),
+        byte_order: ByteOrder::LittleEndian,
+        data: data.map_err(|m| OutputError::format(&path, m))?,
+        file_path: None,
+    };
+    let mut file = AtomicFile::create(&path)?;
+    vtk.write_xml(file.writer())
+        .map_err(|e| OutputError::format(&path, e.to_string()))?;
+    file.commit()?;
+    Ok(path)
+}
+
+/// Every column as one cell array, cells in the order `order` (row index per cell).
+fn cell_data(table: &FieldTable, order: &[usize]) -> Attributes {
+    let cell = table
+        .columns
+        .iter()
+        .enumerate()
+        .map(|(c, spec)| {
+            let values: Vec<f64> = order.iter().map(|&r| table.rows[r][c]).collect();
+            Attribute::DataArray(
+                DataArray::scalars(spec.name.clone(), 1).with_data(IOBuffer::F64(values)),
+            )
+        })
+        .collect();
+    Attributes {
+        point: Vec::new(),
+        cell,
+    }
+}
+
+/// Distinct cell edges along axis `a` from the `a_lo`/`a_hi` columns, and each row's
+/// cell index along it. An axis without bounds columns is one layer of `thickness`
+/// (readers count cells as points − 1 per axis, so a layer needs two planes).
+fn edges(table: &FieldTable, a: &str, thickness: f64) -> (Vec<f64>, Vec<usize>) {
+    let (Some(lo), Some(hi)) = (
+        table.column(&format!("{a}_lo")),
+        table.column(&format!("{a}_hi")),
+    ) else {
+        return (vec![0.0, thickness], vec![0; table.rows.len()]);
+    };
+    let mut los: Vec<f64> = table.rows.iter().map(|r| r[lo]).collect();
+    los.sort_by(f64::total_cmp);
+    los.dedup();
+    let top = table
+        .rows
+        .iter()
+        .map(|r| r[hi])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let index = table
+        .rows
+        .iter()
+        .map(|r| los.partition_point(|&x| x < r[lo]))
+        .collect();
+    los.push(top);
+    (los, index)
+}
+
+fn rectilinear(table: &FieldTable) -> Result<DataSet, String> {
+    let thickness = table.meta.config.depth();
+    let axes: Vec<(Vec<f64>, Vec<usize>)> = ["x", "y", "z"]
+        .iter()
+        .map(|a| edges(table, a, thickness))
+        .collect();
+    let cells: Vec<usize> = axes
+        .iter()
+        .map(|(e, _)| e.len().saturating_sub(1).max(1))
+        .collect();
+    let total = cells.iter().product::<usize>();
+    if total != table.rows.len() {
+        return Err(format!(
+            "the volumes do not form a rectilinear grid ({} rows for {}×{}×{} cells)",
+            table.rows.len(),
+            cells[0],
+            cells[1],
+            cells[2]
+        ));
+    }
+    let mut order = vec![usize::MAX; total];
+    for r in 0..table.rows.len() {
+        let (i, j, k) = (axes[0].1[r], axes[1].1[r], axes[2].1[r]);
+        let slot = i + cells[0] * (j + cells[1] * k);
+        if order[slot] != usize::MAX {
+            return Err(format!("two volumes share grid cell ({i}, {j}, {k})"));
+        }
+        order[slot] = r;
+    }
+    let ext = |e: &Vec<f64>| 0..=(e.len() as i32 - 1);
+    let extent = Extent::Ranges([ext(&axes[0].0), ext(&axes[1].0), ext(&axes[2].0)]);
+    let coords = vtkio::model::Coordinates {
+        x: IOBuffer::F64(axes[0].0.clone()),
+        y: IOBuffer::F64(axes[1].0.clone()),
+        z: IOBuffer::F64(axes[2].0.clone()),
+    };
+    Ok(DataSet::RectilinearGrid {
+        extent: extent.clone(),
+        meta: None,
+        pieces: vec![Piece::Inline(Box::new(RectilinearGridPiece {
+            extent,
+            coords,
+            data: cell_data(table, &order),
+        }))],
+    })
+}
+
+/// Each ring as one polygon: the outer circle anticlockwise, then the inner one
+/// clockwise, joined along φ = 0 (a slit of zero width), in the plane z = 0.
+fn rings(table: &FieldTable, center: [f64; 2]) -> Result<DataSet, String> {
+    let (Some(lo), Some(hi)) = (table.column("r_lo"), table.column("r_hi")) else {
+        return Err("ring rows have no r_lo/r_hi columns".into());
+    };
+    let mut points = Vec::new();
+    let mut connectivity = Vec::new();
+    let mut offsets = Vec::new();
+    for row in &table.rows {
+        let mut circle = |r: f64, reverse: bool| {
+            for s in 0..=RING_SEGMENTS {
+                let s = if reverse { RING_SEGMENTS - s } else { s };
+                let phi = 2.0 * PI * s as f64 / RING_SEGMENTS as f64;
+                connectivity.push((points.len() / 3) as u64);
+                points.extend([center[0] + r * phi.cos(), center[1] + r * phi.sin(), 0.0]);
+            }
+        };
+        circle(row[hi], false);
+        circle(row[lo], true);
+        offsets.push(connectivity.len() as u64);
+    }
+    let order: Vec<usize> = (0..table.rows.len()).collect();
+    Ok(DataSet::UnstructuredGrid {
+        meta: None,
+        pieces: vec![Piece::Inline(Box::new(UnstructuredGridPiece {
+            points: IOBuffer::F64(points),
+            cells: Cells {
+                cell_verts: VertexNumbers::XML {
+                    connectivity,
+                    offsets,
+                },
+                types: vec![CellType::Polygon; table.rows.len()],
+            },
+            data: cell_data(table, &order),
+        }))],
+    })
+}

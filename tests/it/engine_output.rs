@@ -184,3 +184,141 @@ fn time_window_and_every() {
         "{err}"
     );
 }
+
+#[test]
+fn vtk_outputs_read_back_by_vtkio() {
+    use granavg::output::vtk_writer::write_vtk;
+    use vtkio::model::{Attribute, DataSet, IOBuffer, Piece};
+    let lat = hexagonal(6, 4, 1.0, 0.02, 1.0e3);
+    let s = &lat.snap;
+    let grid = TestGrid {
+        lo: s.sim_box.lo,
+        hi: s.sim_box.hi,
+        n: [3, 2, 1],
+        dim: Dimension::Two,
+    };
+    let t = average(Box::new(grid), AverageConfig::new(Dimension::Two), &[s]);
+    let dir = tempdir("engine_output_vtk");
+    let path = write_vtk(&t, &dir).unwrap();
+    assert_eq!(path.file_name().unwrap(), "fields.vtr");
+    let vtk = vtkio::Vtk::import(&path).unwrap();
+    let DataSet::RectilinearGrid { pieces, .. } = vtk.data else {
+        panic!("not a rectilinear grid")
+    };
+    let Piece::Inline(p) = &pieces[0] else {
+        panic!("not inline")
+    };
+    let nu = p
+        .data
+        .cell
+        .iter()
+        .find_map(|a| match a {
+            Attribute::DataArray(d) if d.name == "nu" => Some(d.data.clone()),
+            _ => None,
+        })
+        .unwrap_or_else(|| {
+            panic!(
+                "nu array: {:?}",
+                p.data
+                    .cell
+                    .iter()
+                    .map(|a| a.name().to_string())
+                    .take(12)
+                    .collect::<Vec<_>>()
+            )
+        });
+    let IOBuffer::F64(nu) = nu else {
+        panic!("f64 data")
+    };
+    assert_eq!(nu.len(), 6);
+    // Cell (i, j) of the grid is x-fastest; the test grid numbers its volumes the same way.
+    for (v, x) in nu.iter().enumerate() {
+        assert_eq!(*x, t.get(v, "nu").unwrap());
+    }
+    // Rings become polygon cells of an unstructured grid.
+    let rings = TestRings {
+        center: [3.0, 1.5],
+        r_min: 0.5,
+        r_max: 1.5,
+        n: 4,
+    };
+    let mut cfg = AverageConfig::new(Dimension::Two);
+    cfg.coordinates = granavg::engine::Coordinates::Cylindrical { center: [3.0, 1.5] };
+    let t = average(Box::new(rings), cfg, &[s]);
+    let path = write_vtk(&t, &dir).unwrap();
+    let vtk = vtkio::Vtk::import(&path).unwrap();
+    let DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
+        panic!("not unstructured")
+    };
+    let Piece::Inline(p) = &pieces[0] else {
+        panic!("not inline")
+    };
+    assert_eq!(p.cells.types.len(), 4);
+    assert_eq!(p.data.cell.len(), t.columns.len());
+}
+
+#[test]
+fn plots_are_svg_for_every_field() {
+    use granavg::output::plots::write_plots;
+    let lat = hexagonal(6, 4, 1.0, 0.02, 1.0e3);
+    let s = &lat.snap;
+    let grid = TestGrid {
+        lo: s.sim_box.lo,
+        hi: s.sim_box.hi,
+        n: [3, 1, 1],
+        dim: Dimension::Two,
+    };
+    let t = average(Box::new(grid), AverageConfig::new(Dimension::Two), &[s]);
+    let dir = tempdir("engine_output_plots");
+    let n = write_plots(&t, &dir).unwrap();
+    assert_eq!(n, t.fields);
+    let svg = std::fs::read_to_string(dir.join("sigma_xx.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("sigma_xx"),
+        "{}",
+        &svg[..200.min(svg.len())]
+    );
+}
+
+#[test]
+fn csv_is_read_by_pandas() {
+    let ok = std::process::Command::new("python3")
+        .args(["-c", "import pandas"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok {
+        eprintln!("skipped: python3 with pandas is not available");
+        return;
+    }
+    let lat = hexagonal(6, 4, 1.0, 0.02, 1.0e3);
+    let t = average(
+        whole_box(&lat.snap),
+        AverageConfig::new(Dimension::Two),
+        &[&lat.snap],
+    );
+    let dir = tempdir("engine_output_pandas");
+    let path = dir.join("fields.csv");
+    write_csv(&t, &path).unwrap();
+    let script = format!(
+        "import pandas as pd, math\nd = pd.read_csv({:?})\nprint(repr(float(d['sigma_xx'][0])), math.isnan(d['kappa_zx'][0]), len(d.columns))",
+        path.to_str().unwrap()
+    );
+    let out = std::process::Command::new("python3")
+        .args(["-c", &script])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    let parts: Vec<&str> = text.split_whitespace().collect();
+    assert_eq!(
+        parts.len(),
+        3,
+        "{text} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        parts[0].parse::<Real>().unwrap(),
+        t.get(0, "sigma_xx").unwrap()
+    );
+    assert_eq!(parts[1], "True");
+    assert_eq!(parts[2].parse::<usize>().unwrap(), t.columns.len());
+}
