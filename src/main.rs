@@ -1,6 +1,7 @@
 //! The `granavg` command line.
 
 mod cli;
+mod cmd;
 
 use anyhow::{bail, Result};
 use clap::Parser;
@@ -60,7 +61,7 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Average(_) => not_yet("average"),
+        Command::Average(args) => cmd::average::run(&args),
         Command::Simulate(_) => not_yet("simulate"),
         Command::Info(_) => not_yet("info"),
         Command::Accuracy(_) => not_yet("accuracy"),

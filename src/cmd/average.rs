@@ -1,0 +1,242 @@
+//! `granavg average`: read particle (+ contact) snapshots, average them, write the fields.
+
+use crate::cli::{AverageArgs, BranchArg, DimensionArg, FormatArg, GeometryArg, WeightArg};
+use anyhow::{anyhow, bail, Context, Result};
+use granavg::engine::{AverageConfig, Averager, Branch, Coordinates, FieldTable};
+use granavg::model::{Dimension, Snapshot};
+use granavg::output::json_writer::{InputInfo, Provenance};
+use granavg::output::{csv_writer, json_writer, plots, vtk_writer};
+use granavg::volumes::{GeometrySpec, WeightScheme};
+use granavg_readers::{Engine, FileSet, InputScript, Kind, ReadOptions, SnapshotStream};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::Path;
+
+/// The files `average` writes; removed first, so a failed run leaves none of them.
+const OUTPUTS: [&str; 4] = ["fields.csv", "fields.json", "fields.vtr", "fields.vtu"];
+
+/// Runs `granavg average`.
+pub fn run(args: &AverageArgs) -> Result<()> {
+    let opts = read_options(args)?;
+    let spec = match args.geometry {
+        GeometryArg::Cartesian => {
+            GeometrySpec::cartesian(args.bins.as_deref(), args.region.as_deref())
+        }
+        GeometryArg::Cylindrical => GeometrySpec::cylindrical(
+            args.bins.as_deref(),
+            args.center.as_deref(),
+            args.r_min,
+            args.r_max,
+        ),
+    }
+    .map_err(|e| anyhow!("{e}"))?;
+    if args.every == 0 {
+        bail!("--every 0: expected a positive integer");
+    }
+    if !(args.height.is_finite() && args.height > 0.0) {
+        bail!("--height {}: expected a positive number", args.height);
+    }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
+    for name in OUTPUTS {
+        let p = args.out.join(name);
+        if p.exists() {
+            std::fs::remove_file(&p)
+                .with_context(|| format!("{}: cannot replace it", p.display()))?;
+        }
+    }
+
+    let pool = match args.threads {
+        Some(0) => bail!("--threads 0: expected a positive integer"),
+        Some(n) => Some(rayon::ThreadPoolBuilder::new().num_threads(n).build()?),
+        None => None,
+    };
+    let work = || average(args, &opts, &spec);
+    let (table, inputs) = match &pool {
+        Some(p) => p.install(work)?,
+        None => work()?,
+    };
+
+    let prov = Provenance {
+        command: std::env::args().collect(),
+        inputs,
+        geometry: spec.to_json(),
+    };
+    csv_writer::write_csv(&table, &args.out.join("fields.csv"))?;
+    vtk_writer::write_vtk(&table, &args.out)?;
+    if args.plots {
+        plots::write_plots(&table, &args.out.join("plots"))?;
+    }
+    // Last, so that fields.json marks a complete output.
+    json_writer::write_json(&table, &prov, &args.out.join("fields.json"))?;
+    if !args.quiet {
+        summary(&table, &args.out);
+    }
+    Ok(())
+}
+
+fn read_options(args: &AverageArgs) -> Result<ReadOptions> {
+    let i = &args.input;
+    Ok(ReadOptions {
+        engine: match i.format {
+            FormatArg::Auto => None,
+            FormatArg::Liggghts => Some(Engine::Liggghts),
+            FormatArg::Lammps => Some(Engine::Lammps),
+            FormatArg::Yade => Some(Engine::Yade),
+            FormatArg::Mercury => Some(Engine::Mercury),
+        },
+        contact_columns: i.contact_columns.clone(),
+        liggghts_keywords: i.liggghts_keywords.clone(),
+        input_script: i.input_script.as_ref().map(InputScript::read).transpose()?,
+        periodic: i
+            .periodic
+            .as_deref()
+            .map(ReadOptions::parse_periodic)
+            .transpose()
+            .map_err(|e| anyhow!("{}", e.0))?,
+        dimension: match args.dimension {
+            DimensionArg::Auto => None,
+            DimensionArg::Two => Some(Dimension::Two),
+            DimensionArg::Three => Some(Dimension::Three),
+        },
+    })
+}
+
+fn config(args: &AverageArgs, dim: Dimension, spec: &GeometrySpec) -> AverageConfig {
+    let mut c = AverageConfig::new(dim);
+    c.weight = match args.weight {
+        WeightArg::Center => WeightScheme::Center,
+        WeightArg::Slices => WeightScheme::Slices,
+        WeightArg::Exact => WeightScheme::Exact,
+    };
+    c.branch = match args.branch {
+        BranchArg::Contact => Branch::Contact,
+        BranchArg::Radius => Branch::Radius,
+    };
+    c.coordinates = match spec {
+        GeometrySpec::Cartesian { .. } => Coordinates::Cartesian,
+        GeometrySpec::Cylindrical { center, .. } => Coordinates::Cylindrical { center: *center },
+    };
+    c.height = args.height;
+    c.density = args.density;
+    c.radius = args.radius;
+    c.kt = args.kt;
+    c.window.t_min = args.t_min;
+    c.window.t_max = args.t_max;
+    c.window.dt = args.dt;
+    c.window.every = args.every;
+    c
+}
+
+/// Streams every snapshot through the averager; returns the table and the inputs.
+fn average(
+    args: &AverageArgs,
+    opts: &ReadOptions,
+    spec: &GeometrySpec,
+) -> Result<(FieldTable, Vec<InputInfo>)> {
+    let particles = FileSet::open(&args.particle_files, opts, Some(Kind::Particles))?;
+    let mut inputs = vec![input_info(&particles)];
+    let contacts = if args.contacts.is_empty() {
+        None
+    } else {
+        let set = FileSet::open(&args.contacts, opts, Some(Kind::Contacts))?;
+        inputs.push(input_info(&set));
+        Some(set.contacts(opts, false)?)
+    };
+    let walls = if args.walls.is_empty() {
+        None
+    } else {
+        let set = FileSet::open(&args.walls, opts, Some(Kind::Walls))?;
+        inputs.push(input_info(&set));
+        Some(set.contacts(opts, true)?)
+    };
+    let allow_missing =
+        args.allow_missing_contacts || (args.contacts.is_empty() && args.walls.is_empty());
+    let mut stream =
+        SnapshotStream::new(particles.particles(opts)?, contacts, walls, allow_missing);
+    let bar = progress(args.quiet);
+    let mut snap = Snapshot::default();
+    let mut averager: Option<Averager> = None;
+    while stream.next(&mut snap)? {
+        if args.contacts.is_empty() && args.walls.is_empty() {
+            // No contact files at all: every contact field is NaN (said once by the engine).
+            snap.has_contacts = false;
+        }
+        let av = match &mut averager {
+            Some(av) => av,
+            None => {
+                let dim = snap.dimension;
+                let volumes = spec.build(&snap.sim_box, dim).map_err(|e| anyhow!("{e}"))?;
+                averager.insert(Averager::new(volumes, config(args, dim, spec)))
+            }
+        };
+        if snap.dimension != av.config().dimension {
+            bail!(
+                "{}: snapshot at TIMESTEP {} is {}D but the first snapshot was {}D (give --dimension)",
+                stream.particle_reader().path().display(),
+                snap.timestep,
+                snap.dimension.count(),
+                av.config().dimension.count()
+            );
+        }
+        av.add_snapshot(&snap)
+            .map_err(|e| anyhow!("{}: {e}", stream.particle_reader().path().display()))?;
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let Some(av) = averager else {
+        bail!(
+            "{}: no snapshot in the particle files",
+            args.particle_files.join(" ")
+        );
+    };
+    let mut warnings: Vec<String> = stream.warnings().to_vec();
+    let mut table = av.finish();
+    warnings.append(&mut table.warnings);
+    table.warnings = warnings;
+    let counts = table.meta.snapshots_used;
+    for i in &mut inputs {
+        // A snapshot count per input needs a full pass; the used count is what matters.
+        if i.snapshots == 0 {
+            i.snapshots = counts;
+        }
+    }
+    Ok((table, inputs))
+}
+
+fn input_info(set: &FileSet) -> InputInfo {
+    InputInfo {
+        path: set
+            .files
+            .iter()
+            .map(|(p, _)| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" "),
+        format: set.format.name.to_string(),
+        snapshots: 0,
+    }
+}
+
+fn progress(quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new_spinner();
+    if let Ok(style) =
+        ProgressStyle::with_template("{spinner} {pos} snapshots averaged ({per_sec}, {elapsed})")
+    {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn summary(table: &FieldTable, out: &Path) {
+    eprintln!(
+        "averaged {} snapshots into {} volumes: {}",
+        table.meta.snapshots_used,
+        table.rows.len(),
+        out.display()
+    );
+    for w in &table.warnings {
+        eprintln!("warning: {w}");
+    }
+}

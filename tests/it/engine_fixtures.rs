@@ -1,0 +1,259 @@
+//! Whole periodic box, one volume: `granavg average`'s static stress equals the engine's
+//! own pressure tensor (σ_ab = P_ba), on the committed fixtures and on a LIGGGHTS run
+//! made during the test.
+
+use crate::support::{engine, repo, run, tempdir};
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+const LIGGGHTS_KEYWORDS: &str =
+    "pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint";
+
+/// Runs `granavg average` with `args` into `out` and returns the first row of fields.json.
+fn average_row(args: &[&str], out: &Path) -> (Value, Value) {
+    let mut all: Vec<&str> = vec!["average"];
+    all.extend_from_slice(args);
+    let out_s = out.to_str().unwrap();
+    all.extend_from_slice(&["--out", out_s, "--quiet"]);
+    let o = run(&all);
+    assert!(
+        o.status.success(),
+        "granavg {all:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("fields.json")).unwrap()).unwrap();
+    (json["rows"][0].clone(), json)
+}
+
+/// σ against the engine's pressure tensor `p` (keys pxx … pyz): σ_ab = P_ba, and LAMMPS'
+/// pxy is Σ (x1 − x2)_x F1_y / V, which is σ_yx.
+fn check_stress(row: &Value, p: &Value, what: &str) {
+    let scale = ["pxx", "pyy", "pzz"]
+        .iter()
+        .map(|k| p[k].as_f64().unwrap().abs())
+        .fold(0.0, f64::max);
+    for (col, key) in [
+        ("sigma_xx", "pxx"),
+        ("sigma_yy", "pyy"),
+        ("sigma_zz", "pzz"),
+        ("sigma_yx", "pxy"),
+        ("sigma_zx", "pxz"),
+        ("sigma_zy", "pyz"),
+    ] {
+        let got = row[col]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{what}: {col} is {}", row[col]));
+        let want = p[key].as_f64().unwrap();
+        // The files carry %.17g: the sums agree to rounding of ~100 terms.
+        assert!(
+            (got - want).abs() <= 1e-11 * scale,
+            "{what}: {col} = {got} but the engine's {key} = {want}"
+        );
+    }
+}
+
+fn fixture_snapshots(rel: &str) -> Vec<Value> {
+    let path = repo().join("fixtures").join(rel).join("expected.json");
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    v["snapshots"].as_array().unwrap().clone()
+}
+
+#[test]
+fn liggghts_periodic_box_stress_is_the_pressure_tensor() {
+    let dir = repo().join("fixtures/liggghts/periodic3d");
+    let p = dir.join("dump.particles");
+    let c = dir.join("dump.contacts");
+    for snap in fixture_snapshots("liggghts/periodic3d") {
+        let ts = snap["timestep"].as_u64().unwrap().to_string();
+        let out = tempdir(&format!("engine_fixture_liggghts_{ts}"));
+        let (row, json) = average_row(
+            &[
+                p.to_str().unwrap(),
+                "--contacts",
+                c.to_str().unwrap(),
+                "--liggghts-keywords",
+                LIGGGHTS_KEYWORDS,
+                "--bins",
+                "1",
+                "--dt",
+                "1",
+                "--t-min",
+                &ts,
+                "--t-max",
+                &ts,
+            ],
+            &out,
+        );
+        assert_eq!(json["snapshots_used"], 1);
+        check_stress(
+            &row,
+            &snap["pressure_tensor"],
+            &format!("LIGGGHTS periodic3d at {ts}"),
+        );
+        // Every contact counts for both of its particles.
+        let n = snap["n_contacts"].as_f64().unwrap();
+        assert!(
+            (row["contacts"].as_f64().unwrap() - 2.0 * n).abs() < 1e-9,
+            "{}",
+            row["contacts"]
+        );
+    }
+}
+
+#[test]
+fn lammps_periodic_and_triclinic_box_stress_is_the_pressure_tensor() {
+    for case in ["periodic3d", "triclinic"] {
+        let dir = repo().join("fixtures/lammps").join(case);
+        let p = dir.join("dump.particles");
+        let c = dir.join("dump.contacts");
+        for snap in fixture_snapshots(&format!("lammps/{case}")) {
+            let ts = snap["timestep"].as_u64().unwrap().to_string();
+            let out = tempdir(&format!("engine_fixture_lammps_{case}_{ts}"));
+            let (row, _) = average_row(
+                &[
+                    p.to_str().unwrap(),
+                    "--contacts",
+                    c.to_str().unwrap(),
+                    "--contact-columns",
+                    "id1=1,id2=2,fn=4:6,ft=7:9,branch=16:18",
+                    "--bins",
+                    "1",
+                    "--dt",
+                    "1",
+                    "--t-min",
+                    &ts,
+                    "--t-max",
+                    &ts,
+                ],
+                &out,
+            );
+            check_stress(
+                &row,
+                &snap["pressure_tensor"],
+                &format!("LAMMPS {case} at {ts}"),
+            );
+        }
+    }
+}
+
+/// A small periodic frictional packing, compressed and relaxed, dumped at step 400 with
+/// the pressure tensor printed at the same step.
+const LIVE_SCENE: &str = r#"
+atom_style granular
+atom_modify map array
+boundary p p p
+newton off
+communicate single vel yes
+units si
+region box block 0 0.01 0 0.01 0 0.01 units box
+create_box 1 box
+neighbor 0.0004 bin
+neigh_modify delay 0
+fix m1 all property/global kn peratomtypepair 1 2000
+fix m2 all property/global kt peratomtypepair 1 1000
+fix m3 all property/global gamman peratomtypepair 1 0
+fix m4 all property/global gammat peratomtypepair 1 0
+fix m5 all property/global coefficientFriction peratomtypepair 1 0.4
+pair_style gran model hooke/stiffness tangential history
+pair_coeff * *
+timestep 5e-6
+fix pts1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.001
+fix pts2 all particletemplate/sphere 15485867 atom_type 1 density constant 2500 radius constant 0.0013
+fix pdd all particledistribution/discrete 32452843 2 pts1 0.5 pts2 0.5
+fix ins all insert/pack seed 32452867 distributiontemplate pdd insert_every once overlapcheck yes all_in yes particles_in_region 40 region box
+fix integr all nve/sphere
+fix visc all viscous 0.002
+compute cpgl all pair/gran/local pos vel id force force_normal force_tangential torque history contactArea delta contactPoint
+compute pv all pressure thermo_temp virial
+thermo_style custom step atoms c_pv[1] c_pv[2] c_pv[3] c_pv[4] c_pv[5] c_pv[6]
+thermo_modify format float %.17g norm no
+thermo 1000
+run 1
+unfix ins
+fix comp all deform 1 x final 0 0.0068 y final 0 0.0068 z final 0 0.0068 remap x
+run 8000
+unfix comp
+run 4000
+reset_timestep 0
+variable snap equal "(step<400)*400 + (step>=400)*1000000000"
+dump dp all custom 1 dump.particles id type x y z ix iy iz vx vy vz fx fy fz omegax omegay omegaz radius mass
+dump_modify dp every v_snap format "%d %d %.17g %.17g %.17g %d %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
+dump dc all local 1 dump.contacts c_cpgl[1] c_cpgl[2] c_cpgl[3] c_cpgl[4] c_cpgl[5] c_cpgl[6] c_cpgl[7] c_cpgl[8] c_cpgl[9] c_cpgl[10] c_cpgl[11] c_cpgl[12] c_cpgl[13] c_cpgl[14] c_cpgl[15] c_cpgl[16] c_cpgl[17] c_cpgl[18] c_cpgl[19] c_cpgl[20] c_cpgl[21] c_cpgl[22] c_cpgl[23] c_cpgl[24] c_cpgl[25] c_cpgl[26] c_cpgl[27] c_cpgl[28] c_cpgl[29] c_cpgl[30] c_cpgl[31] c_cpgl[32] c_cpgl[33] c_cpgl[34] c_cpgl[35]
+dump_modify dc every v_snap format "%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
+thermo 400
+run 400
+"#;
+
+/// The pv[1..6] thermo values LIGGGHTS printed at `step`.
+fn thermo_pressure(log: &str, step: u64) -> Value {
+    let mut header: Option<Vec<String>> = None;
+    let mut found = None;
+    for line in log.lines() {
+        let t: Vec<&str> = line.split_whitespace().collect();
+        if t.first() == Some(&"Step") {
+            header = Some(t.iter().map(|s| s.to_string()).collect());
+        } else if let (Some(h), Some(first)) = (&header, t.first()) {
+            if first.parse::<u64>().ok() == Some(step) && t.len() == h.len() {
+                found = Some((
+                    h.clone(),
+                    t.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
+                ));
+            }
+        }
+    }
+    let (h, v) = found.unwrap_or_else(|| panic!("no thermo line for step {step} in the log"));
+    // LIGGGHTS heads the column of c_pv[1] as `pv[1]`.
+    let get = |name: &str| -> f64 {
+        let short = name.trim_start_matches("c_");
+        let i = h
+            .iter()
+            .position(|x| x == name || x == short)
+            .unwrap_or_else(|| panic!("no {name} in {h:?}"));
+        v[i].parse().unwrap()
+    };
+    serde_json::json!({
+        "pxx": get("c_pv[1]"), "pyy": get("c_pv[2]"), "pzz": get("c_pv[3]"),
+        "pxy": get("c_pv[4]"), "pxz": get("c_pv[5]"), "pyz": get("c_pv[6]"),
+    })
+}
+
+#[test]
+fn live_liggghts_run_stress_is_its_pressure_tensor() {
+    let Some(liggghts) = engine(&["liggghts"]) else {
+        return;
+    };
+    let dir = tempdir("engine_live_liggghts");
+    std::fs::write(dir.join("in.live"), LIVE_SCENE).unwrap();
+    let o = Command::new(liggghts)
+        .args(["-in", "in.live", "-echo", "none", "-log", "log.live"])
+        .current_dir(&dir)
+        .output()
+        .expect("liggghts runs");
+    let log = std::fs::read_to_string(dir.join("log.live")).unwrap_or_default();
+    assert!(
+        o.status.success(),
+        "liggghts failed: {}",
+        &log[log.len().saturating_sub(2000)..]
+    );
+    let p = thermo_pressure(&log, 400);
+    let (row, json) = average_row(
+        &[
+            dir.join("dump.particles").to_str().unwrap(),
+            "--contacts",
+            dir.join("dump.contacts").to_str().unwrap(),
+            "--input-script",
+            dir.join("in.live").to_str().unwrap(),
+            "--bins",
+            "1",
+        ],
+        &dir.join("out"),
+    );
+    assert_eq!(json["snapshots_used"], 1);
+    assert!(
+        p["pxx"].as_f64().unwrap() > 0.0,
+        "the packing is compressed: {p}"
+    );
+    check_stress(&row, &p, "live LIGGGHTS");
+}
