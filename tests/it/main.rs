@@ -7,6 +7,7 @@ mod engine_lattice;
 mod engine_output;
 mod engine_scenes;
 mod fixtures_engines;
+mod readers_mercury;
 mod readers_yade;
 mod support;
 mod volumes;

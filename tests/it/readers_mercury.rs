@@ -1,0 +1,275 @@
+//! MercuryDPM's own self-test outputs (../shared/fixtures-public/mercurydpm/, not copied into
+//! the project) read into the model and checked against each other: every `.fstat` contact
+//! against the particles of the `.data` snapshot at the same time.
+
+use granavg_model::{Dimension, Partner, Snapshot, Vector};
+use granavg_readers::mercury::{
+    attach_fstat, FstatSnapshot, MercuryDataReader, MercuryFstatReader,
+};
+use std::io::Cursor;
+use std::path::{Path, PathBuf};
+
+fn mercury(name: &str) -> Option<PathBuf> {
+    match crate::support::shared() {
+        Some(s) => Some(s.join("fixtures-public/mercurydpm").join(name)),
+        None => {
+            eprintln!("skipped: ../shared is absent (MercuryDPM reference outputs live there)");
+            None
+        }
+    }
+}
+
+fn all_data(path: &Path) -> Vec<Snapshot> {
+    let mut r = MercuryDataReader::open(path).unwrap();
+    let mut out = Vec::new();
+    let mut s = Snapshot::default();
+    while r.next(&mut s).unwrap() {
+        out.push(s.clone());
+    }
+    out
+}
+
+fn all_fstat(path: &Path) -> Vec<FstatSnapshot> {
+    let mut r = MercuryFstatReader::open(path).unwrap();
+    let mut out = Vec::new();
+    let mut f = FstatSnapshot::default();
+    while r.next(&mut f).unwrap() {
+        out.push(f.clone());
+    }
+    out
+}
+
+#[test]
+fn data_2d_and_3d_snapshots() {
+    let Some(p) = mercury("PolydisperseInsertionBoundarySelfTest.data") else {
+        return;
+    };
+    let d = all_data(&p);
+    // SOURCE.txt: 51 snapshots, every 0.01; the header of each gives N.
+    assert_eq!(d.len(), 51);
+    assert!(d.iter().all(|s| s.dimension == Dimension::Two));
+    assert_eq!(d[2].time, Some(0.02));
+    let s = &d[2];
+    assert_eq!(s.particles.len(), 61);
+    assert_eq!(
+        s.particles.position[19],
+        Vector::new(0.38393233120203, 0.194451459412077, 0.0)
+    );
+    assert_eq!(s.particles.radius.get().unwrap()[35], 0.03622260978);
+    assert_eq!(
+        s.particles.kind.get().unwrap()[35],
+        1,
+        "info is the species index"
+    );
+    assert_eq!(s.sim_box.hi, Vector::new(1.0, 1.0, 0.0));
+    // Timesteps order like the times.
+    assert!(d.windows(2).all(|w| w[0].timestep < w[1].timestep));
+
+    let Some(p) = mercury("TimeDependentPeriodicBoundary3DSelfTest.data") else {
+        return;
+    };
+    let d = all_data(&p);
+    assert_eq!(d.len(), 251, "SOURCE.txt: 251 frames of one particle");
+    assert!(d
+        .iter()
+        .all(|s| s.dimension == Dimension::Three && s.particles.len() == 1));
+    assert_eq!(d[0].sim_box.lo, Vector::new(0.0, -1.0, 0.0));
+    assert_eq!(
+        d[0].particles.velocity.get().unwrap()[0],
+        Vector::new(0.2085727355, 0.07836005876, -0.1704504994)
+    );
+
+    let Some(p) = mercury("chute_demo_no_restart.data") else {
+        return;
+    };
+    let d = all_data(&p);
+    assert!(!d.is_empty() && d.iter().all(|s| s.dimension == Dimension::Three));
+    assert_eq!(d[1].particles.len(), 12);
+}
+
+#[test]
+fn fstat_contacts_agree_with_the_data_particles() {
+    let Some(pd) = mercury("PolydisperseInsertionBoundarySelfTest.data") else {
+        return;
+    };
+    let Some(pf) = mercury("PolydisperseInsertionBoundarySelfTest.fstat") else {
+        return;
+    };
+    let data = all_data(&pd);
+    let fstat = all_fstat(&pf);
+    assert_eq!(fstat.len(), 26, "SOURCE.txt: 26 snapshots, every 0.02");
+    let rows: usize = fstat.iter().map(|f| f.rows).sum();
+    assert_eq!(rows, 1463, "SOURCE.txt: 1463 contact rows");
+    let mut checked = 0;
+    for f in &fstat {
+        assert_eq!(f.marker, 1);
+        // Each particle–particle contact is written twice: rows = 2 × contacts here (no walls,
+        // no fixed particles in this test).
+        assert!(f.walls.is_empty());
+        assert_eq!(f.unmirrored, 0);
+        assert_eq!(f.rows, 2 * f.contacts.len(), "t = {}", f.time);
+        // Paired by time with the .data snapshot.
+        let s = data
+            .iter()
+            .find(|s| s.timestep == f.timestep)
+            .expect("a .data snapshot at the same time");
+        let mut f = f.clone();
+        attach_fstat(s, &mut f).unwrap();
+        let c = &f.contacts;
+        let r = s.particles.radius.get().unwrap();
+        for k in 0..c.len() {
+            let Partner::Particle(j) = c.partner[k] else {
+                panic!()
+            };
+            let (i, j) = (c.id1[k] as usize, j as usize);
+            let l = c.branch.get().unwrap()[k];
+            let delta = c.overlap.get().unwrap()[k];
+            // The file prints about 10 significant digits.
+            assert!((delta - (r[i] + r[j] - l.norm())).abs() <= 1e-9, "overlap");
+            let n = c.force_normal.get().unwrap()[k].normalize();
+            assert!(
+                (n - l.normalize()).norm() <= 1e-8,
+                "normal from j to i, force on i repulsive"
+            );
+            let cp = c.contact_point.get().unwrap()[k];
+            let expect = s.particles.position[i] - (r[i] - delta / 2.0) * l.normalize();
+            assert!((cp - expect).norm() <= 1e-9, "contact point");
+            checked += 1;
+        }
+    }
+    assert_eq!(checked * 2, 1463);
+}
+
+#[test]
+fn fstat_walls_are_negative_indices_and_push_particles_off_the_walls() {
+    let Some(p) = mercury("hopper_3d_demo.fstat") else {
+        return;
+    };
+    let f = all_fstat(&p);
+    assert_eq!(f.len(), 1);
+    let f = &f[0];
+    assert_eq!(
+        f.marker, 0,
+        "an older file: columns 4-6 are the centre, not kept as contact point"
+    );
+    assert!(f.contacts.contact_point.get().is_none());
+    assert_eq!(f.rows, 446, "SOURCE.txt: 446 rows");
+    assert_eq!(f.rows, 2 * f.contacts.len() - f.unmirrored + f.walls.len());
+    assert!(!f.walls.is_empty());
+    assert!(f
+        .walls
+        .partner
+        .iter()
+        .all(|p| matches!(p, Partner::Wall(_))));
+    // Row "2.0004 4 -2 ...": particle 4 on wall 1 (−2 = −1 − 1).
+    assert_eq!((f.walls.id1[0], f.walls.partner[0]), (4, Partner::Wall(1)));
+    // The hopper's walls carry the particles' weight (gravity along −z): the wall forces on
+    // the particles point up, which fixes the sign flip MercuryDPM applies to wall normals.
+    let up: f64 = (0..f.walls.len())
+        .map(|k| f.walls.force.get().unwrap()[k].z)
+        .sum();
+    assert!(up > 0.0, "{up}");
+    // Newton's third law within each pair does not survive deduplication, but every kept
+    // particle–particle normal force is repulsive along the file's normal.
+    assert!((0..f.contacts.len()).all(|k| f.contacts.overlap.get().unwrap()[k] > 0.0));
+}
+
+#[test]
+fn fstat_without_contacts_has_headers_only() {
+    let Some(p) = mercury("TimeDependentPeriodicBoundary3DSelfTest.fstat") else {
+        return;
+    };
+    let f = all_fstat(&p);
+    assert!(!f.is_empty());
+    assert!(f.iter().all(|f| f.rows == 0 && f.contacts.is_empty()));
+    assert_eq!(f[0].hi, Vector::new(3.0, 1.0, 1.0));
+}
+
+// ---- bad input: one exact error line each ----
+
+fn data_err(text: &str) -> String {
+    let mut r = MercuryDataReader::new(Path::new("m.data"), Cursor::new(text.as_bytes().to_vec()));
+    let mut s = Snapshot::default();
+    loop {
+        match r.next(&mut s) {
+            Ok(true) => continue,
+            Ok(false) => panic!("no error"),
+            Err(e) => return e.to_string(),
+        }
+    }
+}
+
+#[test]
+fn data_bad_input_errors() {
+    assert_eq!(
+        data_err("2 0 0 0 1 1\n0.1 0.2 0 0 0.05 0 0 0\n"),
+        "m.data:2: file ends after 1 of the 2 particles of the snapshot at t = 0 (header line 1)"
+    );
+    assert_eq!(
+        data_err("1 0 0 0 1 1\n0.1 0.2 0 0 0.05 0 0\n"),
+        "m.data:2: particle row has 7 values, expected 8 (2D: x y vx vy r alpha omega info)"
+    );
+    assert_eq!(
+        data_err("1 0 0 0 1 1\n0.1 abc 0 0 0.05 0 0 0\n"),
+        "m.data:2: column 2 is 'abc', expected a finite number"
+    );
+    assert_eq!(
+        data_err("1 0 0 0 1 1\n0.1 0.2 nan 0 0.05 0 0 0\n"),
+        "m.data:2: column 3 is 'nan', expected a finite number"
+    );
+    assert_eq!(
+        data_err("1 0 0 0 0 1 1 1\n1 2 3\n"),
+        "m.data:2: particle row has 3 values, expected 14 (3D: x y z vx vy vz r alpha beta gamma omegax omegay omegaz info)"
+    );
+    assert_eq!(
+        data_err("1 0 0 0 1\n"),
+        "m.data:1: header has 5 values, expected 8 (3D: N t xmin ymin zmin xmax ymax zmax) or 6 (2D: N t xmin ymin xmax ymax)"
+    );
+    // An absurd count allocates nothing: the file simply ends.
+    assert_eq!(
+        data_err("99999999999999 0 0 0 1 1\n"),
+        "m.data:1: file ends after 0 of the 99999999999999 particles of the snapshot at t = 0 (header line 1)"
+    );
+}
+
+#[test]
+fn fstat_bad_input_errors() {
+    let err = |text: &str| {
+        let mut r =
+            MercuryFstatReader::new(Path::new("m.fstat"), Cursor::new(text.as_bytes().to_vec()));
+        let mut f = FstatSnapshot::default();
+        r.next(&mut f).unwrap_err().to_string()
+    };
+    let head = "# 0.5 1\n# 0 0 0 1 1 1\n# 0.1 0.1 0 0 0 0\n";
+    assert_eq!(
+        err(&format!("{head}0.5 0 1 0.5 0.5 0 0.01 0 1 0 1 0 0 0 0\n")),
+        "m.fstat:4: contact row has 15 values, expected 16 (t i j cx cy cz delta deltat fn ft nx ny nz tx ty tz)"
+    );
+    assert_eq!(
+        err(&format!("{head}0.5 0 x 0.5 0.5 0 0.01 0 1 0 1 0 0 0 0 0\n")),
+        "m.fstat:4: column 3 is 'x', expected a finite number"
+    );
+    assert_eq!(
+        err("# 0.5 1\n# 0 0 0 1 1 1\n"),
+        "m.fstat:2: file ends inside a snapshot header (expected header line 3 of 3)"
+    );
+    assert_eq!(
+        err("0.5 1\n"),
+        "m.fstat:1: expected header line 1 of 3, starting with '#'"
+    );
+    // A contact naming a particle the .data snapshot lacks.
+    let text = format!("{head}0.5 0 7 0.5 0.5 0 0.01 0 1 0 1 0 0 0 0 0\n");
+    let mut r = MercuryFstatReader::new(Path::new("m.fstat"), Cursor::new(text.into_bytes()));
+    let mut f = FstatSnapshot::default();
+    assert!(r.next(&mut f).unwrap());
+    let mut d = MercuryDataReader::new(
+        Path::new("m.data"),
+        Cursor::new(b"2 0.5 0 0 1 1\n0.1 0.2 0 0 0.05 0 0 0\n0.3 0.2 0 0 0.05 0 0 0\n".to_vec()),
+    );
+    let mut s = Snapshot::default();
+    assert!(d.next(&mut s).unwrap());
+    assert_eq!(
+        attach_fstat(&s, &mut f).unwrap_err().to_string(),
+        "m.fstat:4: contact names particle 7, but the .data snapshot at t = 0.5 has 2 particles"
+    );
+}
