@@ -190,15 +190,13 @@ fn average(
         );
     };
     let mut warnings: Vec<String> = stream.warnings().to_vec();
+    // Every input contributed one snapshot to each paired snapshot read.
+    let read = av.snapshots_seen();
     let mut table = av.finish();
     warnings.append(&mut table.warnings);
     table.warnings = warnings;
-    let counts = table.meta.snapshots_used;
     for i in &mut inputs {
-        // A snapshot count per input needs a full pass; the used count is what matters.
-        if i.snapshots == 0 {
-            i.snapshots = counts;
-        }
+        i.snapshots = read;
     }
     Ok((table, inputs))
 }

@@ -6,6 +6,7 @@ use super::contact_geometry::ContactData;
 use super::error::EngineError;
 use super::field_table::FieldTable;
 use super::fields::Deriver;
+use super::imager::Imager;
 use super::layout::*;
 use super::warnings::Warnings;
 use crate::volumes::Volumes;
@@ -313,7 +314,7 @@ impl Averager {
             positions: &p.position,
             radius: &radius,
             index: &self.index,
-            sim_box: &snap.sim_box,
+            imager: Imager::new(&snap.sim_box),
             config,
         };
         let entries = &self.entries;
@@ -330,7 +331,7 @@ impl Averager {
                     let es = &entries[starts[row] as usize..starts[row + 1] as usize];
                     *q = particle_q(snap, row, radius(row), es, &data, volumes);
                     let x = if any_periodic {
-                        snap.sim_box.wrap(&p.position[row])
+                        data.imager.wrap(&p.position[row])
                     } else {
                         p.position[row]
                     };
@@ -350,12 +351,13 @@ impl Averager {
     /// Σ_p w_p Q^p V^p per volume, serially in particle order (fixed-order reduction).
     fn accumulate(&mut self, snap: &Snapshot) {
         self.sums.iter_mut().for_each(|s| *s = 0.0);
+        let imager = Imager::new(&snap.sim_box);
         let nchunks = snap.particles.len().div_ceil(CHUNK);
         for buf in &self.chunks[..nchunks] {
             for &(row, vol, w) in &buf.weights {
                 let q = &self.q[row as usize];
                 let (vol, row) = (vol as usize, row as usize);
-                let offset = self.centroid_offset(snap, row, vol);
+                let offset = self.centroid_offset(snap, &imager, row, vol);
                 let s = &mut self.sums[vol * WIDTH..(vol + 1) * WIDTH];
                 for (acc, &x) in s[..PARTICLE_WIDTH].iter_mut().zip(q.iter()) {
                     *acc += w * x;
@@ -369,11 +371,11 @@ impl Averager {
 
     /// Particle position relative to the centre of volume `vol`, in the volume's
     /// coordinates (x, y, z or r, φ, z), taking the periodic image nearest the volume.
-    fn centroid_offset(&self, snap: &Snapshot, row: usize, vol: usize) -> Vector {
+    fn centroid_offset(&self, snap: &Snapshot, imager: &Imager, row: usize, vol: usize) -> Vector {
         let x = snap.particles.position[row];
         let c = self.centres[vol];
         match self.config.coordinates {
-            Coordinates::Cartesian => snap.sim_box.minimum_image(&(x - c)),
+            Coordinates::Cartesian => imager.image(&(x - c)),
             Coordinates::Cylindrical { center } => {
                 let (dx, dy) = (x.x - center[0], x.y - center[1]);
                 let r = dx.hypot(dy);
@@ -474,11 +476,19 @@ fn particle_q(
         lfl += s.l.cross(&s.f) * s.l.transpose();
         ldl += s.l.cross(&(s.n * s.delta + s.xi)) * s.l.transpose();
     }
-    let r = volumes.frame(&x);
-    let rt = r.transpose();
-    let rot = |t: &Matrix| r * t * rt;
-    let v = r * v;
-    let w = r * w;
+    // Cartesian frames are the identity: skip the rotations there.
+    let r = match cfg.coordinates {
+        Coordinates::Cartesian => None,
+        Coordinates::Cylindrical { .. } => Some(volumes.frame(&x)),
+    };
+    let rot = |t: &Matrix| match &r {
+        Some(r) => r * t * r.transpose(),
+        None => *t,
+    };
+    let (v, w) = match &r {
+        Some(r) => (r * v, r * w),
+        None => (v, w),
+    };
     let mut q = [0.0; PARTICLE_WIDTH];
     q[NU] = vp;
     q[MASS] = m;

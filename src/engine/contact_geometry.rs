@@ -1,7 +1,8 @@
 //! One contact as seen from one of its particles: normal, branch, force and overlap.
 
 use super::config::{AverageConfig, Branch};
-use granavg_model::{Contacts, IdIndex, Partner, Real, SimBox, Vector};
+use super::imager::Imager;
+use granavg_model::{Contacts, IdIndex, Partner, Real, Vector};
 
 /// Contact `c` as seen from particle `p`, in the global frame.
 #[derive(Debug, Clone, Copy)]
@@ -24,7 +25,7 @@ pub struct ContactData<'a> {
     pub positions: &'a [Vector],
     pub radius: &'a (dyn Fn(usize) -> Real + Sync),
     pub index: &'a IdIndex,
-    pub sim_box: &'a SimBox,
+    pub imager: Imager<'a>,
     pub config: &'a AverageConfig,
 }
 
@@ -45,7 +46,7 @@ impl ContactData<'_> {
                 let a2 = (self.radius)(row2);
                 let d12 = match list.branch.get() {
                     Some(b) => -b[i],
-                    None => self.sim_box.minimum_image(&(x2 - x1)),
+                    None => self.imager.image(&(x2 - x1)),
                 };
                 let dist = d12.norm();
                 let n1 = d12 / dist;
@@ -61,7 +62,7 @@ impl ContactData<'_> {
                 let l = match self.config.branch {
                     Branch::Radius => n * ap,
                     Branch::Contact => match list.contact_point.get() {
-                        Some(cp) => self.sim_box.minimum_image(&(cp[i] - xp)),
+                        Some(cp) => self.imager.image(&(cp[i] - xp)),
                         None if second => -d12 * (a2 / (a1 + a2)),
                         None => d12 * (a1 / (a1 + a2)),
                     },
@@ -73,7 +74,7 @@ impl ContactData<'_> {
                 debug_assert!(!second, "a wall contact has one particle");
                 let (n, l_contact, delta) = match list.contact_point.get() {
                     Some(cp) => {
-                        let l = self.sim_box.minimum_image(&(cp[i] - x1));
+                        let l = self.imager.image(&(cp[i] - x1));
                         let dist = l.norm();
                         let delta = match list.overlap.get() {
                             Some(o) => o[i],

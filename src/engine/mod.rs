@@ -8,6 +8,7 @@ pub mod contact_geometry;
 pub mod error;
 pub mod field_table;
 pub mod fields;
+pub mod imager;
 pub mod layout;
 pub mod tensor;
 pub mod warnings;

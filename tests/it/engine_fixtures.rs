@@ -257,3 +257,153 @@ fn live_liggghts_run_stress_is_its_pressure_tensor() {
     );
     check_stress(&row, &p, "live LIGGGHTS");
 }
+
+#[test]
+fn liggghts_2d_with_walls_pairs_give_the_pressure_tensor_and_walls_add_their_contacts() {
+    let dir = repo().join("fixtures/liggghts/wall2d");
+    let p = dir.join("dump.particles");
+    let c = dir.join("dump.contacts");
+    let w = dir.join("dump.walls");
+    let snaps = fixture_snapshots("liggghts/wall2d");
+    let snap = &snaps[0];
+    let ts = snap["timestep"].as_u64().unwrap().to_string();
+    // Disks resting on the bottom wall overlap it, so part of them lies below y = 0, outside
+    // the box: slices would weigh them less than 1. Centre weights count every disk whole.
+    let base = [
+        p.to_str().unwrap(),
+        "--contacts",
+        c.to_str().unwrap(),
+        "--liggghts-keywords",
+        LIGGGHTS_KEYWORDS,
+        "--weight",
+        "center",
+        "--bins",
+        "1",
+        "--dt",
+        "1",
+        "--t-min",
+        &ts,
+        "--t-max",
+        &ts,
+    ];
+    // The engine's virial holds the particle pairs only (walls are fixes without virial);
+    // its 2D pressure is per unit height, as granavg's σ with the default --height 1.
+    let (row, json) = average_row(&base, &tempdir("engine_fixture_wall2d_pairs"));
+    assert_eq!(json["dimension"], 2);
+    let pt = &snap["pressure_tensor"];
+    let scale = pt["pyy"].as_f64().unwrap().abs();
+    for (col, key) in [
+        ("sigma_xx", "pxx"),
+        ("sigma_yy", "pyy"),
+        ("sigma_yx", "pxy"),
+    ] {
+        let (got, want) = (row[col].as_f64().unwrap(), pt[key].as_f64().unwrap());
+        assert!(
+            (got - want).abs() <= 1e-11 * scale,
+            "{col} = {got}, engine {key} = {want}"
+        );
+    }
+    assert!(row.get("sigma_zz").is_none(), "2D has no z columns");
+    let pairs = snap["n_contacts"].as_f64().unwrap();
+    assert!((row["contacts"].as_f64().unwrap() - 2.0 * pairs).abs() < 1e-9);
+    // With the wall file, every wall contact counts once more, for its particle only.
+    let wall_rows = std::fs::read_to_string(&w)
+        .unwrap()
+        .split("ITEM: TIMESTEP")
+        .find(|b| b.lines().nth(1).map(str::trim) == Some(ts.as_str()))
+        .map(|b| b.lines().nth(3).unwrap().trim().parse::<f64>().unwrap())
+        .unwrap();
+    let mut with_walls: Vec<&str> = base.to_vec();
+    with_walls.extend_from_slice(&["--walls", w.to_str().unwrap()]);
+    let (row_w, _) = average_row(&with_walls, &tempdir("engine_fixture_wall2d_walls"));
+    assert!((row_w["contacts"].as_f64().unwrap() - (2.0 * pairs + wall_rows)).abs() < 1e-9);
+    // The bottom wall pushes up: the wall contacts add compression along y.
+    assert!(row_w["sigma_yy"].as_f64().unwrap() > row["sigma_yy"].as_f64().unwrap());
+}
+
+#[test]
+fn rings_end_to_end_write_vtu_and_plots() {
+    let dir = repo().join("fixtures/liggghts/periodic3d");
+    let out = tempdir("engine_cli_rings");
+    let (row, json) = average_row(
+        &[
+            dir.join("dump.particles").to_str().unwrap(),
+            "--contacts",
+            dir.join("dump.contacts").to_str().unwrap(),
+            "--liggghts-keywords",
+            LIGGGHTS_KEYWORDS,
+            "--geometry",
+            "cylindrical",
+            "--center",
+            "0.00375,0.00375",
+            "--r-max",
+            "0.00375",
+            "--bins",
+            "3",
+            "--weight",
+            "exact",
+            "--plots",
+            "--threads",
+            "2",
+        ],
+        &out,
+    );
+    assert_eq!(json["snapshots_used"], 3);
+    assert_eq!(json["rows"].as_array().unwrap().len(), 3);
+    assert!(row["r_lo"].as_f64().is_some() && row["sigma_rphi"].as_f64().is_some());
+    assert_eq!(json["columns"]["sigma_rr"]["unit"], "Pa");
+    assert!(out.join("fields.vtu").is_file() && out.join("fields.csv").is_file());
+    assert!(out.join("plots/nu.svg").is_file());
+    let vtk = vtkio::Vtk::import(out.join("fields.vtu")).unwrap();
+    assert!(matches!(
+        vtk.data,
+        vtkio::model::DataSet::UnstructuredGrid { .. }
+    ));
+    // One thread gives the same bytes.
+    let out1 = tempdir("engine_cli_rings_1");
+    let args1 = [
+        dir.join("dump.particles").to_str().unwrap().to_string(),
+        "--contacts".into(),
+        dir.join("dump.contacts").to_str().unwrap().to_string(),
+        "--liggghts-keywords".into(),
+        LIGGGHTS_KEYWORDS.into(),
+        "--geometry".into(),
+        "cylindrical".into(),
+        "--center".into(),
+        "0.00375,0.00375".into(),
+        "--r-max".into(),
+        "0.00375".into(),
+        "--bins".into(),
+        "3".into(),
+        "--weight".into(),
+        "exact".into(),
+        "--threads".into(),
+        "1".into(),
+    ];
+    let refs: Vec<&str> = args1.iter().map(String::as_str).collect();
+    average_row(&refs, &out1);
+    assert_eq!(
+        std::fs::read(out.join("fields.csv")).unwrap(),
+        std::fs::read(out1.join("fields.csv")).unwrap()
+    );
+}
+
+#[test]
+fn a_failed_run_leaves_no_complete_looking_output() {
+    let out = tempdir("engine_cli_failure");
+    std::fs::write(out.join("fields.json"), "{}").unwrap();
+    let bad = out.join("dump.bad");
+    std::fs::write(&bad, "ITEM: TIMESTEP\n100\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ATOMS id x y z radius\n1 0.5 0.5 0.5 0.1\n").unwrap();
+    let o = run(&[
+        "average",
+        bad.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("dump.bad"), "{err}");
+    assert!(!out.join("fields.json").exists() && !out.join("fields.csv").exists());
+}

@@ -225,3 +225,43 @@ fn few_contacts_give_nan_eps_with_a_warning() {
         t.warnings
     );
 }
+
+#[test]
+fn far_from_the_origin_gives_the_same_fields() {
+    // The whole hexagonal scene shifted by 1e5 in x and y. Branch vectors are differences of
+    // nearby points and centroids are offsets from the volume centre, so the engine adds no
+    // error beyond the rounding of the shifted positions themselves: 1e5 · 1.1e-16 ≈ 1e-11
+    // of a unit spacing. The overlap is given as a column, as engines write it: recomputed
+    // from positions at 1e5 it would carry that rounding divided by δ/d.
+    let (a, delta, k) = (0.5, 0.01, 1.0e4);
+    let mut lat = hexagonal(10, 8, a, delta, k);
+    let nc = lat.snap.contacts.len();
+    lat.snap
+        .contacts
+        .overlap
+        .start()
+        .extend(std::iter::repeat(delta).take(nc));
+    let mut shifted = lat.snap.clone();
+    let shift = Vector::new(1e5, 1e5, 0.0);
+    shifted.sim_box.lo += shift;
+    shifted.sim_box.hi += shift;
+    for x in &mut shifted.particles.position {
+        *x += shift;
+    }
+    let cfg = AverageConfig::new(Dimension::Two);
+    let near = average(whole_box(&lat.snap), cfg.clone(), &[&lat.snap]);
+    let far = average(whole_box(&shifted), cfg, &[&shifted]);
+    for name in [
+        "nu",
+        "fabric_xx",
+        "fabric_yy",
+        "sigma_xx",
+        "sigma_yy",
+        "eps_xx",
+        "eps_yy",
+        "bulk_stiffness",
+    ] {
+        let (x, y) = (near.get(0, name).unwrap(), far.get(0, name).unwrap());
+        assert!((x - y).abs() <= 1e-9 * x.abs(), "{name}: {x} near, {y} far");
+    }
+}
