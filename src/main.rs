@@ -63,7 +63,7 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Average(args) => cmd::average::run(&args),
         Command::Simulate(_) => not_yet("simulate"),
-        Command::Info(_) => not_yet("info"),
+        Command::Info(args) => cmd::info::run(&args),
         Command::Accuracy(_) => not_yet("accuracy"),
         Command::Demo(_) => not_yet("demo"),
     }

@@ -46,6 +46,24 @@ pub fn expand(patterns: &[String]) -> Result<Vec<PathBuf>, ReadError> {
     Ok(out)
 }
 
+/// The particle stream of `patterns` (globs expanded, files ordered by TIMESTEP).
+pub fn open_particles(
+    patterns: &[String],
+    opts: &ReadOptions,
+) -> Result<Box<dyn ParticleReader>, ReadError> {
+    FileSet::open(patterns, opts, Some(Kind::Particles))?.particles(opts)
+}
+
+/// The contact stream of `patterns`; `wall` for particle–wall files (`--walls`).
+pub fn open_contacts(
+    patterns: &[String],
+    opts: &ReadOptions,
+    wall: bool,
+) -> Result<Box<dyn ContactReader>, ReadError> {
+    let kind = if wall { Kind::Walls } else { Kind::Contacts };
+    FileSet::open(patterns, opts, Some(kind))?.contacts(opts, wall)
+}
+
 /// Compares names by their digit runs as numbers, for formats whose files carry no
 /// TIMESTEP (`a.200` before `a.1000`).
 fn natural_key(p: &Path) -> Vec<(u8, u128, String)> {
@@ -258,6 +276,9 @@ impl ContactReader for MultiContacts {
     }
     fn format(&self) -> &'static str {
         self.format
+    }
+    fn is_wall(&self) -> bool {
+        self.current.as_ref().map_or(self.wall, |r| r.is_wall())
     }
 }
 

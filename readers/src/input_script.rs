@@ -34,6 +34,16 @@ pub struct InputScript {
     pub dumps: Vec<DumpDef>,
 }
 
+/// The value names of a `pair/local` or `property/local` compute, without the optional
+/// `cutoff type|radius` keyword that follows them.
+fn values(args: &[String]) -> &[String] {
+    let end = args
+        .iter()
+        .position(|a| a == "cutoff")
+        .unwrap_or(args.len());
+    &args[..end]
+}
+
 /// Meaning of the columns a compute produces: `Some((field, component))` or ignored.
 type Columns = Vec<Option<(ContactField, u8)>>;
 
@@ -113,7 +123,7 @@ impl InputScript {
             }
             "pair/local" => {
                 let mut cols = Vec::new();
-                for a in &c.args {
+                for a in values(&c.args) {
                     use ContactField as F;
                     cols.push(match a.as_str() {
                         // With pair_style granular: fx fy fz are the normal force on atom I,
@@ -137,7 +147,7 @@ impl InputScript {
             }
             "property/local" => {
                 let mut cols = Vec::new();
-                for a in &c.args {
+                for a in values(&c.args) {
                     cols.push(match a.as_str() {
                         "patom1" => Some((ContactField::Id1, 0)),
                         "patom2" => Some((ContactField::Id2, 0)),
@@ -254,8 +264,8 @@ mod tests {
     fn lammps_pair_local_with_property_local() {
         let s = InputScript::parse(
             "in.lmp",
-            "compute pl all pair/local fx fy fz p1 p2 p3 p4 p10 p11 p12\n\
-             compute pa all property/local patom1 patom2\n",
+            "compute pl all pair/local fx fy fz p1 p2 p3 p4 p10 p11 p12 cutoff radius\n\
+             compute pa all property/local patom1 patom2 cutoff radius\n",
         );
         let header: Vec<String> = ["index", "c_pa[1]", "c_pa[2]"]
             .iter()

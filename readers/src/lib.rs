@@ -21,7 +21,7 @@ pub mod yade;
 
 pub use contact_layout::{ContactField, ContactLayout, SpecError};
 pub use error::{ErrorKind, Position, ReadError};
-pub use file_set::FileSet;
+pub use file_set::{open_contacts, open_particles, FileSet};
 pub use format::{Engine, Format, Kind, FORMATS};
 pub use input_script::InputScript;
 pub use read_options::ReadOptions;

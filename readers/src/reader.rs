@@ -105,4 +105,8 @@ pub trait ContactReader: Send {
     fn columns(&self) -> &[ColumnInfo];
     /// The registered format name.
     fn format(&self) -> &'static str;
+    /// Whether the contacts are particle–wall contacts (partner is a wall).
+    fn is_wall(&self) -> bool {
+        false
+    }
 }

@@ -1,3 +1,5 @@
 //! One file per verb of the command line.
 
 pub mod average;
+pub mod info;
+pub mod input;

@@ -7,6 +7,8 @@ mod engine_lattice;
 mod engine_output;
 mod engine_scenes;
 mod fixtures_engines;
+mod readers_bad_input;
+mod readers_lammps;
 mod readers_mercury;
 mod readers_yade;
 mod support;

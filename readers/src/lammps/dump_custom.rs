@@ -446,10 +446,8 @@ impl DumpCustomReader {
                 self.lines.path(),
                 self.lines.line() + 1,
                 format!(
-                    "file ends after {got} of the {} rows of TIMESTEP {} (NUMBER OF ATOMS at line {})",
-                    h.count,
-                    h.timestep,
-                    h.start_line
+                    "file ends after {got} of the {} rows of TIMESTEP {} (snapshot from line {})",
+                    h.count, h.timestep, h.start_line
                 ),
             )
             .with_kind(ErrorKind::Truncated));

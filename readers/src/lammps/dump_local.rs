@@ -207,12 +207,6 @@ impl DumpLocalReader {
         &self.layout
     }
 
-    /// Whether the file holds particle–wall contacts (given as a wall file, or so said by
-    /// the input script's compute).
-    pub fn is_wall(&self) -> bool {
-        self.layout.wall
-    }
-
     fn plan(&mut self) -> Result<(), ReadError> {
         let h = &self.header;
         let path = self.lines.path();
@@ -221,7 +215,7 @@ impl DumpLocalReader {
             .opts
             .contact_layout(&h.columns, self.wall)
             .map_err(|e| at(e.0).with_kind(ErrorKind::Ambiguous))?;
-        let (mut layout, prov) = match given {
+        let (layout, prov) = match given {
             Some(l) => (l, Provenance::Given),
             None => match infer(&h.columns, self.wall) {
                 Some(l) => (l, Provenance::Inferred),
@@ -235,16 +229,6 @@ impl DumpLocalReader {
                 }
             },
         };
-        if layout.width() > h.columns.len() {
-            return Err(at(format!(
-                "the contact layout from {} needs {} columns, the file has {} (`{}`)",
-                layout.origin,
-                layout.width(),
-                h.columns.len(),
-                abbreviate(&h.columns)
-            ))
-            .with_kind(ErrorKind::Ambiguous));
-        }
         // A layout from keywords must match the file exactly: a different count means the
         // keywords are not the ones the file was written with.
         if layout.origin == "--liggghts-keywords" && layout.width() != h.columns.len() {
@@ -255,8 +239,25 @@ impl DumpLocalReader {
             ))
             .with_kind(ErrorKind::Ambiguous));
         }
-        layout.columns.resize(h.columns.len(), None);
+        if layout.width() > h.columns.len() {
+            return Err(at(format!(
+                "the contact layout from {} needs {} columns, the file has {} (`{}`)",
+                layout.origin,
+                layout.width(),
+                h.columns.len(),
+                abbreviate(&h.columns)
+            ))
+            .with_kind(ErrorKind::Ambiguous));
+        }
         self.wall |= layout.wall;
+        self.install(layout, prov);
+        Ok(())
+    }
+
+    /// Uses `layout` for the columns of the current header.
+    fn install(&mut self, mut layout: ContactLayout, prov: Provenance) {
+        let h = &self.header;
+        layout.columns.resize(h.columns.len(), None);
         layout.wall = self.wall;
         self.targets = layout
             .columns
@@ -281,7 +282,6 @@ impl DumpLocalReader {
         self.layout = layout;
         self.provenance = prov;
         self.plan_raw.clone_from(&self.header.columns_raw);
-        Ok(())
     }
 
     fn fill(&mut self, frame: &mut ContactSnapshot) -> Result<bool, ReadError> {
@@ -312,13 +312,38 @@ impl DumpLocalReader {
                 self.lines.path(),
                 self.lines.line() + 1,
                 format!(
-                    "file ends after {got} of the {} rows of TIMESTEP {} (NUMBER OF ENTRIES at line {})",
+                    "file ends after {got} of the {} rows of TIMESTEP {} (snapshot from line {})",
                     h.count, h.timestep, h.start_line
                 ),
             )
             .with_kind(ErrorKind::Truncated));
         }
-        let n = got as usize;
+        self.parse_block(frame, got as usize, first_row)?;
+        // An inferred layout cannot know a wall file from a pair file by its header; LIGGGHTS
+        // writes wall/gran/local's contactPoint as zeros, which no pair contact has.
+        if self.provenance == Provenance::Inferred && !self.wall && !frame.contacts.is_empty() {
+            let zeros = frame
+                .contacts
+                .contact_point
+                .get()
+                .is_some_and(|cp| cp.iter().all(|v| *v == Vector::zeros()));
+            if zeros {
+                if let Some(l) = infer(&self.header.columns, true) {
+                    self.wall = true;
+                    self.install(l, Provenance::Inferred);
+                    self.parse_block(frame, got as usize, first_row)?;
+                }
+            }
+        }
+        Ok(true)
+    }
+
+    fn parse_block(
+        &mut self,
+        frame: &mut ContactSnapshot,
+        n: usize,
+        first_row: u64,
+    ) -> Result<(), ReadError> {
         let c = &mut frame.contacts;
         c.id1.clear();
         c.id1.resize(n, 0);
@@ -397,7 +422,7 @@ impl DumpLocalReader {
                 c.contact_point.start().extend(w);
             }
         }
-        Ok(true)
+        Ok(())
     }
 }
 
@@ -516,5 +541,8 @@ impl ContactReader for DumpLocalReader {
     }
     fn format(&self) -> &'static str {
         super::DUMP_LOCAL.name
+    }
+    fn is_wall(&self) -> bool {
+        self.wall
     }
 }

@@ -1,0 +1,162 @@
+//! `granavg info [--json] FILES...`: what each file is, snapshot by snapshot, and what
+//! every column was understood as.
+
+use crate::cli::InfoArgs;
+use anyhow::Result;
+use granavg_model::Snapshot;
+use granavg_readers::file_set::expand;
+use granavg_readers::format::{Kind, Open};
+use granavg_readers::{ColumnInfo, ContactSnapshot, FileSet, ReadOptions, SnapshotStream};
+use serde::Serialize;
+use std::io::Write;
+use std::path::PathBuf;
+
+#[derive(Serialize)]
+struct SnapshotInfo {
+    timestep: u64,
+    time: Option<f64>,
+    count: usize,
+}
+
+#[derive(Serialize)]
+struct FileInfo {
+    path: String,
+    format: &'static str,
+    kind: Kind,
+    snapshots: Vec<SnapshotInfo>,
+    columns: Vec<ColumnInfo>,
+}
+
+#[derive(Serialize)]
+struct Report {
+    files: Vec<FileInfo>,
+}
+
+/// Describes one file by streaming through it.
+fn describe(path: PathBuf, opts: &ReadOptions) -> Result<FileInfo> {
+    let set = FileSet::from_paths(vec![path.clone()], opts, None)?;
+    let format = set.format;
+    let mut snapshots = Vec::new();
+    let (kind, columns) = match format.open {
+        Open::Particles(_) => {
+            let mut r = set.particles(opts)?;
+            let mut snap = Snapshot::default();
+            while r.next(&mut snap)? {
+                snapshots.push(SnapshotInfo {
+                    timestep: snap.timestep,
+                    time: snap.time,
+                    count: snap.particles.len(),
+                });
+            }
+            (Kind::Particles, r.columns().to_vec())
+        }
+        Open::Contacts(_) => {
+            let mut r = set.contacts(opts, false)?;
+            let mut frame = ContactSnapshot::default();
+            while r.next(&mut frame)? {
+                snapshots.push(SnapshotInfo {
+                    timestep: frame.timestep,
+                    time: frame.time,
+                    count: frame.contacts.len(),
+                });
+            }
+            let kind = if r.is_wall() {
+                Kind::Walls
+            } else {
+                Kind::Contacts
+            };
+            (kind, r.columns().to_vec())
+        }
+    };
+    Ok(FileInfo {
+        path: path.to_string_lossy().into_owned(),
+        format: format.name,
+        kind,
+        snapshots,
+        columns,
+    })
+}
+
+/// Checks contact files against the particle files of the same TIMESTEPs: known ids and
+/// the same box. Snapshots without a partner are only described, not errors, here.
+fn cross_check(files: &[FileInfo], opts: &ReadOptions) -> Result<()> {
+    let of = |k: Kind| -> Vec<PathBuf> {
+        files
+            .iter()
+            .filter(|f| f.kind == k)
+            .map(|f| PathBuf::from(&f.path))
+            .collect()
+    };
+    let (p, c, w) = (of(Kind::Particles), of(Kind::Contacts), of(Kind::Walls));
+    if p.is_empty() || (c.is_empty() && w.is_empty()) {
+        return Ok(());
+    }
+    let particles = FileSet::from_paths(p, opts, Some(Kind::Particles))?.particles(opts)?;
+    let contacts = if c.is_empty() {
+        None
+    } else {
+        Some(FileSet::from_paths(c, opts, Some(Kind::Contacts))?.contacts(opts, false)?)
+    };
+    let walls = if w.is_empty() {
+        None
+    } else {
+        Some(FileSet::from_paths(w, opts, Some(Kind::Walls))?.contacts(opts, true)?)
+    };
+    let mut stream = SnapshotStream::new(particles, contacts, walls, true);
+    let mut snap = Snapshot::default();
+    while stream.next(&mut snap)? {}
+    Ok(())
+}
+
+fn print_text(out: &mut impl Write, files: &[FileInfo]) -> std::io::Result<()> {
+    for f in files {
+        writeln!(
+            out,
+            "{}: {} ({}), {} snapshot{}",
+            f.path,
+            f.format,
+            f.kind,
+            f.snapshots.len(),
+            if f.snapshots.len() == 1 { "" } else { "s" }
+        )?;
+        let what = match f.kind {
+            Kind::Particles => "particles",
+            Kind::Contacts | Kind::Walls => "contacts",
+        };
+        for s in &f.snapshots {
+            match s.time {
+                Some(t) => writeln!(
+                    out,
+                    "  TIMESTEP {:<12} time {:<14e} {} {what}",
+                    s.timestep, t, s.count
+                )?,
+                None => writeln!(out, "  TIMESTEP {:<12} {} {what}", s.timestep, s.count)?,
+            }
+        }
+        writeln!(out, "  columns:")?;
+        let w = f.columns.iter().map(|c| c.name.len()).max().unwrap_or(0);
+        for c in &f.columns {
+            writeln!(out, "  {:>4} {:<w$}  {}", c.index, c.name, c.meaning)?;
+        }
+    }
+    Ok(())
+}
+
+/// Runs `granavg info`.
+pub fn run(args: &InfoArgs) -> Result<()> {
+    let opts = super::input::read_options(&args.input)?;
+    let mut files = Vec::new();
+    for path in expand(&args.files)? {
+        files.push(describe(path, &opts)?);
+    }
+    cross_check(&files, &opts)?;
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    if args.json {
+        serde_json::to_writer_pretty(&mut out, &Report { files })?;
+        writeln!(out)?;
+    } else {
+        print_text(&mut out, &files)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,253 @@
+//! Bad input through `granavg info`: one exact error line naming file, line and what was
+//! expected, and exit status 1. Nothing panics.
+
+use crate::support::{run, tempdir};
+use std::path::{Path, PathBuf};
+
+const HEAD: &str = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n3\nITEM: BOX BOUNDS pp pp ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z radius \n";
+const ROWS: &str = "3 1 0.5 0.5 0.5 0.1\n1 1 0.1 0.2 0.3 0.1  \n2 1 0.2 0.2 0.3 0.1\n";
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Runs `granavg info` on `files`; returns the one stderr line, checking status 1.
+fn fails(files: &[&Path], extra: &[&str]) -> String {
+    let mut args: Vec<String> = vec!["info".into()];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args.extend(files.iter().map(|p| p.to_string_lossy().into_owned()));
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let out = run(&refs);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(1), "stderr: {err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    err.trim_end().to_string()
+}
+
+#[test]
+fn a_good_file_reads_and_is_described() {
+    let d = tempdir("bad-input-good");
+    let p = write(&d, "dump.good", &format!("{HEAD}{ROWS}"));
+    let out = run(&["info", "--json", &p.to_string_lossy()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let f = &v["files"][0];
+    assert_eq!(f["format"], "lammps-dump-custom");
+    assert_eq!(f["kind"], "particles");
+    assert_eq!(f["snapshots"][0]["count"], 3);
+    assert_eq!(f["snapshots"][0]["timestep"], 0);
+    assert!(f["snapshots"][0]["time"].is_null());
+    assert_eq!(f["columns"][2]["name"], "x");
+    assert_eq!(f["columns"][2]["index"], 3);
+    assert_eq!(f["columns"][2]["meaning"], "position x (as written)");
+}
+
+#[test]
+fn truncated_file() {
+    let d = tempdir("bad-input-truncated");
+    let p = write(
+        &d,
+        "dump.trunc",
+        &format!("{HEAD}3 1 0.5 0.5 0.5 0.1\n1 1 0.1 0.2 0.3 0.1\n"),
+    );
+    assert_eq!(
+        fails(&[&p], &[]),
+        format!(
+            "{}:12: file ends after 2 of the 3 rows of TIMESTEP 0 (snapshot from line 1)",
+            p.display()
+        )
+    );
+    let p = write(
+        &d,
+        "dump.header",
+        "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n3\nITEM: BOX BOUNDS pp pp ff\n0 1\n",
+    );
+    assert_eq!(
+        fails(&[&p], &[]),
+        format!(
+            "{}:7: file ends where a BOX BOUNDS line was expected",
+            p.display()
+        )
+    );
+}
+
+#[test]
+fn short_row() {
+    let d = tempdir("bad-input-short");
+    let p = write(
+        &d,
+        "dump.short",
+        &format!("{HEAD}3 1 0.5 0.5 0.5 0.1\n1 1 0.1 0.2\n2 1 0.2 0.2 0.3 0.1\n"),
+    );
+    assert_eq!(
+        fails(&[&p], &[]),
+        format!(
+            "{}:11: row has 4 values, expected 6 (id type x y z radius)",
+            p.display()
+        )
+    );
+}
+
+#[test]
+fn non_numeric_and_nan_values() {
+    let d = tempdir("bad-input-nan");
+    let p = write(
+        &d,
+        "dump.text",
+        &format!("{HEAD}3 1 0.5 0.5 0.5 0.1\n1 1 0.1 abc 0.3 0.1\n2 1 0.2 0.2 0.3 0.1\n"),
+    );
+    assert_eq!(
+        fails(&[&p], &[]),
+        format!(
+            "{}:11: column 4 (y) holds `abc`, expected a number",
+            p.display()
+        )
+    );
+    let p = write(
+        &d,
+        "dump.nan",
+        &format!("{HEAD}3 1 0.5 0.5 0.5 0.1\n1 1 0.1 0.2 0.3 0.1\n2 1 0.2 0.2 nan 0.1\n"),
+    );
+    assert_eq!(
+        fails(&[&p], &[]),
+        format!("{}:12: column 5 (z) holds `nan`, expected a finite number (NaN and infinity are not data)", p.display())
+    );
+    let p = write(
+        &d,
+        "dump.id",
+        &format!("{HEAD}3 1 0.5 0.5 0.5 0.1\n1.5 1 0.1 0.2 0.3 0.1\n2 1 0.2 0.2 0.3 0.1\n"),
+    );
+    assert_eq!(
+        fails(&[&p], &[]),
+        format!(
+            "{}:11: column 1 (id) holds `1.5`, expected an integer",
+            p.display()
+        )
+    );
+}
+
+#[test]
+fn duplicate_particle_ids() {
+    let d = tempdir("bad-input-dup");
+    let p = write(
+        &d,
+        "dump.dup",
+        &format!("{HEAD}3 1 0.5 0.5 0.5 0.1\n1 1 0.1 0.2 0.3 0.1\n3 1 0.2 0.2 0.3 0.1\n"),
+    );
+    assert_eq!(
+        fails(&[&p], &[]),
+        format!(
+            "{}:12: duplicate particle id 3 in TIMESTEP 0 (first at line 10)",
+            p.display()
+        )
+    );
+}
+
+#[test]
+fn absurd_number_of_atoms_is_an_error_not_an_allocation() {
+    let d = tempdir("bad-input-absurd");
+    let head = HEAD.replace("ATOMS\n3\n", "ATOMS\n999999999999999999\n");
+    let p = write(&d, "dump.absurd", &format!("{head}{ROWS}"));
+    assert_eq!(
+        fails(&[&p], &[]),
+        format!("{}:13: file ends after 3 of the 999999999999999999 rows of TIMESTEP 0 (snapshot from line 1)", p.display())
+    );
+    let head = HEAD.replace("ATOMS\n3\n", "ATOMS\n99999999999999999999999\n");
+    let p = write(&d, "dump.overflow", &format!("{head}{ROWS}"));
+    assert_eq!(
+        fails(&[&p], &[]),
+        format!(
+            "{}:4: NUMBER OF ATOMS `99999999999999999999999` is not a non-negative integer",
+            p.display()
+        )
+    );
+}
+
+const LOCAL_HEAD: &str = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n2\nITEM: BOX BOUNDS pp pp ff\n0 1\n0 1\n0 1\nITEM: ENTRIES c_c[1] c_c[2] c_c[3] c_c[4] c_c[5]\n";
+
+#[test]
+fn contacts_naming_unknown_particles() {
+    let d = tempdir("bad-input-unknown");
+    let p = write(&d, "dump.p", &format!("{HEAD}{ROWS}"));
+    let c = write(
+        &d,
+        "dump.c",
+        &format!("{LOCAL_HEAD}1 3 0.1 0 0\n2 99 0.1 0 0\n"),
+    );
+    assert_eq!(
+        fails(&[&p, &c], &["--contact-columns", "id1=1,id2=2"]),
+        format!(
+            "{}:11: contact names particle id 99, which the particle snapshot at TIMESTEP 0 ({}) does not have",
+            c.display(),
+            p.display()
+        )
+    );
+}
+
+#[test]
+fn particle_and_contact_boxes_disagree() {
+    let d = tempdir("bad-input-box");
+    let p = write(&d, "dump.p", &format!("{HEAD}{ROWS}"));
+    let c = write(
+        &d,
+        "dump.c",
+        &format!(
+            "{}1 3 0.1 0 0\n2 1 0.1 0 0\n",
+            LOCAL_HEAD.replace("0 1\nITEM: ENTRIES", "0 2\nITEM: ENTRIES")
+        ),
+    );
+    assert_eq!(
+        fails(&[&p, &c], &["--contact-columns", "id1=1,id2=2"]),
+        format!(
+            "{}:5: box [0 1] x [0 1] x [0 2] differs from the box [0 1] x [0 1] x [0 1] of {} at TIMESTEP 0",
+            c.display(),
+            p.display()
+        )
+    );
+}
+
+#[test]
+fn contact_columns_that_cannot_be_told_are_refused_naming_the_options() {
+    let d = tempdir("bad-input-ambiguous");
+    let c = write(
+        &d,
+        "dump.c",
+        &format!("{LOCAL_HEAD}1 3 0.1 0 0\n2 1 0.1 0 0\n"),
+    );
+    assert_eq!(
+        fails(&[&c], &[]),
+        format!(
+            "{}:9: cannot tell what the 5 columns `c_c[1] c_c[2] c_c[3] c_c[4] c_c[5]` mean: give --liggghts-keywords (the keywords of compute pair/gran/local), --input-script, or --contact-columns",
+            c.display()
+        )
+    );
+    assert_eq!(
+        fails(&[&c], &["--liggghts-keywords", "id,force"]),
+        format!(
+            "{}:9: --liggghts-keywords give 6 columns, the file has 5: the keywords differ from those the file was written with (or the history has another size): give --contact-columns",
+            c.display()
+        )
+    );
+}
+
+#[test]
+fn unknown_format_and_missing_files() {
+    let d = tempdir("bad-input-format");
+    let p = write(&d, "notes.txt", "hello\n");
+    assert!(fails(&[&p], &[]).starts_with(&format!(
+        "{}: not a file of a known format (known formats: lammps-dump-custom, lammps-dump-local",
+        p.display()
+    )));
+    let missing = d.join("dump.*");
+    assert_eq!(
+        fails(&[&missing], &[]),
+        format!("{}: no file matches this pattern", missing.display())
+    );
+}
