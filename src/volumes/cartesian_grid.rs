@@ -73,6 +73,18 @@ impl CartesianGrid {
                     .join(","),
             });
         }
+        let count = n.iter().map(|&k| k as u128).product::<u128>();
+        if count > u32::MAX as u128 {
+            return Err(VolumesError::TooManyVolumes {
+                bins: bins
+                    .iter()
+                    .map(|b| b.to_string())
+                    .collect::<Vec<_>>()
+                    .join(","),
+                count,
+                max: u32::MAX,
+            });
+        }
         let axes = dim.count();
         let box_per = sim_box.periodic();
         let mut lo = sim_box.lo;

@@ -27,6 +27,9 @@ pub enum VolumesError {
         lo: Real,
         hi: Real,
     },
+    /// More volumes than the 32-bit volume indices hold.
+    #[error("--bins {bins}: {count} volumes, more than the {max} supported")]
+    TooManyVolumes { bins: String, count: u128, max: u32 },
     /// More bins than the data has dimensions.
     #[error("--bins {bins}: 2D data has no z binning (give at most 2 counts)")]
     TooManyAxes { bins: String },

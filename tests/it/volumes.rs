@@ -460,6 +460,9 @@ fn degenerate_particles_and_grids() {
             .starts_with("--bins 4,4,2: 2D data has no z binning"),
         "{e}"
     );
+    // Volume indices are 32-bit: 2000³ cells is refused, not wrapped around.
+    let e = CartesianGrid::new(&b, Dimension::Three, &[2000, 2000, 2000], None).unwrap_err();
+    assert!(e.to_string().contains("8000000000 volumes"), "{e}");
     // A 2D box whose z extent is empty is fine for 2D data.
     let flat = SimBox::orthogonal(Vector::zeros(), Vector::new(1.0, 1.0, 0.0), [false; 3]);
     assert!(CartesianGrid::new(&flat, Dimension::Two, &[4, 4], None).is_ok());
