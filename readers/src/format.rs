@@ -105,7 +105,15 @@ impl fmt::Debug for Format {
 }
 
 /// Every format, most specific first: `detect` takes the first whose sniffer accepts.
-pub static FORMATS: &[Format] = &[crate::lammps::DUMP_CUSTOM, crate::lammps::DUMP_LOCAL];
+pub static FORMATS: &[Format] = &[
+    crate::lammps::DUMP_CUSTOM,
+    crate::lammps::DUMP_LOCAL,
+    crate::yade::VTK_SPHERES,
+    crate::yade::VTK_INTRS,
+    crate::yade::TEXT,
+    crate::mercury::FSTAT,
+    crate::mercury::DATA,
+];
 
 /// The format registered as `name`.
 pub fn by_name(name: &str) -> Option<&'static Format> {

@@ -447,3 +447,50 @@ fn text_bad_input_errors() {
         "t.txt:1: expected '#format <name>', found '0 0 0 1'"
     );
 }
+
+#[test]
+fn granavg_average_on_yade_files_gives_minus_getstress() {
+    for name in ["iso", "sheared"] {
+        let dir = case(name);
+        let ex = expected(&dir);
+        let (snap, _) = read_state(&dir, "exp-periCell", "exp-spheres", "exp-intrs", false);
+        let out = crate::support::tempdir(&format!("yade-average-{name}"));
+        let o = crate::support::run(&[
+            "average",
+            file_with(&dir, "exp-spheres").to_str().unwrap(),
+            "--contacts",
+            file_with(&dir, "exp-intrs").to_str().unwrap(),
+            "--bins",
+            "1",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+        let mut lines = text.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |n: &str| -> f64 {
+            row[head.iter().position(|h| *h == n).unwrap()]
+                .parse()
+                .unwrap()
+        };
+        // The engine divides by the volume of the %g cell file (relative error ≤ 1.5e-5).
+        let bound = rounding_bound(&snap, ex.volume);
+        let scale = ex.stress.abs().max();
+        for (a, x) in ["x", "y", "z"].iter().enumerate() {
+            for (b, y) in ["x", "y", "z"].iter().enumerate() {
+                let s = col(&format!("sigma_{x}{y}"));
+                let err = (s + ex.stress[(a, b)]).abs();
+                assert!(
+                    err <= bound[(a, b)] + 1.5e-5 * scale,
+                    "{name}: sigma_{x}{y} = {s}, -getStress = {}",
+                    -ex.stress[(a, b)]
+                );
+            }
+        }
+        // Counted at both particles of every real interaction.
+        assert_eq!(col("contacts"), 2.0 * ex.n_real as f64, "{name}");
+    }
+}

@@ -3,15 +3,18 @@
 //! docs/formats-yade-mercury.md.
 
 pub mod data_reader;
+pub mod formats;
 pub mod fstat_reader;
 pub(crate) mod line_source;
 
 pub use data_reader::MercuryDataReader;
+pub use formats::{DATA, FSTAT};
 pub use fstat_reader::{attach_fstat, FstatSnapshot, MercuryFstatReader};
 
-/// The TIMESTEP granavg gives a MercuryDPM snapshot of time `t`, whose files carry none: the
-/// bit pattern of `t`, which orders like `t` for `t ≥ 0` and is equal exactly when the two
-/// files print the same time. `None` for negative or non-finite times.
+/// The TIMESTEP granavg gives a MercuryDPM snapshot of time `t`, whose files carry none:
+/// `round(t · 1e9)`, the time in units of 1e-9, which orders like `t` and is equal for the
+/// `.data` and `.fstat` snapshots of one output time (both print t alike). `None` for
+/// negative, non-finite or too large (≥ 9e6) times, where it would stop being exact.
 pub fn time_key(t: f64) -> Option<u64> {
-    (t.is_finite() && t >= 0.0).then(|| (t + 0.0).to_bits())
+    (0.0..9.0e6).contains(&t).then(|| (t * 1e9).round() as u64)
 }

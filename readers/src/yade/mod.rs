@@ -6,12 +6,14 @@
 //! interaction act on its SECOND body; `utils.getStress()_ab = −(1/V) Σ f2_a (x2 − x1)_b`, the
 //! force index first (it is not symmetric). See docs/formats-yade-mercury.md.
 
+pub mod formats;
 pub mod image_matcher;
 pub mod interactions;
 pub mod names;
 pub mod spheres;
 pub mod text;
 
+pub use formats::{TEXT, VTK_INTRS, VTK_SPHERES};
 pub use image_matcher::ImageMatcher;
 pub use interactions::{interactions_from_exporter, interactions_from_recorder};
 pub use names::YadeNames;
