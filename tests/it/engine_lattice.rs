@@ -265,3 +265,76 @@ fn far_from_the_origin_gives_the_same_fields() {
         assert!((x - y).abs() <= 1e-9 * x.abs(), "{name}: {x} near, {y} far");
     }
 }
+
+/// A disk of radius a1 touching two disks of radius a2, along +x and +y, with tangential
+/// springs ξ = s t (t = ẑ × n, for the central disk; the partners get −ξ) and forces
+/// f = −k δ n − k_t ξ on the central disk.
+fn two_contacts(a1: Real, a2: Real, delta: Real, s: Real, k: Real, kt: Real) -> Snapshot {
+    let d = a1 + a2 - delta;
+    let mut snap = Snapshot {
+        dimension: Dimension::Two,
+        sim_box: SimBox::orthogonal(Vector::zeros(), Vector::new(20.0, 20.0, 1.0), [false; 3]),
+        has_contacts: true,
+        ..Snapshot::default()
+    };
+    let c = Vector::new(5.0, 5.0, 0.0);
+    snap.particles.id.extend([1, 2, 3]);
+    snap.particles.position.extend([
+        c,
+        c + Vector::new(d, 0.0, 0.0),
+        c + Vector::new(0.0, d, 0.0),
+    ]);
+    snap.particles.radius.start().extend([a1, a2, a2]);
+    snap.contacts.force.start();
+    snap.contacts.history.start();
+    for (id2, n) in [(2u64, Vector::x()), (3, Vector::y())] {
+        let t = Vector::z().cross(&n);
+        snap.contacts.id1.push(1);
+        snap.contacts.partner.push(Partner::Particle(id2));
+        snap.contacts.history.push(t * s);
+        snap.contacts.force.push(-n * (k * delta) - t * (kt * s));
+    }
+    snap
+}
+
+#[test]
+fn couple_stress_and_curvature_of_unequal_disks() {
+    let (a1, a2, delta, s, k, kt) = (1.0, 0.6, 0.05, 0.002, 1.0e3, 400.0);
+    let rel = |got: Real, want: Real, what: &str| {
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs(),
+            "{what}: got {got:e}, want {want:e}"
+        );
+    };
+    let snap = two_contacts(a1, a2, delta, s, k, kt);
+    let d = a1 + a2 - delta;
+    let (l1, l2) = (a1 * d / (a1 + a2), a2 * d / (a1 + a2));
+    let v = 400.0;
+    // Per contact, (l × Δ) l = |l|² s n for the central disk and −|l2|² s n for its partner;
+    // with V^p/a² = π H and F = (V1 + V2) I / V (one contact along x and one along y on each
+    // side): κ_z· = (l1² − l2²) s (1, 1) / (a1² + a2²).
+    let kappa = (l1 * l1 - l2 * l2) * s / (a1 * a1 + a2 * a2);
+    // M = −(1/V) Σ (l × f) l with (l × f)_z = −|l| k_t s on both sides: M_z· = k_t s (l1² − l2²)/V.
+    let couple = kt * s * (l1 * l1 - l2 * l2) / v;
+    for kt_flag in [None, Some(kt)] {
+        let mut cfg = AverageConfig::new(Dimension::Two);
+        cfg.kt = kt_flag;
+        let mut with = snap.clone();
+        if kt_flag.is_some() {
+            // ξ = −F_t / k_t must give the same curvature without the history column.
+            with.contacts.history.set_absent();
+        }
+        let t = average(whole_box(&with), cfg, &[&with]);
+        for b in ["x", "y"] {
+            rel(t.get(0, &format!("kappa_z{b}")).unwrap(), kappa, "kappa");
+            rel(t.get(0, &format!("couple_z{b}")).unwrap(), couple, "couple");
+        }
+        // M and κ grow together: |M|/|κ| = k_t (a1² + a2²)/V.
+        rel(
+            t.get(0, "torque_resistance").unwrap(),
+            kt * (a1 * a1 + a2 * a2) / v,
+            "torque resistance",
+        );
+        assert!(t.column("kappa_xz").is_none());
+    }
+}
