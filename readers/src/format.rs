@@ -108,6 +108,7 @@ impl fmt::Debug for Format {
 pub static FORMATS: &[Format] = &[
     crate::lammps::DUMP_CUSTOM,
     crate::lammps::DUMP_LOCAL,
+    crate::vtk::liggghts::DUMP_CUSTOM_VTK,
     crate::yade::VTK_SPHERES,
     crate::yade::VTK_INTRS,
     crate::yade::TEXT,

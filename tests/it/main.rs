@@ -9,6 +9,7 @@ mod engine_scenes;
 mod fixtures_engines;
 mod readers_bad_input;
 mod readers_lammps;
+mod readers_liggghts_vtk;
 mod readers_mercury;
 mod readers_yade;
 mod support;

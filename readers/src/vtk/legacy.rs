@@ -65,6 +65,54 @@ pub fn parse_legacy(path: &Path, text: &str, out: &mut VtkData) -> Result<(), Re
                 };
                 out.cells_line = line;
                 let npts = out.n_points();
+                // VTK 5.1 legacy (LIGGGHTS writes it): `OFFSETS type` with n values (the first
+                // 0), then `CONNECTIVITY type` with `size` values.
+                let mut peek = tok.clone();
+                if matches!(peek.next_token(), Some((t, _)) if t.eq_ignore_ascii_case("OFFSETS")) {
+                    tok.next_token();
+                    expect(&mut tok, path, "a type after OFFSETS")?;
+                    let mut offs = Vec::new();
+                    read_numbers(&mut tok, path, n, &mut offs, "OFFSETS", line)?;
+                    let (t, l) = expect(&mut tok, path, "CONNECTIVITY")?;
+                    if !t.eq_ignore_ascii_case("CONNECTIVITY") {
+                        return Err(err(
+                            l,
+                            format!("expected CONNECTIVITY, found '{}'", clip(t)),
+                        ));
+                    }
+                    expect(&mut tok, path, "a type after CONNECTIVITY")?;
+                    let mut conn = Vec::new();
+                    read_numbers(&mut tok, path, size, &mut conn, "CONNECTIVITY", l)?;
+                    let mut prev = 0usize;
+                    for (c, &o) in offs.iter().enumerate() {
+                        if o.fract() != 0.0
+                            || o < prev as f64
+                            || o > size as f64
+                            || (c == 0 && o != 0.0)
+                        {
+                            return Err(err(
+                                line,
+                                format!(
+                                    "{k} offset {c} is {o}: offsets must rise from 0 to {size}"
+                                ),
+                            ));
+                        }
+                        prev = o as usize;
+                        if c > 0 {
+                            out.offsets.push(prev);
+                        }
+                    }
+                    for &p in &conn {
+                        if p.fract() != 0.0 || p < 0.0 || p >= npts as f64 {
+                            return Err(err(
+                                l,
+                                format!("{k} names point {p}, but there are {npts} points"),
+                            ));
+                        }
+                        out.connectivity.push(p as usize);
+                    }
+                    continue;
+                }
                 let mut used = 0usize;
                 for c in 0..n {
                     let (m, l) = int_token(&mut tok, path, &format!("{k} cell {c}: point count"))?;

@@ -2,6 +2,7 @@
 
 pub mod data;
 pub mod legacy;
+pub mod liggghts;
 pub(crate) mod tokens;
 pub mod xml;
 
