@@ -273,7 +273,7 @@ fn set(v: &mut Option<&mut [Vector]>, i: usize, k: usize, x: f64) {
 /// Parses the rows of one chunk; on error returns the 0-based row within the chunk.
 fn parse_chunk(text: &[u8], targets: &[Target], rows: &mut Rows) -> Result<(), (usize, RowError)> {
     let ncol = targets.len();
-    for (i, line) in text.split(|&b| b == b'\n').enumerate() {
+    for (i, line) in super::text::lines(text).enumerate() {
         if i == rows.id.len() {
             break;
         }

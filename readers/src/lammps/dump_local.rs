@@ -86,7 +86,7 @@ fn parse_chunk(
     rows: &mut Rows,
 ) -> Result<(), (usize, RowError)> {
     let ncol = targets.len();
-    for (i, line) in text.split(|&b| b == b'\n').enumerate() {
+    for (i, line) in super::text::lines(text).enumerate() {
         if i == rows.id1.len() {
             break;
         }
