@@ -13,6 +13,8 @@
 //!   the axis (d < a) is cut on both sides: the points at radial coordinate −ρ on the far
 //!   side are at distance ρ from the axis, so the slab between −R_hi and −R_lo is added.
 //!   The weights then still sum to the fraction inside `[r_min, r_max]`.
+//!   Straight cuts assume the ring is locally straight over the particle: next to the axis
+//!   (ring radius ≲ a) they over-weight the innermost rings; `exact` is right there.
 //! - `exact`: the disk ∩ annulus area from circle–circle lens areas (2D); in 3D its
 //!   quadrature over z (see [`sphere_geometry::ball_cylinder_volume`]); each ring's share is
 //!   the difference of the shares inside its outer and inner circle (cylinder), computed once
