@@ -11,6 +11,7 @@ mod readers_bad_input;
 mod readers_lammps;
 mod readers_liggghts_vtk;
 mod readers_mercury;
+mod readers_robustness;
 mod readers_yade;
 mod support;
 mod volumes;
