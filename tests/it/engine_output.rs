@@ -322,3 +322,101 @@ fn csv_is_read_by_pandas() {
     assert_eq!(parts[1], "True");
     assert_eq!(parts[2].parse::<usize>().unwrap(), t.columns.len());
 }
+
+/// The contract's column names, for a frame with axes `ax` in dimension `d`.
+fn contract_columns(ax: [&str; 3], d: usize) -> Vec<String> {
+    let comps = &ax[..d];
+    let ang: Vec<&str> = if d == 2 { vec![ax[2]] } else { ax.to_vec() };
+    let mut v: Vec<String> = vec!["nu".into(), "rho".into()];
+    let vec_of = |v: &mut Vec<String>, n: &str, which: &[&str]| {
+        v.extend(which.iter().map(|a| format!("{n}_{a}")))
+    };
+    let ten = |v: &mut Vec<String>, n: &str, rows: &[&str]| {
+        for a in rows {
+            for b in comps {
+                v.push(format!("{n}_{a}{b}"));
+            }
+        }
+    };
+    vec_of(&mut v, "flux", comps);
+    vec_of(&mut v, "v", comps);
+    vec_of(&mut v, "mom", comps);
+    v.push("ekin".into());
+    for n in ["sigdyn", "sigma", "fabric", "eps"] {
+        ten(&mut v, n, comps);
+    }
+    vec_of(&mut v, "spin", &ang);
+    vec_of(&mut v, "omega", &ang);
+    ten(&mut v, "couple", &ang);
+    ten(&mut v, "kappa", &ang);
+    for n in ["gradv", "D", "W"] {
+        ten(&mut v, n, comps);
+    }
+    vec_of(&mut v, "omega_c", &ang);
+    vec_of(&mut v, "omega_star", &ang);
+    for t in ["fabric", "sigma", "eps"] {
+        for s in ["tr", "dev", "angle"] {
+            v.push(format!("{t}_{s}"));
+        }
+    }
+    for n in [
+        "bulk_stiffness",
+        "shear_stiffness",
+        "torque_resistance",
+        "contacts",
+    ] {
+        v.push(n.into());
+    }
+    v
+}
+
+#[test]
+fn every_contract_column_is_written_with_its_sem() {
+    let lat = hexagonal(6, 4, 1.0, 0.02, 1.0e3);
+    let s2 = &lat.snap;
+    let fcc3 = fcc(2, 1.0, 0.02, 1.0e3);
+    let s3 = &fcc3.snap;
+    let rings = || TestRings {
+        center: [3.0, 1.5],
+        r_min: 0.5,
+        r_max: 1.5,
+        n: 2,
+    };
+    let cyl = granavg::engine::Coordinates::Cylindrical { center: [3.0, 1.5] };
+    let cases: Vec<(granavg::engine::FieldTable, [&str; 3], usize, &[&str])> = vec![
+        (
+            average(whole_box(s2), AverageConfig::new(Dimension::Two), &[s2]),
+            ["x", "y", "z"],
+            2,
+            &["bin", "x_lo", "x_hi", "x", "y_lo", "y_hi", "y"],
+        ),
+        (
+            average(whole_box(s3), AverageConfig::new(Dimension::Three), &[s3]),
+            ["x", "y", "z"],
+            3,
+            &["bin", "z_lo", "z_hi", "z"],
+        ),
+        (
+            average(Box::new(rings()), config(Dimension::Two, cyl), &[s2]),
+            ["r", "phi", "z"],
+            2,
+            &["bin", "r_lo", "r_hi", "r"],
+        ),
+    ];
+    for (t, ax, d, leading) in cases {
+        let names = t.names();
+        for l in leading {
+            assert!(names.contains(l), "{l} missing from {names:?}");
+        }
+        let want = contract_columns(ax, d);
+        for c in &want {
+            assert!(names.contains(&c.as_str()), "{c} missing ({d}D, {ax:?})");
+            let sem = format!("{c}_sem");
+            assert!(names.contains(&sem.as_str()), "{sem} missing");
+        }
+        // Nothing beyond the contract's columns, their errors and the geometry.
+        assert_eq!(names.len(), t.leading + 2 * want.len(), "{names:?}");
+        // Units are given for every column.
+        assert!(t.columns.iter().all(|c| !c.unit.is_empty()));
+    }
+}
