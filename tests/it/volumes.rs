@@ -541,3 +541,38 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn ring_slices_approach_exact_as_rings_grow_relative_to_particles() {
+    // Straight cuts are exact for straight boundaries; rings curve over the particle by
+    // ~a/R, so the largest slices − exact difference must fall roughly like a/R.
+    let b = SimBox::orthogonal(
+        Vector::new(-1e3, -1e3, 0.0),
+        Vector::new(1e3, 1e3, 1.0),
+        [false; 3],
+    );
+    for dim in dims() {
+        let a = 1.0;
+        let mut errs = Vec::new();
+        for r in [6.0, 24.0, 96.0, 384.0] {
+            // Rings of width a/2 around radius r; the particle straddles several.
+            let g =
+                CylindricalRings::new(&b, dim, [0.0, 0.0], r - 4.0 * a, r + 4.0 * a, 16).unwrap();
+            let x = Vector::new(r * 0.8 + 0.1, r * 0.6, 0.5);
+            let s = weights(&g, x, a, dim, WeightScheme::Slices);
+            let e = weights(&g, x, a, dim, WeightScheme::Exact);
+            assert_eq!(s.len(), e.len());
+            errs.push(
+                s.iter()
+                    .zip(&e)
+                    .map(|(p, q)| (p.1 - q.1).abs())
+                    .fold(0.0, Real::max),
+            );
+        }
+        println!("{dim:?}: max |slices − exact| at R/a = 6, 24, 96, 384: {errs:?}");
+        for w in errs.windows(2) {
+            // Each step is 4× the radius: at least a factor 3 smaller.
+            assert!(w[1] < w[0] / 3.0, "{dim:?}: {errs:?}");
+        }
+    }
+}
