@@ -268,3 +268,101 @@ fn liggghts_2d_with_wall_contacts() {
     }
     assert_eq!(k, want["snapshots"].as_array().unwrap().len());
 }
+
+#[test]
+fn lammps_triclinic_wrapped_scaled_and_unwrapped_coordinates_agree() {
+    // One LAMMPS run (fixtures/lammps/reader-cases/in.coords) dumped as x + image flags, as
+    // xs + image flags (both with ITEM: TIME, the first with ITEM: UNITS) and as xu with
+    // diameter: the unwrapped positions must be the same particle by particle.
+    use granavg_readers::lammps::DumpCustomReader;
+    use granavg_readers::{ParticleReader, Source};
+    let d = fixture("lammps/reader-cases");
+    let open = |name: &str| {
+        DumpCustomReader::new(Source::open(d.join(name)).unwrap(), &ReadOptions::default())
+    };
+    let (mut rx, mut rs, mut ru) = (open("dump.x"), open("dump.xs"), open("dump.xu"));
+    let (mut a, mut b, mut c) = (
+        Snapshot::default(),
+        Snapshot::default(),
+        Snapshot::default(),
+    );
+    let mut n = 0;
+    let mut crossed = 0;
+    while rx.next(&mut a).unwrap() {
+        assert!(rs.next(&mut b).unwrap() && ru.next(&mut c).unwrap());
+        assert_eq!(rx.header().units.as_deref(), Some("si"));
+        assert_eq!(
+            (a.timestep, b.timestep, c.timestep),
+            (n * 100, n * 100, n * 100)
+        );
+        // ITEM: TIME is timestep * dt (dt = 1e-5 s); dump.xu has no TIME item.
+        assert!((a.time.unwrap() - n as f64 * 1e-3).abs() < 1e-15);
+        assert_eq!(a.time, b.time);
+        assert_eq!(c.time, None);
+        // The box from the bounding box: prism 0 0.01 ... with tilts 0.003 -0.002 0.001.
+        let bx = &a.sim_box;
+        assert_eq!(bx.tilt, [0.003, -0.002, 0.001]);
+        for k in 0..3 {
+            assert!(
+                bx.lo[k].abs() < 1e-17 && (bx.hi[k] - 0.01).abs() < 1e-17,
+                "{bx:?}"
+            );
+        }
+        assert_eq!(bx.periodic(), [true; 3]);
+        assert_eq!(a.particles.len(), 12);
+        for i in 0..12 {
+            assert_eq!(a.particles.id[i], i as u64 + 1);
+            for other in [&b, &c] {
+                assert_eq!(other.particles.id[i], a.particles.id[i]);
+                let dx = (other.particles.position[i] - a.particles.position[i]).norm();
+                assert!(
+                    dx < 1e-15,
+                    "TIMESTEP {}: id {} differs by {dx} m",
+                    a.timestep,
+                    i + 1
+                );
+            }
+            if a.particles.image.get().unwrap()[i] != [0, 0, 0] {
+                crossed += 1;
+            }
+            assert_eq!(
+                c.particles.radius.get().unwrap()[i],
+                a.particles.radius.get().unwrap()[i]
+            );
+        }
+        assert_eq!(a.dimension, Dimension::Three);
+        n += 1;
+    }
+    assert_eq!(n, 4, "TIMESTEPs 0, 100, 200, 300");
+    assert!(
+        crossed > 10,
+        "the run crosses the periodic boundaries ({crossed} images)"
+    );
+}
+
+#[test]
+fn unsorted_ids_with_gaps_and_empty_snapshots() {
+    use granavg_readers::lammps::DumpCustomReader;
+    use granavg_readers::{ParticleReader, Source};
+    let text = "ITEM: TIMESTEP\n5\nITEM: NUMBER OF ATOMS\n3\nITEM: BOX BOUNDS ff ff ff\n0 10\n0 10\n0 10\n\
+                ITEM: ATOMS x y z id diameter vx vy vz \n1 2 0 900   0.5 0 0 0 \n3 4 0 7 1.0 0 0 0\n5 6 0 42 2.0 1 0 0  \n\
+                ITEM: TIMESTEP\n6\nITEM: NUMBER OF ATOMS\n0\nITEM: BOX BOUNDS ff ff ff\n0 10\n0 10\n0 10\nITEM: ATOMS x y z id diameter vx vy vz\n";
+    let mut r = DumpCustomReader::new(
+        Source::from_bytes("t", text.as_bytes().to_vec()),
+        &ReadOptions::default(),
+    );
+    let mut s = Snapshot::default();
+    assert!(r.next(&mut s).unwrap());
+    assert_eq!(s.particles.id, [7, 42, 900]);
+    assert_eq!(s.particles.radius.get().unwrap(), &[0.5, 1.0, 0.25]);
+    assert_eq!(
+        s.particles.position[2],
+        granavg_model::Vector::new(1.0, 2.0, 0.0)
+    );
+    assert_eq!(s.dimension, Dimension::Two, "every z and vz is 0");
+    assert!(s.particles.mass.get().is_none(), "absent, not zero");
+    assert_eq!(r.columns()[4].meaning, "radius (diameter / 2)");
+    assert!(r.next(&mut s).unwrap());
+    assert_eq!((s.timestep, s.particles.len()), (6, 0));
+    assert!(!r.next(&mut s).unwrap());
+}
