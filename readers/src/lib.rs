@@ -9,6 +9,7 @@ pub mod contact_layout;
 pub mod error;
 pub mod file_set;
 pub mod format;
+pub mod fuzz_entries;
 pub mod fuzzing;
 pub mod input_script;
 pub mod lammps;

@@ -7,6 +7,7 @@ mod engine_lattice;
 mod engine_output;
 mod engine_scenes;
 mod fixtures_engines;
+mod fuzz_corpus;
 mod readers_bad_input;
 mod readers_lammps;
 mod readers_liggghts_vtk;

@@ -259,6 +259,11 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
         return Err(err("file ends inside an element (truncated?)".into()));
     }
     let np = n_points.ok_or_else(|| err("no <Piece> element".into()))?;
+    if let Some(&c) = out.connectivity.iter().find(|&&c| c >= np) {
+        return Err(err(format!(
+            "a cell names point {c}, but there are {np} points"
+        )));
+    }
     if out.points.len() != 3 * np {
         return Err(err(format!(
             "Points hold {} values, NumberOfPoints {np} needs {}",
