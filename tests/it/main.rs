@@ -1,5 +1,6 @@
 //! granavg's integration tests: one binary, one module per topic.
 
+mod bench_scripts;
 mod cli;
 mod engine_fixtures;
 mod engine_flow;

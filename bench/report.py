@@ -1,0 +1,374 @@
+#!/usr/bin/env python3
+"""Renders the results of bench/compare.sh into docs/performance.md and docs/performance-scaling.svg.
+
+Usage: report.py RESULTS_DIR DOCS_DIR
+Reads RESULTS_DIR/{avg,sim,scaling}.jsonl and .meta.json (whichever exist), liggghts.out and the
+big snapshot's LIGGGHTS log (for the engine's own pressure tensor), and granavg's fields.csv.
+"""
+import csv
+import json
+import math
+import os
+import re
+import statistics
+import sys
+
+ISSUE_ANCHORS = {  # issue 8, measured on this machine type when idle
+    "pandas": "about 260 MB/s",
+    "ovito": "about 200-300 MB/s",
+    "cat x10": "several GB/s",
+    "liggghts 1": 4.2e6,
+    "liggghts 2": 6.4e6,
+}
+
+
+def load(res, section):
+    path = os.path.join(res, f"{section}.jsonl")
+    meta_path = os.path.join(res, f"{section}.meta.json")
+    if not os.path.exists(path) or not os.path.exists(meta_path):
+        return None, []
+    with open(meta_path) as f:
+        meta = json.load(f)
+    with open(path) as f:
+        rows = [json.loads(line) for line in f if line.strip()]
+    return meta, rows
+
+
+def fmt(x, digits=3):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "n/a"
+    return f"{x:.{digits}g}"
+
+
+def liggghts_pressure(data_dir):
+    """sigma_ab = P_ba from the thermo line of the dump step (pv[1..6] = pxx pyy pzz pxy pxz pyz)."""
+    try:
+        with open(os.path.join(data_dir, "log.big")) as f:
+            lines = f.readlines()
+    except OSError:
+        return None, None
+    vals, contacts = None, None
+    for k, line in enumerate(lines):
+        if line.split()[:2] == ["Step", "Atoms"] and k + 1 < len(lines):
+            v = lines[k + 1].split()
+            if len(v) == 11:
+                contacts = float(v[4])
+                vals = [float(x) for x in v[5:]]
+    if vals is None:
+        return None, None
+    xx, yy, zz, xy, xz, yz = vals
+    # LIGGGHTS prints P_xy, P_xz, P_yz of its (non-symmetric) virial; sigma_yx = P_xy etc.
+    return {"xx": xx, "yy": yy, "zz": zz, "yx": xy, "zx": xz, "zy": yz}, contacts
+
+
+def granavg_whole_box(out_dir):
+    """Mean over the equal cells of fields.csv = the whole-box value for a periodic box."""
+    path = os.path.join(out_dir, "fields.csv")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        return None
+    out = {}
+    for key in ("xx", "yy", "zz", "yx", "zx", "zy"):
+        col = f"sigma_{key}"
+        if col in rows[0]:
+            out[key] = statistics.fmean(float(r[col]) for r in rows)
+    if "nu" in rows[0]:
+        out["nu"] = statistics.fmean(float(r["nu"]) for r in rows)
+    out["columns"] = len(rows[0])
+    out["rows"] = len(rows)
+    return out
+
+
+def sigma_of(report):
+    s = report["sigma"]
+    return {"xx": s[0][0], "yy": s[1][1], "zz": s[2][2], "yx": s[1][0], "zx": s[2][0],
+            "zy": s[2][1], "nu": report.get("nu_mean")}
+
+
+def by_tool(rows):
+    tools = {}
+    for r in rows:
+        tools.setdefault(r["tool"], []).append(r)
+    return tools
+
+
+def avg_section(res, data_dir, lines):
+    meta, rows = load(res, "avg")
+    lines.append("## Averaging, end to end")
+    lines.append("")
+    if meta is None:
+        lines.append("Not measured yet (`bench/compare.sh avg`).")
+        lines.append("")
+        return
+    nbytes = meta["bytes"]
+    pressure, ncont = liggghts_pressure(data_dir)
+    lines.append(f"Measured {meta['date']}, `{meta['commit']}`; load: `{meta['uptime']}` "
+                 f"({meta['nproc']} cores, {meta['cpu']}).")
+    lines.append("")
+    lines.append(f"Input: one LIGGGHTS 3.8 snapshot from `bench/make_big_snapshot.sh`: 27 000 spheres "
+                 f"and {int(ncont) if ncont else 'about 85 000'} contacts, `dump custom` (19 columns) + "
+                 f"`pair/gran/local` with all 11 keywords (35 columns), `%.17g`: {nbytes / 1e6:.1f} MB. "
+                 f"Work: parse both files, then volume fraction in 10×10×10 cells and the whole-box "
+                 f"stress (pandas, OVITO); every field of the contract in 10×10×10 cells with slices "
+                 f"weights (granavg). Each tool ran {max(len(v) for v in by_tool(rows).values())} times, "
+                 f"the tools taking turns; the table gives the fastest run (least disturbed by the "
+                 f"other jobs on the machine) and the median.")
+    lines.append("")
+    lines.append("| tool | best wall s | median wall s | MB/s (whole process) | MB/s (after imports) | CPU s | peak RSS MB | issue 8 anchor (idle machine) |")
+    lines.append("|---|---|---|---|---|---|---|---|")
+    tools = by_tool(rows)
+    best = {}
+    for tool, rs in tools.items():
+        ok = [r for r in rs if r["rc"] == 0]
+        if not ok:
+            lines.append(f"| {tool} | failed: {rs[0]['stderr_tail']} | | | | | | |")
+            continue
+        walls = [r["wall"] for r in ok]
+        b = min(ok, key=lambda r: r["wall"])
+        best[tool] = b
+        inproc = ""
+        if "report" in b:
+            inproc = fmt(max(r["report"]["MB_per_s"] for r in ok if "report" in r))
+        lines.append(f"| {tool} | {fmt(b['wall'])} | {fmt(statistics.median(walls))} | "
+                     f"{fmt(b['bytes'] / b['wall'] / 1e6)} | {inproc} | {fmt((b['user'] or 0) + (b['sys'] or 0))} | "
+                     f"{fmt(b['rss_kb'] / 1024 if b['rss_kb'] else None)} | {ISSUE_ANCHORS.get(tool, '')} |")
+    if meta["granavg_average"] != "ok":
+        lines.append(f"| granavg average | pending: `{meta['granavg_average']}` | | | | | | at least 1 GB/s |")
+    lines.append("")
+
+    def speed(tool):
+        b = best.get(tool)
+        return b["bytes"] / b["wall"] if b else None
+
+    def inproc_speed(tool):
+        rs = [r for r in tools.get(tool, []) if r["rc"] == 0 and "report" in r]
+        return max(r["report"]["MB_per_s"] for r in rs) * 1e6 if rs else None
+
+    g = speed("granavg --threads 2")
+    lines.append("Ratios (fastest runs). granavg is timed as a whole process; the Python tools both "
+                 "as a whole process and after their imports (`import pandas`/`ovito` take 0.5–3 s "
+                 "here), the second being the ratio least favourable to granavg:")
+    lines.append("")
+    lines.append("| ratio | measured | target |")
+    lines.append("|---|---|---|")
+    if g:
+        for other, label in (("pandas", "granavg / pandas"), ("ovito", "granavg / OVITO")):
+            o, oi = speed(other), inproc_speed(other)
+            if o:
+                lines.append(f"| {label} (speed) | {g / o:.2f}× whole process, {g / oi:.2f}× after imports | at least 3× |")
+        c = speed("cat x10")
+        if c:
+            lines.append(f"| granavg time / `cat` time | {c / g:.1f}× | at most 10× |")
+        lines.append(f"| granavg MB/s | {g / 1e6:.0f} MB/s | at least 1000 MB/s on 2 cores |")
+        g1 = speed("granavg --threads 1")
+        if g1:
+            lines.append(f"| granavg 2 threads / 1 thread | {g / g1:.2f}× | |")
+    else:
+        lines.append(f"| granavg / pandas, granavg / OVITO, granavg vs `cat` | pending: granavg average is not on main yet | 3×, 3×, within 10× |")
+        p, o = speed("pandas"), speed("ovito")
+        if p and o:
+            lines.append(f"| OVITO / pandas (speed) | {o / p:.2f}× | (for reference) |")
+    lines.append("")
+
+    # cross-check of the stress between the tools and LIGGGHTS' own pressure tensor
+    checks = []
+    if pressure:
+        checks.append(("LIGGGHTS `compute pressure virial` (σ_ab = P_ba)", dict(pressure, nu=None)))
+    for tool in ("pandas", "ovito"):
+        if tool in best and "report" in best[tool]:
+            checks.append((tool, sigma_of(best[tool]["report"])))
+    gw = granavg_whole_box(os.path.join(data_dir, "out-avg-t2"))
+    if gw and meta["granavg_average"] == "ok":
+        checks.append(("granavg (mean of the 1000 cells of fields.csv)", gw))
+        gw1 = granavg_whole_box(os.path.join(data_dir, "out-avg-t1"))
+        if gw1:
+            same = all(gw1.get(k) == gw.get(k) for k in ("xx", "yy", "zz", "yx", "zx", "zy", "nu"))
+            lines.append(f"granavg `--threads 1` and `--threads 2` give {'identical' if same else 'DIFFERENT'} "
+                         f"whole-box values; fields.csv has {gw['rows']} rows of {gw['columns']} columns.")
+            lines.append("")
+    if checks:
+        lines.append("Whole-box stress (Pa) and mean volume fraction, same snapshot, each tool on its own:")
+        lines.append("")
+        lines.append("| source | σ_xx | σ_yy | σ_zz | σ_yx | σ_zx | σ_zy | ν |")
+        lines.append("|---|---|---|---|---|---|---|---|")
+        for name, s in checks:
+            cells = " | ".join(fmt(s.get(k), 12) for k in ("xx", "yy", "zz", "yx", "zx", "zy"))
+            lines.append(f"| {name} | {cells} | {fmt(s.get('nu'), 10)} |")
+        lines.append("")
+
+
+def sim_section(res, lines):
+    meta, rows = load(res, "sim")
+    lines.append("## Simulator: couette-bench against LIGGGHTS")
+    lines.append("")
+    if meta is None:
+        lines.append("Not measured yet (`bench/compare.sh sim`).")
+        lines.append("")
+        return
+    steps = meta["steps"]
+    lines.append(f"Measured {meta['date']}, `{meta['commit']}`; load: `{meta['uptime']}`.")
+    lines.append("")
+    lines.append(f"Scene `couette-bench` (2900 disks, dense, sheared). LIGGGHTS 3.8: "
+                 f"`fixtures/liggghts/couette-bench/bench.sh {steps}`, its own \"Loop time\" of the "
+                 f"{steps} measured steps after the compression and shear-in, and CPU seconds of the job "
+                 f"minus those of the same job with 0 measured steps. granavg: `granavg simulate "
+                 f"couette-bench --steps {steps} --threads T`, the `particle-steps/s` it prints, and "
+                 f"2900 × {steps} / (user + system CPU seconds of the whole job, setup and output "
+                 f"included), run once before and once after LIGGGHTS; the table gives their mean.")
+    lines.append("")
+    lig = {}
+    path = os.path.join(res, "liggghts.out")
+    if os.path.exists(path):
+        for line in open(path):
+            m = re.match(r"ranks (\d): .*-> ([0-9.e+-]+) particle-steps/s; CPU ([0-9.]+) s -> ([0-9.e+-]+) particle-steps per CPU-second", line)
+            if m:
+                lig[int(m.group(1))] = (float(m.group(2)), float(m.group(4)))
+    lines.append("| run | particle-steps/s (wall) | particle-steps per CPU-second | issue 8 anchor (idle) |")
+    lines.append("|---|---|---|---|")
+    for n in (1, 2):
+        if n in lig:
+            lines.append(f"| LIGGGHTS {n} rank{'s' if n > 1 else ''} | {lig[n][0]:.3g} | {lig[n][1]:.3g} | {ISSUE_ANCHORS[f'liggghts {n}']:.2g} |")
+        else:
+            lines.append(f"| LIGGGHTS {n} rank{'s' if n > 1 else ''} | failed, see results/liggghts.out | | |")
+    gs = {}
+    for t in (1, 2):
+        rs = [r for r in rows if r["tool"].startswith(f"granavg --threads {t}") and r["rc"] == 0
+              and "particle_steps_per_s" in r]
+        if rs:
+            wall = statistics.fmean(r["particle_steps_per_s"] for r in rs)
+            cpu = statistics.fmean(2900 * steps / ((r["user"] or 0) + (r["sys"] or 0)) for r in rs)
+            spread = ", ".join(f"{r['particle_steps_per_s']:.3g}" for r in rs)
+            gs[t] = (wall, cpu)
+            lines.append(f"| granavg {t} thread{'s' if t > 1 else ''} | {wall:.3g} (runs: {spread}) | {cpu:.3g} | |")
+        elif meta["granavg_simulate"] != "ok":
+            lines.append(f"| granavg {t} thread{'s' if t > 1 else ''} | pending: `{meta['granavg_simulate']}` | | |")
+    lines.append("")
+    if gs and lig:
+        lines.append("| ratio | wall | CPU-second | target |")
+        lines.append("|---|---|---|---|")
+        for t in (1, 2):
+            if t in gs and t in lig:
+                lines.append(f"| granavg {t} thread{'s' if t > 1 else ''} / LIGGGHTS {t} rank{'s' if t > 1 else ''} | "
+                             f"{gs[t][0] / lig[t][0]:.2f}× | {gs[t][1] / lig[t][1]:.2f}× | at least 3× |")
+        lines.append("")
+
+
+SERIES = (("particles", "tiling factor (27k particles and 86k contacts each)"),
+          ("contacts", "contact rows, quarters of 86k (27k particles)"),
+          ("volumes", "volumes (cells)"),
+          ("snapshots", "snapshots (70 MB each)"))
+
+
+def scaling_section(res, docs, lines):
+    meta, rows = load(res, "scaling")
+    lines.append("## Scaling")
+    lines.append("")
+    if meta is None:
+        lines.append("Not measured yet (`bench/compare.sh scaling`).")
+        lines.append("")
+        return
+    lines.append(f"Measured {meta['date']}, `{meta['commit']}`; load: `{meta['uptime']}`. "
+                 f"Inputs cut from the big snapshot by `bench/scale_inputs.py`: the periodic box tiled "
+                 f"1, 2, 4 times (the whole-box stress is unchanged, which the pandas run confirms), "
+                 f"1–4 quarters of the contact rows, 1–8 copies of the snapshot at successive TIMESTEPs; "
+                 f"volumes 1–40³ cells. One run per point. \"per unit\" is the time divided by the "
+                 f"series' x relative to x = 1 (1 for linear growth).")
+    if meta["granavg_average"] != "ok":
+        lines.append("")
+        lines.append(f"granavg rows pending: `granavg average` answers `{meta['granavg_average']}`; "
+                     "pandas is measured for reference.")
+    lines.append("")
+    pts = {}
+    for r in rows:
+        tool, series, x = r["tool"].split("|")
+        if r["rc"] != 0:
+            continue
+        pts.setdefault((tool, series), []).append((float(x), r["wall"], r["bytes"], r.get("rss_kb")))
+    lines.append("| series | x | MB | granavg s | granavg per unit | granavg peak RSS MB | pandas s | pandas per unit |")
+    lines.append("|---|---|---|---|---|---|---|---|")
+    for series, _ in SERIES:
+        xs = sorted({p[0] for key in pts if key[1] == series for p in pts[key]})
+        base = {}
+        for tool in ("granavg", "pandas"):
+            ps = sorted(pts.get((tool, series), []))
+            if ps:
+                one = [p for p in ps if p[0] == min(xs)]
+                base[tool] = (min(xs), min(p[1] for p in one))
+        for x in xs:
+            cells = []
+            mb = ""
+            for tool in ("granavg", "pandas"):
+                ps = [p for p in pts.get((tool, series), []) if p[0] == x]
+                if ps:
+                    t = min(p[1] for p in ps)
+                    mb = f"{ps[0][2] / 1e6:.0f}"
+                    x0, t0 = base[tool]
+                    cells.append(fmt(t))
+                    cells.append(f"{(t / t0) / (x / x0):.2f}")
+                    if tool == "granavg":
+                        cells.append(fmt(ps[0][3] / 1024 if ps[0][3] else None))
+                else:
+                    cells += ["", ""] + ([""] if tool == "granavg" else [])
+            lines.append(f"| {series} | {x:g} | {mb} | " + " | ".join(cells) + " |")
+    lines.append("")
+    if plot(pts, os.path.join(docs, "performance-scaling.svg")):
+        lines.append("![time against size, per series](performance-scaling.svg)")
+        lines.append("")
+
+
+def plot(pts, path):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return False
+    fig, axes = plt.subplots(1, 4, figsize=(16, 4))
+    for ax, (series, label) in zip(axes, SERIES):
+        for tool, style in (("granavg", "o-"), ("pandas", "s--")):
+            ps = sorted(pts.get((tool, series), []))
+            if not ps:
+                continue
+            best = {}
+            for x, t, _, _ in ps:
+                best[x] = min(t, best.get(x, t))
+            xs = sorted(best)
+            ax.plot(xs, [best[x] for x in xs], style, label=tool)
+            ax.plot(xs, [best[xs[0]] * x / xs[0] for x in xs], ":", color="gray", linewidth=0.8)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(label)
+        ax.set_ylabel("wall s")
+        ax.set_title(series)
+        ax.legend(fontsize=8)
+    fig.suptitle("granavg average scaling (dotted: linear from the first point)")
+    fig.tight_layout()
+    fig.savefig(path, format="svg", metadata={"Date": None})
+    plt.close(fig)
+    return True
+
+
+def main():
+    res, docs = sys.argv[1:3]
+    data_dir = os.path.dirname(os.path.abspath(res))
+    lines = ["# Performance", "",
+             "Written by `bench/compare.sh` (issue 8); re-run it to refresh this page. The machine "
+             "has 2 cores and is shared by several jobs, so absolute times drift: every ratio below "
+             "compares tools measured side by side in one run, and each section says the load it "
+             "ran under. Scratch data (the big snapshot, scaled inputs, raw results as JSON lines) "
+             "lives in `target/bench-data/`, never committed.", ""]
+    avg_section(res, data_dir, lines)
+    sim_section(res, lines)
+    scaling_section(res, docs, lines)
+    notes = os.path.join(os.path.dirname(os.path.abspath(__file__)), "performance-notes.md")
+    if os.path.exists(notes):
+        lines += open(notes).read().rstrip().splitlines() + [""]
+    with open(os.path.join(docs, "performance.md"), "w") as f:
+        f.write("\n".join(lines).rstrip() + "\n")
+
+
+if __name__ == "__main__":
+    main()
