@@ -96,6 +96,9 @@ for section in "${sections[@]}"; do
     echo "  LIGGGHTS bench.sh $steps (1 rank, then mpirun -np 2) ..."
     bash "$root/fixtures/liggghts/couette-bench/bench.sh" "$steps" > "$res/liggghts.out" 2>&1
     cat "$res/liggghts.out"
+    # bench.sh's own logs and CPU times, kept with the results (report.py reads them)
+    mkdir -p "$res/liggghts"
+    cp "$root"/fixtures/liggghts/couette-bench/{log,time}.[12].* "$res/liggghts/" 2>/dev/null
     gsim after
     ;;
   scaling)

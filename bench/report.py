@@ -213,8 +213,8 @@ def sim_section(res, lines):
     lines.append("")
     lines.append(f"Scene `couette-bench` (2900 disks, dense, sheared). LIGGGHTS 3.8: "
                  f"`fixtures/liggghts/couette-bench/bench.sh {steps}`, its own \"Loop time\" of the "
-                 f"{steps} measured steps after the compression and shear-in, and CPU seconds of the job "
-                 f"minus those of the same job with 0 measured steps. granavg: `granavg simulate "
+                 f"{steps} measured steps after the compression and shear-in (32 000 steps), and the "
+                 f"whole job's CPU seconds over all the steps it ran. granavg: `granavg simulate "
                  f"couette-bench --steps {steps} --threads T`, the `particle-steps/s` it prints, and "
                  f"2900 × {steps} / (user + system CPU seconds of the whole job, setup and output "
                  f"included), run once before and once after LIGGGHTS; the table gives their mean.")
@@ -223,14 +223,33 @@ def sim_section(res, lines):
     path = os.path.join(res, "liggghts.out")
     if os.path.exists(path):
         for line in open(path):
-            m = re.match(r"ranks (\d): .*-> ([0-9.e+-]+) particle-steps/s; CPU ([0-9.]+) s -> ([0-9.e+-]+) particle-steps per CPU-second", line)
+            m = re.match(r"ranks (\d): .*-> ([0-9.e+-]+) particle-steps/s; CPU (-?[0-9.]+) s -> (-?[0-9.e+-]+) particle-steps per CPU-second", line)
             if m:
                 lig[int(m.group(1))] = (float(m.group(2)), float(m.group(4)))
+    # bench.sh's CPU figure subtracts two jobs' CPU times, each dominated by 32000 preparation
+    # steps, which the load makes noisy (it can come out negative). Steadier: the whole job's
+    # CPU seconds over all the steps it ran (the preparation's looser packing makes this
+    # favourable to LIGGGHTS).
+    for n in (1,):
+        tpath = os.path.join(res, "liggghts", f"time.{n}.{steps}")
+        lpath = os.path.join(res, "liggghts", f"log.{n}.{steps}")
+        if n in lig and os.path.exists(tpath) and os.path.exists(lpath):
+            cpu = sum(float(v) for v in open(tpath).read().split()[:2])
+            total = sum(int(m.group(1)) for m in
+                        re.finditer(r"Loop time of \S+ on \d+ procs for (\d+) steps", open(lpath).read()))
+            if cpu > 0 and total > 0:
+                lig[n] = (lig[n][0], 2900 * total / cpu, lig[n][1])
     lines.append("| run | particle-steps/s (wall) | particle-steps per CPU-second | issue 8 anchor (idle) |")
     lines.append("|---|---|---|---|")
     for n in (1, 2):
         if n in lig:
-            lines.append(f"| LIGGGHTS {n} rank{'s' if n > 1 else ''} | {lig[n][0]:.3g} | {lig[n][1]:.3g} | {ISSUE_ANCHORS[f'liggghts {n}']:.2g} |")
+            if n == 1 and len(lig[n]) == 3:
+                cpu = f"{lig[n][1]:.3g} (whole job; bench.sh's difference of two jobs: {lig[n][2]:.3g})"
+            elif n == 1:
+                cpu = f"{lig[n][1]:.3g}"
+            else:
+                cpu = f"not meaningful (2 ranks busy-wait on an oversubscribed machine; bench.sh gives {lig[n][1]:.3g})"
+            lines.append(f"| LIGGGHTS {n} rank{'s' if n > 1 else ''} | {lig[n][0]:.3g} | {cpu} | {ISSUE_ANCHORS[f'liggghts {n}']:.2g} |")
         else:
             lines.append(f"| LIGGGHTS {n} rank{'s' if n > 1 else ''} | failed, see results/liggghts.out | | |")
     gs = {}
@@ -251,8 +270,9 @@ def sim_section(res, lines):
         lines.append("|---|---|---|---|")
         for t in (1, 2):
             if t in gs and t in lig:
+                cpu = f"{gs[t][1] / lig[t][1]:.2f}×" if t == 1 else "n/a"
                 lines.append(f"| granavg {t} thread{'s' if t > 1 else ''} / LIGGGHTS {t} rank{'s' if t > 1 else ''} | "
-                             f"{gs[t][0] / lig[t][0]:.2f}× | {gs[t][1] / lig[t][1]:.2f}× | at least 3× |")
+                             f"{gs[t][0] / lig[t][0]:.2f}× | {cpu} | at least 3× |")
         lines.append("")
 
 
@@ -274,8 +294,7 @@ def scaling_section(res, docs, lines):
                  f"Inputs cut from the big snapshot by `bench/scale_inputs.py`: the periodic box tiled "
                  f"1, 2, 4 times (the whole-box stress is unchanged, which the pandas run confirms), "
                  f"1–4 quarters of the contact rows, 1–8 copies of the snapshot at successive TIMESTEPs; "
-                 f"volumes 1–40³ cells. One run per point. \"per unit\" is the time divided by the "
-                 f"series' x relative to x = 1 (1 for linear growth).")
+                 f"volumes 1–40³ cells. One run per point, the tools taking turns.")
     if meta["granavg_average"] != "ok":
         lines.append("")
         lines.append(f"granavg rows pending: `granavg average` answers `{meta['granavg_average']}`; "
@@ -287,33 +306,46 @@ def scaling_section(res, docs, lines):
         if r["rc"] != 0:
             continue
         pts.setdefault((tool, series), []).append((float(x), r["wall"], r["bytes"], r.get("rss_kb")))
-    lines.append("| series | x | MB | granavg s | granavg per unit | granavg peak RSS MB | pandas s | pandas per unit |")
+    def best(tool, series):
+        b = {}
+        for x, t, nb, rss in pts.get((tool, series), []):
+            if x not in b or t < b[x][0]:
+                b[x] = (t, nb, rss)
+        return b
+
+    lines.append("| series | x | MB | granavg s | granavg peak RSS MB | pandas s | pandas peak RSS MB | pandas s / granavg s |")
     lines.append("|---|---|---|---|---|---|---|---|")
+    fits = []
     for series, _ in SERIES:
-        xs = sorted({p[0] for key in pts if key[1] == series for p in pts[key]})
-        base = {}
-        for tool in ("granavg", "pandas"):
-            ps = sorted(pts.get((tool, series), []))
-            if ps:
-                one = [p for p in ps if p[0] == min(xs)]
-                base[tool] = (min(xs), min(p[1] for p in one))
-        for x in xs:
-            cells = []
-            mb = ""
-            for tool in ("granavg", "pandas"):
-                ps = [p for p in pts.get((tool, series), []) if p[0] == x]
-                if ps:
-                    t = min(p[1] for p in ps)
-                    mb = f"{ps[0][2] / 1e6:.0f}"
-                    x0, t0 = base[tool]
-                    cells.append(fmt(t))
-                    cells.append(f"{(t / t0) / (x / x0):.2f}")
-                    if tool == "granavg":
-                        cells.append(fmt(ps[0][3] / 1024 if ps[0][3] else None))
-                else:
-                    cells += ["", ""] + ([""] if tool == "granavg" else [])
-            lines.append(f"| {series} | {x:g} | {mb} | " + " | ".join(cells) + " |")
+        g, p = best("granavg", series), best("pandas", series)
+        for x in sorted(set(g) | set(p)):
+            mb = (g.get(x) or p.get(x))[1] / 1e6
+            gt, pt = g.get(x), p.get(x)
+            cells = [fmt(gt[0]) if gt else "", fmt(gt[2] / 1024 if gt and gt[2] else None) if gt else "",
+                     fmt(pt[0]) if pt else "", fmt(pt[2] / 1024 if pt and pt[2] else None) if pt else "",
+                     f"{pt[0] / gt[0]:.2f}" if gt and pt else ""]
+            lines.append(f"| {series} | {x:g} | {mb:.0f} | " + " | ".join(cells) + " |")
+        for tool, b in (("granavg", g), ("pandas", p)):
+            if len(b) >= 3:
+                xs = sorted(b)
+                ts = [b[x][0] for x in xs]
+                rs = [b[x][2] or 0 for x in xs]
+                mx, mt = statistics.fmean(xs), statistics.fmean(ts)
+                slope = sum((x - mx) * (t - mt) for x, t in zip(xs, ts)) / sum((x - mx) ** 2 for x in xs)
+                icpt = mt - slope * mx
+                dev = max(abs(t - (icpt + slope * x)) / t for x, t in zip(xs, ts))
+                rslope = (rs[-1] - rs[0]) / (xs[-1] - xs[0]) / 1024
+                fits.append(f"| {series} | {tool} | {icpt:.3g} | {slope:.3g} | {100 * dev:.0f}% | {rslope:.3g} |")
     lines.append("")
+    if fits:
+        lines.append("A straight line t = a + b·x through each series (least squares; a holds the start-up, "
+                     "the imports for pandas, and the parse where x does not grow the input); "
+                     "the largest deviation of a point from the line, and the growth of the peak RSS per unit of x:")
+        lines.append("")
+        lines.append("| series | tool | a (s) | b (s per unit of x) | largest deviation | RSS MB per unit of x |")
+        lines.append("|---|---|---|---|---|---|")
+        lines += fits
+        lines.append("")
     if plot(pts, os.path.join(docs, "performance-scaling.svg")):
         lines.append("![time against size, per series](performance-scaling.svg)")
         lines.append("")
@@ -336,15 +368,23 @@ def plot(pts, path):
             for x, t, _, _ in ps:
                 best[x] = min(t, best.get(x, t))
             xs = sorted(best)
-            ax.plot(xs, [best[x] for x in xs], style, label=tool)
-            ax.plot(xs, [best[xs[0]] * x / xs[0] for x in xs], ":", color="gray", linewidth=0.8)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
+            ts = [best[x] for x in xs]
+            ax.plot(xs, ts, style, label=tool)
+            if len(xs) >= 2:
+                mx, mt = sum(xs) / len(xs), sum(ts) / len(ts)
+                b = sum((x - mx) * (t - mt) for x, t in zip(xs, ts)) / sum((x - mx) ** 2 for x in xs)
+                ax.plot(xs, [mt + b * (x - mx) for x in xs], ":", color="gray", linewidth=0.8)
+        if series == "volumes":
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+        else:
+            ax.set_xlim(left=0)
+            ax.set_ylim(bottom=0)
         ax.set_xlabel(label)
         ax.set_ylabel("wall s")
         ax.set_title(series)
         ax.legend(fontsize=8)
-    fig.suptitle("granavg average scaling (dotted: linear from the first point)")
+    fig.suptitle("granavg average and the pandas pipeline: wall time against size (dotted: least-squares line a + b x)")
     fig.tight_layout()
     fig.savefig(path, format="svg", metadata={"Date": None})
     plt.close(fig)
