@@ -204,7 +204,7 @@ impl<W: Write> ContactDumpWriter<W> {
         let cols: Vec<String> = (1..=35).map(|k| format!("c_{compute}[{k}]")).collect();
         format!(
             "compute {compute} all {} {PAIR_GRAN_LOCAL_KEYWORDS}\n\
-             dump dp all custom {every} {particle_file} id type x y z ix iy iz vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz radius mass\n\
+             dump dp all custom {every} {particle_file} id type xu yu zu ix iy iz vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz radius mass\n\
              dump d{compute} all local {every} {contact_file} {}\n",
             if wall { "wall/gran/local" } else { "pair/gran/local" },
             cols.join(" ")
