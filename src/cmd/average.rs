@@ -156,7 +156,17 @@ fn average(
     let bar = progress(args.quiet);
     let mut snap = Snapshot::default();
     let mut averager: Option<Averager> = None;
+    let mut first_box = None;
+    let mut box_changed: Option<u64> = None;
     while stream.next(&mut snap)? {
+        // The volumes are those of the first snapshot's box; say so if the box moves.
+        match &first_box {
+            None => first_box = Some(snap.sim_box.clone()),
+            Some(b) if box_changed.is_none() && *b != snap.sim_box => {
+                box_changed = Some(snap.timestep)
+            }
+            _ => {}
+        }
         if args.contacts.is_empty() && args.walls.is_empty() {
             // No contact files at all: every contact field is NaN (said once by the engine).
             snap.has_contacts = false;
@@ -190,6 +200,11 @@ fn average(
         );
     };
     let mut warnings: Vec<String> = stream.warnings().to_vec();
+    if let Some(t) = box_changed {
+        warnings.push(format!(
+            "the box changes (first at TIMESTEP {t}): the volumes and their measures are those of the first snapshot's box"
+        ));
+    }
     // Every input contributed one snapshot to each paired snapshot read.
     let read = av.snapshots_seen();
     let mut table = av.finish();

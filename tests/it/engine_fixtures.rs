@@ -407,3 +407,51 @@ fn a_failed_run_leaves_no_complete_looking_output() {
     assert!(err.contains("dump.bad"), "{err}");
     assert!(!out.join("fields.json").exists() && !out.join("fields.csv").exists());
 }
+
+#[test]
+fn a_moving_box_is_warned_about() {
+    use granavg::model::{Dimension, SimBox, Snapshot, Vector};
+    use granavg_readers::lammps::DumpWriter;
+    let dir = tempdir("engine_cli_moving_box");
+    let path = dir.join("dump.moving");
+    let mut w = DumpWriter::new(std::fs::File::create(&path).unwrap());
+    for (step, l) in [(0u64, 1.0), (100, 1.1)] {
+        let mut s = Snapshot {
+            timestep: step,
+            dimension: Dimension::Three,
+            sim_box: SimBox::orthogonal(Vector::zeros(), Vector::repeat(l), [true; 3]),
+            ..Snapshot::default()
+        };
+        s.particles.id.push(1);
+        s.particles.position.push(Vector::repeat(0.5));
+        s.particles.radius.start().push(0.1);
+        s.particles.mass.start().push(1.0);
+        s.particles
+            .velocity
+            .start()
+            .push(Vector::new(0.1, 0.2, 0.3));
+        w.write(&s).unwrap();
+    }
+    w.finish().unwrap();
+    let (row, json) = average_row(&[path.to_str().unwrap(), "--bins", "1"], &dir.join("out"));
+    assert_eq!(json["snapshots_used"], 2);
+    let warnings: Vec<&str> = json["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("box changes") && w.contains("TIMESTEP 100")),
+        "{warnings:?}"
+    );
+    // Without contact files the contact fields are NaN (null), with a warning.
+    assert!(row["sigma_xx"].is_null());
+    assert!(
+        warnings.iter().any(|w| w.contains("no contact data")),
+        "{warnings:?}"
+    );
+    assert_eq!(row["v_x"].as_f64().unwrap(), 0.1);
+}
