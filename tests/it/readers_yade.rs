@@ -494,3 +494,20 @@ fn granavg_average_on_yade_files_gives_minus_getstress() {
         assert_eq!(col("contacts"), 2.0 * ex.n_real as f64, "{name}");
     }
 }
+
+#[test]
+fn info_counts_yade_interactions_before_matching() {
+    for (name, n) in [("iso", 114), ("sheared", 43)] {
+        let dir = case(name);
+        for prefix in ["exp-intrs", "rec-intrs", "recbin-intrs"] {
+            let o = crate::support::run(&["info", file_with(&dir, prefix).to_str().unwrap()]);
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let out = String::from_utf8_lossy(&o.stdout);
+            assert!(out.contains("yade-vtk-intrs (contacts)"), "{out}");
+            assert!(
+                out.contains(&format!(" {n} contacts")),
+                "{name} {prefix}: {out}"
+            );
+        }
+    }
+}

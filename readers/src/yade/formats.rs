@@ -327,6 +327,28 @@ impl ContactReader for IntrsReader {
         frame.clear();
         frame.path.clone_from(&self.path);
         frame.timestep = timestep_from_name(&self.path).unwrap_or(0);
+        // Which spheres the interactions join is only known once matched to the particles
+        // (attach); until then the frame holds one placeholder per interaction, so that
+        // `info` counts them: VTKExporter writes one line each, VTKRecorder one value each
+        // plus a second for every cell-crossing one ((values + lines) / 2 interactions).
+        let lines = self.data.n_cells();
+        let n = if self.xml {
+            let values = self
+                .names
+                .normal_force
+                .iter()
+                .chain(&self.names.unsigned_shear_force)
+                .find_map(|nm| self.data.cell_array(nm))
+                .map_or(lines, |a| a.tuples());
+            (values + lines) / 2
+        } else {
+            lines
+        };
+        frame.contacts.id1.resize(n, 0);
+        frame
+            .contacts
+            .partner
+            .resize(n, granavg_model::Partner::Particle(0));
         Ok(true)
     }
     fn attach(
