@@ -15,7 +15,8 @@
 # Every section writes BENCH_DATA/results/<section>.jsonl anew (one run: ratios are meaningful
 # within it) plus <section>.meta.json (date, load, commit); report.py renders whatever exists.
 # Env: BENCH_DATA (default target/bench-data), REPS (3), STEPS (5000), GRANAVG (default: build
-# target/release/granavg), NO_REPORT=1 to skip writing docs/.
+# target/release/granavg), NO_REPORT=1 to skip writing docs/, REUSE_LIGGGHTS=1 to keep the last
+# LIGGGHTS measurement of the sim section (its 2-rank runs take many minutes under load).
 set -uo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 data="${BENCH_DATA:-$root/target/bench-data}"
@@ -93,12 +94,20 @@ for section in "${sections[@]}"; do
       done
     }
     gsim before
-    echo "  LIGGGHTS bench.sh $steps (1 rank, then mpirun -np 2) ..."
-    bash "$root/fixtures/liggghts/couette-bench/bench.sh" "$steps" > "$res/liggghts.out" 2>&1
-    cat "$res/liggghts.out"
-    # bench.sh's own logs and CPU times, kept with the results (report.py reads them)
-    mkdir -p "$res/liggghts"
-    cp "$root"/fixtures/liggghts/couette-bench/{log,time}.[12].* "$res/liggghts/" 2>/dev/null
+    if [ "${REUSE_LIGGGHTS:-0}" = 1 ] && [ -f "$res/liggghts.meta.json" ]; then
+      # LIGGGHTS' two-rank runs take many minutes on a loaded machine: REUSE_LIGGGHTS=1 keeps
+      # the last LIGGGHTS measurement, and the report says it comes from another run
+      echo "  LIGGGHTS: reusing the measurement of $(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["date"])' "$res/liggghts.meta.json")"
+      sed -n 's/^ranks/ranks/p' "$res/liggghts.out"
+    else
+      echo "  LIGGGHTS bench.sh $steps (1 rank, then mpirun -np 2) ..."
+      meta liggghts "{\"steps\": $steps}"
+      bash "$root/fixtures/liggghts/couette-bench/bench.sh" "$steps" > "$res/liggghts.out" 2>&1
+      cat "$res/liggghts.out"
+      # bench.sh's own logs and CPU times, kept with the results (report.py reads them)
+      mkdir -p "$res/liggghts"
+      cp "$root"/fixtures/liggghts/couette-bench/{log,time}.[12].* "$res/liggghts/" 2>/dev/null
+    fi
     gsim after
     ;;
   scaling)

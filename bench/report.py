@@ -159,6 +159,15 @@ def avg_section(res, data_dir, lines):
             o, oi = speed(other), inproc_speed(other)
             if o:
                 lines.append(f"| {label} (speed) | {g / o:.2f}× whole process, {g / oi:.2f}× after imports | at least 3× |")
+        def cpu(tool):
+            b = best.get(tool)
+            return (b["user"] or 0) + (b["sys"] or 0) if b else None
+
+        for other, label in (("pandas", "granavg / pandas"), ("ovito", "granavg / OVITO")):
+            if cpu(other) and cpu("granavg --threads 1"):
+                lines.append(f"| {label} by CPU seconds (whole process, granavg `--threads 1`; "
+                             f"less disturbed by the load than wall time) | "
+                             f"{cpu(other) / cpu('granavg --threads 1'):.2f}× | |")
         c = speed("cat x10")
         if c:
             lines.append(f"| granavg time / `cat` time | {c / g:.1f}× | at most 10× |")
@@ -219,6 +228,16 @@ def sim_section(res, lines):
                  f"2900 × {steps} / (user + system CPU seconds of the whole job, setup and output "
                  f"included), run once before and once after LIGGGHTS; the table gives their mean.")
     lines.append("")
+    lmeta_path = os.path.join(res, "liggghts.meta.json")
+    if os.path.exists(lmeta_path):
+        lmeta = json.load(open(lmeta_path))
+        if lmeta["date"] != meta["date"]:
+            lines.append(f"**The LIGGGHTS rows come from an earlier run** ({lmeta['date']}, load: "
+                         f"`{lmeta['uptime']}`), kept with `REUSE_LIGGGHTS=1` because its two-rank "
+                         f"runs take many minutes on the loaded machine; the granavg rows are from "
+                         f"{meta['date']}. Ratios across the two runs are less trustworthy than "
+                         f"the side-by-side ones above.")
+            lines.append("")
     lig = {}
     path = os.path.join(res, "liggghts.out")
     if os.path.exists(path):
