@@ -64,7 +64,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Average(args) => cmd::average::run(&args),
         Command::Simulate(_) => not_yet("simulate"),
         Command::Info(args) => cmd::info::run(&args),
-        Command::Accuracy(_) => not_yet("accuracy"),
+        Command::Accuracy(args) => cmd::accuracy::run(&args),
         Command::Demo(_) => not_yet("demo"),
     }
 }

@@ -1,5 +1,6 @@
 //! One file per verb of the command line.
 
+pub mod accuracy;
 pub mod average;
 pub mod info;
 pub mod input;

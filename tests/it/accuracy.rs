@@ -1,0 +1,59 @@
+//! `granavg accuracy --quick`: files, columns, and the exactness the scene guarantees.
+
+use crate::support::{run, tempdir};
+
+#[test]
+fn quick_accuracy_writes_its_files_and_exact_is_exact() {
+    let dir = tempdir("accuracy_quick");
+    let out = run(&[
+        "accuracy",
+        "--quick",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in ["accuracy.csv", "accuracy.md", "accuracy.svg"] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let csv = std::fs::read_to_string(dir.join("accuracy.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("study,setting,error,seconds"));
+    let rows: Vec<(String, String, f64, f64)> = lines
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            assert_eq!(c.len(), 4, "{l}");
+            (
+                c[0].into(),
+                c[1].into(),
+                c[2].parse().unwrap(),
+                c[3].parse().unwrap(),
+            )
+        })
+        .collect();
+    let weight: Vec<&(String, String, f64, f64)> =
+        rows.iter().filter(|r| r.0 == "weight").collect();
+    let settings: Vec<&str> = weight.iter().map(|r| r.1.as_str()).collect();
+    assert_eq!(settings, ["center", "slices", "exact"]);
+    let err = |s: &str| weight.iter().find(|r| r.1 == s).unwrap().2;
+    // The bins span whole lattice periods in y, so the exact ν of a bin is the 1D
+    // disk-segment integral; the exact weight reproduces it to rounding.
+    assert!(err("exact") < 1e-9, "exact: {}", err("exact"));
+    assert!(
+        err("slices") <= err("center"),
+        "{} > {}",
+        err("slices"),
+        err("center")
+    );
+    // Centre weights on w = 47 d / 36 ≈ 1.31 d wide bins: seen along y the centres sit
+    // every d/2, so a bin holds 2 or 3 disks per y period (2h = √3 d) and ν is
+    // n π a² / (2h w) = 0.69 or 1.04 around the exact 0.91: an RMS of ~0.17, far above
+    // rounding.
+    assert!(err("center") > 0.05, "center: {}", err("center"));
+    assert!(rows.iter().all(|r| r.3 > 0.0 && r.2.is_finite()));
+    assert!(rows.iter().filter(|r| r.0 == "volume-size").count() == 4);
+}
