@@ -1,7 +1,7 @@
 //! granavg's integration tests: one binary, one module per topic.
 
-mod bench_scripts;
 mod accuracy;
+mod bench_scripts;
 mod cli;
 mod engine_fixtures;
 mod engine_flow;
