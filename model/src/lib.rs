@@ -22,7 +22,7 @@ pub use column::Column;
 pub use contacts::{Contacts, Partner};
 pub use error::ModelError;
 pub use id_index::IdIndex;
-pub use math::{Dimension, Matrix, Real, Vector};
+pub use math::{Arith, Dimension, Matrix, Real, Vector};
 pub use particles::Particles;
 pub use sim_box::{Boundary, SimBox};
 pub use snapshot::Snapshot;

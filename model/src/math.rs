@@ -49,9 +49,9 @@ pub trait Dim: Copy + Clone + Send + Sync + std::fmt::Debug + 'static {
     /// The runtime tag of this dimension.
     const DIMENSION: Dimension;
     /// A statically sized spatial vector.
-    type Vect: Copy + Clone + Send + Sync + std::fmt::Debug + PartialEq;
+    type Vect: Copy + Clone + Send + Sync + std::fmt::Debug + PartialEq + Arith;
     /// Angular quantities: a scalar about z in 2D, a vector in 3D.
-    type AngVect: Copy + Clone + Send + Sync + std::fmt::Debug + PartialEq;
+    type AngVect: Copy + Clone + Send + Sync + std::fmt::Debug + PartialEq + Arith;
 
     /// The model's three-component form of a spatial vector (z = 0 in 2D).
     fn to_model(v: &Self::Vect) -> Vector;
@@ -67,6 +67,54 @@ pub trait Dim: Copy + Clone + Send + Sync + std::fmt::Debug + 'static {
     fn ang_cross(w: &Self::AngVect, v: &Self::Vect) -> Self::Vect;
     /// Volume of a particle of radius `a`: the sphere, or the disk area times `height`.
     fn particle_volume(a: Real, height: Real) -> Real;
+}
+
+/// The linear-space operations that code generic over [`Dim`] needs on its vectors
+/// (spatial and angular alike), so that one kernel serves disks and spheres.
+pub trait Arith:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Neg<Output = Self>
+    + std::ops::Mul<Real, Output = Self>
+    + std::ops::AddAssign
+    + std::ops::SubAssign
+{
+    /// The zero vector.
+    fn zero() -> Self;
+    /// The Euclidean inner product.
+    fn dot(&self, other: &Self) -> Real;
+    /// The squared Euclidean norm.
+    fn norm_sq(&self) -> Real {
+        self.dot(self)
+    }
+}
+
+impl Arith for Real {
+    fn zero() -> Self {
+        0.0
+    }
+    fn dot(&self, other: &Self) -> Real {
+        self * other
+    }
+}
+
+impl Arith for Vector2<Real> {
+    fn zero() -> Self {
+        Vector2::zeros()
+    }
+    fn dot(&self, other: &Self) -> Real {
+        self.x * other.x + self.y * other.y
+    }
+}
+
+impl Arith for Vector3<Real> {
+    fn zero() -> Self {
+        Vector3::zeros()
+    }
+    fn dot(&self, other: &Self) -> Real {
+        self.x * other.x + self.y * other.y + self.z * other.z
+    }
 }
 
 /// Two dimensions: disks.
@@ -155,6 +203,15 @@ mod tests {
         let v = Dim2::ang_cross(&w, &a2);
         let v3 = Dim3::ang_cross(&Dim2::ang_to_model(&w), &Dim2::to_model(&a2));
         assert_eq!(Dim2::to_model(&v), v3);
+    }
+
+    #[test]
+    fn arith_matches_nalgebra() {
+        let a = Vector3::new(1.0, -2.0, 0.5);
+        let b = Vector3::new(0.25, 4.0, -8.0);
+        assert_eq!(Arith::dot(&a, &b), 0.25 - 8.0 - 4.0);
+        assert_eq!(Arith::norm_sq(&Vector2::new(3.0, 4.0)), 25.0);
+        assert_eq!(<Real as Arith>::zero() + 2.0_f64.dot(&3.0), 6.0);
     }
 
     #[test]
