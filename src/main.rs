@@ -62,7 +62,7 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Average(args) => cmd::average::run(&args),
-        Command::Simulate(_) => not_yet("simulate"),
+        Command::Simulate(args) => cmd::simulate::run(args),
         Command::Info(args) => cmd::info::run(&args),
         Command::Accuracy(args) => cmd::accuracy::run(&args),
         Command::Demo(_) => not_yet("demo"),

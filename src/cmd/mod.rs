@@ -4,3 +4,4 @@ pub mod accuracy;
 pub mod average;
 pub mod info;
 pub mod input;
+pub mod simulate;

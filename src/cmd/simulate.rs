@@ -1,0 +1,70 @@
+//! `granavg simulate`: run a built-in scene or a scene file into an output folder.
+
+use crate::cli::SimulateArgs;
+use anyhow::{bail, Context, Result};
+use granavg_sim::builtin::{self, SCENES};
+use granavg_sim::runner::run_to_dir;
+use granavg_sim::Simulation;
+use std::io::Write;
+
+pub fn run(args: SimulateArgs) -> Result<()> {
+    if args.list {
+        let mut out = std::io::stdout().lock();
+        for (name, description) in SCENES {
+            writeln!(out, "{name}  {description}")?;
+        }
+        return Ok(());
+    }
+    let (Some(name), Some(out)) = (args.scene.as_deref(), args.out.as_deref()) else {
+        bail!("granavg simulate needs a SCENE and --out DIR (or --list)");
+    };
+    let mut scene = builtin::load(name)?;
+    if let Some(t) = args.t_end {
+        if !(t >= 0.0) {
+            bail!("--t-end {t}: expected a time >= 0");
+        }
+        scene.scene.t_end = t;
+    }
+    let threads = args.threads.unwrap_or(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("cannot start the worker threads")?;
+    pool.install(|| -> Result<()> {
+        let mut sim = match &args.restart {
+            Some(path) => {
+                let bytes = std::fs::read(path)
+                    .with_context(|| format!("{}: cannot read the restart file", path.display()))?;
+                Simulation::resume(&scene, &bytes, path)?
+            }
+            None => Simulation::new(&scene)?,
+        };
+        for w in sim.warnings() {
+            eprintln!("warning: {w}");
+        }
+        let mut end = sim.step_of(scene.scene.t_end);
+        if let Some(n) = args.steps {
+            end = end.min(sim.step() + n);
+            if args.t_end.is_none() {
+                end = sim.step() + n;
+            }
+        }
+        let stats = run_to_dir(&mut sim, end, out, !args.quiet)?;
+        let mut o = std::io::stdout().lock();
+        if !args.quiet {
+            writeln!(
+                o,
+                "{}: {} particles, {} steps of {:e} s to t = {} s, {} snapshots in {}",
+                scene.scene.name,
+                stats.particles,
+                stats.steps,
+                sim.dt(),
+                sim.time(),
+                stats.snapshots,
+                out.display()
+            )?;
+        }
+        writeln!(o, "particle-steps/s: {:.4e}", stats.particle_steps_per_second())?;
+        Ok(())
+    })
+}
