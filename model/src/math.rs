@@ -85,33 +85,40 @@ pub trait Arith:
     /// The Euclidean inner product.
     fn dot(&self, other: &Self) -> Real;
     /// The squared Euclidean norm.
+    #[inline]
     fn norm_sq(&self) -> Real {
         self.dot(self)
     }
 }
 
 impl Arith for Real {
+    #[inline]
     fn zero() -> Self {
         0.0
     }
+    #[inline]
     fn dot(&self, other: &Self) -> Real {
         self * other
     }
 }
 
 impl Arith for Vector2<Real> {
+    #[inline]
     fn zero() -> Self {
         Vector2::zeros()
     }
+    #[inline]
     fn dot(&self, other: &Self) -> Real {
         self.x * other.x + self.y * other.y
     }
 }
 
 impl Arith for Vector3<Real> {
+    #[inline]
     fn zero() -> Self {
         Vector3::zeros()
     }
+    #[inline]
     fn dot(&self, other: &Self) -> Real {
         self.x * other.x + self.y * other.y + self.z * other.z
     }
@@ -130,24 +137,31 @@ impl Dim for Dim2 {
     type Vect = Vector2<Real>;
     type AngVect = Real;
 
+    #[inline]
     fn to_model(v: &Self::Vect) -> Vector {
         Vector::new(v.x, v.y, 0.0)
     }
+    #[inline]
     fn from_model(v: &Vector) -> Self::Vect {
         Vector2::new(v.x, v.y)
     }
+    #[inline]
     fn ang_to_model(w: &Self::AngVect) -> Vector {
         Vector::new(0.0, 0.0, *w)
     }
+    #[inline]
     fn ang_from_model(w: &Vector) -> Self::AngVect {
         w.z
     }
+    #[inline]
     fn cross(a: &Self::Vect, b: &Self::Vect) -> Self::AngVect {
         a.x * b.y - a.y * b.x
     }
+    #[inline]
     fn ang_cross(w: &Self::AngVect, v: &Self::Vect) -> Self::Vect {
         Vector2::new(-w * v.y, w * v.x)
     }
+    #[inline]
     fn particle_volume(a: Real, height: Real) -> Real {
         std::f64::consts::PI * a * a * height
     }
@@ -159,24 +173,31 @@ impl Dim for Dim3 {
     type Vect = Vector3<Real>;
     type AngVect = Vector3<Real>;
 
+    #[inline]
     fn to_model(v: &Self::Vect) -> Vector {
         *v
     }
+    #[inline]
     fn from_model(v: &Vector) -> Self::Vect {
         *v
     }
+    #[inline]
     fn ang_to_model(w: &Self::AngVect) -> Vector {
         *w
     }
+    #[inline]
     fn ang_from_model(w: &Vector) -> Self::AngVect {
         *w
     }
+    #[inline]
     fn cross(a: &Self::Vect, b: &Self::Vect) -> Self::AngVect {
         a.cross(b)
     }
+    #[inline]
     fn ang_cross(w: &Self::AngVect, v: &Self::Vect) -> Self::Vect {
         w.cross(v)
     }
+    #[inline]
     fn particle_volume(a: Real, _height: Real) -> Real {
         4.0 / 3.0 * std::f64::consts::PI * a * a * a
     }

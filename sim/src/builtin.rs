@@ -361,6 +361,7 @@ description = "{desc}"
 dimension = {dim}
 dt = 1.0e-5
 t_end = 0.02
+height = 0.01
 
 [output]
 every = 1.0e-3

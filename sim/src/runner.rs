@@ -59,7 +59,7 @@ pub fn run_to_dir(
     };
     let start_step = sim.step();
     let mut snap = Snapshot::default();
-    let mut buf = String::new();
+    let mut buf = Vec::new();
     let mut snapshots = 0;
     let t0 = Instant::now();
     let mut stepping = 0.0;

@@ -40,6 +40,8 @@ trait Engine: Send {
     fn save(&self, w: &mut ByteWriter);
     fn load(&mut self, r: &mut ByteReader) -> Result<(), String>;
     fn balance(&self, k_n: Real, k_t: Real) -> Balance;
+    fn phase_seconds(&self) -> [f64; 4];
+    fn pair_count(&self) -> usize;
 }
 
 /// A scene being simulated.
@@ -382,6 +384,15 @@ impl Simulation {
     pub fn rebuilds(&self) -> u64 {
         self.engine.rebuilds()
     }
+    /// Wall-clock seconds spent so far in: integration, neighbour-list rebuilds, pair
+    /// forces, and the per-particle gather (walls, gravity).
+    pub fn phase_seconds(&self) -> [f64; 4] {
+        self.engine.phase_seconds()
+    }
+    /// Pairs in the neighbour list (touching or within the skin).
+    pub fn pair_count(&self) -> usize {
+        self.engine.pair_count()
+    }
     /// Advances n steps.
     pub fn advance(&mut self, n: u64) {
         self.engine.advance(n)
@@ -608,6 +619,12 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
     fn rebuilds(&self) -> u64 {
         self.rebuilds
     }
+    fn phase_seconds(&self) -> [f64; 4] {
+        self.phase_seconds
+    }
+    fn pair_count(&self) -> usize {
+        self.pi.len()
+    }
 
     fn fill(&self, s: &mut Snapshot, kinds: &[u32]) {
         s.clear();
@@ -631,7 +648,9 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
         }
         for i in 0..self.n() {
             p.id.push(self.id[i]);
-            p.position.push(D::to_model(&self.x[i]));
+            // The model keeps unwrapped positions where there are image flags.
+            let unwrap = if periodic { self.unwrap_offset(i) } else { Vector::zeros() };
+            p.position.push(D::to_model(&self.x[i]) + unwrap);
             p.kind.push(kinds[i]);
             p.radius.push(self.radius[i]);
             p.mass.push(self.mass[i]);

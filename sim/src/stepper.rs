@@ -164,6 +164,8 @@ pub struct Stepper<D: Dim, L: ContactLaw<D>> {
     pub wall_out: Vec<PairOut<D>>,
     pub rebuilds: u64,
     cells: CellGrid,
+    /// Wall-clock seconds spent per phase: integrate, rebuild, pairs, gather.
+    pub phase_seconds: [f64; 4],
 }
 
 #[derive(Default)]
@@ -230,6 +232,7 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             wall_out: vec![PairOut::zero(); n * nw],
             rebuilds: 0,
             cells: CellGrid::default(),
+            phase_seconds: [0.0; 4],
         };
         s.place_glued(0.0);
         s.rebuild();
@@ -250,15 +253,45 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
     }
 
     /// Advances `n` steps.
+    ///
+    /// One step is LIGGGHTS' order: half kick and drift (`initial_integrate`), glued
+    /// bodies moved, neighbour list checked, forces, half kick (`final_integrate`). Inside
+    /// a block of steps the final half kick of one step, the initial one of the next and
+    /// the displacement check run in the same pass over the particles, each particle's
+    /// operations in the same order as unfused, so the bits do not depend on the block.
     pub fn advance(&mut self, n: u64) {
-        for _ in 0..n {
-            self.one_step();
+        if n == 0 {
+            return;
+        }
+        let clock = std::time::Instant::now();
+        let mut max_disp = self.initial_integrate();
+        self.phase_seconds[0] += clock.elapsed().as_secs_f64();
+        for k in 0..n {
+            let clock = std::time::Instant::now();
+            self.step += 1;
+            if L::CONTACTS && max_disp > 0.25 * self.skin * self.skin {
+                self.rebuild();
+            }
+            let t_reb = clock.elapsed().as_secs_f64();
+            if L::CONTACTS {
+                if self.any_periodic() {
+                    self.pair_pass::<true>();
+                } else {
+                    self.pair_pass::<false>();
+                }
+            }
+            let t_pair = clock.elapsed().as_secs_f64();
+            max_disp = self.gather_pass(k + 1 < n);
+            let t_end = clock.elapsed().as_secs_f64();
+            self.phase_seconds[1] += t_reb;
+            self.phase_seconds[2] += t_pair - t_reb;
+            self.phase_seconds[3] += t_end - t_pair;
         }
     }
 
-    fn one_step(&mut self) {
-        let t1 = (self.step + 1) as Real * self.dt;
-        // initial_integrate: half kick, drift.
+    /// Half kick and drift of the free particles, glued ones moved to the next step's
+    /// time; returns the largest squared displacement since the last list build.
+    fn initial_integrate(&mut self) -> Real {
         let dt = self.dt;
         let rot = L::ROTATION;
         (
@@ -283,30 +316,17 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
                     }
                 }
             });
-        self.step += 1;
-        self.place_glued(t1);
-        if L::CONTACTS && self.needs_rebuild() {
-            self.rebuild();
-        }
-        self.compute_forces();
-        // final_integrate: half kick.
-        (
-            self.v.par_chunks_mut(PARTICLE_CHUNK),
-            self.w.par_chunks_mut(PARTICLE_CHUNK),
-            self.f.par_chunks(PARTICLE_CHUNK),
-            self.tq.par_chunks(PARTICLE_CHUNK),
-            self.dtfm.par_chunks(PARTICLE_CHUNK),
-            self.dtirot.par_chunks(PARTICLE_CHUNK),
-        )
-            .into_par_iter()
-            .for_each(|(v, w, f, tq, dtfm, dtirot)| {
-                for k in 0..v.len() {
-                    v[k] += f[k] * dtfm[k];
-                    if rot {
-                        w[k] += tq[k] * dtirot[k];
-                    }
-                }
-            });
+        self.place_glued((self.step + 1) as Real * self.dt);
+        self.x
+            .par_chunks(PARTICLE_CHUNK)
+            .zip(self.x_ref.par_chunks(PARTICLE_CHUNK))
+            .map(|(x, r)| {
+                x.iter()
+                    .zip(r)
+                    .map(|(a, b)| (*a - *b).norm_sq())
+                    .fold(0.0, f64::max)
+            })
+            .reduce(|| 0.0, f64::max)
     }
 
     /// Puts glued particles where their bodies carry them at time t.
@@ -319,35 +339,11 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             if b == FREE {
                 continue;
             }
-            let m = self.bodies[b as usize];
-            let (s, sdot) = match m.ring {
-                Some(r) => {
-                    let ring = self.rings[r];
-                    let (rad, rate) = ring.at(t);
-                    (rad / ring.from, rate / ring.from)
-                }
-                None => (1.0, 0.0),
-            };
-            let (sn, cs) = (m.omega * t).sin_cos();
-            let d = self.x0[i] - m.center;
-            let rd = Vector::new(cs * d.x - sn * d.y, sn * d.x + cs * d.y, d.z);
-            let rd_xy = Vector::new(rd.x, rd.y, 0.0);
-            let x = m.center + m.velocity * t + rd_xy * s + Vector::new(0.0, 0.0, rd.z);
-            let v = m.velocity
-                + Vector::new(-m.omega * rd.y, m.omega * rd.x, 0.0) * s
-                + rd_xy * sdot;
-            self.x[i] = D::from_model(&x);
-            self.v[i] = D::from_model(&v);
-            self.w[i] = D::ang_from_model(&Vector::new(0.0, 0.0, m.omega));
+            let (x, v, w) = glued_state::<D>(&self.bodies[b as usize], &self.rings, &self.x0[i], t);
+            self.x[i] = x;
+            self.v[i] = v;
+            self.w[i] = w;
         }
-    }
-
-    fn needs_rebuild(&self) -> bool {
-        let lim = 0.25 * self.skin * self.skin;
-        self.x
-            .par_chunks(PARTICLE_CHUNK)
-            .zip(self.x_ref.par_chunks(PARTICLE_CHUNK))
-            .any(|(x, r)| x.iter().zip(r).any(|(a, b)| (*a - *b).norm_sq() > lim))
     }
 
     /// Wraps periodic positions, rebuilds the pair list from a cell grid and carries
@@ -540,8 +536,9 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         }
     }
 
-    /// Forces and torques on every particle at the current positions.
-    pub fn compute_forces(&mut self) {
+    /// Forces and torques on every particle at the start (no integration: the gather's
+    /// half kick runs on zero time by saving and restoring the velocities).
+    fn compute_forces(&mut self) {
         if L::CONTACTS {
             if self.any_periodic() {
                 self.pair_pass::<true>();
@@ -549,7 +546,10 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
                 self.pair_pass::<false>();
             }
         }
-        self.gather_pass();
+        let (v, w) = (self.v.clone(), self.w.clone());
+        self.gather_pass(false);
+        self.v = v;
+        self.w = w;
     }
 
     fn pair_pass<const P: bool>(&mut self) {
@@ -615,24 +615,30 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         }
     }
 
-    fn gather_pass(&mut self) {
+    /// Per particle: sums its pair slots in list order, adds walls and gravity, then the
+    /// final half kick; with `fused`, also the next step's half kick and drift (and glued
+    /// particles moved to the next step's time), returning the largest squared
+    /// displacement since the last list build (0 when not fused).
+    fn gather_pass(&mut self, fused: bool) -> Real {
         let law = self.law;
         let dt = self.dt;
         let t = self.time();
+        let t_next = (self.step + 1) as Real * self.dt;
         let nw = self.walls.len();
         let (adj_start, adj, pout) = (&self.adj_start, &self.adj, &self.pout);
-        let (x, v, w, r, mass, body) = (
-            &self.x,
-            &self.v,
-            &self.w,
+        let (r, mass, body, dtfm, dtirot) = (
             &self.radius,
             &self.mass,
             &self.body,
+            &self.dtfm,
+            &self.dtirot,
         );
+        let (x_ref, x0, bodies) = (&self.x_ref, &self.x0, &self.bodies);
         let walls = &self.walls;
         let rings = &self.rings;
         let gravity = self.gravity;
         let contacts = L::CONTACTS;
+        let rot = L::ROTATION;
         let mut wall_hist_dummy: Vec<D::Vect> = Vec::new();
         let wall_hist: &mut Vec<D::Vect> = if L::HISTORY {
             &mut self.wall_hist
@@ -654,12 +660,15 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         (
             self.f.par_chunks_mut(PARTICLE_CHUNK),
             self.tq.par_chunks_mut(PARTICLE_CHUNK),
+            self.x.par_chunks_mut(PARTICLE_CHUNK),
+            self.v.par_chunks_mut(PARTICLE_CHUNK),
+            self.w.par_chunks_mut(PARTICLE_CHUNK),
             wo_chunks.into_par_iter(),
             wh_chunks.into_par_iter(),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(c, (f, tq, wo, wh))| {
+            .map(|(c, (f, tq, x, v, w, wo, wh))| {
                 let i0 = c * PARTICLE_CHUNK;
                 for (m, (fi, ti)) in f.iter_mut().zip(tq.iter_mut()).enumerate() {
                     let i = i0 + m;
@@ -691,7 +700,7 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
                             let mut dummy = <D::Vect as Arith>::zero();
                             let xi = if L::HISTORY { &mut wh[slot] } else { &mut dummy };
                             let out = wall_contact::<D, L>(
-                                &law, wall, rings, t, dt, x[i], v[i], w[i], r[i], mass[i], xi,
+                                &law, wall, rings, t, dt, x[m], v[m], w[m], r[i], mass[i], xi,
                             );
                             f[m] += out.force;
                             tq[m] += out.torque_i;
@@ -706,8 +715,66 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
                         }
                     }
                 }
-            });
+                let mut worst: Real = 0.0;
+                for m in 0..f.len() {
+                    let i = i0 + m;
+                    if body[i] == FREE {
+                        // final_integrate of this step
+                        v[m] += f[m] * dtfm[i];
+                        if rot {
+                            w[m] += tq[m] * dtirot[i];
+                        }
+                        if fused {
+                            // initial_integrate of the next
+                            v[m] += f[m] * dtfm[i];
+                            x[m] += v[m] * dt;
+                            if rot {
+                                w[m] += tq[m] * dtirot[i];
+                            }
+                        }
+                    } else if fused {
+                        let (xg, vg, wg) = glued_state::<D>(&bodies[body[i] as usize], rings, &x0[i], t_next);
+                        x[m] = xg;
+                        v[m] = vg;
+                        w[m] = wg;
+                    }
+                    if fused {
+                        worst = worst.max((x[m] - x_ref[i]).norm_sq());
+                    }
+                }
+                worst
+            })
+            .reduce(|| 0.0, Real::max)
     }
+}
+
+/// Position, velocity and spin of a glued particle at time t.
+#[inline]
+fn glued_state<D: Dim>(
+    m: &BodyMotion,
+    rings: &[RingMotion],
+    x0: &Vector,
+    t: Real,
+) -> (D::Vect, D::Vect, D::AngVect) {
+    let (s, sdot) = match m.ring {
+        Some(r) => {
+            let ring = rings[r];
+            let (rad, rate) = ring.at(t);
+            (rad / ring.from, rate / ring.from)
+        }
+        None => (1.0, 0.0),
+    };
+    let (sn, cs) = (m.omega * t).sin_cos();
+    let d = x0 - m.center;
+    let rd = Vector::new(cs * d.x - sn * d.y, sn * d.x + cs * d.y, d.z);
+    let rd_xy = Vector::new(rd.x, rd.y, 0.0);
+    let x = m.center + m.velocity * t + rd_xy * s + Vector::new(0.0, 0.0, rd.z);
+    let v = m.velocity + Vector::new(-m.omega * rd.y, m.omega * rd.x, 0.0) * s + rd_xy * sdot;
+    (
+        D::from_model(&x),
+        D::from_model(&v),
+        D::ang_from_model(&Vector::new(0.0, 0.0, m.omega)),
+    )
 }
 
 /// Geometry of a particle against a wall at time t: (overlap, unit normal from the wall

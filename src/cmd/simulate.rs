@@ -64,6 +64,15 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 out.display()
             )?;
         }
+        if std::env::var_os("GRANAVG_SIM_PROFILE").is_some() {
+            let [i, r, p, g] = sim.phase_seconds();
+            writeln!(
+                o,
+                "phases: integrate {i:.3} s, rebuild {r:.3} s ({} rebuilds), pairs {p:.3} s ({} pairs), gather {g:.3} s",
+                sim.rebuilds(),
+                sim.pair_count()
+            )?;
+        }
         writeln!(o, "particle-steps/s: {:.4e}", stats.particle_steps_per_second())?;
         Ok(())
     })

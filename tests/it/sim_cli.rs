@@ -1,0 +1,66 @@
+//! `granavg simulate` on the command line.
+
+use crate::support::{run, tempdir};
+
+#[test]
+fn list_names_every_contract_scene() {
+    let out = run(&["simulate", "--list"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for name in ["couette-A", "couette-B", "couette-C", "couette-quick", "couette-bench"] {
+        assert!(
+            text.lines().any(|l| l.split_whitespace().next() == Some(name) && l.len() > name.len() + 10),
+            "{name} missing from --list:\n{text}"
+        );
+    }
+}
+
+#[test]
+fn simulate_writes_liggghts_files_and_ends_with_the_rate() {
+    let dir = tempdir("sim_cli_quick");
+    let out = run(&["simulate", "couette-quick", "--out", dir.to_str().unwrap(), "--steps", "2500", "--threads", "2", "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let last = text.lines().last().unwrap();
+    let rate: f64 = last.strip_prefix("particle-steps/s: ").unwrap().parse().unwrap();
+    assert!(rate > 0.0);
+    for f in ["dump.0", "contacts.2500", "walls.2500", "dump.2500", "scene.toml", "in.granavg", "restart.bin"] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let c = std::fs::read_to_string(dir.join("contacts.2500")).unwrap();
+    let header = c.lines().find(|l| l.starts_with("ITEM: ENTRIES")).unwrap();
+    assert_eq!(header.split_whitespace().count(), 2 + 35);
+    let row = c.lines().last().unwrap();
+    assert_eq!(row.split_whitespace().count(), 35);
+    // The resolved scene runs as a scene file and continues from the restart.
+    let again = tempdir("sim_cli_resume");
+    let out = run(&[
+        "simulate",
+        dir.join("scene.toml").to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+        "--restart",
+        dir.join("restart.bin").to_str().unwrap(),
+        "--steps",
+        "10",
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(again.join("dump.2510").is_file());
+    // A restart of another scene is refused, naming the file.
+    let out = run(&["simulate", "couette-bench", "--out", again.to_str().unwrap(), "--restart", dir.join("restart.bin").to_str().unwrap(), "--quiet"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("restart.bin"), "{err}");
+    let out = run(&["simulate", "couette-quick", "--out", again.to_str().unwrap(), "--restart", dir.join("restart.bin").to_str().unwrap(), "--steps", "10", "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(again.join("dump.2510").is_file());
+}
+
+#[test]
+fn an_unknown_scene_is_one_line_with_status_1() {
+    let out = run(&["simulate", "no-such-scene", "--out", "/tmp/x"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("no-such-scene:"), "{err}");
+}
