@@ -21,7 +21,10 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(5000);
     for threads in [1, 2] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| {
             let scene = builtin::scene("couette-bench").unwrap();
             let mut sim = Simulation::new(&scene).unwrap();

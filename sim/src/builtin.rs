@@ -313,7 +313,11 @@ fn shear(dim: u8) -> String {
     let (kind, cells, grad) = if dim == 2 {
         ("square", "[10, 10]", "[[0.0, 0.2], [0.0, 0.0]]")
     } else {
-        ("cubic", "[6, 6, 6]", "[[0.0, 0.2, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]")
+        (
+            "cubic",
+            "[6, 6, 6]",
+            "[[0.0, 0.2, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]",
+        )
     };
     format!(
         r#"[scene]
@@ -342,7 +346,13 @@ velocity_gradient = {grad}
 }
 
 fn collision(dim: u8, oblique: bool) -> String {
-    let z = |v: &str| if dim == 3 { format!("{v}, 0.0") } else { v.to_string() };
+    let z = |v: &str| {
+        if dim == 3 {
+            format!("{v}, 0.0")
+        } else {
+            v.to_string()
+        }
+    };
     let w = if dim == 3 { "[0.0, 0.0, 0.0]" } else { "[0.0]" };
     let (name, desc, extra, vy) = if oblique {
         (
@@ -352,7 +362,12 @@ fn collision(dim: u8, oblique: bool) -> String {
             0.05,
         )
     } else {
-        ("head-on", "two equal particles approaching at 0.1 m/s each", "", 0.0)
+        (
+            "head-on",
+            "two equal particles approaching at 0.1 m/s each",
+            "",
+            0.0,
+        )
     };
     format!(
         r#"[scene]
@@ -391,10 +406,66 @@ omega = [{w}, {w}]
 /// The TOML text of a built-in scene.
 pub fn text(name: &str) -> Option<String> {
     Some(match name {
-        "couette-A" => couette(name, SCENES[0].1, 2511, 400, R_INNER, R_OUTER, R_START, (GLUED_INNER, GLUED_OUTER), 2.0, 240.0, 1.0, 180.0, 1),
-        "couette-B" => couette(name, SCENES[1].1, 2545, 394, R_INNER, R_OUTER, R_START, (GLUED_INNER, GLUED_OUTER), 2.0, 240.0, 1.0, 180.0, 2),
-        "couette-C" => couette(name, SCENES[2].1, 2555, 399, R_INNER, R_OUTER, R_START, (GLUED_INNER, GLUED_OUTER), 2.0, 240.0, 1.0, 180.0, 3),
-        "couette-quick" => couette(name, SCENES[3].1, 300, 50, 0.05, 0.09405, 0.12, (5, 10), 0.5, 2.0, 0.25, 0.0, 4),
+        "couette-A" => couette(
+            name,
+            SCENES[0].1,
+            2511,
+            400,
+            R_INNER,
+            R_OUTER,
+            R_START,
+            (GLUED_INNER, GLUED_OUTER),
+            2.0,
+            240.0,
+            1.0,
+            180.0,
+            1,
+        ),
+        "couette-B" => couette(
+            name,
+            SCENES[1].1,
+            2545,
+            394,
+            R_INNER,
+            R_OUTER,
+            R_START,
+            (GLUED_INNER, GLUED_OUTER),
+            2.0,
+            240.0,
+            1.0,
+            180.0,
+            2,
+        ),
+        "couette-C" => couette(
+            name,
+            SCENES[2].1,
+            2555,
+            399,
+            R_INNER,
+            R_OUTER,
+            R_START,
+            (GLUED_INNER, GLUED_OUTER),
+            2.0,
+            240.0,
+            1.0,
+            180.0,
+            3,
+        ),
+        "couette-quick" => couette(
+            name,
+            SCENES[3].1,
+            300,
+            50,
+            0.05,
+            0.09405,
+            0.12,
+            (5, 10),
+            0.5,
+            2.0,
+            0.25,
+            0.0,
+            4,
+        ),
         "couette-bench" => bench(),
         "lattice-hex-2d" => lattice_2d(),
         "lattice-fcc-3d" => lattice_3d(),
@@ -454,14 +525,23 @@ mod tests {
     #[test]
     fn couette_global_volume_fractions() {
         // ν̄ = (free area + ½ glued area) / π(R_o² − R_i²), glued discs counted half.
-        for (name, nu) in [("couette-A", 0.8084), ("couette-B", 0.8149), ("couette-C", 0.8194)] {
+        for (name, nu) in [
+            ("couette-A", 0.8084),
+            ("couette-B", 0.8149),
+            ("couette-C", 0.8194),
+        ] {
             let s = scene(name).unwrap();
             let seeds = expand(&s).unwrap();
             let mut area = 0.0;
             let mut glued = 0;
             for p in &seeds {
                 let a = s.species[p.species].radius;
-                let w = if p.body.is_some() { glued += 1; 0.5 } else { 1.0 };
+                let w = if p.body.is_some() {
+                    glued += 1;
+                    0.5
+                } else {
+                    1.0
+                };
                 area += w * PI * a * a;
             }
             assert_eq!(glued, 36);
@@ -479,7 +559,10 @@ mod tests {
         let s = scene("couette-bench").unwrap();
         let seeds = expand(&s).unwrap();
         assert_eq!(seeds.len(), 2900);
-        let small = seeds.iter().filter(|p| s.species[p.species].name == "small").count();
+        let small = seeds
+            .iter()
+            .filter(|p| s.species[p.species].name == "small")
+            .count();
         assert_eq!(small, 1450);
         assert_eq!(s.scene.dt, Some(2e-5));
     }

@@ -257,7 +257,11 @@ impl<D: Dim, N: NormalLaw, T: TangentialLaw, S: SpinLaw> ContactLaw<D> for Law<N
             let vt = c.vr - c.en * vn;
             let (vtr, cri, crj) = if S::ROTATION {
                 let cri = c.ri - 0.5 * c.delta;
-                let crj = if c.rj > 0.0 { c.rj - 0.5 * c.delta } else { 0.0 };
+                let crj = if c.rj > 0.0 {
+                    c.rj - 0.5 * c.delta
+                } else {
+                    0.0
+                };
                 let w = c.wi * cri + c.wj * crj;
                 // n̂ × w = −(w × n̂)
                 (vt - D::ang_cross(&w, &c.en), cri, crj)

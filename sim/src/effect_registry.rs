@@ -152,7 +152,10 @@ mod tests {
     fn unknown_effect_is_named_with_its_line() {
         let e = check_sections("[scene]\nname='x'\n\n[magnetism]\nB=1\n", "s.toml").unwrap_err();
         let m = e.to_string();
-        assert!(m.starts_with("s.toml:4: unknown section `[magnetism]`"), "{m}");
+        assert!(
+            m.starts_with("s.toml:4: unknown section `[magnetism]`"),
+            "{m}"
+        );
         check_sections("[[walls.cylinder]]\n[normal]\n[[species]]\n", "s.toml").unwrap();
     }
 

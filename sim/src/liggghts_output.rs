@@ -31,12 +31,20 @@ pub fn wall_file(dir: &Path, step: u64) -> PathBuf {
 pub fn input_fragment(every: u64) -> String {
     format!(
         "# The computes and dumps that granavg-sim's output corresponds to (LIGGGHTS 3.8).\n{}{}",
-        ContactDumpWriter::<Vec<u8>>::input_script_fragment("cpgl", false, every, "dump.*", "contacts.*"),
-        ContactDumpWriter::<Vec<u8>>::input_script_fragment("cwgl", true, every, "dump.*", "walls.*")
-            .lines()
-            .filter(|l| !l.starts_with("dump dp "))
-            .map(|l| format!("{l}\n"))
-            .collect::<String>()
+        ContactDumpWriter::<Vec<u8>>::input_script_fragment(
+            "cpgl",
+            false,
+            every,
+            "dump.*",
+            "contacts.*"
+        ),
+        ContactDumpWriter::<Vec<u8>>::input_script_fragment(
+            "cwgl", true, every, "dump.*", "walls.*"
+        )
+        .lines()
+        .filter(|l| !l.starts_with("dump dp "))
+        .map(|l| format!("{l}\n"))
+        .collect::<String>()
     )
 }
 

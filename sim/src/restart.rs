@@ -89,7 +89,11 @@ impl<'a> ByteReader<'a> {
         Ok(f64::from_bits(self.u64()?))
     }
     pub fn vec(&mut self) -> Result<granavg_model::Vector, String> {
-        Ok(granavg_model::Vector::new(self.f64()?, self.f64()?, self.f64()?))
+        Ok(granavg_model::Vector::new(
+            self.f64()?,
+            self.f64()?,
+            self.f64()?,
+        ))
     }
     pub fn bytes(&mut self) -> Result<&'a [u8], String> {
         let n = self.u64()? as usize;
@@ -118,6 +122,9 @@ mod tests {
         assert!(r.at_end());
         let mut bad = b.clone();
         bad[10] ^= 1;
-        assert!(ByteReader::new(&bad).u64().unwrap_err().contains("checksum"));
+        assert!(ByteReader::new(&bad)
+            .u64()
+            .unwrap_err()
+            .contains("checksum"));
     }
 }

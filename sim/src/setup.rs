@@ -71,13 +71,22 @@ pub fn expand(scene: &Scene) -> Result<Vec<Seed>, SimError> {
                 .and_then(|g| g.body.iter().position(|x| x.name == n))
                 .map(Some)
                 .ok_or_else(|| {
-                    SimError::invalid(name, format!("unknown glued body `{n}` (add it to [[glued.body]])"))
+                    SimError::invalid(
+                        name,
+                        format!("unknown glued body `{n}` (add it to [[glued.body]])"),
+                    )
                 }),
         }
     };
     let mut out = Vec::new();
     for l in &scene.particles.lattice {
-        lattice(l, scene, species_of(&l.species)?, body_of(&l.body)?, &mut out)?;
+        lattice(
+            l,
+            scene,
+            species_of(&l.species)?,
+            body_of(&l.body)?,
+            &mut out,
+        )?;
     }
     let mut rng = SplitMix(scene.scene.seed ^ 0x5EED);
     for a in &scene.particles.annulus {
@@ -91,7 +100,10 @@ pub fn expand(scene: &Scene) -> Result<Vec<Seed>, SimError> {
         if e.species.len() != n {
             return Err(SimError::invalid(
                 name,
-                format!("particles.explicit: {} species for {n} positions", e.species.len()),
+                format!(
+                    "particles.explicit: {} species for {n} positions",
+                    e.species.len()
+                ),
             ));
         }
         for k in 0..n {
@@ -102,7 +114,11 @@ pub fn expand(scene: &Scene) -> Result<Vec<Seed>, SimError> {
             out.push(Seed {
                 species: species_of(&e.species[k])?,
                 x: vec_of(&e.x[k], "particles.explicit.x", name)?,
-                v: vec_of(e.v.get(k).map(|v| v.as_slice()).unwrap_or(&[]), "particles.explicit.v", name)?,
+                v: vec_of(
+                    e.v.get(k).map(|v| v.as_slice()).unwrap_or(&[]),
+                    "particles.explicit.v",
+                    name,
+                )?,
                 omega: vec_of(
                     e.omega.get(k).map(|v| v.as_slice()).unwrap_or(&[]),
                     "particles.explicit.omega",
@@ -144,7 +160,11 @@ fn lattice(
             for j in 0..c(1) {
                 for i in 0..c(0) {
                     let shift = if j % 2 == 1 { 0.5 * s } else { 0.0 };
-                    sites.push(Vector::new(i as Real * s + shift, j as Real * s * 3f64.sqrt() / 2.0, 0.0));
+                    sites.push(Vector::new(
+                        i as Real * s + shift,
+                        j as Real * s * 3f64.sqrt() / 2.0,
+                        0.0,
+                    ));
                 }
             }
         }
@@ -222,7 +242,11 @@ fn annulus(
         .fold(0.0, f64::max);
     let s = a.spacing.unwrap_or(2.0 * rmax * 1.02);
     // Sites keep this far from both rims.
-    let margin = if a.spacing.is_some() { 0.5 * s } else { rmax * 1.02 };
+    let margin = if a.spacing.is_some() {
+        0.5 * s
+    } else {
+        rmax * 1.02
+    };
     let h = s * 3f64.sqrt() / 2.0;
     let mut sites = Vec::new();
     let nr = (a.r_max / h).ceil() as i64 + 1;

@@ -88,7 +88,10 @@ impl Simulation {
             return Err(SimError::invalid(&name, "[rolling] needs [rotation]"));
         }
         if (fx.walls || fx.shrinking_ring) && !fx.normal {
-            return Err(SimError::invalid(&name, "[walls] need a contact law ([normal])"));
+            return Err(SimError::invalid(
+                &name,
+                "[walls] need a contact law ([normal])",
+            ));
         }
         let mut seeds = expand(scene)?;
         let mut bodies: Vec<BodyMotion> = Vec::new();
@@ -112,7 +115,10 @@ impl Simulation {
             });
             for (k, s) in seeds.iter_mut().enumerate() {
                 let by_id = fixd.ids.contains(&(k as u64 + 1));
-                let by_species = fixd.species.iter().any(|n| scene.species[s.species].name == *n);
+                let by_species = fixd
+                    .species
+                    .iter()
+                    .any(|n| scene.species[s.species].name == *n);
                 if by_id || by_species {
                     s.body = Some(fixed_body);
                     s.v = Vector::zeros();
@@ -124,16 +130,18 @@ impl Simulation {
         let mut wall_names = Vec::new();
         if let Some(w) = &scene.walls {
             for c in &w.cylinder {
-                let outside = match c.side.as_str() {
-                    "outside" => true,
-                    "inside" => false,
-                    o => {
-                        return Err(SimError::invalid(
+                let outside =
+                    match c.side.as_str() {
+                        "outside" => true,
+                        "inside" => false,
+                        o => return Err(SimError::invalid(
                             &name,
-                            format!("walls.cylinder `{}`: side = `{o}` (expected outside or inside)", c.name),
-                        ))
-                    }
-                };
+                            format!(
+                                "walls.cylinder `{}`: side = `{o}` (expected outside or inside)",
+                                c.name
+                            ),
+                        )),
+                    };
                 walls.push(WallGeom::Cylinder {
                     center: v3(&c.center),
                     radius: c.radius,
@@ -146,7 +154,10 @@ impl Simulation {
             for p in &w.plane {
                 let n = v3(&p.normal);
                 if n.norm() == 0.0 {
-                    return Err(SimError::invalid(&name, format!("walls.plane `{}` has a zero normal", p.name)));
+                    return Err(SimError::invalid(
+                        &name,
+                        format!("walls.plane `{}` has a zero normal", p.name),
+                    ));
                 }
                 walls.push(WallGeom::Plane {
                     point: v3(&p.point),
@@ -158,12 +169,23 @@ impl Simulation {
         }
         let mut rings = Vec::new();
         if let Some(sr) = &scene.shrinking_ring {
-            let k = wall_names.iter().position(|n| *n == sr.wall).ok_or_else(|| {
-                SimError::invalid(&name, format!("shrinking_ring.wall `{}` is not a cylinder wall", sr.wall))
-            })?;
+            let k = wall_names
+                .iter()
+                .position(|n| *n == sr.wall)
+                .ok_or_else(|| {
+                    SimError::invalid(
+                        &name,
+                        format!("shrinking_ring.wall `{}` is not a cylinder wall", sr.wall),
+                    )
+                })?;
             match &mut walls[k] {
                 WallGeom::Cylinder { ring, .. } => *ring = Some(0),
-                _ => return Err(SimError::invalid(&name, "shrinking_ring.wall must be a cylinder")),
+                _ => {
+                    return Err(SimError::invalid(
+                        &name,
+                        "shrinking_ring.wall must be a cylinder",
+                    ))
+                }
             }
             rings.push(RingMotion {
                 from: sr.from,
@@ -171,10 +193,18 @@ impl Simulation {
                 duration: sr.duration,
             });
             for b in &sr.bodies {
-                let g = scene.glued.as_ref().and_then(|g| g.body.iter().position(|x| x.name == *b));
+                let g = scene
+                    .glued
+                    .as_ref()
+                    .and_then(|g| g.body.iter().position(|x| x.name == *b));
                 match g {
                     Some(i) => bodies[i].ring = Some(0),
-                    None => return Err(SimError::invalid(&name, format!("shrinking_ring.bodies: unknown body `{b}`"))),
+                    None => {
+                        return Err(SimError::invalid(
+                            &name,
+                            format!("shrinking_ring.bodies: unknown body `{b}`"),
+                        ))
+                    }
                 }
             }
         }
@@ -189,12 +219,19 @@ impl Simulation {
         };
         for s in &scene.species {
             if !(s.radius > 0.0 && s.density > 0.0) {
-                return Err(SimError::invalid(&name, format!("species `{}` needs radius > 0 and density > 0", s.name)));
+                return Err(SimError::invalid(
+                    &name,
+                    format!("species `{}` needs radius > 0 and density > 0", s.name),
+                ));
             }
         }
         // The time step, from the stiffest pairing.
         let kappa = if fx.rotation {
-            if dim == Dimension::Two { 0.5 } else { 0.4 }
+            if dim == Dimension::Two {
+                0.5
+            } else {
+                0.4
+            }
         } else {
             0.0
         };
@@ -202,16 +239,25 @@ impl Simulation {
             None => (0.0, 0.0, None),
             Some(nc) => match nc.model.as_str() {
                 "hooke" => {
-                    let k = nc.k_n.ok_or_else(|| SimError::invalid(&name, "[normal] hooke needs k_n"))?;
+                    let k = nc
+                        .k_n
+                        .ok_or_else(|| SimError::invalid(&name, "[normal] hooke needs k_n"))?;
                     (k, nc.gamma_n, None)
                 }
                 "hertz" => {
-                    let e = nc.youngs_modulus.ok_or_else(|| SimError::invalid(&name, "[normal] hertz needs youngs_modulus"))?;
+                    let e = nc.youngs_modulus.ok_or_else(|| {
+                        SimError::invalid(&name, "[normal] hertz needs youngs_modulus")
+                    })?;
                     let nu = nc.poisson_ratio.unwrap_or(0.3);
                     let e_star = e / (2.0 * (1.0 - nu * nu));
                     (0.0, nc.gamma_n, Some(e_star))
                 }
-                o => return Err(SimError::invalid(&name, format!("[normal] model = `{o}` (expected hooke or hertz)"))),
+                o => {
+                    return Err(SimError::invalid(
+                        &name,
+                        format!("[normal] model = `{o}` (expected hooke or hertz)"),
+                    ))
+                }
             },
         };
         let k_t = scene.tangential.as_ref().map(|t| t.k_t).unwrap_or(0.0);
@@ -229,17 +275,37 @@ impl Simulation {
                     let (ra, rb) = (scene.species[sa].radius, scene.species[sb].radius);
                     let reff = ra * rb / (ra + rb);
                     let k = match hertz {
-                        Some(es) => Hertz { e_star: es, gamma_n }.stiffness_at(reff, 0.05 * ra.min(rb)),
+                        Some(es) => Hertz {
+                            e_star: es,
+                            gamma_n,
+                        }
+                        .stiffness_at(reff, 0.05 * ra.min(rb)),
                         None => k_n,
                     };
-                    pairings.push(Pairing { meff: ma * mb / (ma + mb), k_n: k, gamma_n, k_t, kappa });
+                    pairings.push(Pairing {
+                        meff: ma * mb / (ma + mb),
+                        k_n: k,
+                        gamma_n,
+                        k_t,
+                        kappa,
+                    });
                     if !walls.is_empty() || !bodies.is_empty() {
                         for (m, r) in [(ma, ra), (mb, rb)] {
                             let k = match hertz {
-                                Some(es) => Hertz { e_star: es, gamma_n }.stiffness_at(r, 0.05 * r),
+                                Some(es) => Hertz {
+                                    e_star: es,
+                                    gamma_n,
+                                }
+                                .stiffness_at(r, 0.05 * r),
                                 None => k_n,
                             };
-                            pairings.push(Pairing { meff: m, k_n: k, gamma_n, k_t, kappa });
+                            pairings.push(Pairing {
+                                meff: m,
+                                k_n: k,
+                                gamma_n,
+                                k_t,
+                                kappa,
+                            });
                         }
                     }
                 }
@@ -253,7 +319,12 @@ impl Simulation {
                     return Err(SimError::invalid(&name, "scene.dt must be positive"));
                 }
                 if dt > c.limit {
-                    return Err(SimError::UnstableDt { scene: name, dt, limit: c.limit, safe: c.safe });
+                    return Err(SimError::UnstableDt {
+                        scene: name,
+                        dt,
+                        limit: c.limit,
+                        safe: c.safe,
+                    });
                 }
                 if dt > c.warn {
                     warnings.push(format!(
@@ -269,7 +340,10 @@ impl Simulation {
             (Some(dt), None) => dt,
             (None, Some(c)) => c.safe,
             (None, None) => {
-                return Err(SimError::invalid(&name, "nothing interacts, so scene.dt must be given"))
+                return Err(SimError::invalid(
+                    &name,
+                    "nothing interacts, so scene.dt must be given",
+                ))
             }
         };
         let smallest = seeds
@@ -288,12 +362,18 @@ impl Simulation {
             None => ([false; 3], Vector::zeros(), Vector::zeros()),
         };
         if periodic.iter().any(|&p| p) {
-            let rmax = seeds.iter().map(|s| scene.species[s.species].radius).fold(0.0, f64::max);
+            let rmax = seeds
+                .iter()
+                .map(|s| scene.species[s.species].radius)
+                .fold(0.0, f64::max);
             for k in 0..3 {
                 if periodic[k] && hi[k] - lo[k] < 3.0 * (2.0 * rmax + skin) {
                     return Err(SimError::invalid(
                         &name,
-                        format!("periodic axis {k} is shorter than three neighbour cells ({} m)", 3.0 * (2.0 * rmax + skin)),
+                        format!(
+                            "periodic axis {k} is shorter than three neighbour cells ({} m)",
+                            3.0 * (2.0 * rmax + skin)
+                        ),
                     ));
                 }
             }
@@ -428,6 +508,28 @@ impl Simulation {
         }
     }
 
+    /// A lending iterator over the output times: advances to the next output step (or
+    /// `end`), fills `snap` and returns true; false once `end` has been reached.
+    ///
+    /// ```no_run
+    /// # let scene = granavg_sim::builtin::scene("couette-quick").unwrap();
+    /// # let mut sim = granavg_sim::Simulation::new(&scene).unwrap();
+    /// let end = sim.step_of(scene.scene.t_end);
+    /// let mut snap = granavg_model::Snapshot::default();
+    /// while sim.next_snapshot(end, &mut snap) {
+    ///     // average `snap` here, exactly as if it had been read from the files
+    /// }
+    /// ```
+    pub fn next_snapshot(&mut self, end: u64, snap: &mut Snapshot) -> bool {
+        if self.step() >= end {
+            return false;
+        }
+        let next = self.next_output(end);
+        self.advance(next - self.step());
+        self.snapshot(snap);
+        true
+    }
+
     /// The next output step after the current one, at most `end`.
     pub fn next_output(&self, end: u64) -> u64 {
         let o = &self.scene.output;
@@ -466,8 +568,15 @@ impl Simulation {
     }
 
     /// Continues from a restart made by [`Simulation::save`] of the same scene.
-    pub fn resume(scene: &Scene, bytes: &[u8], path: &std::path::Path) -> Result<Simulation, SimError> {
-        let err = |m: String| SimError::Restart { path: path.to_path_buf(), message: m };
+    pub fn resume(
+        scene: &Scene,
+        bytes: &[u8],
+        path: &std::path::Path,
+    ) -> Result<Simulation, SimError> {
+        let err = |m: String| SimError::Restart {
+            path: path.to_path_buf(),
+            message: m,
+        };
         let mut sim = Simulation::new(scene)?;
         let mut r = ByteReader::new(bytes);
         let magic = r.bytes().map_err(err)?;
@@ -501,7 +610,11 @@ fn explicit_of(seeds: &[Seed], scene: &Scene) -> Explicit {
         e.species.push(scene.species[s.species].name.clone());
         e.x.push(s.x.iter().take(d).copied().collect());
         e.v.push(s.v.iter().take(d).copied().collect());
-        e.omega.push(if d == 2 { vec![s.omega.z] } else { s.omega.iter().copied().collect() });
+        e.omega.push(if d == 2 {
+            vec![s.omega.z]
+        } else {
+            s.omega.iter().copied().collect()
+        });
         e.body.push(match s.body {
             None => String::new(),
             Some(b) => scene
@@ -549,11 +662,32 @@ fn dispatch<D: Dim>(
     macro_rules! spin {
         ($n:expr, $t:expr) => {
             if fx.rolling {
-                make::<D, _>(Law { normal: $n, tangential: $t, spin: SpinRolling { mu_r } }, b)
+                make::<D, _>(
+                    Law {
+                        normal: $n,
+                        tangential: $t,
+                        spin: SpinRolling { mu_r },
+                    },
+                    b,
+                )
             } else if fx.rotation {
-                make::<D, _>(Law { normal: $n, tangential: $t, spin: Spin }, b)
+                make::<D, _>(
+                    Law {
+                        normal: $n,
+                        tangential: $t,
+                        spin: Spin,
+                    },
+                    b,
+                )
             } else {
-                make::<D, _>(Law { normal: $n, tangential: $t, spin: NoSpin }, b)
+                make::<D, _>(
+                    Law {
+                        normal: $n,
+                        tangential: $t,
+                        spin: NoSpin,
+                    },
+                    b,
+                )
             }
         };
     }
@@ -587,8 +721,15 @@ fn make<D: Dim, L: ContactLaw<D>>(law: L, b: BuildArgs<'_>) -> Box<dyn Engine> {
         body,
         x: b.seeds.iter().map(|s| D::from_model(&s.x)).collect(),
         v: b.seeds.iter().map(|s| D::from_model(&s.v)).collect(),
-        w: b.seeds.iter().map(|s| D::ang_from_model(&s.omega)).collect(),
-        radius: b.seeds.iter().map(|s| b.scene.species[s.species].radius).collect(),
+        w: b.seeds
+            .iter()
+            .map(|s| D::ang_from_model(&s.omega))
+            .collect(),
+        radius: b
+            .seeds
+            .iter()
+            .map(|s| b.scene.species[s.species].radius)
+            .collect(),
         mass: b.seeds.iter().map(|s| (b.mass_of)(s.species)).collect(),
         bodies: b.bodies,
         rings: b.rings,
@@ -649,7 +790,11 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
         for i in 0..self.n() {
             p.id.push(self.id[i]);
             // The model keeps unwrapped positions where there are image flags.
-            let unwrap = if periodic { self.unwrap_offset(i) } else { Vector::zeros() };
+            let unwrap = if periodic {
+                self.unwrap_offset(i)
+            } else {
+                Vector::zeros()
+            };
             p.position.push(D::to_model(&self.x[i]) + unwrap);
             p.kind.push(kinds[i]);
             p.radius.push(self.radius[i]);
@@ -693,12 +838,17 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
             c.pos2.push(D::to_model(&self.x[j]));
             c.vel1.push(D::to_model(&self.v[i]));
             c.vel2.push(D::to_model(&self.v[j]));
-            c.periodic.push(periodic && D::to_model(&self.shift[k]) != Vector::zeros());
+            c.periodic
+                .push(periodic && D::to_model(&self.shift[k]) != Vector::zeros());
             c.force.push(force);
             c.force_normal.push(fnv);
             c.force_tangential.push(force - fnv);
             c.torque.push(D::ang_to_model(&o.torque_i));
-            c.history.push(if L::HISTORY { D::to_model(&self.hist[k]) } else { Vector::zeros() });
+            c.history.push(if L::HISTORY {
+                D::to_model(&self.hist[k])
+            } else {
+                Vector::zeros()
+            });
             let rsq = r * r;
             c.area.push(
                 -PI / 4.0 * ((r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj)) / rsq,
@@ -742,7 +892,8 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
                     Vector::zeros()
                 });
                 let dist = self.radius[i] - delta;
-                w.area.push((self.radius[i] * self.radius[i] - dist * dist) * PI);
+                w.area
+                    .push((self.radius[i] * self.radius[i] - dist * dist) * PI);
                 w.overlap.push(delta);
                 w.contact_point.push(cp);
             }
@@ -825,14 +976,23 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
             self.pi.push(r.u64()? as u32);
             self.pj.push(r.u64()? as u32);
         }
-        if self.pi.iter().chain(self.pj.iter()).any(|&i| i as usize >= n) {
+        if self
+            .pi
+            .iter()
+            .chain(self.pj.iter())
+            .any(|&i| i as usize >= n)
+        {
             return Err("pair list names a particle beyond the scene".into());
         }
         if self.periodic.iter().any(|&p| p) {
-            self.shift = (0..np).map(|_| r.vec().map(|v| D::from_model(&v))).collect::<Result<_, _>>()?;
+            self.shift = (0..np)
+                .map(|_| r.vec().map(|v| D::from_model(&v)))
+                .collect::<Result<_, _>>()?;
         }
         if L::HISTORY {
-            self.hist = (0..np).map(|_| r.vec().map(|v| D::from_model(&v))).collect::<Result<_, _>>()?;
+            self.hist = (0..np)
+                .map(|_| r.vec().map(|v| D::from_model(&v)))
+                .collect::<Result<_, _>>()?;
         }
         self.pout = Vec::with_capacity(np);
         let read_out = |r: &mut ByteReader| -> Result<crate::stepper::PairOut<D>, String> {
@@ -946,7 +1106,13 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             hi = hi.sup(&(p + Vector::repeat(*r)));
         }
         for w in &self.walls {
-            if let WallGeom::Cylinder { center, radius, ring, .. } = w {
+            if let WallGeom::Cylinder {
+                center,
+                radius,
+                ring,
+                ..
+            } = w
+            {
                 let rad = match ring {
                     Some(k) => self.rings[*k].at(self.time()).0,
                     None => *radius,

@@ -228,7 +228,11 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             pout: Vec::new(),
             adj_start: Vec::new(),
             adj: Vec::new(),
-            wall_hist: if L::HISTORY { vec![Arith::zero(); n * nw] } else { Vec::new() },
+            wall_hist: if L::HISTORY {
+                vec![Arith::zero(); n * nw]
+            } else {
+                Vec::new()
+            },
             wall_out: vec![PairOut::zero(); n * nw],
             rebuilds: 0,
             cells: CellGrid::default(),
@@ -698,7 +702,11 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
                         for (k, wall) in walls.iter().enumerate() {
                             let slot = m * nw + k;
                             let mut dummy = <D::Vect as Arith>::zero();
-                            let xi = if L::HISTORY { &mut wh[slot] } else { &mut dummy };
+                            let xi = if L::HISTORY {
+                                &mut wh[slot]
+                            } else {
+                                &mut dummy
+                            };
                             let out = wall_contact::<D, L>(
                                 &law, wall, rings, t, dt, x[m], v[m], w[m], r[i], mass[i], xi,
                             );
@@ -733,7 +741,8 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
                             }
                         }
                     } else if fused {
-                        let (xg, vg, wg) = glued_state::<D>(&bodies[body[i] as usize], rings, &x0[i], t_next);
+                        let (xg, vg, wg) =
+                            glued_state::<D>(&bodies[body[i] as usize], rings, &x0[i], t_next);
                         x[m] = xg;
                         v[m] = vg;
                         w[m] = wg;

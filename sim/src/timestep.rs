@@ -61,7 +61,11 @@ impl Criterion {
             // resolution of a collision by the damped one; take the larger.
             w_max = w_max.max(wn2.sqrt()).max(wd2.sqrt());
             if p.k_t > 0.0 {
-                let factor = if p.kappa > 0.0 { 1.0 + 1.0 / p.kappa } else { 1.0 };
+                let factor = if p.kappa > 0.0 {
+                    1.0 + 1.0 / p.kappa
+                } else {
+                    1.0
+                };
                 w_max = w_max.max((p.k_t * factor / p.meff).sqrt());
             }
         }

@@ -40,14 +40,23 @@ fn rigid_rotation_and_uniform_shear_hold_exactly() {
         for (i, x) in s.particles.position.iter().enumerate() {
             let v = s.particles.velocity.get().unwrap()[i];
             let want = Vector::new(0.0, 0.0, 0.5).cross(x);
-            assert!((v - want).norm() < 1e-14, "{dim}D rotation: v = {v:?}, Ω×x = {want:?}");
-            assert_eq!(s.particles.omega.get().unwrap()[i], Vector::new(0.0, 0.0, 0.5));
+            assert!(
+                (v - want).norm() < 1e-14,
+                "{dim}D rotation: v = {v:?}, Ω×x = {want:?}"
+            );
+            assert_eq!(
+                s.particles.omega.get().unwrap()[i],
+                Vector::new(0.0, 0.0, 0.5)
+            );
             assert!(s.particles.fixed.get().unwrap()[i]);
         }
         let (_, s) = last(&format!("uniform-shear-{dim}d"));
         for (i, x) in s.particles.position.iter().enumerate() {
             let v = s.particles.velocity.get().unwrap()[i];
-            assert!((v.x - 0.2 * x.y).abs() < 1e-15 && v.y == 0.0, "{dim}D shear: {v:?} at {x:?}");
+            assert!(
+                (v.x - 0.2 * x.y).abs() < 1e-15 && v.y == 0.0,
+                "{dim}D shear: {v:?} at {x:?}"
+            );
         }
     }
 }

@@ -22,8 +22,17 @@ fn elastic_frictionless_gas_conserves_energy_and_momentum() {
     // Velocity Verlet keeps the energy to O((ω dt)²) ≈ 4e-3 per collision, without drift.
     assert!((e1 / e0 - 1.0).abs() < 2e-3, "energy {e0} → {e1}");
     let p_scale = b0.kinetic.sqrt();
-    assert!((b1.momentum - b0.momentum).norm() < 1e-12 * p_scale, "{:?} → {:?}", b0.momentum, b1.momentum);
-    assert!(sim.rebuilds() > 1, "the gas should move: {} rebuilds", sim.rebuilds());
+    assert!(
+        (b1.momentum - b0.momentum).norm() < 1e-12 * p_scale,
+        "{:?} → {:?}",
+        b0.momentum,
+        b1.momentum
+    );
+    assert!(
+        sim.rebuilds() > 1,
+        "the gas should move: {} rebuilds",
+        sim.rebuilds()
+    );
 }
 
 #[test]
@@ -48,7 +57,12 @@ fn frictional_cluster_conserves_momentum_and_angular_momentum() {
         vec![0.0, -0.25, 0.0],
         vec![0.02, 0.3, 0.0],
     ];
-    e.omega = vec![vec![0.0, 0.0, 20.0], vec![5.0, 0.0, 0.0], vec![0.0, -8.0, 0.0], vec![0.0; 3]];
+    e.omega = vec![
+        vec![0.0, 0.0, 20.0],
+        vec![5.0, 0.0, 0.0],
+        vec![0.0, -8.0, 0.0],
+        vec![0.0; 3],
+    ];
     let mut sim = Simulation::new(&s).unwrap();
     let b0 = sim.balance();
     sim.advance(30_000);

@@ -7,9 +7,16 @@ fn list_names_every_contract_scene() {
     let out = run(&["simulate", "--list"]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    for name in ["couette-A", "couette-B", "couette-C", "couette-quick", "couette-bench"] {
+    for name in [
+        "couette-A",
+        "couette-B",
+        "couette-C",
+        "couette-quick",
+        "couette-bench",
+    ] {
         assert!(
-            text.lines().any(|l| l.split_whitespace().next() == Some(name) && l.len() > name.len() + 10),
+            text.lines()
+                .any(|l| l.split_whitespace().next() == Some(name) && l.len() > name.len() + 10),
             "{name} missing from --list:\n{text}"
         );
     }
@@ -18,13 +25,39 @@ fn list_names_every_contract_scene() {
 #[test]
 fn simulate_writes_liggghts_files_and_ends_with_the_rate() {
     let dir = tempdir("sim_cli_quick");
-    let out = run(&["simulate", "couette-quick", "--out", dir.to_str().unwrap(), "--steps", "2500", "--threads", "2", "--quiet"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = run(&[
+        "simulate",
+        "couette-quick",
+        "--out",
+        dir.to_str().unwrap(),
+        "--steps",
+        "2500",
+        "--threads",
+        "2",
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     let last = text.lines().last().unwrap();
-    let rate: f64 = last.strip_prefix("particle-steps/s: ").unwrap().parse().unwrap();
+    let rate: f64 = last
+        .strip_prefix("particle-steps/s: ")
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!(rate > 0.0);
-    for f in ["dump.0", "contacts.2500", "walls.2500", "dump.2500", "scene.toml", "in.granavg", "restart.bin"] {
+    for f in [
+        "dump.0",
+        "contacts.2500",
+        "walls.2500",
+        "dump.2500",
+        "scene.toml",
+        "in.granavg",
+        "restart.bin",
+    ] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
     let c = std::fs::read_to_string(dir.join("contacts.2500")).unwrap();
@@ -45,14 +78,43 @@ fn simulate_writes_liggghts_files_and_ends_with_the_rate() {
         "10",
         "--quiet",
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(again.join("dump.2510").is_file());
     // A restart of another scene is refused, naming the file.
-    let out = run(&["simulate", "couette-bench", "--out", again.to_str().unwrap(), "--restart", dir.join("restart.bin").to_str().unwrap(), "--quiet"]);
+    let out = run(&[
+        "simulate",
+        "couette-bench",
+        "--out",
+        again.to_str().unwrap(),
+        "--restart",
+        dir.join("restart.bin").to_str().unwrap(),
+        "--quiet",
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("restart.bin"), "{err}");
-    let out = run(&["simulate", "couette-quick", "--out", again.to_str().unwrap(), "--restart", dir.join("restart.bin").to_str().unwrap(), "--steps", "10", "--quiet"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        !out.status.success() && err.contains("restart.bin"),
+        "{err}"
+    );
+    let out = run(&[
+        "simulate",
+        "couette-quick",
+        "--out",
+        again.to_str().unwrap(),
+        "--restart",
+        dir.join("restart.bin").to_str().unwrap(),
+        "--steps",
+        "10",
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(again.join("dump.2510").is_file());
 }
 

@@ -4,7 +4,10 @@ use granavg_model::Snapshot;
 use granavg_sim::{builtin, Simulation};
 
 fn run(threads: usize, steps: u64) -> Snapshot {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| {
         let scene = builtin::scene("couette-quick").unwrap();
         let mut sim = Simulation::new(&scene).unwrap();
@@ -58,10 +61,14 @@ fn a_restart_continues_bit_identically() {
     assert_bits_equal(&a, &b);
     // A restart of another scene, or a damaged one, is refused with the file named.
     let other = builtin::scene("collision-head-on-2d").unwrap();
-    let e = Simulation::resume(&other, &bytes, path).unwrap_err().to_string();
+    let e = Simulation::resume(&other, &bytes, path)
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("restart.bin: "), "{e}");
     let mut bad = bytes.clone();
     bad[100] ^= 0x10;
-    let e = Simulation::resume(&scene, &bad, path).unwrap_err().to_string();
+    let e = Simulation::resume(&scene, &bad, path)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("checksum"), "{e}");
 }

@@ -160,7 +160,8 @@ fn two_sphere_collisions_follow_liggghts() {
                 assert_eq!(p.id[i], row["id"] as u64);
                 let dx = (p.position[i] - vec_of(row, "x", "y", "z")).norm();
                 let dv = (p.velocity.get().unwrap()[i] - vec_of(row, "vx", "vy", "vz")).norm();
-                let dw = (p.omega.get().unwrap()[i] - vec_of(row, "omegax", "omegay", "omegaz")).norm();
+                let dw =
+                    (p.omega.get().unwrap()[i] - vec_of(row, "omegax", "omegay", "omegaz")).norm();
                 let df = (p.force.get().unwrap()[i] - vec_of(row, "fx", "fy", "fz")).norm();
                 let dt = (p.torque.get().unwrap()[i] - vec_of(row, "tqx", "tqy", "tqz")).norm();
                 for (k, d) in [dx, dv, dw, df, dt].into_iter().enumerate() {
@@ -169,7 +170,11 @@ fn two_sphere_collisions_follow_liggghts() {
             }
             // The spring ξ and the overlap of the contact, as LIGGGHTS dumped them.
             let local = &locals.iter().find(|(s, _)| s == step).unwrap().1;
-            assert_eq!(local.len(), snap.contacts.len(), "{case} step {step}: contact count");
+            assert_eq!(
+                local.len(),
+                snap.contacts.len(),
+                "{case} step {step}: contact count"
+            );
             if let Some(row) = local.first() {
                 let c = &snap.contacts;
                 assert_eq!(c.id1[0], row[12] as u64);
@@ -177,17 +182,26 @@ fn two_sphere_collisions_follow_liggghts() {
                 let d_xi = (c.history.get().unwrap()[0] - xi).norm();
                 let d_delta = (c.overlap.get().unwrap()[0] - row[31]).abs();
                 assert!(d_xi < 1e-15, "{case} step {step}: ξ differs by {d_xi}");
-                assert!(d_delta < 1e-15, "{case} step {step}: δ differs by {d_delta}");
+                assert!(
+                    d_delta < 1e-15,
+                    "{case} step {step}: δ differs by {d_delta}"
+                );
                 compared_contacts += 1;
             }
         }
-        assert!(compared_contacts > 50, "{case}: only {compared_contacts} contact frames");
+        assert!(
+            compared_contacts > 50,
+            "{case}: only {compared_contacts} contact frames"
+        );
         // Stated tolerance: both integrate the same law in the same order; what differs is
         // rounding (m_eff = 1/(1/m₁+1/m₂) here, m₁m₂/(m₁+m₂) there), i.e. a few ulp that
         // the 1500 steps carry along: 1e-12 m, 1e-9 m/s, 1e-7 1/s, 1e-8 N, 1e-10 N m.
         let tol = [1e-12, 1e-9, 1e-7, 1e-8, 1e-10];
         for k in 0..5 {
-            assert!(worst[k] < tol[k], "{case}: worst differences x v ω f τ = {worst:?}");
+            assert!(
+                worst[k] < tol[k],
+                "{case}: worst differences x v ω f τ = {worst:?}"
+            );
         }
         eprintln!("{case}: worst |Δ| of x v ω f τ against LIGGGHTS = {worst:?}");
     }

@@ -16,7 +16,11 @@ fn default_dt_is_a_fiftieth_of_the_stiffest_contact() {
     let m = 2000.0 * 4.0 / 3.0 * PI * 0.005f64.powi(3);
     let w = (1e4 / (0.5 * m)).sqrt();
     let c = sim.criterion().unwrap();
-    assert!((c.omega_max / w - 1.0).abs() < 1e-6, "{} vs {w}", c.omega_max);
+    assert!(
+        (c.omega_max / w - 1.0).abs() < 1e-6,
+        "{} vs {w}",
+        c.omega_max
+    );
     assert!((sim.dt() - PI / w / 50.0).abs() < 1e-12 * sim.dt());
     assert!(sim.warnings().is_empty());
 }
@@ -28,7 +32,11 @@ fn unsafe_dt_warns_and_unstable_dt_is_refused() {
     s.scene.dt = Some(c.t_c / 10.0);
     let sim = Simulation::new(&s).unwrap();
     assert_eq!(sim.warnings().len(), 1);
-    assert!(sim.warnings()[0].contains("unsafe"), "{}", sim.warnings()[0]);
+    assert!(
+        sim.warnings()[0].contains("unsafe"),
+        "{}",
+        sim.warnings()[0]
+    );
     s.scene.dt = Some(1.01 * c.limit);
     match Simulation::new(&s) {
         Err(SimError::UnstableDt { dt, limit, .. }) => {
@@ -63,6 +71,13 @@ fn a_stiff_dense_packing_stays_bounded() {
     assert!((e1 / e0 - 1.0).abs() < 1e-3, "energy {e0} → {e1}");
     let mut snap = Snapshot::default();
     sim.snapshot(&mut snap);
-    let worst = snap.contacts.overlap.get().unwrap().iter().cloned().fold(0.0, f64::max);
+    let worst = snap
+        .contacts
+        .overlap
+        .get()
+        .unwrap()
+        .iter()
+        .cloned()
+        .fold(0.0, f64::max);
     assert!(worst < 0.05 * 0.005, "largest overlap {worst}");
 }
