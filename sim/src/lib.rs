@@ -19,6 +19,9 @@
 //! });
 //! ```
 
+// Index loops over several structure-of-arrays columns at once read better than zips.
+#![allow(clippy::needless_range_loop)]
+
 pub mod builtin;
 pub mod contact_law;
 pub mod effect_registry;

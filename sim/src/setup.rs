@@ -234,7 +234,7 @@ fn annulus(
     let mut kinds = Vec::new();
     for (s, n) in &a.counts {
         let k = species_of(s)?;
-        kinds.extend(std::iter::repeat_n(k, *n));
+        kinds.extend(std::iter::repeat(k).take(*n));
     }
     let rmax = kinds
         .iter()

@@ -130,18 +130,19 @@ impl Simulation {
         let mut wall_names = Vec::new();
         if let Some(w) = &scene.walls {
             for c in &w.cylinder {
-                let outside =
-                    match c.side.as_str() {
-                        "outside" => true,
-                        "inside" => false,
-                        o => return Err(SimError::invalid(
+                let outside = match c.side.as_str() {
+                    "outside" => true,
+                    "inside" => false,
+                    o => {
+                        return Err(SimError::invalid(
                             &name,
                             format!(
                                 "walls.cylinder `{}`: side = `{o}` (expected outside or inside)",
                                 c.name
                             ),
-                        )),
-                    };
+                        ))
+                    }
+                };
                 walls.push(WallGeom::Cylinder {
                     center: v3(&c.center),
                     radius: c.radius,
@@ -218,7 +219,7 @@ impl Simulation {
             }
         };
         for s in &scene.species {
-            if !(s.radius > 0.0 && s.density > 0.0) {
+            if s.radius.is_nan() || s.density.is_nan() || s.radius <= 0.0 || s.density <= 0.0 {
                 return Err(SimError::invalid(
                     &name,
                     format!("species `{}` needs radius > 0 and density > 0", s.name),
@@ -315,7 +316,7 @@ impl Simulation {
         let mut warnings = Vec::new();
         let dt = match (scene.scene.dt, criterion) {
             (Some(dt), Some(c)) => {
-                if !(dt > 0.0) {
+                if dt.is_nan() || dt <= 0.0 {
                     return Err(SimError::invalid(&name, "scene.dt must be positive"));
                 }
                 if dt > c.limit {

@@ -20,7 +20,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     };
     let mut scene = builtin::load(name)?;
     if let Some(t) = args.t_end {
-        if !(t >= 0.0) {
+        if t.is_nan() || t < 0.0 {
             bail!("--t-end {t}: expected a time >= 0");
         }
         scene.scene.t_end = t;
