@@ -3,7 +3,7 @@
 mod cli;
 mod cmd;
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 use clap::Parser;
 use cli::{Cli, Command};
 use std::io::{self, Write};
@@ -65,10 +65,6 @@ fn run(cli: Cli) -> Result<()> {
         Command::Simulate(args) => cmd::simulate::run(args),
         Command::Info(args) => cmd::info::run(&args),
         Command::Accuracy(args) => cmd::accuracy::run(&args),
-        Command::Demo(_) => not_yet("demo"),
+        Command::Demo(args) => cmd::demo::run(&args),
     }
-}
-
-fn not_yet(verb: &str) -> Result<()> {
-    bail!("granavg {verb}: not implemented yet")
 }

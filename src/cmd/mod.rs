@@ -2,6 +2,7 @@
 
 pub mod accuracy;
 pub mod average;
+pub mod demo;
 pub mod info;
 pub mod input;
 pub mod simulate;

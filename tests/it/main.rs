@@ -3,6 +3,7 @@
 mod accuracy;
 mod bench_scripts;
 mod cli;
+mod demo;
 mod engine_fixtures;
 mod engine_flow;
 mod engine_lattice;
