@@ -23,6 +23,7 @@ mod sim_cli;
 mod sim_collision;
 mod sim_determinism;
 mod sim_liggghts;
+mod sim_paths;
 mod sim_timestep;
 mod support;
 mod volumes;
