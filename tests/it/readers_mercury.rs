@@ -88,9 +88,6 @@ fn data_2d_and_3d_snapshots() {
 }
 
 #[test]
-#[ignore = "known failure: against ../shared's PolydisperseInsertionBoundarySelfTest, the normal \
-            of some .fstat contacts disagrees with the .data branch vector (index or sign mapping \
-            of the reader unverified); run with --ignored while fixing the MercuryDPM reader"]
 fn fstat_contacts_agree_with_the_data_particles() {
     let Some(pd) = mercury("PolydisperseInsertionBoundarySelfTest.data") else {
         return;
@@ -105,6 +102,7 @@ fn fstat_contacts_agree_with_the_data_particles() {
     assert_eq!(rows, 1463, "SOURCE.txt: 1463 contact rows");
     let mut checked = 0;
     let mut wall_rows = 0;
+    let mut repulsive = 0;
     for f in &fstat {
         assert_eq!(f.marker, 1);
         // Each particle–particle contact is written twice, each wall contact (negative j,
@@ -135,11 +133,17 @@ fn fstat_contacts_agree_with_the_data_particles() {
             let delta = c.overlap.get().unwrap()[k];
             // The file prints about 10 significant digits.
             assert!((delta - (r[i] + r[j] - l.norm())).abs() <= 1e-9, "overlap");
-            let n = c.force_normal.get().unwrap()[k].normalize();
+            // The normal force lies along the line of centres. A damped contact that is
+            // separating can pull (f_n < 0: MercuryDPM does not clamp it, e.g. contact 19–35 at
+            // t = 0.04), so only most contacts push i away from j.
+            let fnv = c.force_normal.get().unwrap()[k];
             assert!(
-                (n - l.normalize()).norm() <= 1e-8,
-                "normal from j to i, force on i repulsive"
+                fnv.cross(&l).norm() <= 1e-8 * fnv.norm() * l.norm(),
+                "normal force along the line of centres"
             );
+            if fnv.dot(&l) > 0.0 {
+                repulsive += 1;
+            }
             let cp = c.contact_point.get().unwrap()[k];
             let expect = s.particles.position[i] - (r[i] - delta / 2.0) * l.normalize();
             assert!((cp - expect).norm() <= 1e-9, "contact point");
@@ -147,6 +151,10 @@ fn fstat_contacts_agree_with_the_data_particles() {
         }
     }
     assert!(wall_rows > 0, "the file has wall rows (j = -3, -4)");
+    assert!(
+        repulsive * 10 > checked * 9,
+        "{repulsive} of {checked} contacts push"
+    );
     assert_eq!(checked * 2 + wall_rows, 1463);
 }
 
