@@ -1,13 +1,13 @@
 //! `granavg average`: read particle (+ contact) snapshots, average them, write the fields.
 
-use crate::cli::{AverageArgs, BranchArg, DimensionArg, FormatArg, GeometryArg, WeightArg};
+use crate::cli::{AverageArgs, BranchArg, DimensionArg, GeometryArg, WeightArg};
 use anyhow::{anyhow, bail, Context, Result};
 use granavg::engine::{AverageConfig, Averager, Branch, Coordinates, FieldTable};
 use granavg::model::{Dimension, Snapshot};
 use granavg::output::json_writer::{InputInfo, Provenance};
 use granavg::output::{csv_writer, json_writer, plots, vtk_writer};
 use granavg::volumes::{GeometrySpec, WeightScheme};
-use granavg_readers::{Engine, FileSet, InputScript, Kind, ReadOptions, SnapshotStream};
+use granavg_readers::{FileSet, Kind, ReadOptions, SnapshotStream};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
 
@@ -74,31 +74,15 @@ pub fn run(args: &AverageArgs) -> Result<()> {
     Ok(())
 }
 
+/// The shared input options of `average` and `info`, plus `average`'s `--dimension`.
 fn read_options(args: &AverageArgs) -> Result<ReadOptions> {
-    let i = &args.input;
-    Ok(ReadOptions {
-        engine: match i.format {
-            FormatArg::Auto => None,
-            FormatArg::Liggghts => Some(Engine::Liggghts),
-            FormatArg::Lammps => Some(Engine::Lammps),
-            FormatArg::Yade => Some(Engine::Yade),
-            FormatArg::Mercury => Some(Engine::Mercury),
-        },
-        contact_columns: i.contact_columns.clone(),
-        liggghts_keywords: i.liggghts_keywords.clone(),
-        input_script: i.input_script.as_ref().map(InputScript::read).transpose()?,
-        periodic: i
-            .periodic
-            .as_deref()
-            .map(ReadOptions::parse_periodic)
-            .transpose()
-            .map_err(|e| anyhow!("{}", e.0))?,
-        dimension: match args.dimension {
-            DimensionArg::Auto => None,
-            DimensionArg::Two => Some(Dimension::Two),
-            DimensionArg::Three => Some(Dimension::Three),
-        },
-    })
+    let mut opts = super::input::read_options(&args.input)?;
+    opts.dimension = match args.dimension {
+        DimensionArg::Auto => None,
+        DimensionArg::Two => Some(Dimension::Two),
+        DimensionArg::Three => Some(Dimension::Three),
+    };
+    Ok(opts)
 }
 
 fn config(args: &AverageArgs, dim: Dimension, spec: &GeometrySpec) -> AverageConfig {
