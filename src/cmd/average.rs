@@ -6,7 +6,7 @@ use granavg::engine::{AverageConfig, Averager, Branch, Coordinates, FieldTable};
 use granavg::model::{Dimension, Snapshot};
 use granavg::output::json_writer::{InputInfo, Provenance};
 use granavg::output::{csv_writer, json_writer, plots, vtk_writer};
-use granavg::volumes::{GeometrySpec, WeightScheme};
+use granavg::volumes::{GeometrySpec, Volumes, WeightScheme};
 use granavg_readers::{FileSet, Kind, ReadOptions, SnapshotStream};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
@@ -51,7 +51,7 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         None => None,
     };
     let work = || average(args, &opts, &spec);
-    let (table, inputs) = match &pool {
+    let (table, volumes, inputs) = match &pool {
         Some(p) => p.install(work)?,
         None => work()?,
     };
@@ -62,7 +62,7 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         geometry: spec.to_json(),
     };
     csv_writer::write_csv(&table, &args.out.join("fields.csv"))?;
-    vtk_writer::write_vtk(&table, &args.out)?;
+    vtk_writer::write_vtk_with(&table, Some(volumes.as_ref()), &args.out)?;
     if args.plots {
         plots::write_plots(&table, &args.out.join("plots"))?;
     }
@@ -116,7 +116,7 @@ fn average(
     args: &AverageArgs,
     opts: &ReadOptions,
     spec: &GeometrySpec,
-) -> Result<(FieldTable, Vec<InputInfo>)> {
+) -> Result<(FieldTable, Box<dyn Volumes>, Vec<InputInfo>)> {
     let particles = FileSet::open(&args.particle_files, opts, Some(Kind::Particles))?;
     let mut inputs = vec![input_info(&particles)];
     let contacts = if args.contacts.is_empty() {
@@ -185,19 +185,45 @@ fn average(
     };
     let mut warnings: Vec<String> = stream.warnings().to_vec();
     if let Some(t) = box_changed {
-        warnings.push(format!(
-            "the box changes (first at TIMESTEP {t}): the volumes and their measures are those of the first snapshot's box"
-        ));
+        warnings.push(box_changed_warning(t, spec));
     }
     // Every input contributed one snapshot to each paired snapshot read.
     let read = av.snapshots_seen();
+    // The same volumes again, for the cell corners of the VTK output.
+    let volumes = first_box
+        .as_ref()
+        .map(|b| spec.build(b, av.config().dimension))
+        .transpose()
+        .map_err(|e| anyhow!("{e}"))?
+        .ok_or_else(|| anyhow!("no snapshot was averaged"))?;
     let mut table = av.finish();
     warnings.append(&mut table.warnings);
     table.warnings = warnings;
     for i in &mut inputs {
         i.snapshots = read;
     }
-    Ok((table, inputs))
+    Ok((table, volumes, inputs))
+}
+
+/// What the volumes are when the box moves: they stay fixed in space (Eulerian), so a
+/// part of the region the box has left is empty and holds ν = 0.
+fn box_changed_warning(timestep: u64, spec: &GeometrySpec) -> String {
+    let fixed = match spec {
+        GeometrySpec::Cartesian {
+            region: Some(_), ..
+        } => "those of --box".to_string(),
+        GeometrySpec::Cartesian { region: None, .. } => {
+            "the cells of the first snapshot's box (give --box to choose the region)".to_string()
+        }
+        GeometrySpec::Cylindrical { .. } => {
+            "the rings given, with the first snapshot's box height in 3D".to_string()
+        }
+    };
+    format!(
+        "the box changes (first at TIMESTEP {timestep}): the volumes stay fixed in space \
+         ({fixed}) with fixed measures, so parts of them the box has left count as empty, \
+         and along periodic axes positions wrap with the first box's period"
+    )
 }
 
 fn input_info(set: &FileSet) -> InputInfo {

@@ -1,9 +1,12 @@
-//! `fields.vtr` (Cartesian cells as a rectilinear grid) or `fields.vtu` (rings as
-//! polygon cells), every CSV column as cell data, for ParaView.
+//! `fields.vtr` (Cartesian cells as a rectilinear grid), or `fields.vtu` (rings as polygon
+//! cells; the parallelepiped cells of a triclinic grid as hexahedra, or quads in 2D), every
+//! CSV column as cell data, for ParaView.
 
 use super::atomic_file::AtomicFile;
 use super::error::OutputError;
 use crate::engine::{Coordinates, FieldTable};
+use crate::volumes::Volumes;
+use granavg_model::Vector;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use vtkio::model::{
@@ -14,11 +17,29 @@ use vtkio::model::{
 /// Segments of the circles that outline a ring.
 const RING_SEGMENTS: usize = 96;
 
-/// Writes `table` into `dir` as `fields.vtr` or `fields.vtu`; returns the path written.
+/// Writes `table` into `dir` as `fields.vtr` or `fields.vtu`, the geometry taken from the
+/// table's bounds columns alone; returns the path written. See [`write_vtk_with`].
 pub fn write_vtk(table: &FieldTable, dir: &Path) -> Result<PathBuf, OutputError> {
-    let (name, data) = match table.meta.config.coordinates {
-        Coordinates::Cartesian => ("fields.vtr", rectilinear(table)),
-        Coordinates::Cylindrical { center } => ("fields.vtu", rings(table, center)),
+    write_vtk_with(table, None, dir)
+}
+
+/// Writes `table` into `dir`; `volumes` (those the table was averaged over) give the cells
+/// their exact corners. Cartesian grids with box-shaped cells become `fields.vtr`, with
+/// the region's extent along unbinned axes too; grids of sheared (triclinic) cells, which
+/// no rectilinear grid can hold, become `fields.vtu` of hexahedra (quads in 2D); rings
+/// become `fields.vtu` of polygons.
+pub fn write_vtk_with(
+    table: &FieldTable,
+    volumes: Option<&dyn Volumes>,
+    dir: &Path,
+) -> Result<PathBuf, OutputError> {
+    let corners = volumes.and_then(|v| all_corners(table, v));
+    let (name, data) = match (table.meta.config.coordinates, corners) {
+        (Coordinates::Cylindrical { center }, _) => ("fields.vtu", rings(table, center)),
+        (Coordinates::Cartesian, Some(c)) if !is_box_grid(&c) => {
+            ("fields.vtu", sheared_cells(table, &c))
+        }
+        (Coordinates::Cartesian, corners) => ("fields.vtr", rectilinear(table, corners.as_deref())),
     };
     let path = dir.join(name);
     let vtk = Vtk {
@@ -28,11 +49,52 @@ pub fn write_vtk(table: &FieldTable, dir: &Path) -> Result<PathBuf, OutputError>
         data: data.map_err(|m| OutputError::format(&path, m))?,
         file_path: None,
     };
-    let mut file = AtomicFile::create(&path)?;
-    vtk.write_xml(file.writer())
+    let mut xml = Vec::new();
+    vtk.write_xml(&mut xml)
         .map_err(|e| OutputError::format(&path, e.to_string()))?;
-    file.commit()?;
+    AtomicFile::write_all(&path, &signed_cell_arrays(xml))?;
     Ok(path)
+}
+
+/// vtkio declares the cell connectivity and offsets `UInt64`; VTK itself writes `Int64`,
+/// and meshio (5.3) fails on `UInt64` (numpy turns `uint64 − int` into float). The values
+/// are far below 2⁶³, so their bytes are the same as `Int64`: only the declared type changes.
+fn signed_cell_arrays(xml: Vec<u8>) -> Vec<u8> {
+    match String::from_utf8(xml) {
+        Ok(text) => text
+            .replacen(
+                r#"type="UInt64" Name="connectivity""#,
+                r#"type="Int64" Name="connectivity""#,
+                1,
+            )
+            .replacen(
+                r#"type="UInt64" Name="offsets""#,
+                r#"type="Int64" Name="offsets""#,
+                1,
+            )
+            .into_bytes(),
+        Err(e) => e.into_bytes(),
+    }
+}
+
+/// The corners of every row's volume (rows are volumes in index order), if they all have some.
+fn all_corners(table: &FieldTable, volumes: &dyn Volumes) -> Option<Vec<Vec<Vector>>> {
+    if volumes.len() != table.rows.len() {
+        return None;
+    }
+    (0..volumes.len()).map(|v| volumes.corners(v)).collect()
+}
+
+/// Whether every cell is an axis-aligned box (edges along x, y, z): corners 0→1 along x,
+/// 0→3 along y (and 0→4 along z).
+fn is_box_grid(corners: &[Vec<Vector>]) -> bool {
+    corners.iter().all(|c| {
+        let along = |a: usize, b: usize, axis: usize| {
+            let d = c[b] - c[a];
+            (0..3).all(|m| m == axis || d[m] == 0.0)
+        };
+        along(0, 1, 0) && along(0, 3, 1) && (c.len() < 8 || along(0, 4, 2))
+    })
 }
 
 /// Every column as one cell array, cells in the order `order` (row index per cell).
@@ -81,11 +143,31 @@ fn edges(table: &FieldTable, a: &str, thickness: f64) -> (Vec<f64>, Vec<usize>) 
     (los, index)
 }
 
-fn rectilinear(table: &FieldTable) -> Result<DataSet, String> {
+/// Distinct corner coordinates along `axis` as edges, and each cell's index along it; in 2D
+/// (corners only at z = 0) the z axis is one layer of `thickness`.
+fn corner_edges(corners: &[Vec<Vector>], axis: usize, thickness: f64) -> (Vec<f64>, Vec<usize>) {
+    let mut e: Vec<f64> = corners.iter().flatten().map(|p| p[axis]).collect();
+    e.sort_by(f64::total_cmp);
+    e.dedup();
+    if e.len() == 1 {
+        return (vec![0.0, thickness], vec![0; corners.len()]);
+    }
+    let index = corners
+        .iter()
+        .map(|c| e.partition_point(|&x| x < c[0][axis]))
+        .collect();
+    (e, index)
+}
+
+fn rectilinear(table: &FieldTable, corners: Option<&[Vec<Vector>]>) -> Result<DataSet, String> {
     let thickness = table.meta.config.depth();
     let axes: Vec<(Vec<f64>, Vec<usize>)> = ["x", "y", "z"]
         .iter()
-        .map(|a| edges(table, a, thickness))
+        .enumerate()
+        .map(|(k, a)| match corners {
+            Some(c) => corner_edges(c, k, thickness),
+            None => edges(table, a, thickness),
+        })
         .collect();
     let cells: Vec<usize> = axes
         .iter()
@@ -123,6 +205,41 @@ fn rectilinear(table: &FieldTable) -> Result<DataSet, String> {
         pieces: vec![Piece::Inline(Box::new(RectilinearGridPiece {
             extent,
             coords,
+            data: cell_data(table, &order),
+        }))],
+    })
+}
+
+/// Each cell as a VTK hexahedron (8 corners) or quad (4 corners, 2D), in row order.
+fn sheared_cells(table: &FieldTable, corners: &[Vec<Vector>]) -> Result<DataSet, String> {
+    let mut points = Vec::with_capacity(corners.len() * 24);
+    let mut connectivity = Vec::with_capacity(corners.len() * 8);
+    let mut offsets = Vec::with_capacity(corners.len());
+    let mut types = Vec::with_capacity(corners.len());
+    for c in corners {
+        for p in c {
+            connectivity.push((points.len() / 3) as u64);
+            points.extend([p.x, p.y, p.z]);
+        }
+        offsets.push(connectivity.len() as u64);
+        types.push(match c.len() {
+            4 => CellType::Quad,
+            8 => CellType::Hexahedron,
+            n => return Err(format!("a cell with {n} corners")),
+        });
+    }
+    let order: Vec<usize> = (0..table.rows.len()).collect();
+    Ok(DataSet::UnstructuredGrid {
+        meta: None,
+        pieces: vec![Piece::Inline(Box::new(UnstructuredGridPiece {
+            points: IOBuffer::F64(points),
+            cells: Cells {
+                cell_verts: VertexNumbers::XML {
+                    connectivity,
+                    offsets,
+                },
+                types,
+            },
             data: cell_data(table, &order),
         }))],
     })

@@ -510,6 +510,35 @@ impl Volumes for CartesianGrid {
     fn binned_axes(&self) -> Vec<usize> {
         (0..3).filter(|&k| self.n[k] > 1).collect()
     }
+
+    fn corners(&self, v: usize) -> Option<Vec<Vector>> {
+        let ijk = self.index(v);
+        // The same fractions as `describe`, so corners and bounds columns agree exactly.
+        let at = |di: usize, dj: usize, dk: usize| {
+            let s = Vector::new(
+                (ijk[0] + di) as Real / self.n[0] as Real,
+                (ijk[1] + dj) as Real / self.n[1] as Real,
+                (ijk[2] + dk) as Real / self.n[2] as Real,
+            );
+            self.origin + self.cell * s
+        };
+        let face = [(0, 0), (1, 0), (1, 1), (0, 1)];
+        Some(match self.dim {
+            Dimension::Two => face
+                .iter()
+                .map(|&(i, j)| {
+                    let mut p = at(i, j, 0);
+                    p.z = 0.0;
+                    p
+                })
+                .collect(),
+            Dimension::Three => [0, 1]
+                .iter()
+                .flat_map(|&k| face.iter().map(move |&(i, j)| (i, j, k)))
+                .map(|(i, j, k)| at(i, j, k))
+                .collect(),
+        })
+    }
 }
 
 #[cfg(test)]

@@ -85,4 +85,12 @@ pub trait Volumes: Send + Sync {
     /// The binned axes (in the frame's numbering) — e.g. `[0]` for rings, `[0, 1]` for a
     /// 2D Cartesian grid with one bin in z.
     fn binned_axes(&self) -> Vec<usize>;
+
+    /// The corners of volume `v` where it is a quadrilateral (2D: 4 corners in the plane
+    /// z = 0, anticlockwise) or a parallelepiped (3D: 8 corners, the low face s_z = lo
+    /// anticlockwise, then the high face), in the order of VTK's quad and hexahedron
+    /// cells; `None` for volumes with curved sides (rings).
+    fn corners(&self, _v: usize) -> Option<Vec<Vector>> {
+        None
+    }
 }

@@ -282,12 +282,7 @@ fn plots_are_svg_for_every_field() {
 
 #[test]
 fn csv_is_read_by_pandas() {
-    let ok = std::process::Command::new("python3")
-        .args(["-c", "import pandas"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        eprintln!("skipped: python3 with pandas is not available");
+    if !crate::support::python(&["pandas"]) {
         return;
     }
     let lat = hexagonal(6, 4, 1.0, 0.02, 1.0e3);

@@ -1,9 +1,11 @@
 //! granavg's integration tests: one binary, one module per topic.
 
 mod accuracy;
+mod average_behaviour;
 mod bench_scripts;
 mod cli;
 mod demo;
+mod engine_checks;
 mod engine_fixtures;
 mod engine_flow;
 mod engine_lattice;
@@ -11,6 +13,7 @@ mod engine_output;
 mod engine_scenes;
 mod fixtures_engines;
 mod fuzz_corpus;
+mod output_readers;
 mod readers_bad_input;
 mod readers_lammps;
 mod readers_liggghts_vtk;

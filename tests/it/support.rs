@@ -60,3 +60,21 @@ pub fn tempdir(name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// Whether `python3` imports every module of `modules`; under CI a missing one fails the
+/// test (`.ci/run` installs them), elsewhere the test is skipped with a printed reason.
+pub fn python(modules: &[&str]) -> bool {
+    let ok = Command::new("python3")
+        .args(["-c", &format!("import {}", modules.join(", "))])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok {
+        if in_ci() {
+            panic!(
+                "python3 cannot import {modules:?}, but CI=true requires it (.ci/run installs it)"
+            );
+        }
+        eprintln!("skipped: python3 cannot import {modules:?}");
+    }
+    ok
+}
