@@ -228,21 +228,7 @@ fn sheared_cells(table: &FieldTable, corners: &[Vec<Vector>]) -> Result<DataSet,
             n => return Err(format!("a cell with {n} corners")),
         });
     }
-    let order: Vec<usize> = (0..table.rows.len()).collect();
-    Ok(DataSet::UnstructuredGrid {
-        meta: None,
-        pieces: vec![Piece::Inline(Box::new(UnstructuredGridPiece {
-            points: IOBuffer::F64(points),
-            cells: Cells {
-                cell_verts: VertexNumbers::XML {
-                    connectivity,
-                    offsets,
-                },
-                types,
-            },
-            data: cell_data(table, &order),
-        }))],
-    })
+    Ok(unstructured(table, points, connectivity, offsets, types))
 }
 
 /// Each ring as one polygon: the outer circle anticlockwise, then the inner one
@@ -267,8 +253,20 @@ fn rings(table: &FieldTable, center: [f64; 2]) -> Result<DataSet, String> {
         circle(row[lo], true);
         offsets.push(connectivity.len() as u64);
     }
+    let types = vec![CellType::Polygon; table.rows.len()];
+    Ok(unstructured(table, points, connectivity, offsets, types))
+}
+
+/// An unstructured grid of one cell per row, in row order, every column as cell data.
+fn unstructured(
+    table: &FieldTable,
+    points: Vec<f64>,
+    connectivity: Vec<u64>,
+    offsets: Vec<u64>,
+    types: Vec<CellType>,
+) -> DataSet {
     let order: Vec<usize> = (0..table.rows.len()).collect();
-    Ok(DataSet::UnstructuredGrid {
+    DataSet::UnstructuredGrid {
         meta: None,
         pieces: vec![Piece::Inline(Box::new(UnstructuredGridPiece {
             points: IOBuffer::F64(points),
@@ -277,9 +275,9 @@ fn rings(table: &FieldTable, center: [f64; 2]) -> Result<DataSet, String> {
                     connectivity,
                     offsets,
                 },
-                types: vec![CellType::Polygon; table.rows.len()],
+                types,
             },
             data: cell_data(table, &order),
         }))],
-    })
+    }
 }
