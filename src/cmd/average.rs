@@ -3,7 +3,7 @@
 use crate::cli::{AverageArgs, BranchArg, DimensionArg, GeometryArg, WeightArg};
 use anyhow::{anyhow, bail, Context, Result};
 use granavg::engine::{AverageConfig, Averager, Branch, Coordinates, FieldTable};
-use granavg::model::{Dimension, Snapshot};
+use granavg::model::{Boundary, Dimension, SimBox, Snapshot};
 use granavg::output::json_writer::{InputInfo, Provenance};
 use granavg::output::{csv_writer, json_writer, plots, vtk_writer};
 use granavg::volumes::{GeometrySpec, Volumes, WeightScheme};
@@ -140,44 +140,66 @@ fn average(
     let bar = progress(args.quiet);
     let mut snap = Snapshot::default();
     let mut averager: Option<Averager> = None;
-    let mut first_box = None;
+    // The box the averager's volumes were built from, and the first box used.
+    let mut built_from = None;
+    let mut used_box = None;
     let mut box_changed: Option<u64> = None;
+    let mut read = 0u64;
+    let path = |stream: &SnapshotStream| stream.particle_reader().path().display().to_string();
     while stream.next(&mut snap)? {
-        // The volumes are those of the first snapshot's box; say so if the box moves.
-        match &first_box {
-            None => first_box = Some(snap.sim_box.clone()),
-            Some(b) if box_changed.is_none() && *b != snap.sim_box => {
-                box_changed = Some(snap.timestep)
-            }
-            _ => {}
-        }
+        read += 1;
         if args.contacts.is_empty() && args.walls.is_empty() {
             // No contact files at all: every contact field is NaN (said once by the engine).
             snap.has_contacts = false;
         }
-        let av = match &mut averager {
-            Some(av) => av,
-            None => {
-                let dim = snap.dimension;
-                let volumes = spec.build(&snap.sim_box, dim).map_err(|e| anyhow!("{e}"))?;
-                averager.insert(Averager::new(volumes, config(args, dim, spec)))
+        // The volumes are those of the first snapshot *used*: until one is, a snapshot of
+        // the time window with another box rebuilds them (nothing has been summed yet).
+        let rebuild = match &averager {
+            None => true,
+            Some(av) => {
+                av.snapshots_used() == 0
+                    && built_from.as_ref() != Some(&shaping(&snap.sim_box, spec, snap.dimension))
+                    && av
+                        .in_time_window(snap.timestep, av.time_of(&snap))
+                        .map_err(|e| anyhow!("{}: {e}", path(&stream)))?
             }
         };
+        if rebuild {
+            let dim = snap.dimension;
+            let volumes = spec.build(&snap.sim_box, dim).map_err(|e| anyhow!("{e}"))?;
+            averager = Some(Averager::new(volumes, config(args, dim, spec)));
+            built_from = Some(shaping(&snap.sim_box, spec, dim));
+        }
+        let av = averager
+            .as_mut()
+            .ok_or_else(|| anyhow!("no averager after the first snapshot"))?;
         if snap.dimension != av.config().dimension {
             bail!(
                 "{}: snapshot at TIMESTEP {} is {}D but the first snapshot was {}D (give --dimension)",
-                stream.particle_reader().path().display(),
+                path(&stream),
                 snap.timestep,
                 snap.dimension.count(),
                 av.config().dimension.count()
             );
         }
-        av.add_snapshot(&snap)
-            .map_err(|e| anyhow!("{}: {e}", stream.particle_reader().path().display()))?;
+        let used = av
+            .add_snapshot(&snap)
+            .map_err(|e| anyhow!("{}: {e}", path(&stream)))?;
+        // Say so if the box moves among the snapshots used, where that moves the volumes.
+        if used {
+            let shape = shaping(&snap.sim_box, spec, snap.dimension);
+            match &used_box {
+                None => used_box = Some(shape),
+                Some(b) if box_changed.is_none() && *b != shape => {
+                    box_changed = Some(snap.timestep)
+                }
+                _ => {}
+            }
+        }
         bar.inc(1);
     }
     bar.finish_and_clear();
-    let Some(av) = averager else {
+    let (Some(av), Some(built_from)) = (averager, built_from) else {
         bail!(
             "{}: no snapshot in the particle files",
             args.particle_files.join(" ")
@@ -187,22 +209,47 @@ fn average(
     if let Some(t) = box_changed {
         warnings.push(box_changed_warning(t, spec));
     }
-    // Every input contributed one snapshot to each paired snapshot read.
-    let read = av.snapshots_seen();
-    // The same volumes again, for the cell corners of the VTK output.
-    let volumes = first_box
-        .as_ref()
-        .map(|b| spec.build(b, av.config().dimension))
-        .transpose()
-        .map_err(|e| anyhow!("{e}"))?
-        .ok_or_else(|| anyhow!("no snapshot was averaged"))?;
+    // The same volumes again, for the cell corners of the VTK output (the parts of the box
+    // that `shaping` leaves out do not change them).
+    let volumes = spec
+        .build(&built_from, av.config().dimension)
+        .map_err(|e| anyhow!("{e}"))?;
     let mut table = av.finish();
     warnings.append(&mut table.warnings);
     table.warnings = warnings;
+    // Every input contributed one snapshot to each paired snapshot read.
     for i in &mut inputs {
         i.snapshots = read;
     }
     Ok((table, volumes, inputs))
+}
+
+/// The parts of `b` that shape the volumes of `spec` for `dim`-dimensional data, the rest
+/// set to fixed values: 2D rings depend on no part of the box, 3D rings on its z extent only
+/// (their height), Cartesian cells on all of it but z (and the z tilts) in 2D.
+fn shaping(b: &SimBox, spec: &GeometrySpec, dim: Dimension) -> SimBox {
+    let mut s = b.clone();
+    let keep_xy = matches!(spec, GeometrySpec::Cartesian { .. });
+    let keep_z = dim == Dimension::Three;
+    let fixed = [Boundary::Fixed; 2];
+    if !keep_xy {
+        for k in 0..2 {
+            s.lo[k] = 0.0;
+            s.hi[k] = 0.0;
+            s.boundary[k] = fixed;
+        }
+        s.tilt[0] = 0.0;
+    }
+    if !keep_z || !keep_xy {
+        s.tilt[1] = 0.0;
+        s.tilt[2] = 0.0;
+    }
+    if !keep_z {
+        s.lo.z = 0.0;
+        s.hi.z = 0.0;
+        s.boundary[2] = fixed;
+    }
+    s
 }
 
 /// What the volumes are when the box moves: they stay fixed in space (Eulerian), so a
@@ -213,16 +260,16 @@ fn box_changed_warning(timestep: u64, spec: &GeometrySpec) -> String {
             region: Some(_), ..
         } => "those of --box".to_string(),
         GeometrySpec::Cartesian { region: None, .. } => {
-            "the cells of the first snapshot's box (give --box to choose the region)".to_string()
+            "the cells of the first snapshot used (give --box to choose the region)".to_string()
         }
         GeometrySpec::Cylindrical { .. } => {
-            "the rings given, with the first snapshot's box height in 3D".to_string()
+            "the rings given, with the box height of the first snapshot used in 3D".to_string()
         }
     };
     format!(
         "the box changes (first at TIMESTEP {timestep}): the volumes stay fixed in space \
          ({fixed}) with fixed measures, so parts of them the box has left count as empty, \
-         and along periodic axes positions wrap with the first box's period"
+         and along periodic axes positions wrap with that first box's period"
     )
 }
 

@@ -109,7 +109,7 @@ fn a_shrinking_box_keeps_the_first_boxs_volumes_fixed_in_space() {
         w.iter()
             .any(|w| w.contains("box changes (first at TIMESTEP 100)")
                 && w.contains("fixed in space")
-                && w.contains("first snapshot's box")),
+                && w.contains("first snapshot used")),
         "{w:?}"
     );
     // --box fixes the region explicitly: the first box itself gives the same numbers…
@@ -142,6 +142,47 @@ fn a_shrinking_box_keeps_the_first_boxs_volumes_fixed_in_space() {
         &[unit, unit, 0.5 * unit, unit],
         "nu with the last box",
     );
+    // A window that starts after the change: the volumes are those of the first snapshot
+    // used (TIMESTEP 100, box [0, 1.6]: bins of 0.4, one disk in each), and the box does not
+    // change among the snapshots used, so nothing is said about it.
+    let json = average_json(
+        &dump,
+        &["--bins", "4", "--dt", "1", "--t-min", "50"],
+        &dir.join("window"),
+    );
+    assert_eq!(json["snapshots_used"], 1);
+    assert_close(&column(&json, "x_hi"), &[0.4, 0.8, 1.2, 1.6], "x_hi");
+    assert_close(&column(&json, "nu"), &[unit; 4], "nu in the late window");
+    let w = warnings(&json);
+    assert!(w.iter().all(|w| !w.contains("box changes")), "{w:?}");
+    // 2D rings depend on no part of the box: its change moves no volume and is not warned
+    // about. Rings of 0.2 about (1, 0.5): the disks at distance 0.7, 0.3, 0.3, 0.7, then
+    // 0.76, 0.44, 0.04, 0.36 from it land in rings 3, 1, 1, 3, then 3, 2, 0, 1.
+    let json = average_json(
+        &dump,
+        &[
+            "--geometry",
+            "cylindrical",
+            "--center",
+            "1,0.5",
+            "--r-max",
+            "0.8",
+            "--bins",
+            "4",
+            "--weight",
+            "center",
+        ],
+        &dir.join("rings"),
+    );
+    let w = warnings(&json);
+    assert!(w.iter().all(|w| !w.contains("box changes")), "{w:?}");
+    let area = |i: usize| PI * (0.2 * (i + 1) as Real).powi(2) - PI * (0.2 * i as Real).powi(2);
+    let counts = [0.5, 1.5, 0.5, 1.5];
+    let nu = column(&json, "nu");
+    for i in 0..4 {
+        let want = counts[i] * PI * A * A / area(i);
+        assert!((nu[i] - want).abs() < 1e-14, "ring {i}: {} vs {want}", nu[i]);
+    }
 }
 
 #[test]
@@ -155,7 +196,8 @@ fn time_window_and_every_on_the_command_line_and_provenance() {
     let json = average_json(&dump, &args, &out);
     assert_eq!(json["snapshots_used"], 1);
     assert_eq!(json["time_window"], serde_json::json!([0.1, 0.1]));
-    assert_close(&column(&json, "nu"), &[unit, unit, 2.0 * unit, 0.0], "nu");
+    // The volumes are those of the snapshot used: bins of 0.4 over [0, 1.6], one disk each.
+    assert_close(&column(&json, "nu"), &[PI * A * A / 0.4; 4], "nu");
     // Provenance: the command as run, the input with its format and snapshots read.
     let cmd: Vec<&str> = json["command"]
         .as_array()

@@ -48,3 +48,95 @@ fn demo_simulates_averages_and_plots() {
         "v_phi inner {inner}, outer {outer}"
     );
 }
+
+/// The fraction of a disk (centre at distance `d` from the axis, radius `a`) between the
+/// straight cuts at radial distances `r_lo` and `r_hi` (the `slices` weight of the demo),
+/// from the circular-segment area a² acos(h/a) − h √(a² − h²) beyond a chord at distance h.
+fn inside_fraction(d: f64, a: f64, r_lo: f64, r_hi: f64) -> f64 {
+    let segment = |h: f64| {
+        let t = (h / a).clamp(-1.0, 1.0);
+        (t.acos() - t * (1.0 - t * t).sqrt()) / std::f64::consts::PI
+    };
+    1.0 - segment(d - r_lo) - segment(r_hi - d)
+}
+
+#[test]
+fn demo_rings_hold_exactly_the_particle_area_of_the_dumps() {
+    let dir = tempdir("demo_balance");
+    let out = run(&["demo", "--out", dir.to_str().unwrap(), "--quiet"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("fields/fields.json")).unwrap())
+            .unwrap();
+    let g = &json["geometry"];
+    let (r_lo, r_hi) = (g["r_min"].as_f64().unwrap(), g["r_max"].as_f64().unwrap());
+    let window = [
+        json["time_window"][0].as_f64().unwrap(),
+        json["time_window"][1].as_f64().unwrap(),
+    ];
+    // Σ_i ν_i π (R_hi² − R_lo²) = ⟨Σ_p π a_p² (fraction of p inside)⟩ over the snapshots used.
+    let held: f64 = json["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            let (lo, hi) = (r["r_lo"].as_f64().unwrap(), r["r_hi"].as_f64().unwrap());
+            r["nu"].as_f64().unwrap() * std::f64::consts::PI * (hi * hi - lo * lo)
+        })
+        .sum();
+    let mut areas = Vec::new();
+    for e in std::fs::read_dir(dir.join("sim")).unwrap() {
+        let p = e.unwrap().path();
+        if !p
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .starts_with("dump.")
+        {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        let after = |item: &str| lines.iter().position(|l| l.starts_with(item)).unwrap() + 1;
+        let time: f64 = lines[after("ITEM: TIME")].trim().parse().unwrap();
+        if time < window[0] || time > window[1] {
+            continue;
+        }
+        let n: usize = lines[after("ITEM: NUMBER OF ATOMS")]
+            .trim()
+            .parse()
+            .unwrap();
+        let head = after("ITEM: ATOMS");
+        let cols: Vec<&str> = lines[head - 1].split_whitespace().skip(2).collect();
+        let col = |name: &str| cols.iter().position(|c| *c == name).unwrap();
+        let (x, y, rad) = (col("x"), col("y"), col("radius"));
+        let area: f64 = lines[head..head + n]
+            .iter()
+            .map(|l| {
+                let v: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
+                let a = v[rad];
+                std::f64::consts::PI * a * a * inside_fraction(v[x].hypot(v[y]), a, r_lo, r_hi)
+            })
+            .sum();
+        areas.push(area);
+    }
+    assert_eq!(areas.len() as u64, json["snapshots_used"].as_u64().unwrap());
+    let want = areas.iter().sum::<f64>() / areas.len() as f64;
+    assert!(
+        (held - want).abs() <= 1e-12 * want,
+        "rings hold {held:e}, the dumps {want:e}"
+    );
+    // The outer ring stops shrinking before the window: no box change among the snapshots used.
+    let warnings = json["warnings"].as_array().unwrap();
+    assert!(
+        warnings
+            .iter()
+            .all(|w| !w.as_str().unwrap().contains("box changes")),
+        "{warnings:?}"
+    );
+}
