@@ -181,7 +181,11 @@ fn a_shrinking_box_keeps_the_first_boxs_volumes_fixed_in_space() {
     let nu = column(&json, "nu");
     for i in 0..4 {
         let want = counts[i] * PI * A * A / area(i);
-        assert!((nu[i] - want).abs() < 1e-14, "ring {i}: {} vs {want}", nu[i]);
+        assert!(
+            (nu[i] - want).abs() < 1e-14,
+            "ring {i}: {} vs {want}",
+            nu[i]
+        );
     }
 }
 
@@ -403,4 +407,41 @@ fn every_unit_is_the_one_the_formulas_give_under_a_change_of_units() {
         assert!(finite.contains(&name), "{name} is not checked");
     }
     assert!(checked > 100, "{checked}");
+}
+
+#[test]
+fn progress_bar_on_a_terminal_and_none_with_quiet() {
+    // indicatif draws only on a terminal: `script` (util-linux) gives the run a pseudo-terminal
+    // and records what it shows.
+    if crate::support::engine(&["script"]).is_none() {
+        return;
+    }
+    let dir = tempdir("average_progress");
+    let dump = shrinking_box(&dir);
+    let shown = |quiet: bool| {
+        let log = dir.join(if quiet { "quiet.log" } else { "bar.log" });
+        let cmd = format!(
+            "{} average {} --bins 4 --out {}{}",
+            env!("CARGO_BIN_EXE_granavg"),
+            dump.display(),
+            dir.join("out").display(),
+            if quiet { " --quiet" } else { "" }
+        );
+        let o = std::process::Command::new("script")
+            .args(["-qec", &cmd, log.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(&log).unwrap()
+    };
+    let bar = shown(false);
+    // The bar counts the snapshots averaged (indicatif may skip redraws, so any count), then
+    // the summary.
+    assert!(bar.contains(" snapshots averaged ("), "{bar}");
+    assert!(bar.contains("averaged 2 snapshots into 4 volumes"), "{bar}");
+    let quiet = shown(true);
+    assert!(
+        !quiet.contains("snapshots averaged") && !quiet.contains("averaged 2"),
+        "{quiet}"
+    );
 }
