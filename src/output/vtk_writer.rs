@@ -35,7 +35,7 @@ pub fn write_vtk_with(
 ) -> Result<PathBuf, OutputError> {
     let corners = volumes.and_then(|v| all_corners(table, v));
     let (name, data) = match (table.meta.config.coordinates, corners) {
-        (Coordinates::Cylindrical { center }, _) => ("fields.vtu", rings(table, center)),
+        (Coordinates::Cylindrical { center }, _) => ("fields.vtu", rings(table, center, volumes)),
         (Coordinates::Cartesian, Some(c)) if !is_box_grid(&c) => {
             ("fields.vtu", sheared_cells(table, &c))
         }
@@ -232,21 +232,29 @@ fn sheared_cells(table: &FieldTable, corners: &[Vec<Vector>]) -> Result<DataSet,
 }
 
 /// Each ring as one polygon: the outer circle anticlockwise, then the inner one
-/// clockwise, joined along φ = 0 (a slit of zero width), in the plane z = 0.
-fn rings(table: &FieldTable, center: [f64; 2]) -> Result<DataSet, String> {
+/// clockwise, joined along φ = 0 (a slit of zero width), in the plane z = 0 (2D), or at
+/// the mid-height of the shells (3D, where `volumes` say it).
+fn rings(
+    table: &FieldTable,
+    center: [f64; 2],
+    volumes: Option<&dyn Volumes>,
+) -> Result<DataSet, String> {
     let (Some(lo), Some(hi)) = (table.column("r_lo"), table.column("r_hi")) else {
         return Err("ring rows have no r_lo/r_hi columns".into());
     };
     let mut points = Vec::new();
     let mut connectivity = Vec::new();
     let mut offsets = Vec::new();
-    for row in &table.rows {
+    for (v, row) in table.rows.iter().enumerate() {
+        let z = volumes
+            .filter(|vol| vol.len() == table.rows.len())
+            .map_or(0.0, |vol| vol.centre(v, 2));
         let mut circle = |r: f64, reverse: bool| {
             for s in 0..=RING_SEGMENTS {
                 let s = if reverse { RING_SEGMENTS - s } else { s };
                 let phi = 2.0 * PI * s as f64 / RING_SEGMENTS as f64;
                 connectivity.push((points.len() / 3) as u64);
-                points.extend([center[0] + r * phi.cos(), center[1] + r * phi.sin(), 0.0]);
+                points.extend([center[0] + r * phi.cos(), center[1] + r * phi.sin(), z]);
             }
         };
         circle(row[hi], false);

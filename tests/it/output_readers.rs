@@ -11,6 +11,7 @@ use granavg::output::csv_writer::write_csv;
 use granavg::output::vtk_writer::write_vtk_with;
 use granavg::volumes::GeometrySpec;
 use std::collections::HashMap;
+use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 /// pandas: every column of fields.csv, `col <name> <values...>` (repr round-trips).
@@ -514,4 +515,52 @@ fn a_2d_triclinic_grid_is_written_as_quads() {
     let nu0 = std::f64::consts::PI * 0.05 * 0.05 / 0.5;
     assert!((t.get(0, "nu").unwrap() - nu0).abs() < 1e-15);
     assert_eq!(t.get(3, "nu").unwrap(), 0.0);
+}
+
+#[test]
+fn rings_of_3d_data_are_drawn_at_the_mid_height_of_their_shells() {
+    use vtkio::model::{CellType, DataSet, IOBuffer, Piece};
+    // A 3D box with z from 10 to 11: the shells span it, so their outlines lie at z = 10.5.
+    let mut s = Snapshot {
+        dimension: Dimension::Three,
+        sim_box: SimBox::orthogonal(
+            Vector::new(-1.0, -1.0, 10.0),
+            Vector::new(1.0, 1.0, 11.0),
+            [false; 3],
+        ),
+        ..Snapshot::default()
+    };
+    s.particles.id.push(1);
+    s.particles.position.push(Vector::new(0.5, 0.0, 10.5));
+    s.particles.radius.start().push(0.05);
+    s.particles.mass.start().push(1.0);
+    let center = [0.0, 0.0];
+    let spec = GeometrySpec::Cylindrical {
+        center,
+        r_min: 0.2,
+        r_max: 0.8,
+        rings: 3,
+    };
+    let (t, _, vtk) = write_all(
+        "output_readers_rings_3d",
+        &s,
+        spec,
+        config(Dimension::Three, Coordinates::Cylindrical { center }),
+    );
+    let v = vtkio::Vtk::import(&vtk).unwrap();
+    let DataSet::UnstructuredGrid { pieces, .. } = v.data else {
+        panic!("not unstructured")
+    };
+    let Piece::Inline(p) = &pieces[0] else {
+        panic!("not inline")
+    };
+    assert_eq!(p.cells.types, vec![CellType::Polygon; 3]);
+    let IOBuffer::F64(points) = &p.points else {
+        panic!("f64 points")
+    };
+    assert!(points.chunks(3).all(|q| q[2] == 10.5));
+    // The sphere (centre r = 0.5, radius 0.05) lies in ring 1 (0.4 ≤ r < 0.6): ν there is
+    // its volume over the shell's, π (0.6² − 0.4²) × 1.
+    let want = 4.0 / 3.0 * PI * 0.05f64.powi(3) / (PI * (0.36 - 0.16));
+    assert!((t.get(1, "nu").unwrap() - want).abs() < 1e-12 * want);
 }
