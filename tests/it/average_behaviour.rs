@@ -445,3 +445,85 @@ fn progress_bar_on_a_terminal_and_none_with_quiet() {
         "{quiet}"
     );
 }
+
+#[test]
+fn kt_on_the_command_line_gives_the_curvature_where_files_carry_no_history() {
+    // A disk (radius a1 = 1, centre (5, 5)) touching two disks (radius a2 = 0.6) along +x and
+    // +y at centre distance d = a1 + a2 − δ, in a 20 × 20 box (V = 400, H = 1). The force on
+    // the central disk at each contact is −k δ n − k_t s t (t = ẑ × n): its tangential part
+    // gives ξ = −F_t/k_t = s t. Contact file: id1 id2 fx fy fz, no history column.
+    let (a1, a2, delta, s, k, kt) = (1.0, 0.6, 0.05, 0.002, 1.0e3, 400.0);
+    let d = a1 + a2 - delta;
+    let dir = tempdir("average_kt");
+    let mut snap = Snapshot {
+        dimension: Dimension::Two,
+        sim_box: SimBox::orthogonal(
+            Vector::new(0.0, 0.0, -0.5),
+            Vector::new(20.0, 20.0, 0.5),
+            [false; 3],
+        ),
+        ..Snapshot::default()
+    };
+    let c = Vector::new(5.0, 5.0, 0.0);
+    snap.particles.id.extend([1, 2, 3]);
+    snap.particles
+        .position
+        .extend([c, c + Vector::x() * d, c + Vector::y() * d]);
+    snap.particles.radius.start().extend([a1, a2, a2]);
+    snap.particles.mass.start().extend([1.0; 3]);
+    let dump = dir.join("dump.p");
+    let mut w = DumpWriter::new(std::fs::File::create(&dump).unwrap());
+    w.write(&snap).unwrap();
+    w.finish().unwrap();
+    let mut contacts = String::from(
+        "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n2\nITEM: BOX BOUNDS ff ff ff\n0 20\n0 20\n-0.5 0.5\nITEM: ENTRIES c_c[1] c_c[2] c_c[3] c_c[4] c_c[5]\n",
+    );
+    for (id2, n) in [(2, Vector::x()), (3, Vector::y())] {
+        let t = Vector::z().cross(&n);
+        let f = -n * (k * delta) - t * (kt * s);
+        contacts.push_str(&format!("1 {id2} {:e} {:e} {:e}\n", f.x, f.y, f.z));
+    }
+    let cfile = dir.join("dump.c");
+    std::fs::write(&cfile, contacts).unwrap();
+    let base = [
+        "--contacts",
+        cfile.to_str().unwrap(),
+        "--contact-columns",
+        "id1=1,id2=2,force=3:5",
+        "--weight",
+        "center",
+    ];
+    // Without history and without --kt, κ is NaN with a warning.
+    let json = average_json(&dump, &base, &dir.join("no-kt"));
+    assert!(json["rows"][0]["kappa_zx"].is_null());
+    assert!(
+        warnings(&json).iter().any(|w| w.contains("--kt")),
+        "{:?}",
+        warnings(&json)
+    );
+    // With --kt (the hand calculation of engine_lattice::couple_stress_and_curvature_of_unequal_disks):
+    // l1 = a1 d/(a1 + a2), l2 = a2 d/(a1 + a2); κ_z· = (l1² − l2²) s/(a1² + a2²),
+    // M_z· = k_t s (l1² − l2²)/V, |M|/|κ| = k_t (a1² + a2²)/V.
+    let mut with = base.to_vec();
+    with.extend_from_slice(&["--kt", "400"]);
+    let json = average_json(&dump, &with, &dir.join("kt"));
+    let row = &json["rows"][0];
+    let (l1, l2) = (a1 * d / (a1 + a2), a2 * d / (a1 + a2));
+    let kappa = (l1 * l1 - l2 * l2) * s / (a1 * a1 + a2 * a2);
+    let couple = kt * s * (l1 * l1 - l2 * l2) / 400.0;
+    for b in ["x", "y"] {
+        let got = row[format!("kappa_z{b}")].as_f64().unwrap();
+        assert!(
+            (got - kappa).abs() <= 1e-12 * kappa,
+            "kappa_z{b}: {got:e} vs {kappa:e}"
+        );
+        let got = row[format!("couple_z{b}")].as_f64().unwrap();
+        assert!(
+            (got - couple).abs() <= 1e-12 * couple,
+            "couple_z{b}: {got:e} vs {couple:e}"
+        );
+    }
+    let tr = row["torque_resistance"].as_f64().unwrap();
+    let want = kt * (a1 * a1 + a2 * a2) / 400.0;
+    assert!((tr - want).abs() <= 1e-12 * want, "{tr:e} vs {want:e}");
+}
