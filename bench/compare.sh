@@ -145,4 +145,11 @@ for section in "${sections[@]}"; do
   *) echo "unknown section $section (avg, sim, scaling)" >&2; exit 2 ;;
   esac
 done
-[ "${NO_REPORT:-0}" = 1 ] || python3 "$root/bench/report.py" "$res" "$root/docs"
+if [ "${NO_REPORT:-0}" != 1 ]; then
+  if [ "${sections[*]}" = sim ]; then
+    # only the simulator section of docs/performance.md is renewed
+    python3 "$root/bench/report.py" "$res" "$root/docs" --only sim
+  else
+    python3 "$root/bench/report.py" "$res" "$root/docs"
+  fi
+fi

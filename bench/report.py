@@ -293,6 +293,10 @@ def sim_section(res, lines):
                 lines.append(f"| granavg {t} thread{'s' if t > 1 else ''} / LIGGGHTS {t} rank{'s' if t > 1 else ''} | "
                              f"{gs[t][0] / lig[t][0]:.2f}× | {cpu} | at least 3× |")
         lines.append("")
+    # What the profile showed and what was done about it (kept by hand, next to the numbers).
+    notes = os.path.join(os.path.dirname(os.path.abspath(__file__)), "performance-sim-notes.md")
+    if os.path.exists(notes):
+        lines += open(notes).read().rstrip().splitlines() + [""]
 
 
 SERIES = (("particles", "tiling factor (27k particles and 86k contacts each)"),
@@ -413,6 +417,18 @@ def plot(pts, path):
 def main():
     res, docs = sys.argv[1:3]
     data_dir = os.path.dirname(os.path.abspath(res))
+    if sys.argv[3:5] == ["--only", "sim"]:
+        # Renew only the simulator section of the existing page: the other sections stay as
+        # they were measured (possibly in another checkout, whose results are not here).
+        page = os.path.join(docs, "performance.md")
+        old = open(page).read().split("\n")
+        start = next(i for i, l in enumerate(old) if l.startswith("## Simulator"))
+        end = next((i for i in range(start + 1, len(old)) if old[i].startswith("## ")), len(old))
+        lines = []
+        sim_section(res, lines)
+        with open(page, "w") as f:
+            f.write("\n".join(old[:start] + lines + old[end:]).rstrip() + "\n")
+        return
     lines = ["# Performance", "",
              "Written by `bench/compare.sh` (issue 8); re-run it to refresh this page. The machine "
              "has 2 cores and is shared by several jobs, so absolute times drift: every ratio below "

@@ -9,7 +9,7 @@ use crate::effect_registry::EffectSet;
 use crate::restart::{ByteReader, ByteWriter};
 use crate::scene::{Explicit, ParticleSources, Scene};
 use crate::setup::{expand, Seed};
-use crate::stepper::{BodyMotion, Init, RingMotion, Stepper, WallGeom, FREE};
+use crate::stepper::{BodyMotion, Init, PairOut, RingMotion, Stepper, WallGeom, FREE};
 use crate::timestep::{Criterion, Pairing};
 use crate::SimError;
 use granavg_model::math::{Arith, Dim, Dim2, Dim3};
@@ -54,6 +54,8 @@ pub struct Simulation {
     kinds: Vec<u32>,
     k_n: Real,
     k_t: Real,
+    /// The initial state has not been handed out by `next_snapshot` yet.
+    initial_pending: bool,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -429,6 +431,7 @@ impl Simulation {
             kinds,
             k_n,
             k_t,
+            initial_pending: true,
         })
     }
 
@@ -494,23 +497,25 @@ impl Simulation {
     }
 
     /// Runs to step `end`, calling `each` with a snapshot at every output time of the
-    /// scene (`output.start + k · output.every`) and at `end`. `each` returns false to stop.
+    /// scene (`output.start + k · output.every`, the initial state included when that is
+    /// an output time) and at `end`: the snapshots the files of `granavg simulate` hold.
+    /// `each` returns false to stop.
     pub fn run<F>(&mut self, end: u64, snap: &mut Snapshot, mut each: F)
     where
         F: FnMut(&Simulation, &Snapshot) -> bool,
     {
-        while self.step() < end {
-            let next = self.next_output(end);
-            self.advance(next - self.step());
-            self.snapshot(snap);
+        while self.next_snapshot(end, snap) {
             if !each(self, snap) {
                 return;
             }
         }
     }
 
-    /// A lending iterator over the output times: advances to the next output step (or
-    /// `end`), fills `snap` and returns true; false once `end` has been reached.
+    /// A lending iterator over the output times: fills `snap` with the next snapshot and
+    /// returns true, false once `end` has been reached. The first call on a new
+    /// simulation yields the initial state (t = 0) when that is an output time, as the
+    /// files have it (`dump.0`); every later call advances to the next output step (or
+    /// `end`) first.
     ///
     /// ```no_run
     /// # let scene = granavg_sim::builtin::scene("couette-quick").unwrap();
@@ -522,6 +527,10 @@ impl Simulation {
     /// }
     /// ```
     pub fn next_snapshot(&mut self, end: u64, snap: &mut Snapshot) -> bool {
+        if std::mem::take(&mut self.initial_pending) && self.step() == 0 && self.is_output_step(0) {
+            self.snapshot(snap);
+            return true;
+        }
         if self.step() >= end {
             return false;
         }
@@ -592,6 +601,7 @@ impl Simulation {
             )));
         }
         sim.engine.load(&mut r).map_err(err)?;
+        sim.initial_pending = false;
         Ok(sim)
     }
 }
@@ -765,7 +775,7 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
         self.phase_seconds
     }
     fn pair_count(&self) -> usize {
-        self.pi.len()
+        Stepper::pair_count(self)
     }
 
     fn fill(&self, s: &mut Snapshot, kinds: &[u32]) {
@@ -788,7 +798,9 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
         if periodic {
             p.image.start();
         }
-        for i in 0..self.n() {
+        // Rows in id order, whatever order the stepper keeps the particles in.
+        for (k, &pos) in self.pos_of_id.iter().enumerate() {
+            let i = pos as usize;
             p.id.push(self.id[i]);
             // The model keeps unwrapped positions where there are image flags.
             let unwrap = if periodic {
@@ -797,7 +809,7 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
                 Vector::zeros()
             };
             p.position.push(D::to_model(&self.x[i]) + unwrap);
-            p.kind.push(kinds[i]);
+            p.kind.push(kinds[k]);
             p.radius.push(self.radius[i]);
             p.mass.push(self.mass[i]);
             p.velocity.push(D::to_model(&self.v[i]));
@@ -810,24 +822,57 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
             }
         }
         s.has_contacts = true;
-        let c = &mut s.contacts;
-        start_contact_columns(c);
-        for k in 0..self.pi.len() {
-            let (i, j) = (self.pi[k] as usize, self.pj[k] as usize);
-            let xi = D::to_model(&self.x[i]);
-            let mut del = D::to_model(&self.x[i]) - D::to_model(&self.x[j]);
+        // Touching pairs, id1 < id2, sorted by (id1, id2).
+        let mut rows: Vec<(u64, u64, u32, u32)> = Vec::new();
+        for (b, k) in self.pair_slots() {
+            let blk = &self.blocks[b];
+            let pr = blk.pairs[k];
+            let (i, j) = (pr.i as usize, pr.j as usize);
+            let mut del = self.x[i] - self.x[j];
             if periodic {
-                del += D::to_model(&self.shift[k]);
+                del += blk.shift[k];
             }
-            let (ri, rj) = (self.radius[i], self.radius[j]);
-            let r = del.norm();
-            if r >= ri + rj {
+            if del.norm_sq() >= pr.radsum * pr.radsum {
                 continue;
             }
+            let (a, c) = (self.id[i], self.id[j]);
+            rows.push((a.min(c), a.max(c), b as u32, k as u32));
+        }
+        rows.sort_unstable();
+        let c = &mut s.contacts;
+        start_contact_columns(c);
+        for &(_, _, b, k) in &rows {
+            let blk = &self.blocks[b as usize];
+            let k = k as usize;
+            let pr = blk.pairs[k];
+            let o = &blk.pout[k];
+            let mut shift = if periodic {
+                D::to_model(&blk.shift[k])
+            } else {
+                Vector::zeros()
+            };
+            let mut force = D::to_model(&o.force);
+            let mut torque = D::ang_to_model(&o.torque_i);
+            let mut hist = if L::HISTORY {
+                D::to_model(&blk.hist[k])
+            } else {
+                Vector::zeros()
+            };
+            let (mut i, mut j) = (pr.i as usize, pr.j as usize);
+            if self.id[i] > self.id[j] {
+                // Seen from the other particle: every vector of the pair turns round.
+                std::mem::swap(&mut i, &mut j);
+                shift = -shift;
+                force = -force;
+                torque = D::ang_to_model(&o.torque_j);
+                hist = -hist;
+            }
+            let xi = D::to_model(&self.x[i]);
+            let del = xi - D::to_model(&self.x[j]) + shift;
+            let (ri, rj) = (self.radius[i], self.radius[j]);
+            let r = del.norm();
             // The image of j that touches i.
             let xj = xi - del;
-            let o = &self.pout[k];
-            let force = D::to_model(&o.force);
             // LIGGGHTS projects the force on (x_j − x_i)/|x_j − x_i|.
             let normal = -del / r;
             let fnv = normal * force.dot(&normal);
@@ -839,17 +884,12 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
             c.pos2.push(D::to_model(&self.x[j]));
             c.vel1.push(D::to_model(&self.v[i]));
             c.vel2.push(D::to_model(&self.v[j]));
-            c.periodic
-                .push(periodic && D::to_model(&self.shift[k]) != Vector::zeros());
+            c.periodic.push(periodic && shift != Vector::zeros());
             c.force.push(force);
             c.force_normal.push(fnv);
             c.force_tangential.push(force - fnv);
-            c.torque.push(D::ang_to_model(&o.torque_i));
-            c.history.push(if L::HISTORY {
-                D::to_model(&self.hist[k])
-            } else {
-                Vector::zeros()
-            });
+            c.torque.push(torque);
+            c.history.push(hist);
             let rsq = r * r;
             c.area.push(
                 -PI / 4.0 * ((r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj)) / rsq,
@@ -861,7 +901,8 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
         start_contact_columns(w);
         let nw = self.walls.len();
         let t = self.time();
-        for i in 0..self.n() {
+        for &pos in &self.pos_of_id {
+            let i = pos as usize;
             if self.body[i] != FREE {
                 continue;
             }
@@ -901,14 +942,22 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
         }
     }
 
+    // Layout (restart v1): step, n, rebuilds; x, v, f, x_ref, ω, τ, image flags, all in the
+    // stepper's particle order; the pair list (i, j in that order), its image shifts,
+    // springs and forces; wall forces and springs. Then what v1 files written before the
+    // particles were sorted lack: the ids in the stepper's order and the step of the last
+    // list build. A file without them is in id order, and its list is rebuilt on loading.
     fn save(&self, w: &mut ByteWriter) {
         w.u64(self.step);
         w.u64(self.n() as u64);
         w.u64(self.rebuilds);
-        for v in [&self.x, &self.v, &self.f, &self.x_ref_view()] {
+        for v in [&self.x, &self.v, &self.f] {
             for x in v.iter() {
                 w.vec(&D::to_model(x));
             }
+        }
+        for x in self.x_ref() {
+            w.vec(&D::to_model(x));
         }
         for v in [&self.w, &self.tq] {
             for x in v.iter() {
@@ -920,18 +969,27 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
                 w.u64(k as i64 as u64);
             }
         }
-        w.u64(self.pi.len() as u64);
-        for k in 0..self.pi.len() {
-            w.u64(self.pi[k] as u64);
-            w.u64(self.pj[k] as u64);
+        w.u64(self.pair_count() as u64);
+        for (b, k) in self.pair_slots() {
+            let p = &self.blocks[b].pairs[k];
+            w.u64(p.i as u64);
+            w.u64(p.j as u64);
         }
-        for x in &self.shift {
-            w.vec(&D::to_model(x));
+        for (b, k) in self.pair_slots() {
+            if let Some(x) = self.blocks[b].shift.get(k) {
+                w.vec(&D::to_model(x));
+            }
         }
-        for x in &self.hist {
-            w.vec(&D::to_model(x));
+        if L::HISTORY {
+            for (b, k) in self.pair_slots() {
+                w.vec(&D::to_model(&self.blocks[b].hist[k]));
+            }
         }
-        for o in self.pout.iter().chain(self.wall_out.iter()) {
+        let outs = self
+            .pair_slots()
+            .map(|(b, k)| &self.blocks[b].pout[k])
+            .chain(self.wall_out.iter());
+        for o in outs {
             w.vec(&D::to_model(&o.force));
             w.vec(&D::ang_to_model(&o.torque_i));
             w.vec(&D::ang_to_model(&o.torque_j));
@@ -939,6 +997,10 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
         for x in &self.wall_hist {
             w.vec(&D::to_model(x));
         }
+        for &id in &self.id {
+            w.u64(id);
+        }
+        w.u64(self.ref_step());
     }
 
     fn load(&mut self, r: &mut ByteReader) -> Result<(), String> {
@@ -971,52 +1033,63 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
             }
         }
         let np = r.u64()? as usize;
-        self.pi.clear();
-        self.pj.clear();
+        let mut pairs = Vec::with_capacity(np.min(1 << 24));
         for _ in 0..np {
-            self.pi.push(r.u64()? as u32);
-            self.pj.push(r.u64()? as u32);
+            let (i, j) = (r.u64()?, r.u64()?);
+            if i as usize >= n || j as usize >= n || i >= j {
+                return Err("pair list names a particle beyond the scene".into());
+            }
+            pairs.push((i as u32, j as u32));
         }
-        if self
-            .pi
-            .iter()
-            .chain(self.pj.iter())
-            .any(|&i| i as usize >= n)
-        {
-            return Err("pair list names a particle beyond the scene".into());
+        if pairs.windows(2).any(|p| p[0] >= p[1]) {
+            return Err("pair list is not sorted".into());
         }
-        if self.periodic.iter().any(|&p| p) {
-            self.shift = (0..np)
+        let read_vecs = |r: &mut ByteReader| -> Result<Vec<D::Vect>, String> {
+            (0..np)
                 .map(|_| r.vec().map(|v| D::from_model(&v)))
-                .collect::<Result<_, _>>()?;
-        }
-        if L::HISTORY {
-            self.hist = (0..np)
-                .map(|_| r.vec().map(|v| D::from_model(&v)))
-                .collect::<Result<_, _>>()?;
-        }
-        self.pout = Vec::with_capacity(np);
-        let read_out = |r: &mut ByteReader| -> Result<crate::stepper::PairOut<D>, String> {
-            Ok(crate::stepper::PairOut {
+                .collect()
+        };
+        let shift = if self.periodic.iter().any(|&p| p) {
+            read_vecs(r)?
+        } else {
+            Vec::new()
+        };
+        let hist = if L::HISTORY {
+            read_vecs(r)?
+        } else {
+            Vec::new()
+        };
+        let read_out = |r: &mut ByteReader| -> Result<PairOut<D>, String> {
+            Ok(PairOut {
                 force: D::from_model(&r.vec()?),
                 torque_i: D::ang_from_model(&r.vec()?),
                 torque_j: D::ang_from_model(&r.vec()?),
             })
         };
-        for _ in 0..np {
-            let o = read_out(r)?;
-            self.pout.push(o);
-        }
+        let pout = (0..np)
+            .map(|_| read_out(r))
+            .collect::<Result<Vec<_>, _>>()?;
         for k in 0..self.wall_out.len() {
             self.wall_out[k] = read_out(r)?;
         }
         for k in 0..self.wall_hist.len() {
             self.wall_hist[k] = D::from_model(&r.vec()?);
         }
+        let sorted = !r.at_end();
+        let (ids, ref_step) = if sorted {
+            let ids = (0..n).map(|_| r.u64()).collect::<Result<Vec<_>, _>>()?;
+            (ids, r.u64()?)
+        } else {
+            ((1..=n as u64).collect(), self.step)
+        };
         if !r.at_end() {
             return Err("trailing bytes after the state".into());
         }
-        self.after_load();
+        self.order_constants(&ids)?;
+        self.set_pairs(&pairs, &shift, &hist, &pout, ref_step);
+        if !sorted {
+            self.rebuild();
+        }
         Ok(())
     }
 
@@ -1025,7 +1098,8 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
         let mut momentum = Vector::zeros();
         let mut angular = Vector::zeros();
         let kappa = if D::D == 2 { 0.5 } else { 0.4 };
-        for i in 0..self.n() {
+        for &pos in &self.pos_of_id {
+            let i = pos as usize;
             if self.body[i] != FREE {
                 continue;
             }
@@ -1039,17 +1113,19 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
             angular += x.cross(&(v * m)) + w * inertia;
         }
         let mut elastic = 0.0;
-        for k in 0..self.pi.len() {
-            let (i, j) = (self.pi[k] as usize, self.pj[k] as usize);
+        for (b, k) in self.pair_slots() {
+            let blk = &self.blocks[b];
+            let p = blk.pairs[k];
+            let (i, j) = (p.i as usize, p.j as usize);
             let mut del = self.x[i] - self.x[j];
-            if !self.shift.is_empty() {
-                del += self.shift[k];
+            if !blk.shift.is_empty() {
+                del += blk.shift[k];
             }
-            let d = self.radius[i] + self.radius[j] - del.norm_sq().sqrt();
+            let d = p.radsum - del.norm_sq().sqrt();
             if d > 0.0 {
                 elastic += 0.5 * k_n * d * d;
                 if L::HISTORY {
-                    elastic += 0.5 * k_t * self.hist[k].norm_sq();
+                    elastic += 0.5 * k_t * blk.hist[k].norm_sq();
                 }
             }
         }
@@ -1151,12 +1227,6 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             self.image[i][1] as Real * l.y,
             self.image[i][2] as Real * l.z,
         )
-    }
-}
-
-impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
-    fn x_ref_view(&self) -> Vec<D::Vect> {
-        self.x_ref_clone()
     }
 }
 

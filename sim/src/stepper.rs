@@ -2,21 +2,32 @@
 //! contact history, and a velocity-Verlet integrator (LIGGGHTS `fix nve/sphere`), all
 //! monomorphised over one [`ContactLaw`].
 //!
-//! Determinism: pair forces are computed in parallel into one slot per pair, then every
-//! particle sums its own slots in the fixed order of the pair list. No sum depends on
-//! how the work was split, so every thread count gives bit-identical results.
+//! Particles are kept in a spatial order (a Morton curve over the neighbour cells, renewed
+//! every [`SORT_EVERY`] list builds) and cut into fixed blocks of [`BLOCK`] particles, the
+//! parallel work units. The pairs of the list belong to the block of their first particle.
+//! A block sums the forces of its own pairs straight into its particles; a pair whose
+//! second particle lies in a later block leaves that particle's share in a slot, which the
+//! particle adds in the integration pass.
+//!
+//! Determinism: the blocks depend on the particle count only, never on the thread pool,
+//! and every particle sums its contributions in one fixed order (its own block's pairs in
+//! list order, then its slots in list order, then walls, then gravity), so every thread
+//! count gives bit-identical results.
 
 use crate::contact_law::{ContactInput, ContactLaw, ContactOutput};
 use granavg_model::math::{Arith, Dim};
 use granavg_model::{Real, Vector};
 use rayon::prelude::*;
 
-/// Particles per parallel work unit (fixed, so that nothing depends on the pool).
-const PARTICLE_CHUNK: usize = 512;
-/// Pairs per parallel work unit.
-const PAIR_CHUNK: usize = 2048;
+/// Particles per block, the parallel work unit (fixed, so that nothing depends on the pool;
+/// small enough that two threads balance, large enough that most pairs stay in one block).
+pub const BLOCK: usize = 256;
+/// List builds between two spatial sorts of the particles.
+pub const SORT_EVERY: u64 = 8;
 /// Marks a free particle in `body`.
 pub const FREE: u32 = u32::MAX;
+/// Marks a pair whose two particles lie in the same block.
+const INTERNAL: u32 = u32::MAX;
 
 /// The force result of one pair slot.
 #[derive(Debug, Clone, Copy)]
@@ -27,7 +38,7 @@ pub struct PairOut<D: Dim> {
 }
 
 impl<D: Dim> PairOut<D> {
-    fn zero() -> Self {
+    pub fn zero() -> Self {
         PairOut {
             force: Arith::zero(),
             torque_i: Arith::zero(),
@@ -43,6 +54,49 @@ impl<D: Dim> From<ContactOutput<D>> for PairOut<D> {
             force: o.force,
             torque_i: o.torque_i,
             torque_j: o.torque_j,
+        }
+    }
+}
+
+/// One pair of the neighbour list, i < j in the stepper's order, with what the kernel
+/// would otherwise recompute every step.
+#[derive(Debug, Clone, Copy)]
+pub struct PairRec {
+    pub i: u32,
+    pub j: u32,
+    /// Index of j's slot in the block's `xout`, or `INTERNAL`.
+    slot: u32,
+    /// r_i + r_j.
+    pub radsum: Real,
+    /// 1/(1/m_i + 1/m_j), the glued partner counting as infinitely heavy.
+    pub meff: Real,
+}
+
+/// The pairs of one block of particles and their per-pair state.
+pub struct PairBlock<D: Dim> {
+    /// Sorted by (i, j).
+    pub pairs: Vec<PairRec>,
+    /// Periodic image correction of x_i − x_j, only kept for periodic domains.
+    pub shift: Vec<D::Vect>,
+    /// Tangential springs, only kept when the law has history.
+    pub hist: Vec<D::Vect>,
+    /// The forces of the last step of each `advance` (what snapshots report).
+    pub pout: Vec<PairOut<D>>,
+    /// Force on i and torque on j of the pairs whose j lies in a later block.
+    xout: Vec<(D::Vect, D::AngVect)>,
+    /// (particle, wall) that may touch before the next build, sorted.
+    walls: Vec<(u32, u32)>,
+}
+
+impl<D: Dim> PairBlock<D> {
+    fn new() -> Self {
+        PairBlock {
+            pairs: Vec::new(),
+            shift: Vec::new(),
+            hist: Vec::new(),
+            pout: Vec::new(),
+            xout: Vec::new(),
+            walls: Vec::new(),
         }
     }
 }
@@ -140,6 +194,8 @@ pub struct Stepper<D: Dim, L: ContactLaw<D>> {
     pub image: Vec<[i32; 3]>,
     /// Glued particles' positions at t = 0.
     x0: Vec<Vector>,
+    /// Where the particle with id k + 1 sits in the stepper's order.
+    pub pos_of_id: Vec<u32>,
     pub bodies: Vec<BodyMotion>,
     pub rings: Vec<RingMotion>,
     pub walls: Vec<WallGeom>,
@@ -148,22 +204,21 @@ pub struct Stepper<D: Dim, L: ContactLaw<D>> {
     pub lo: Vector,
     pub hi: Vector,
     skin: Real,
+    /// Positions at the last list build, and its step.
     x_ref: Vec<D::Vect>,
-    // Neighbour list: pairs (i, j), i < j, sorted; one slot each.
-    pub pi: Vec<u32>,
-    pub pj: Vec<u32>,
-    /// Periodic image correction of x_i − x_j, only kept for periodic domains.
-    pub shift: Vec<D::Vect>,
-    /// Tangential springs, only kept when the law has history.
-    pub hist: Vec<D::Vect>,
-    pub pout: Vec<PairOut<D>>,
-    adj_start: Vec<u32>,
-    adj: Vec<u32>,
+    ref_step: u64,
+    /// One per block of particles (none without contacts).
+    pub blocks: Vec<PairBlock<D>>,
+    /// Per particle, its slots in earlier blocks' pairs: (block, slot), in list order.
+    xadj_start: Vec<u32>,
+    xadj: Vec<(u32, u32)>,
     /// Per particle and wall (index i · walls + k).
     pub wall_hist: Vec<D::Vect>,
     pub wall_out: Vec<PairOut<D>>,
     pub rebuilds: u64,
     cells: CellGrid,
+    /// The previous list, (i, j, ξ) sorted, while a new one is built.
+    old: Vec<(u32, u32, D::Vect)>,
     /// Wall-clock seconds spent per phase: integrate, rebuild, pairs, gather.
     pub phase_seconds: [f64; 4],
 }
@@ -173,6 +228,57 @@ struct CellGrid {
     start: Vec<u32>,
     items: Vec<u32>,
     cell_of: Vec<u32>,
+    dims: [usize; 3],
+}
+
+/// The neighbour cells' geometry of one list build.
+#[derive(Clone, Copy)]
+struct Grid {
+    lo: Vector,
+    size: Vector,
+    dims: [usize; 3],
+}
+
+impl Grid {
+    fn cell(&self, p: &Vector, d: usize) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for k in 0..d {
+            let q = ((p[k] - self.lo[k]) / self.size[k]).floor().max(0.0) as usize;
+            c[k] = q.min(self.dims[k] - 1);
+        }
+        c
+    }
+}
+
+/// Interleaves the bits of a cell's coordinates (Z-order), so that particles close in
+/// space are close in memory.
+fn morton(c: [usize; 3]) -> u64 {
+    let mut key = 0u64;
+    for bit in 0..21 {
+        for (k, &ck) in c.iter().enumerate() {
+            key |= (((ck >> bit) & 1) as u64) << (3 * bit + k);
+        }
+    }
+    key
+}
+
+/// `v` in the order `perm` (new k holds old perm[k]).
+fn permute<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
+    if v.len() == perm.len() {
+        *v = perm.iter().map(|&p| v[p as usize]).collect();
+    }
+}
+
+/// Rows of `width` values of `v` in the order `perm`.
+fn permute_rows<T: Copy>(v: &mut Vec<T>, perm: &[u32], width: usize) {
+    if width == 0 || v.len() != perm.len() * width {
+        return;
+    }
+    let mut out = Vec::with_capacity(v.len());
+    for &p in perm {
+        out.extend_from_slice(&v[p as usize * width..(p as usize + 1) * width]);
+    }
+    *v = out;
 }
 
 impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
@@ -193,6 +299,7 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         }
         let x0 = init.x.iter().map(D::to_model).collect();
         let nw = init.walls.len();
+        let pos_of_id = (0..n as u32).collect();
         let mut s = Stepper {
             law,
             dt: init.dt,
@@ -200,6 +307,7 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             f: vec![Arith::zero(); n],
             tq: vec![Arith::zero(); n],
             x_ref: init.x.clone(),
+            ref_step: 0,
             id: init.id,
             species: init.species,
             body: init.body,
@@ -213,6 +321,7 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             dtirot,
             image: vec![[0; 3]; n],
             x0,
+            pos_of_id,
             bodies: init.bodies,
             rings: init.rings,
             walls: init.walls,
@@ -221,13 +330,9 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             lo: init.lo,
             hi: init.hi,
             skin: init.skin,
-            pi: Vec::new(),
-            pj: Vec::new(),
-            shift: Vec::new(),
-            hist: Vec::new(),
-            pout: Vec::new(),
-            adj_start: Vec::new(),
-            adj: Vec::new(),
+            blocks: Vec::new(),
+            xadj_start: vec![0; n + 1],
+            xadj: Vec::new(),
             wall_hist: if L::HISTORY {
                 vec![Arith::zero(); n * nw]
             } else {
@@ -236,6 +341,7 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             wall_out: vec![PairOut::zero(); n * nw],
             rebuilds: 0,
             cells: CellGrid::default(),
+            old: Vec::new(),
             phase_seconds: [0.0; 4],
         };
         s.place_glued(0.0);
@@ -256,6 +362,19 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         self.periodic.iter().any(|&p| p)
     }
 
+    /// Pairs in the neighbour list.
+    pub fn pair_count(&self) -> usize {
+        self.blocks.iter().map(|b| b.pairs.len()).sum()
+    }
+
+    /// Every pair of the list in list order: (block, index in the block).
+    pub fn pair_slots(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.blocks
+            .iter()
+            .enumerate()
+            .flat_map(|(b, blk)| (0..blk.pairs.len()).map(move |k| (b, k)))
+    }
+
     /// Advances `n` steps.
     ///
     /// One step is LIGGGHTS' order: half kick and drift (`initial_integrate`), glued
@@ -273,24 +392,45 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         for k in 0..n {
             let clock = std::time::Instant::now();
             self.step += 1;
-            if L::CONTACTS && max_disp > 0.25 * self.skin * self.skin {
+            // The pair forces of the last step are kept for snapshots.
+            let record = k + 1 == n;
+            if L::CONTACTS
+                && (max_disp > 0.25 * self.skin * self.skin || self.wall_travel() > 0.5 * self.skin)
+            {
                 self.rebuild();
             }
             let t_reb = clock.elapsed().as_secs_f64();
-            if L::CONTACTS {
-                if self.any_periodic() {
-                    self.pair_pass::<true>();
-                } else {
-                    self.pair_pass::<false>();
-                }
+            if self.any_periodic() {
+                self.pair_pass::<true>(record);
+            } else {
+                self.pair_pass::<false>(record);
             }
             let t_pair = clock.elapsed().as_secs_f64();
-            max_disp = self.gather_pass(k + 1 < n);
+            max_disp = self.gather_pass(k + 1 < n, record);
             let t_end = clock.elapsed().as_secs_f64();
             self.phase_seconds[1] += t_reb;
             self.phase_seconds[2] += t_pair - t_reb;
             self.phase_seconds[3] += t_end - t_pair;
         }
+    }
+
+    /// How far the walls' surfaces have moved since the last list build.
+    fn wall_travel(&self) -> Real {
+        let (t, t_ref) = (self.time(), self.ref_step as Real * self.dt);
+        let mut worst: Real = 0.0;
+        for w in &self.walls {
+            let d = match *w {
+                WallGeom::Cylinder { ring: Some(k), .. } => {
+                    (self.rings[k].at(t).0 - self.rings[k].at(t_ref).0).abs()
+                }
+                WallGeom::Cylinder { ring: None, .. } => 0.0,
+                WallGeom::Plane {
+                    normal, velocity, ..
+                } => velocity.dot(&normal).abs() * (t - t_ref),
+            };
+            worst = worst.max(d);
+        }
+        worst
     }
 
     /// Half kick and drift of the free particles, glued ones moved to the next step's
@@ -299,13 +439,13 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         let dt = self.dt;
         let rot = L::ROTATION;
         (
-            self.x.par_chunks_mut(PARTICLE_CHUNK),
-            self.v.par_chunks_mut(PARTICLE_CHUNK),
-            self.w.par_chunks_mut(PARTICLE_CHUNK),
-            self.f.par_chunks(PARTICLE_CHUNK),
-            self.tq.par_chunks(PARTICLE_CHUNK),
-            self.dtfm.par_chunks(PARTICLE_CHUNK),
-            self.dtirot.par_chunks(PARTICLE_CHUNK),
+            self.x.par_chunks_mut(BLOCK),
+            self.v.par_chunks_mut(BLOCK),
+            self.w.par_chunks_mut(BLOCK),
+            self.f.par_chunks(BLOCK),
+            self.tq.par_chunks(BLOCK),
+            self.dtfm.par_chunks(BLOCK),
+            self.dtirot.par_chunks(BLOCK),
         )
             .into_par_iter()
             .for_each(|(x, v, w, f, tq, dtfm, dtirot)| {
@@ -322,8 +462,8 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             });
         self.place_glued((self.step + 1) as Real * self.dt);
         self.x
-            .par_chunks(PARTICLE_CHUNK)
-            .zip(self.x_ref.par_chunks(PARTICLE_CHUNK))
+            .par_chunks(BLOCK)
+            .zip(self.x_ref.par_chunks(BLOCK))
             .map(|(x, r)| {
                 x.iter()
                     .zip(r)
@@ -350,10 +490,115 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         }
     }
 
-    /// Wraps periodic positions, rebuilds the pair list from a cell grid and carries
-    /// every contact's history over to its new slot.
+    /// The cell grid of a list build: over the bounding box of the particles (the
+    /// periodic box along periodic axes), cells at least `cut` wide.
+    fn grid(&self, cut: Real) -> Grid {
+        let mut lo = Vector::repeat(f64::INFINITY);
+        let mut hi = Vector::repeat(f64::NEG_INFINITY);
+        for p in &self.x {
+            let p = D::to_model(p);
+            lo = lo.inf(&p);
+            hi = hi.sup(&p);
+        }
+        let mut dims = [1usize; 3];
+        let mut size = Vector::repeat(cut);
+        for k in 0..D::D {
+            if self.periodic[k] {
+                lo[k] = self.lo[k];
+                hi[k] = self.hi[k];
+                let len = hi[k] - lo[k];
+                dims[k] = ((len / cut).floor() as usize).max(1);
+                size[k] = len / dims[k] as Real;
+            } else {
+                dims[k] = (((hi[k] - lo[k]) / cut).floor() as usize + 1).max(1);
+            }
+        }
+        Grid { lo, size, dims }
+    }
+
+    /// Reorders the particles along a Morton curve of their cells; returns the new index
+    /// of every old one. The pair list is left in the old indices.
+    fn spatial_sort(&mut self, grid: &Grid) -> Vec<u32> {
+        let n = self.n();
+        let mut keys: Vec<(u64, u32)> = (0..n)
+            .map(|i| (morton(grid.cell(&D::to_model(&self.x[i]), D::D)), i as u32))
+            .collect();
+        keys.sort_unstable();
+        let perm: Vec<u32> = keys.iter().map(|k| k.1).collect();
+        let mut new_index = vec![0u32; n];
+        for (k, &o) in perm.iter().enumerate() {
+            new_index[o as usize] = k as u32;
+        }
+        let nw = self.walls.len();
+        permute(&mut self.id, &perm);
+        permute(&mut self.species, &perm);
+        permute(&mut self.body, &perm);
+        permute(&mut self.x, &perm);
+        permute(&mut self.v, &perm);
+        permute(&mut self.f, &perm);
+        permute(&mut self.w, &perm);
+        permute(&mut self.tq, &perm);
+        permute(&mut self.radius, &perm);
+        permute(&mut self.mass, &perm);
+        permute(&mut self.inv_mass, &perm);
+        permute(&mut self.dtfm, &perm);
+        permute(&mut self.dtirot, &perm);
+        permute(&mut self.image, &perm);
+        permute(&mut self.x0, &perm);
+        permute(&mut self.x_ref, &perm);
+        permute_rows(&mut self.wall_hist, &perm, nw);
+        permute_rows(&mut self.wall_out, &perm, nw);
+        for (k, &id) in self.id.iter().enumerate() {
+            self.pos_of_id[(id - 1) as usize] = k as u32;
+        }
+        new_index
+    }
+
+    /// Puts the per-particle constants (id, species, body, radius, mass and what derives
+    /// from them, glued reference positions) into the order of `ids`; the caller sets
+    /// the state that changes with time.
+    pub(crate) fn order_constants(&mut self, ids: &[u64]) -> Result<(), String> {
+        let n = self.n();
+        let mut seen = vec![false; n];
+        let mut perm = Vec::with_capacity(n);
+        for &id in ids {
+            if id == 0 || id as usize > n || seen[(id - 1) as usize] {
+                return Err(format!(
+                    "particle order names id {id} twice or out of range"
+                ));
+            }
+            seen[(id - 1) as usize] = true;
+            perm.push(self.pos_of_id[(id - 1) as usize]);
+        }
+        if perm.len() != n {
+            return Err("particle order is incomplete".into());
+        }
+        permute(&mut self.id, &perm);
+        permute(&mut self.species, &perm);
+        permute(&mut self.body, &perm);
+        permute(&mut self.radius, &perm);
+        permute(&mut self.mass, &perm);
+        permute(&mut self.inv_mass, &perm);
+        permute(&mut self.dtfm, &perm);
+        permute(&mut self.dtirot, &perm);
+        permute(&mut self.x0, &perm);
+        for (k, &id) in self.id.iter().enumerate() {
+            self.pos_of_id[(id - 1) as usize] = k as u32;
+        }
+        Ok(())
+    }
+
+    /// The step of the last list build (kept in restarts).
+    pub(crate) fn ref_step(&self) -> u64 {
+        self.ref_step
+    }
+
+    /// Wraps periodic positions, sorts the particles every [`SORT_EVERY`] builds, rebuilds
+    /// the pair list from a cell grid, carries every contact's history over to its new
+    /// slot and lists the particles near each wall.
     pub fn rebuild(&mut self) {
         self.rebuilds += 1;
+        self.ref_step = self.step;
         let n = self.n();
         if self.any_periodic() {
             let l = self.hi - self.lo;
@@ -371,48 +616,48 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
                 self.x[i] = D::from_model(&xm);
             }
         }
-        self.x_ref.clone_from(&self.x);
-        if !L::CONTACTS {
+        if !L::CONTACTS || n == 0 {
+            self.x_ref.clone_from(&self.x);
             return;
         }
         let rmax = self.radius.iter().cloned().fold(0.0, f64::max);
         let cut = 2.0 * rmax + self.skin;
-        // Cell grid over the bounding box (the periodic box where periodic).
-        let xm: Vec<Vector> = self.x.iter().map(D::to_model).collect();
-        let mut lo = Vector::repeat(f64::INFINITY);
-        let mut hi = Vector::repeat(f64::NEG_INFINITY);
-        for p in &xm {
-            lo = lo.inf(p);
-            hi = hi.sup(p);
-        }
-        let mut dims = [1usize; 3];
-        let mut size = Vector::repeat(cut);
-        for k in 0..D::D {
-            if self.periodic[k] {
-                lo[k] = self.lo[k];
-                hi[k] = self.hi[k];
-                let len = hi[k] - lo[k];
-                dims[k] = ((len / cut).floor() as usize).max(1);
-                size[k] = len / dims[k] as Real;
-            } else {
-                dims[k] = (((hi[k] - lo[k]) / cut).floor() as usize + 1).max(1);
+        let grid = self.grid(cut);
+        let new_index = ((self.rebuilds - 1) % SORT_EVERY == 0).then(|| self.spatial_sort(&grid));
+        self.x_ref.clone_from(&self.x);
+        // The old list, in the new order where the particles were sorted.
+        let mut old = std::mem::take(&mut self.old);
+        old.clear();
+        if L::HISTORY {
+            for blk in &self.blocks {
+                for (p, h) in blk.pairs.iter().zip(&blk.hist) {
+                    let (mut a, mut b, mut h) = (p.i, p.j, *h);
+                    if let Some(ni) = &new_index {
+                        a = ni[a as usize];
+                        b = ni[b as usize];
+                        if a > b {
+                            // ξ belongs to the first particle of a pair: −ξ to the other.
+                            std::mem::swap(&mut a, &mut b);
+                            h = -h;
+                        }
+                    }
+                    old.push((a, b, h));
+                }
+            }
+            if new_index.is_some() {
+                old.sort_unstable_by_key(|e| (e.0, e.1));
             }
         }
+        // Cells.
+        let dims = grid.dims;
         let ncell = dims[0] * dims[1] * dims[2];
-        let cell_index = |p: &Vector| -> [usize; 3] {
-            let mut c = [0usize; 3];
-            for k in 0..D::D {
-                let q = ((p[k] - lo[k]) / size[k]).floor().max(0.0) as usize;
-                c[k] = q.min(dims[k] - 1);
-            }
-            c
-        };
         let g = &mut self.cells;
+        g.dims = dims;
         g.start.clear();
         g.start.resize(ncell + 1, 0);
         g.cell_of.clear();
-        for p in &xm {
-            let c = cell_index(p);
+        for p in &self.x {
+            let c = grid.cell(&D::to_model(p), D::D);
             let id = (c[2] * dims[1] + c[1]) * dims[0] + c[0];
             g.cell_of.push(id as u32);
             g.start[id + 1] += 1;
@@ -427,209 +672,360 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             g.items[fill[c as usize] as usize] = i as u32;
             fill[c as usize] += 1;
         }
+        // Pairs and wall entries, block by block.
+        let nblocks = n.div_ceil(BLOCK);
+        self.blocks.truncate(nblocks);
+        self.blocks.resize_with(nblocks, PairBlock::new);
         let periodic = self.periodic;
+        let any_periodic = self.any_periodic();
         let box_len = self.hi - self.lo;
-        let min_image = |d: &mut Vector| {
-            for k in 0..3 {
-                if periodic[k] {
-                    d[k] -= (d[k] / box_len[k]).round() * box_len[k];
+        let (x, body, radius, inv_mass) = (&self.x, &self.body, &self.radius, &self.inv_mass);
+        let (cells, skin, walls, rings) = (&self.cells, self.skin, &self.walls, &self.rings);
+        let t = self.time();
+        let prev_list = &old;
+        self.blocks.par_iter_mut().enumerate().for_each(|(b, blk)| {
+            let min_image = |d: &mut Vector| {
+                for k in 0..3 {
+                    if periodic[k] {
+                        d[k] -= (d[k] / box_len[k]).round() * box_len[k];
+                    }
                 }
-            }
-        };
-        let mut new_pi = Vec::with_capacity(self.pi.len() + 16);
-        let mut new_pj = Vec::with_capacity(self.pi.len() + 16);
-        let mut new_shift = Vec::new();
-        let mut row: Vec<(u32, Vector)> = Vec::new();
-        let span = |k: usize, c: usize| -> Vec<usize> {
-            if k >= D::D {
-                return vec![0];
-            }
-            let d = dims[k];
-            let mut v = Vec::with_capacity(3);
-            for o in [-1i64, 0, 1] {
-                let q = c as i64 + o;
-                if periodic[k] {
-                    v.push(q.rem_euclid(d as i64) as usize);
-                } else if q >= 0 && (q as usize) < d {
-                    v.push(q as usize);
+            };
+            let span = |k: usize, c: usize| -> ([usize; 3], usize) {
+                let mut v = [0usize; 3];
+                if k >= D::D {
+                    return (v, 1);
                 }
-            }
-            v.sort_unstable();
-            v.dedup();
-            v
-        };
-        for i in 0..n {
-            let c = cell_index(&xm[i]);
-            row.clear();
-            for cz in span(2, c[2]) {
-                for cy in span(1, c[1]) {
-                    for cx in span(0, c[0]) {
-                        let id = (cz * dims[1] + cy) * dims[0] + cx;
-                        let g = &self.cells;
-                        for &j in &g.items[g.start[id] as usize..g.start[id + 1] as usize] {
-                            if (j as usize) <= i {
-                                continue;
-                            }
-                            let j = j as usize;
-                            if self.body[i] != FREE && self.body[j] != FREE {
-                                continue;
-                            }
-                            let raw = xm[i] - xm[j];
-                            let mut d = raw;
-                            min_image(&mut d);
-                            let reach = self.radius[i] + self.radius[j] + self.skin;
-                            if d.norm_squared() < reach * reach {
-                                row.push((j as u32, d - raw));
+                let d = dims[k];
+                let mut len = 0;
+                for o in [-1i64, 0, 1] {
+                    let q = c as i64 + o;
+                    let q = if periodic[k] {
+                        q.rem_euclid(d as i64)
+                    } else if q >= 0 && (q as usize) < d {
+                        q
+                    } else {
+                        continue;
+                    } as usize;
+                    if !v[..len].contains(&q) {
+                        v[len] = q;
+                        len += 1;
+                    }
+                }
+                (v, len)
+            };
+            blk.pairs.clear();
+            blk.shift.clear();
+            blk.walls.clear();
+            let (i_lo, i_hi) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            let mut row: Vec<(u32, Vector)> = Vec::new();
+            for i in i_lo..i_hi {
+                let xi = D::to_model(&x[i]);
+                let c = cells.cell_of[i] as usize;
+                let cc = [
+                    c % dims[0],
+                    (c / dims[0]) % dims[1],
+                    c / (dims[0] * dims[1]),
+                ];
+                row.clear();
+                let (sz, nz) = span(2, cc[2]);
+                let (sy, ny) = span(1, cc[1]);
+                let (sx, nx) = span(0, cc[0]);
+                for &cz in &sz[..nz] {
+                    for &cy in &sy[..ny] {
+                        for &cx in &sx[..nx] {
+                            let id = (cz * dims[1] + cy) * dims[0] + cx;
+                            let items = &cells.items
+                                [cells.start[id] as usize..cells.start[id + 1] as usize];
+                            for &j in items {
+                                let j = j as usize;
+                                if j <= i || (body[i] != FREE && body[j] != FREE) {
+                                    continue;
+                                }
+                                let raw = xi - D::to_model(&x[j]);
+                                let mut d = raw;
+                                if any_periodic {
+                                    min_image(&mut d);
+                                }
+                                let reach = radius[i] + radius[j] + skin;
+                                if d.norm_squared() < reach * reach {
+                                    row.push((j as u32, d - raw));
+                                }
                             }
                         }
                     }
                 }
+                row.sort_unstable_by_key(|e| e.0);
+                for &(j, s) in &row {
+                    let ju = j as usize;
+                    blk.pairs.push(PairRec {
+                        i: i as u32,
+                        j,
+                        slot: INTERNAL,
+                        radsum: radius[i] + radius[ju],
+                        meff: 1.0 / (inv_mass[i] + inv_mass[ju]),
+                    });
+                    if any_periodic {
+                        blk.shift.push(D::from_model(&s));
+                    }
+                }
+                if body[i] == FREE {
+                    for (k, wall) in walls.iter().enumerate() {
+                        if wall_gap(wall, rings, t, &xi, radius[i]) < skin {
+                            blk.walls.push((i as u32, k as u32));
+                        }
+                    }
+                }
             }
-            row.sort_unstable_by_key(|e| e.0);
-            row.dedup_by_key(|e| e.0);
-            for (j, s) in &row {
-                new_pi.push(i as u32);
-                new_pj.push(*j);
-                if self.any_periodic() {
-                    new_shift.push(D::from_model(s));
+            // Carry history over: both lists are sorted by (i, j).
+            blk.hist.clear();
+            if L::HISTORY {
+                let first = prev_list.partition_point(|e| (e.0 as usize) < i_lo);
+                let last = prev_list.partition_point(|e| (e.0 as usize) < i_hi);
+                let prev = &prev_list[first..last];
+                let mut a = 0;
+                for p in &blk.pairs {
+                    let key = (p.i, p.j);
+                    while a < prev.len() && (prev[a].0, prev[a].1) < key {
+                        a += 1;
+                    }
+                    blk.hist
+                        .push(if a < prev.len() && (prev[a].0, prev[a].1) == key {
+                            prev[a].2
+                        } else {
+                            Arith::zero()
+                        });
+                }
+            }
+            blk.pout.clear();
+            blk.pout.resize(blk.pairs.len(), PairOut::zero());
+        });
+        self.old = old;
+        self.link_blocks();
+        // A wall entry that is no longer listed cannot touch: its spring is gone.
+        let nw = self.walls.len();
+        if nw > 0 {
+            let mut listed = vec![false; n * nw];
+            for blk in &self.blocks {
+                for &(i, k) in &blk.walls {
+                    listed[i as usize * nw + k as usize] = true;
+                }
+            }
+            for (slot, &l) in listed.iter().enumerate() {
+                if !l {
+                    self.wall_out[slot] = PairOut::zero();
+                    if L::HISTORY {
+                        self.wall_hist[slot] = Arith::zero();
+                    }
                 }
             }
         }
-        // Carry history over: both lists are sorted by (i, j).
-        if L::HISTORY {
-            let mut new_hist = vec![<D::Vect as Arith>::zero(); new_pi.len()];
-            let mut a = 0;
-            for (k, h) in new_hist.iter_mut().enumerate() {
-                let key = (new_pi[k], new_pj[k]);
-                while a < self.pi.len() && (self.pi[a], self.pj[a]) < key {
-                    a += 1;
-                }
-                if a < self.pi.len() && (self.pi[a], self.pj[a]) == key {
-                    *h = self.hist[a];
-                }
-            }
-            self.hist = new_hist;
-        }
-        self.pi = new_pi;
-        self.pj = new_pj;
-        self.shift = new_shift;
-        self.pout = vec![PairOut::zero(); self.pi.len()];
-        self.build_adjacency();
     }
 
-    fn build_adjacency(&mut self) {
+    /// Numbers the slots of the pairs that reach into a later block and lists every
+    /// particle's slots in list order.
+    fn link_blocks(&mut self) {
         let n = self.n();
-        self.adj_start.clear();
-        self.adj_start.resize(n + 1, 0);
-        for k in 0..self.pi.len() {
-            self.adj_start[self.pi[k] as usize + 1] += 1;
-            self.adj_start[self.pj[k] as usize + 1] += 1;
+        self.xadj_start.clear();
+        self.xadj_start.resize(n + 1, 0);
+        for (b, blk) in self.blocks.iter_mut().enumerate() {
+            let mut slots = 0u32;
+            for p in blk.pairs.iter_mut() {
+                if p.j as usize / BLOCK != b {
+                    p.slot = slots;
+                    slots += 1;
+                    self.xadj_start[p.j as usize + 1] += 1;
+                } else {
+                    p.slot = INTERNAL;
+                }
+            }
+            blk.xout.clear();
+            blk.xout
+                .resize(slots as usize, (Arith::zero(), Arith::zero()));
         }
         for i in 0..n {
-            self.adj_start[i + 1] += self.adj_start[i];
+            self.xadj_start[i + 1] += self.xadj_start[i];
         }
-        self.adj.clear();
-        self.adj.resize(self.adj_start[n] as usize, 0);
-        let mut fill = self.adj_start.clone();
-        for k in 0..self.pi.len() {
-            let (i, j) = (self.pi[k] as usize, self.pj[k] as usize);
-            self.adj[fill[i] as usize] = (k as u32) << 1;
-            fill[i] += 1;
-            self.adj[fill[j] as usize] = ((k as u32) << 1) | 1;
-            fill[j] += 1;
+        self.xadj.clear();
+        self.xadj.resize(self.xadj_start[n] as usize, (0, 0));
+        let mut fill = self.xadj_start.clone();
+        for (b, blk) in self.blocks.iter().enumerate() {
+            for p in &blk.pairs {
+                if p.slot != INTERNAL {
+                    let j = p.j as usize;
+                    self.xadj[fill[j] as usize] = (b as u32, p.slot);
+                    fill[j] += 1;
+                }
+            }
         }
+    }
+
+    /// Replaces the pair list (restart): pairs sorted by (i, j) with their image shifts
+    /// (periodic domains), springs (laws with history) and forces; then the wall entries
+    /// as the build at the saved step listed them.
+    pub(crate) fn set_pairs(
+        &mut self,
+        pairs: &[(u32, u32)],
+        shift: &[D::Vect],
+        hist: &[D::Vect],
+        pout: &[PairOut<D>],
+        ref_step: u64,
+    ) {
+        let n = self.n();
+        let nblocks = if L::CONTACTS { n.div_ceil(BLOCK) } else { 0 };
+        self.blocks.truncate(nblocks);
+        self.blocks.resize_with(nblocks, PairBlock::new);
+        for blk in &mut self.blocks {
+            blk.pairs.clear();
+            blk.shift.clear();
+            blk.hist.clear();
+            blk.pout.clear();
+            blk.walls.clear();
+        }
+        for (k, &(i, j)) in pairs.iter().enumerate() {
+            let blk = &mut self.blocks[i as usize / BLOCK];
+            let (iu, ju) = (i as usize, j as usize);
+            blk.pairs.push(PairRec {
+                i,
+                j,
+                slot: INTERNAL,
+                radsum: self.radius[iu] + self.radius[ju],
+                meff: 1.0 / (self.inv_mass[iu] + self.inv_mass[ju]),
+            });
+            if let Some(s) = shift.get(k) {
+                blk.shift.push(*s);
+            }
+            if let Some(h) = hist.get(k) {
+                blk.hist.push(*h);
+            }
+            blk.pout
+                .push(pout.get(k).copied().unwrap_or_else(PairOut::zero));
+        }
+        self.ref_step = ref_step;
+        let t = ref_step as Real * self.dt;
+        for i in 0..n {
+            if self.body[i] != FREE || self.blocks.is_empty() {
+                continue;
+            }
+            let xi = D::to_model(&self.x_ref[i]);
+            for (k, wall) in self.walls.iter().enumerate() {
+                if wall_gap(wall, &self.rings, t, &xi, self.radius[i]) < self.skin {
+                    self.blocks[i / BLOCK].walls.push((i as u32, k as u32));
+                }
+            }
+        }
+        self.link_blocks();
     }
 
     /// Forces and torques on every particle at the start (no integration: the gather's
     /// half kick runs on zero time by saving and restoring the velocities).
     fn compute_forces(&mut self) {
-        if L::CONTACTS {
-            if self.any_periodic() {
-                self.pair_pass::<true>();
-            } else {
-                self.pair_pass::<false>();
-            }
+        if self.any_periodic() {
+            self.pair_pass::<true>(true);
+        } else {
+            self.pair_pass::<false>(true);
         }
         let (v, w) = (self.v.clone(), self.w.clone());
-        self.gather_pass(false);
+        self.gather_pass(false, true);
         self.v = v;
         self.w = w;
     }
 
-    fn pair_pass<const P: bool>(&mut self) {
+    /// Per block: its pairs' forces, summed into its own particles in list order, the
+    /// shares of particles in later blocks left in slots. With `record`, every pair's
+    /// result is kept for snapshots.
+    fn pair_pass<const P: bool>(&mut self, record: bool) {
         let law = self.law;
         let dt = self.dt;
-        let (x, v, w, r, im) = (&self.x, &self.v, &self.w, &self.radius, &self.inv_mass);
-        let (pi, pj, shift) = (&self.pi, &self.pj, &self.shift);
-        let kernel = move |k: usize, xi: &mut D::Vect| -> PairOut<D> {
-            let i = pi[k] as usize;
-            let j = pj[k] as usize;
-            let mut del = x[i] - x[j];
-            if P {
-                del += shift[k];
-            }
-            let rsq = del.norm_sq();
-            let radsum = r[i] + r[j];
-            if rsq >= radsum * radsum {
-                *xi = Arith::zero();
-                return PairOut::zero();
-            }
-            let rr = rsq.sqrt();
-            let en = del * (1.0 / rr);
-            let reff = if L::NEEDS_REFF {
-                r[i] * r[j] / radsum
-            } else {
-                0.0
-            };
-            let c = ContactInput::<D> {
-                en,
-                delta: radsum - rr,
-                vr: v[i] - v[j],
-                wi: if L::ROTATION { w[i] } else { Arith::zero() },
-                wj: if L::ROTATION { w[j] } else { Arith::zero() },
-                ri: r[i],
-                rj: r[j],
-                meff: 1.0 / (im[i] + im[j]),
-                reff,
-            };
-            law.eval(&c, xi, dt).into()
-        };
-        if L::HISTORY {
-            self.pout
-                .par_chunks_mut(PAIR_CHUNK)
-                .zip(self.hist.par_chunks_mut(PAIR_CHUNK))
-                .enumerate()
-                .for_each(|(c, (out, hist))| {
-                    let k0 = c * PAIR_CHUNK;
-                    for (m, (o, h)) in out.iter_mut().zip(hist.iter_mut()).enumerate() {
-                        *o = kernel(k0 + m, h);
+        let (x, v, w, r) = (&self.x, &self.v, &self.w, &self.radius);
+        self.blocks
+            .par_iter_mut()
+            .zip(self.f.par_chunks_mut(BLOCK))
+            .zip(self.tq.par_chunks_mut(BLOCK))
+            .enumerate()
+            .for_each(|(b, ((blk, f), tq))| {
+                let i0 = b * BLOCK;
+                f.fill(Arith::zero());
+                tq.fill(Arith::zero());
+                let PairBlock {
+                    pairs,
+                    shift,
+                    hist,
+                    pout,
+                    xout,
+                    ..
+                } = blk;
+                let mut no_hist = <D::Vect as Arith>::zero();
+                for (k, p) in pairs.iter().enumerate() {
+                    let i = p.i as usize;
+                    let j = p.j as usize;
+                    let mut del = x[i] - x[j];
+                    if P {
+                        del += shift[k];
                     }
-                });
-        } else {
-            self.pout
-                .par_chunks_mut(PAIR_CHUNK)
-                .enumerate()
-                .for_each(|(c, out)| {
-                    let k0 = c * PAIR_CHUNK;
-                    let mut h = <D::Vect as Arith>::zero();
-                    for (m, o) in out.iter_mut().enumerate() {
-                        *o = kernel(k0 + m, &mut h);
+                    let rsq = del.norm_sq();
+                    if rsq >= p.radsum * p.radsum {
+                        if L::HISTORY {
+                            hist[k] = Arith::zero();
+                        }
+                        if p.slot != INTERNAL {
+                            xout[p.slot as usize] = (Arith::zero(), Arith::zero());
+                        }
+                        if record {
+                            pout[k] = PairOut::zero();
+                        }
+                        continue;
                     }
-                });
-        }
+                    let rr = rsq.sqrt();
+                    let en = del * (1.0 / rr);
+                    let reff = if L::NEEDS_REFF {
+                        r[i] * r[j] / p.radsum
+                    } else {
+                        0.0
+                    };
+                    let c = ContactInput::<D> {
+                        en,
+                        delta: p.radsum - rr,
+                        vr: v[i] - v[j],
+                        wi: if L::ROTATION { w[i] } else { Arith::zero() },
+                        wj: if L::ROTATION { w[j] } else { Arith::zero() },
+                        ri: r[i],
+                        rj: r[j],
+                        meff: p.meff,
+                        reff,
+                    };
+                    let xi = if L::HISTORY {
+                        &mut hist[k]
+                    } else {
+                        &mut no_hist
+                    };
+                    let o: PairOut<D> = law.eval(&c, xi, dt).into();
+                    f[i - i0] += o.force;
+                    tq[i - i0] += o.torque_i;
+                    if p.slot == INTERNAL {
+                        f[j - i0] -= o.force;
+                        tq[j - i0] += o.torque_j;
+                    } else {
+                        xout[p.slot as usize] = (o.force, o.torque_j);
+                    }
+                    if record {
+                        pout[k] = o;
+                    }
+                }
+            });
     }
 
-    /// Per particle: sums its pair slots in list order, adds walls and gravity, then the
-    /// final half kick; with `fused`, also the next step's half kick and drift (and glued
-    /// particles moved to the next step's time), returning the largest squared
-    /// displacement since the last list build (0 when not fused).
-    fn gather_pass(&mut self, fused: bool) -> Real {
+    /// Per particle: adds its slots from earlier blocks in list order, then walls and
+    /// gravity, then the final half kick; with `fused`, also the next step's half kick
+    /// and drift (and glued particles moved to the next step's time), returning the
+    /// largest squared displacement since the last list build (0 when not fused).
+    fn gather_pass(&mut self, fused: bool, record: bool) -> Real {
         let law = self.law;
         let dt = self.dt;
         let t = self.time();
         let t_next = (self.step + 1) as Real * self.dt;
         let nw = self.walls.len();
-        let (adj_start, adj, pout) = (&self.adj_start, &self.adj, &self.pout);
+        let (xadj_start, xadj, blocks) = (&self.xadj_start, &self.xadj, &self.blocks);
         let (r, mass, body, dtfm, dtirot) = (
             &self.radius,
             &self.mass,
@@ -641,7 +1037,7 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         let walls = &self.walls;
         let rings = &self.rings;
         let gravity = self.gravity;
-        let contacts = L::CONTACTS;
+        let contacts = L::CONTACTS && !blocks.is_empty();
         let rot = L::ROTATION;
         let mut wall_hist_dummy: Vec<D::Vect> = Vec::new();
         let wall_hist: &mut Vec<D::Vect> = if L::HISTORY {
@@ -649,7 +1045,7 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         } else {
             &mut wall_hist_dummy
         };
-        let wall_chunk = PARTICLE_CHUNK * nw.max(1);
+        let wall_chunk = BLOCK * nw.max(1);
         let mut empty_out: Vec<PairOut<D>> = Vec::new();
         let wall_out: &mut Vec<PairOut<D>> = if nw > 0 {
             &mut self.wall_out
@@ -658,63 +1054,64 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         };
         let mut wo_chunks: Vec<&mut [PairOut<D>]> = wall_out.chunks_mut(wall_chunk).collect();
         let mut wh_chunks: Vec<&mut [D::Vect]> = wall_hist.chunks_mut(wall_chunk).collect();
-        let nchunks = self.f.len().div_ceil(PARTICLE_CHUNK);
+        let nchunks = self.f.len().div_ceil(BLOCK);
         wo_chunks.resize_with(nchunks, || &mut []);
         wh_chunks.resize_with(nchunks, || &mut []);
         (
-            self.f.par_chunks_mut(PARTICLE_CHUNK),
-            self.tq.par_chunks_mut(PARTICLE_CHUNK),
-            self.x.par_chunks_mut(PARTICLE_CHUNK),
-            self.v.par_chunks_mut(PARTICLE_CHUNK),
-            self.w.par_chunks_mut(PARTICLE_CHUNK),
+            self.f.par_chunks_mut(BLOCK),
+            self.tq.par_chunks_mut(BLOCK),
+            self.x.par_chunks_mut(BLOCK),
+            self.v.par_chunks_mut(BLOCK),
+            self.w.par_chunks_mut(BLOCK),
             wo_chunks.into_par_iter(),
             wh_chunks.into_par_iter(),
         )
             .into_par_iter()
             .enumerate()
             .map(|(c, (f, tq, x, v, w, wo, wh))| {
-                let i0 = c * PARTICLE_CHUNK;
-                for (m, (fi, ti)) in f.iter_mut().zip(tq.iter_mut()).enumerate() {
-                    let i = i0 + m;
-                    let mut fs = <D::Vect as Arith>::zero();
-                    let mut ts = <D::AngVect as Arith>::zero();
-                    if contacts {
-                        for &e in &adj[adj_start[i] as usize..adj_start[i + 1] as usize] {
-                            let o = &pout[(e >> 1) as usize];
-                            if e & 1 == 0 {
-                                fs += o.force;
-                                ts += o.torque_i;
-                            } else {
-                                fs -= o.force;
-                                ts += o.torque_j;
-                            }
-                        }
-                    }
-                    *fi = fs;
-                    *ti = ts;
-                }
-                if nw > 0 && contacts {
+                let i0 = c * BLOCK;
+                if contacts {
                     for m in 0..f.len() {
                         let i = i0 + m;
-                        if body[i] != FREE {
-                            continue;
+                        let mine = &xadj[xadj_start[i] as usize..xadj_start[i + 1] as usize];
+                        for &(b, s) in mine {
+                            let (fo, to) = blocks[b as usize].xout[s as usize];
+                            f[m] -= fo;
+                            tq[m] += to;
                         }
-                        for (k, wall) in walls.iter().enumerate() {
-                            let slot = m * nw + k;
-                            let mut dummy = <D::Vect as Arith>::zero();
-                            let xi = if L::HISTORY {
-                                &mut wh[slot]
-                            } else {
-                                &mut dummy
-                            };
-                            let out = wall_contact::<D, L>(
-                                &law, wall, rings, t, dt, x[m], v[m], w[m], r[i], mass[i], xi,
-                            );
-                            f[m] += out.force;
-                            tq[m] += out.torque_i;
+                    }
+                    for &(i, k) in &blocks[c].walls {
+                        let m = i as usize - i0;
+                        let k = k as usize;
+                        let slot = m * nw + k;
+                        let mut dummy = <D::Vect as Arith>::zero();
+                        let xi = if L::HISTORY {
+                            &mut wh[slot]
+                        } else {
+                            &mut dummy
+                        };
+                        let out = wall_contact::<D, L>(
+                            &law,
+                            &walls[k],
+                            rings,
+                            t,
+                            dt,
+                            x[m],
+                            v[m],
+                            w[m],
+                            r[i0 + m],
+                            mass[i0 + m],
+                            xi,
+                        );
+                        f[m] += out.force;
+                        tq[m] += out.torque_i;
+                        if record {
                             wo[slot] = out;
                         }
                     }
+                } else {
+                    f.fill(Arith::zero());
+                    tq.fill(Arith::zero());
                 }
                 if let Some(g) = gravity {
                     for m in 0..f.len() {
@@ -754,6 +1151,14 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
                 worst
             })
             .reduce(|| 0.0, Real::max)
+    }
+
+    /// Reference positions of the last neighbour-list build.
+    pub(crate) fn x_ref(&self) -> &[D::Vect] {
+        &self.x_ref
+    }
+    pub(crate) fn set_x_ref(&mut self, x: Vec<D::Vect>) {
+        self.x_ref = x;
     }
 }
 
@@ -873,16 +1278,32 @@ fn wall_contact<D: Dim, L: ContactLaw<D>>(
     }
 }
 
-impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
-    /// Reference positions of the last neighbour-list build.
-    pub(crate) fn x_ref_clone(&self) -> Vec<D::Vect> {
-        self.x_ref.clone()
-    }
-    pub(crate) fn set_x_ref(&mut self, x: Vec<D::Vect>) {
-        self.x_ref = x;
-    }
-    /// Rebuilds what is derived from the restored pair list.
-    pub(crate) fn after_load(&mut self) {
-        self.build_adjacency();
+/// The signed distance between a particle's surface and a wall at time t (negative
+/// while they overlap).
+pub fn wall_gap(wall: &WallGeom, rings: &[RingMotion], t: Real, x: &Vector, r: Real) -> Real {
+    match *wall {
+        WallGeom::Cylinder {
+            center,
+            radius,
+            outside,
+            ring,
+            ..
+        } => {
+            let rad = match ring {
+                Some(k) => rings[k].at(t).0,
+                None => radius,
+            };
+            let d = Vector::new(x.x - center.x, x.y - center.y, 0.0).norm();
+            if outside {
+                d - rad - r
+            } else {
+                rad - r - d
+            }
+        }
+        WallGeom::Plane {
+            point,
+            normal,
+            velocity,
+        } => (x - (point + velocity * t)).dot(&normal) - r,
     }
 }

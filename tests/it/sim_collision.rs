@@ -170,3 +170,142 @@ fn oblique_impact_sticks_for_small_and_slides_for_large_tangential_velocity() {
         let _ = PI;
     }
 }
+
+/// Hertz, undamped, head-on: F = (4/3) E* √(R* δ) δ with E* = E/(2(1 − ν²)) for two equal
+/// materials. Energy, ½ m* v² = (8/15) E* √R* δ_max^{5/2}, gives the largest overlap
+/// δ_max = (15 m* v²/(16 E* √R*))^{2/5}; the duration is t_c = 2 (δ_max/v) ∫₀¹ dx/√(1 − x^{5/2})
+/// with the integral (2/5) B(2/5, 1/2) = (2/5) Γ(2/5) Γ(1/2)/Γ(9/10) = 1.471 63, i.e.
+/// t_c = 2.9433 δ_max/v = 2.868 (m*²/(R* E*² v))^{1/5}; no damping: restitution 1.
+#[test]
+fn hertz_head_on_duration_overlap_and_restitution_match_the_analytic_solution() {
+    let (e_mod, nu, v) = (1.0e7, 0.3, 0.2);
+    let mut s = pair_scene(3, false, v, 0.0, 1e-6);
+    s.normal = Some(granavg_sim::scene::NormalContact {
+        model: "hertz".into(),
+        k_n: None,
+        youngs_modulus: Some(e_mod),
+        poisson_ratio: Some(nu),
+        gamma_n: 0.0,
+    });
+    let mut sim = Simulation::new(&s).unwrap();
+    let snap = state(&sim);
+    let m = snap.particles.mass.get().unwrap()[0];
+    let a = snap.particles.radius.get().unwrap()[0];
+    let (m_eff, r_eff, e_star) = (0.5 * m, 0.5 * a, e_mod / (2.0 * (1.0 - nu * nu)));
+    let delta_max = (15.0 * m_eff * v * v / (16.0 * e_star * r_eff.sqrt())).powf(0.4);
+    let integral = 1.471_63;
+    let tc = 2.0 * integral * delta_max / v;
+    let tc_formula = 2.868 * (m_eff * m_eff / (r_eff * e_star * e_star * v)).powf(0.2);
+    assert!((tc / tc_formula - 1.0).abs() < 1e-3, "{tc} vs {tc_formula}");
+    // Step through the collision, keeping the largest overlap.
+    let mut snap = Snapshot::default();
+    let (mut first, mut last, mut deepest) = (None, 0, 0.0f64);
+    while first.is_none() || !snap.contacts.is_empty() {
+        sim.advance(1);
+        sim.snapshot(&mut snap);
+        if let Some(d) = snap.contacts.overlap.get().and_then(|o| o.first()) {
+            first.get_or_insert(sim.step());
+            last = sim.step();
+            deepest = deepest.max(*d);
+        }
+        assert!(sim.step() < 100_000, "no collision");
+    }
+    let dt = sim.dt();
+    let measured_tc = (last - first.unwrap() + 1) as f64 * dt;
+    // ±1 step for the onset and the end between steps (dt/t_c ≈ 8e-4).
+    assert!(
+        (measured_tc - tc).abs() <= 1.01 * dt,
+        "t_c {measured_tc} vs analytic {tc} (dt {dt})"
+    );
+    // The deepest step lies within v dt²-order of the turning point.
+    assert!(
+        (deepest / delta_max - 1.0).abs() < 1e-4,
+        "δ_max {deepest} vs analytic {delta_max}"
+    );
+    let vel = snap.particles.velocity.get().unwrap();
+    let e = (vel[1].x - vel[0].x) / v;
+    assert!((e - 1.0).abs() < 1e-5, "restitution {e} (elastic: 1)");
+}
+
+/// A particle against a tilted plane wall (linear spring–dashpot, no friction), in 2D and
+/// 3D: the wall is infinitely heavy, so m_eff = m and the normal motion follows the
+/// linear solution (duration, restitution), the tangential velocity is untouched.
+#[test]
+fn plane_wall_bounce_matches_the_linear_solution() {
+    for dim in [2usize, 3] {
+        let (a, k_n, gamma_n, v_n, v_t) = (0.005, 1.0e4, 20.0, 0.1, 0.05);
+        let n = [0.6, 0.8, 0.0];
+        let t = [-0.8, 0.6, 0.0];
+        let p = [0.1, -0.2, 0.0];
+        let gap = 1e-8;
+        let x: Vec<f64> = (0..dim).map(|k| p[k] + n[k] * (a + gap)).collect();
+        let vel: Vec<f64> = (0..dim).map(|k| -v_n * n[k] + v_t * t[k]).collect();
+        let cut = |v: [f64; 3]| v[..dim].to_vec();
+        let omega = if dim == 2 { "[0.0]" } else { "[0.0, 0.0, 0.0]" };
+        let text = format!(
+            r#"[scene]
+name = "plane-bounce-{dim}d"
+dimension = {dim}
+dt = 1.0e-7
+t_end = 1.0
+height = 0.01
+
+[[species]]
+name = "a"
+radius = {a:?}
+density = 2000.0
+
+[normal]
+k_n = {k_n:?}
+gamma_n = {gamma_n:?}
+
+[[walls.plane]]
+name = "floor"
+point = {:?}
+normal = {:?}
+
+[particles.explicit]
+species = ["a"]
+x = [{x:?}]
+v = [{vel:?}]
+omega = [{omega}]
+"#,
+            cut(p),
+            cut(n)
+        );
+        let scene = Scene::from_toml(&text, "plane").unwrap();
+        let mut sim = Simulation::new(&scene).unwrap();
+        let m = state(&sim).particles.mass.get().unwrap()[0];
+        let (tc, e) = linear_collision(k_n, m, gamma_n);
+        let mut snap = Snapshot::default();
+        let (mut first, mut last) = (None, 0);
+        while first.is_none() || !snap.walls.is_empty() {
+            sim.advance(1);
+            sim.snapshot(&mut snap);
+            if !snap.walls.is_empty() {
+                first.get_or_insert(sim.step());
+                last = sim.step();
+                // The wall's contact force is the particle's force, along the normal.
+                let f = snap.walls.force.get().unwrap()[0];
+                assert!((f - snap.particles.force.get().unwrap()[0]).norm() < 1e-15);
+                assert!((f.x * t[0] + f.y * t[1]).abs() < 1e-12 * f.norm().max(1e-30));
+            }
+            assert!(sim.step() < 10_000_000, "no bounce");
+        }
+        let dt = sim.dt();
+        let measured = (last - first.unwrap() + 1) as f64 * dt;
+        assert!(
+            (measured - tc).abs() <= 1.01 * dt,
+            "{dim}D: t_c {measured} vs {tc}"
+        );
+        let u = snap.particles.velocity.get().unwrap()[0];
+        let un = u.x * n[0] + u.y * n[1];
+        let ut = u.x * t[0] + u.y * t[1];
+        assert!(
+            (un / v_n - e).abs() < 1e-5,
+            "{dim}D: e = {}, analytic {e}",
+            un / v_n
+        );
+        assert!((ut - v_t).abs() < 1e-15, "{dim}D: tangential velocity {ut}");
+    }
+}

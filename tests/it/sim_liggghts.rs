@@ -5,14 +5,14 @@
 
 use granavg_model::{Snapshot, Vector};
 use granavg_sim::{Scene, Simulation};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn fixture_dir() -> PathBuf {
     crate::support::repo().join("fixtures/liggghts/collision")
 }
 
 /// Rows of every `dump custom` frame: (timestep, [id, values by column name]).
-fn read_dump(path: &PathBuf) -> Vec<(u64, Vec<std::collections::HashMap<String, f64>>)> {
+fn read_dump(path: &Path) -> Vec<(u64, Vec<std::collections::HashMap<String, f64>>)> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut out = Vec::new();
     let mut lines = text.lines().peekable();
@@ -43,7 +43,7 @@ fn read_dump(path: &PathBuf) -> Vec<(u64, Vec<std::collections::HashMap<String, 
 }
 
 /// Rows of every `dump local` frame.
-fn read_local(path: &PathBuf) -> Vec<(u64, Vec<Vec<f64>>)> {
+fn read_local(path: &Path) -> Vec<(u64, Vec<Vec<f64>>)> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut out = Vec::new();
     let mut lines = text.lines();
@@ -71,28 +71,64 @@ fn read_local(path: &PathBuf) -> Vec<(u64, Vec<Vec<f64>>)> {
     out
 }
 
-/// The fixture's scene, from its data file's numbers (README.md there).
-fn scene(case: &str) -> Scene {
-    let (r1, x1, v1, w1, r2, x2, v2) = match case {
-        "headon" => (
-            0.005,
-            [-0.00505, 0.0, 0.0],
-            [0.5, 0.0, 0.0],
-            [0.0, 0.0, 0.0],
-            0.005,
-            [0.00505, 0.0, 0.0],
-            [-0.5, 0.0, 0.0],
-        ),
-        _ => (
-            0.005,
-            [-0.0038, -0.004, 0.0],
-            [0.5, 0.0, 0.0],
-            [0.0, 0.0, 30.0],
-            0.006,
-            [0.0038, 0.004, 0.001],
-            [-0.5, 0.1, 0.0],
-        ),
-    };
+/// One sphere of a case: radius, position, velocity, spin (density 2500 kg/m³).
+#[derive(Clone, Copy)]
+struct Part {
+    r: f64,
+    x: [f64; 3],
+    v: [f64; 3],
+    w: [f64; 3],
+}
+
+/// The committed fixtures' initial states, from their data files (README.md there).
+fn fixture_parts(case: &str) -> Vec<Part> {
+    match case {
+        "headon" => vec![
+            Part {
+                r: 0.005,
+                x: [-0.00505, 0.0, 0.0],
+                v: [0.5, 0.0, 0.0],
+                w: [0.0; 3],
+            },
+            Part {
+                r: 0.005,
+                x: [0.00505, 0.0, 0.0],
+                v: [-0.5, 0.0, 0.0],
+                w: [0.0; 3],
+            },
+        ],
+        _ => vec![
+            Part {
+                r: 0.005,
+                x: [-0.0038, -0.004, 0.0],
+                v: [0.5, 0.0, 0.0],
+                w: [0.0, 0.0, 30.0],
+            },
+            Part {
+                r: 0.006,
+                x: [0.0038, 0.004, 0.001],
+                v: [-0.5, 0.1, 0.0],
+                w: [0.0; 3],
+            },
+        ],
+    }
+}
+
+/// The scene of `in.collision`'s settings (k_n 1e4, k_t 5e3, γ_n 1000, γ_t 500, μ 0.45,
+/// dt 1e-6, 1500 steps, no gravity, no walls) for the given spheres.
+fn scene_of(case: &str, parts: &[Part]) -> Scene {
+    let mut radii: Vec<f64> = parts.iter().map(|p| p.r).collect();
+    radii.sort_by(f64::total_cmp);
+    radii.dedup();
+    let mut species = String::new();
+    for (k, r) in radii.iter().enumerate() {
+        species += &format!("[[species]]\nname = \"s{k}\"\nradius = {r:?}\ndensity = 2500.0\n\n");
+    }
+    let list = |f: &dyn Fn(&Part) -> String| parts.iter().map(f).collect::<Vec<_>>().join(", ");
+    let names = list(&|p| format!("\"s{}\"", radii.iter().position(|r| *r == p.r).unwrap()));
+    let xs = list(&|p| format!("{:?}", p.x));
+    let vs = list(&|p| format!("{:?}", p.v));
+    let ws = list(&|p| format!("{:?}", p.w));
     let text = format!(
         r#"[scene]
 name = "liggghts-{case}"
@@ -103,16 +139,7 @@ t_end = 1.5e-3
 [output]
 every = 1.0e-5
 
-[[species]]
-name = "a"
-radius = {r1:?}
-density = 2500.0
-
-[[species]]
-name = "b"
-radius = {r2:?}
-density = 2500.0
-
+{species}
 [normal]
 k_n = 1.0e4
 gamma_n = 1000.0
@@ -125,10 +152,10 @@ mu = 0.45
 [rotation]
 
 [particles.explicit]
-species = ["a", "b"]
-x = [{x1:?}, {x2:?}]
-v = [{v1:?}, {v2:?}]
-omega = [{w1:?}, [0.0, 0.0, 0.0]]
+species = [{names}]
+x = [{xs}]
+v = [{vs}]
+omega = [{ws}]
 "#
     );
     Scene::from_toml(&text, case).unwrap()
@@ -136,6 +163,147 @@ omega = [{w1:?}, [0.0, 0.0, 0.0]]
 
 fn vec_of(row: &std::collections::HashMap<String, f64>, a: &str, b: &str, c: &str) -> Vector {
     Vector::new(row[a], row[b], row[c])
+}
+
+/// Worst differences against LIGGGHTS over a run.
+#[derive(Debug, Default)]
+struct Worst {
+    /// x, v, ω, f, τ of every particle at every dump.
+    particle: [f64; 5],
+    /// ξ and δ of every contact at every dump.
+    spring: [f64; 2],
+    /// |ΔF| of the `dump local` contact forces against the law at the full step.
+    contact_force: f64,
+    contact_frames: usize,
+    contact_rows: usize,
+}
+
+/// What LIGGGHTS writes in a `dump local` row for the pair (a, b): it evaluates the contact
+/// law again when it writes, with the full-step v and ω of the dump and the stored spring ξ
+/// (not advanced again), where the step itself used the half-step velocities. The simulator's
+/// own law, from its own snapshot, with dt = 0 does the same (the spring is only projected).
+fn full_step_force(s: &Snapshot, a: u64, b: u64, xi_a: Vector) -> Vector {
+    use granavg_sim::contact_law::{ContactInput, ContactLaw, CundallStrack, Hooke, Law, Spin};
+    let p = &s.particles;
+    let at = |id: u64| p.id.iter().position(|&i| i == id).unwrap();
+    let (i, j) = (at(a), at(b));
+    let (ri, rj) = (p.radius.get().unwrap()[i], p.radius.get().unwrap()[j]);
+    let (mi, mj) = (p.mass.get().unwrap()[i], p.mass.get().unwrap()[j]);
+    let del = p.position[i] - p.position[j];
+    let r = del.norm();
+    let c = ContactInput::<granavg_model::math::Dim3> {
+        en: del / r,
+        delta: ri + rj - r,
+        vr: p.velocity.get().unwrap()[i] - p.velocity.get().unwrap()[j],
+        wi: p.omega.get().unwrap()[i],
+        wj: p.omega.get().unwrap()[j],
+        ri,
+        rj,
+        meff: mi * mj / (mi + mj),
+        reff: ri * rj / (ri + rj),
+    };
+    let law = Law {
+        normal: Hooke {
+            k_n: 1.0e4,
+            gamma_n: 1000.0,
+        },
+        tangential: CundallStrack {
+            k_t: 5.0e3,
+            gamma_t: 500.0,
+            mu: 0.45,
+        },
+        spin: Spin,
+    };
+    let mut xi = xi_a;
+    law.eval(&c, &mut xi, 0.0).force
+}
+
+/// Runs the simulator along LIGGGHTS' dumps of `case` in `dir`.
+fn compare_with(dir: &Path, case: &str, parts: &[Part]) -> Worst {
+    let frames = read_dump(&dir.join(format!("particles.{case}")));
+    let locals = read_local(&dir.join(format!("contacts.{case}")));
+    let mut sim = Simulation::new(&scene_of(case, parts)).unwrap();
+    let mut snap = Snapshot::default();
+    let mut worst = Worst::default();
+    for (step, rows) in &frames {
+        sim.advance(step - sim.step());
+        sim.snapshot(&mut snap);
+        let p = &snap.particles;
+        assert_eq!(p.id.len(), rows.len(), "{case} step {step}: particle count");
+        for (i, row) in rows.iter().enumerate() {
+            assert_eq!(p.id[i], row["id"] as u64);
+            let dx = (p.position[i] - vec_of(row, "x", "y", "z")).norm();
+            let dv = (p.velocity.get().unwrap()[i] - vec_of(row, "vx", "vy", "vz")).norm();
+            let dw = (p.omega.get().unwrap()[i] - vec_of(row, "omegax", "omegay", "omegaz")).norm();
+            let df = (p.force.get().unwrap()[i] - vec_of(row, "fx", "fy", "fz")).norm();
+            let dt = (p.torque.get().unwrap()[i] - vec_of(row, "tqx", "tqy", "tqz")).norm();
+            for (k, d) in [dx, dv, dw, df, dt].into_iter().enumerate() {
+                worst.particle[k] = worst.particle[k].max(d);
+            }
+        }
+        // Every contact LIGGGHTS dumped, found by its pair of ids (either may be id1).
+        let local = &locals.iter().find(|(s, _)| s == step).unwrap().1;
+        let c = &snap.contacts;
+        assert_eq!(local.len(), c.len(), "{case} step {step}: contact count");
+        for row in local {
+            let (a, b) = (row[12] as u64, row[13] as u64);
+            let k = (0..c.len())
+                .find(|&k| {
+                    let j = match c.partner[k] {
+                        granavg_model::Partner::Particle(j) => j,
+                        granavg_model::Partner::Wall(_) => 0,
+                    };
+                    let i = c.id1[k];
+                    (i, j) == (a, b) || (i, j) == (b, a)
+                })
+                .unwrap_or_else(|| panic!("{case} step {step}: no contact {a}-{b}"));
+            let sign = if c.id1[k] == a { 1.0 } else { -1.0 };
+            let xi = Vector::new(row[27], row[28], row[29]);
+            let force = Vector::new(row[15], row[16], row[17]);
+            worst.spring[0] = worst.spring[0].max((c.history.get().unwrap()[k] * sign - xi).norm());
+            worst.spring[1] = worst.spring[1].max((c.overlap.get().unwrap()[k] - row[31]).abs());
+            let recomputed = full_step_force(&snap, a, b, c.history.get().unwrap()[k] * sign);
+            worst.contact_force = worst.contact_force.max((recomputed - force).norm());
+            worst.contact_rows += 1;
+        }
+        worst.contact_frames += usize::from(!local.is_empty());
+    }
+    worst
+}
+
+// Stated tolerance: both integrate the same law in the same order; what differs is rounding
+// (m_eff = 1/(1/m₁+1/m₂) here, m₁m₂/(m₁+m₂) there; sums of several contacts in another
+// order), i.e. a few ulp that the 1500 steps carry along: 1e-12 m, 1e-9 m/s, 1e-7 1/s,
+// 1e-8 N, 1e-10 N m; springs and overlaps 1e-15 m. The per-particle forces of `dump custom`
+// are the sums of the contact forces of the step, so they check the simulator's contact
+// forces (each of the cluster's outer spheres touches only the middle one: its force is that
+// contact's force).
+const TOL: [f64; 5] = [1e-12, 1e-9, 1e-7, 1e-8, 1e-10];
+
+fn assert_within(case: &str, w: &Worst, min_frames: usize) {
+    eprintln!("{case}: worst |Δ| against LIGGGHTS: {w:?}");
+    assert!(
+        w.contact_frames >= min_frames,
+        "{case}: only {} contact frames",
+        w.contact_frames
+    );
+    for k in 0..5 {
+        assert!(
+            w.particle[k] < TOL[k],
+            "{case}: worst differences x v ω f τ = {:?}",
+            w.particle
+        );
+    }
+    assert!(
+        w.spring[0] < 1e-15 && w.spring[1] < 1e-15,
+        "{case}: ξ, δ differ by {:?}",
+        w.spring
+    );
+    assert!(
+        w.contact_force < 1e-9,
+        "{case}: dump local contact force differs by {} N",
+        w.contact_force
+    );
 }
 
 #[test]
@@ -146,63 +314,118 @@ fn two_sphere_collisions_follow_liggghts() {
         return;
     }
     for case in ["headon", "oblique"] {
-        let frames = read_dump(&dir.join(format!("particles.{case}")));
-        let locals = read_local(&dir.join(format!("contacts.{case}")));
-        let mut sim = Simulation::new(&scene(case)).unwrap();
-        let mut snap = Snapshot::default();
-        let mut worst = [0.0f64; 5];
-        let mut compared_contacts = 0;
-        for (step, rows) in &frames {
-            sim.advance(step - sim.step());
-            sim.snapshot(&mut snap);
-            let p = &snap.particles;
-            for (i, row) in rows.iter().enumerate() {
-                assert_eq!(p.id[i], row["id"] as u64);
-                let dx = (p.position[i] - vec_of(row, "x", "y", "z")).norm();
-                let dv = (p.velocity.get().unwrap()[i] - vec_of(row, "vx", "vy", "vz")).norm();
-                let dw =
-                    (p.omega.get().unwrap()[i] - vec_of(row, "omegax", "omegay", "omegaz")).norm();
-                let df = (p.force.get().unwrap()[i] - vec_of(row, "fx", "fy", "fz")).norm();
-                let dt = (p.torque.get().unwrap()[i] - vec_of(row, "tqx", "tqy", "tqz")).norm();
-                for (k, d) in [dx, dv, dw, df, dt].into_iter().enumerate() {
-                    worst[k] = worst[k].max(d);
-                }
-            }
-            // The spring ξ and the overlap of the contact, as LIGGGHTS dumped them.
-            let local = &locals.iter().find(|(s, _)| s == step).unwrap().1;
-            assert_eq!(
-                local.len(),
-                snap.contacts.len(),
-                "{case} step {step}: contact count"
-            );
-            if let Some(row) = local.first() {
-                let c = &snap.contacts;
-                assert_eq!(c.id1[0], row[12] as u64);
-                let xi = Vector::new(row[27], row[28], row[29]);
-                let d_xi = (c.history.get().unwrap()[0] - xi).norm();
-                let d_delta = (c.overlap.get().unwrap()[0] - row[31]).abs();
-                assert!(d_xi < 1e-15, "{case} step {step}: ξ differs by {d_xi}");
-                assert!(
-                    d_delta < 1e-15,
-                    "{case} step {step}: δ differs by {d_delta}"
-                );
-                compared_contacts += 1;
-            }
-        }
-        assert!(
-            compared_contacts > 50,
-            "{case}: only {compared_contacts} contact frames"
+        let w = compare_with(&dir, case, &fixture_parts(case));
+        assert_within(case, &w, 50);
+    }
+}
+
+/// Four spheres of two sizes meeting at once, with friction and spin: contacts of one
+/// particle summed together, sticking and sliding, several contacts at a time.
+fn cluster_parts() -> Vec<Part> {
+    vec![
+        Part {
+            r: 0.005,
+            x: [0.0, 0.0, 0.0],
+            v: [0.0; 3],
+            w: [0.0; 3],
+        },
+        Part {
+            r: 0.005,
+            x: [-0.01008, 0.0005, 0.0],
+            v: [0.4, 0.0, 0.0],
+            w: [0.0, 0.0, 20.0],
+        },
+        Part {
+            r: 0.006,
+            x: [0.0008, 0.01108, 0.0006],
+            v: [0.0, -0.35, 0.0],
+            w: [5.0, 0.0, 0.0],
+        },
+        Part {
+            r: 0.005,
+            x: [0.0101, -0.0012, -0.0004],
+            v: [-0.3, 0.05, 0.0],
+            w: [0.0; 3],
+        },
+    ]
+}
+
+/// LIGGGHTS' data file for the spheres (diameter, density 2500, position; velocities).
+fn data_file(parts: &[Part]) -> String {
+    let mut s = format!(
+        "LIGGGHTS data file written by granavg's tests\n\n{} atoms\n1 atom types\n\n-0.05 0.05 xlo xhi\n-0.05 0.05 ylo yhi\n-0.05 0.05 zlo zhi\n\nAtoms\n\n",
+        parts.len()
+    );
+    for (k, p) in parts.iter().enumerate() {
+        s += &format!(
+            "{} 1 {:?} 2500 {:?} {:?} {:?}\n",
+            k + 1,
+            2.0 * p.r,
+            p.x[0],
+            p.x[1],
+            p.x[2]
         );
-        // Stated tolerance: both integrate the same law in the same order; what differs is
-        // rounding (m_eff = 1/(1/m₁+1/m₂) here, m₁m₂/(m₁+m₂) there), i.e. a few ulp that
-        // the 1500 steps carry along: 1e-12 m, 1e-9 m/s, 1e-7 1/s, 1e-8 N, 1e-10 N m.
-        let tol = [1e-12, 1e-9, 1e-7, 1e-8, 1e-10];
-        for k in 0..5 {
-            assert!(
-                worst[k] < tol[k],
-                "{case}: worst differences x v ω f τ = {worst:?}"
-            );
+    }
+    s += "\nVelocities\n\n";
+    for (k, p) in parts.iter().enumerate() {
+        s += &format!(
+            "{} {:?} {:?} {:?} {:?} {:?} {:?}\n",
+            k + 1,
+            p.v[0],
+            p.v[1],
+            p.v[2],
+            p.w[0],
+            p.w[1],
+            p.w[2]
+        );
+    }
+    s
+}
+
+#[test]
+fn live_liggghts_runs_match_the_simulator() {
+    let Some(liggghts) = crate::support::engine(&["liggghts"]) else {
+        return;
+    };
+    let dir = crate::support::tempdir("sim-liggghts-live");
+    std::fs::copy(fixture_dir().join("in.collision"), dir.join("in.collision")).unwrap();
+    let cases = [
+        ("headon", fixture_parts("headon")),
+        ("oblique", fixture_parts("oblique")),
+        ("cluster", cluster_parts()),
+    ];
+    for (case, parts) in &cases {
+        std::fs::write(dir.join(format!("data.{case}")), data_file(parts)).unwrap();
+        let out = std::process::Command::new(&liggghts)
+            .current_dir(&dir)
+            .args([
+                "-var",
+                "case",
+                case,
+                "-in",
+                "in.collision",
+                "-echo",
+                "none",
+                "-log",
+                &format!("log.{case}"),
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "liggghts {case}: {}",
+            String::from_utf8_lossy(&out.stdout)
+                .lines()
+                .rev()
+                .take(5)
+                .collect::<Vec<_>>()
+                .join(" | ")
+        );
+        let w = compare_with(&dir, case, parts);
+        assert_within(case, &w, 50);
+        // The cluster's spheres really meet several at a time.
+        if *case == "cluster" {
+            assert!(w.contact_rows > 2 * w.contact_frames, "{case}: {w:?}");
         }
-        eprintln!("{case}: worst |Δ| of x v ω f τ against LIGGGHTS = {worst:?}");
     }
 }

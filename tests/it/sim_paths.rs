@@ -48,20 +48,16 @@ fn files_and_memory_average_to_identical_fields() {
     let mut mem: Option<Averager> = None;
     let mut n_mem = 0;
     let mut steps_mem = Vec::new();
-    // `next_snapshot` advances before it fills, so the initial state (an output step when
-    // the scene's output starts at t = 0, as the files have it) is taken by hand.
-    let mut initial = sim.is_output_step(0);
-    while initial || sim.next_snapshot(end, &mut snap) {
-        if initial {
-            sim.snapshot(&mut snap);
-            initial = false;
-        }
+    // The first call yields the initial state (the scene's output starts at t = 0, and
+    // the files hold dump.0).
+    while sim.next_snapshot(end, &mut snap) {
         steps_mem.push(snap.timestep);
         let av = mem.get_or_insert_with(|| averager(&snap));
         assert!(av.add_snapshot(&snap).unwrap());
         n_mem += 1;
     }
     assert!(n_mem >= 3, "only {n_mem} snapshots");
+    assert_eq!(steps_mem[0], 0, "the first snapshot is the initial state");
 
     // Through LIGGGHTS files and granavg's readers.
     let dir = tempdir("sim-paths");
