@@ -287,9 +287,9 @@ fn assert_within(case: &str, w: &Worst, min_frames: usize) {
         "{case}: only {} contact frames",
         w.contact_frames
     );
-    for k in 0..5 {
+    for (d, tol) in w.particle.iter().zip(TOL) {
         assert!(
-            w.particle[k] < TOL[k],
+            *d < tol,
             "{case}: worst differences x v ω f τ = {:?}",
             w.particle
         );
