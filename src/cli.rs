@@ -30,6 +30,8 @@ pub enum Command {
     Accuracy(AccuracyArgs),
     /// The embedded default: simulate a small Couette cell, average it, write fields and plots.
     Demo(DemoArgs),
+    /// Reproduce a paper end to end (simulate + average + fits + figures): `luding2001`.
+    Reproduce(ReproduceArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -233,6 +235,43 @@ pub struct DemoArgs {
     #[arg(long, value_name = "DIR", default_value = "granavg-demo")]
     pub out: PathBuf,
     /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// What to reproduce: `luding2001` (simulations A, B, C of Luding 2001 and every figure).
+    #[arg(value_name = "PAPER", default_value = "luding2001")]
+    pub paper: String,
+    /// Where the summary, figures and README go.
+    #[arg(long, value_name = "DIR", default_value = "docs/reproduction/luding2001")]
+    pub out: PathBuf,
+    /// Where the raw dumps and fields go (large; not meant to be committed).
+    #[arg(long, value_name = "DIR", default_value = "luding2001-runs")]
+    pub work: PathBuf,
+    /// Reuse a run folder whose scene and last snapshot are already complete.
+    #[arg(long)]
+    pub reuse: bool,
+    /// Only these runs (comma-separated among A, B, C).
+    #[arg(long, value_name = "LIST", default_value = "A,B,C")]
+    pub runs: String,
+    /// Simulated time (default: the paper's 240 s). Shorter runs are for trying the chain
+    /// out; the README then says so.
+    #[arg(long, value_name = "T")]
+    pub t_end: Option<f64>,
+    /// Averaging window (default: the paper's 180 s to 239 s).
+    #[arg(long, value_name = "T")]
+    pub t_min: Option<f64>,
+    #[arg(long, value_name = "T")]
+    pub t_max: Option<f64>,
+    /// Seconds between snapshots written (default 1 s).
+    #[arg(long, value_name = "T", default_value_t = 1.0)]
+    pub dump_every: f64,
+    /// Worker threads in all (default: all cores); results do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
 }

@@ -8,4 +8,5 @@ pub use granavg_model as model;
 
 pub mod engine;
 pub mod output;
+pub mod reproduction;
 pub mod volumes;

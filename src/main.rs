@@ -66,5 +66,6 @@ fn run(cli: Cli) -> Result<()> {
         Command::Info(args) => cmd::info::run(&args),
         Command::Accuracy(args) => cmd::accuracy::run(&args),
         Command::Demo(args) => cmd::demo::run(&args),
+        Command::Reproduce(args) => cmd::reproduce::run(&args),
     }
 }

@@ -5,4 +5,5 @@ pub mod average;
 pub mod demo;
 pub mod info;
 pub mod input;
+pub mod reproduce;
 pub mod simulate;
