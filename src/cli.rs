@@ -245,7 +245,11 @@ pub struct ReproduceArgs {
     #[arg(value_name = "PAPER", default_value = "luding2001")]
     pub paper: String,
     /// Where the summary, figures and README go.
-    #[arg(long, value_name = "DIR", default_value = "docs/reproduction/luding2001")]
+    #[arg(
+        long,
+        value_name = "DIR",
+        default_value = "docs/reproduction/luding2001"
+    )]
     pub out: PathBuf,
     /// Where the raw dumps and fields go (large; not meant to be committed).
     #[arg(long, value_name = "DIR", default_value = "luding2001-runs")]

@@ -46,10 +46,17 @@ struct SimOutcome {
 
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     if args.paper != "luding2001" {
-        bail!("reproduce {}: unknown paper (known: luding2001)", args.paper);
+        bail!(
+            "reproduce {}: unknown paper (known: luding2001)",
+            args.paper
+        );
     }
     let start = Instant::now();
-    let names: Vec<String> = args.runs.split(',').map(|s| s.trim().to_uppercase()).collect();
+    let names: Vec<String> = args
+        .runs
+        .split(',')
+        .map(|s| s.trim().to_uppercase())
+        .collect();
     for n in &names {
         if !["A", "B", "C"].contains(&n.as_str()) {
             bail!("--runs {}: `{n}` is not one of A, B, C", args.runs);
@@ -67,7 +74,8 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let mut jobs = Vec::new();
     for n in &names {
         let scene_name = format!("couette-{n}");
-        let mut scene = builtin::scene(&scene_name).with_context(|| format!("{scene_name}: not a built-in scene"))?;
+        let mut scene = builtin::scene(&scene_name)
+            .with_context(|| format!("{scene_name}: not a built-in scene"))?;
         if let Some(t) = args.t_end {
             scene.scene.t_end = t;
         }
@@ -111,7 +119,10 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             .collect();
         handles
             .into_iter()
-            .map(|h| h.join().unwrap_or_else(|_| Err(anyhow!("a simulation thread panicked"))))
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(anyhow!("a simulation thread panicked")))
+            })
             .collect()
     });
     let mut sims = Vec::new();
@@ -128,7 +139,9 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     }
 
     // 2. average, 3. count, read back.
-    say(format!("reproduce luding2001: 2/4 average t = {t_min}..{t_max} s in {RINGS} rings"));
+    say(format!(
+        "reproduce luding2001: 2/4 average t = {t_min}..{t_max} s in {RINGS} rings"
+    ));
     let mut runs = Vec::new();
     let mut commands = Vec::new();
     for (j, o) in jobs.iter().zip(&sims) {
@@ -140,7 +153,10 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         for n in ring_sets {
             let (dir, argv) = average_run(j, &setup, n)?;
             commands.push(argv);
-            profiles.push((n, Profile::read(&dir.join("fields.csv")).map_err(|e| anyhow!(e))?));
+            profiles.push((
+                n,
+                Profile::read(&dir.join("fields.csv")).map_err(|e| anyhow!(e))?,
+            ));
         }
         let snapshots = snapshots_used(&j.dir.join(format!("rings{RINGS}")).join("fields.json"))?;
         let last = last_snapshot(j, t_max)?;
@@ -161,8 +177,12 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     }
 
     // 4. the report.
-    say(format!("reproduce luding2001: 3/4 fits, findings and figures into {}", args.out.display()));
-    std::fs::create_dir_all(&args.out).with_context(|| format!("{}: cannot create it", args.out.display()))?;
+    say(format!(
+        "reproduce luding2001: 3/4 fits, findings and figures into {}",
+        args.out.display()
+    ));
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create it", args.out.display()))?;
     let rep = Reproduction::new(setup.clone(), runs).map_err(|e| anyhow!(e))?;
     let mut figures = rep.figures(&args.out).map_err(|e| anyhow!(e))?;
     let pic = jobs.iter().find(|j| j.name == "B").unwrap_or(&jobs[0]);
@@ -173,14 +193,26 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         &args.out.join(fig1),
         &snap,
         &energy,
-        &format!("couette-{} at t = {} s: contact potential energy (light: large)", pic.name, snapshot_time(&snap, setup.dt)),
+        &format!(
+            "couette-{} at t = {} s: contact potential energy (light: large)",
+            pic.name,
+            snapshot_time(&snap, setup.dt)
+        ),
         760,
     )
     .map_err(|e| anyhow!(e))?;
-    figures.insert(0, (fig1.into(), "a snapshot of the cell, disks shaded by contact potential energy (paper Fig. 1)".into()));
+    figures.insert(
+        0,
+        (
+            fig1.into(),
+            "a snapshot of the cell, disks shaded by contact potential energy (paper Fig. 1)"
+                .into(),
+        ),
+    );
 
     say("reproduce luding2001: 4/4 summary.json, reproduction.json, README.md".into());
-    luding2001::write_json(&args.out.join("summary.json"), &rep.summary_json()).map_err(|e| anyhow!(e))?;
+    luding2001::write_json(&args.out.join("summary.json"), &rep.summary_json())
+        .map_err(|e| anyhow!(e))?;
     let wall = start.elapsed().as_secs_f64();
     let all_reused = sims.iter().all(|s| s.reused);
     let meta = json!({
@@ -208,20 +240,33 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     luding2001::write_json(&args.out.join("reproduction.json"), &meta).map_err(|e| anyhow!(e))?;
     let readme = granavg::reproduction::readme::render(&rep, &figures, wall, &commands);
     granavg::output::AtomicFile::write_all(&args.out.join("README.md"), readme.as_bytes())?;
-    say(format!("reproduce luding2001: done in {wall:.0} s; {}", args.out.join("README.md").display()));
+    say(format!(
+        "reproduce luding2001: done in {wall:.0} s; {}",
+        args.out.join("README.md").display()
+    ));
     Ok(())
 }
 
 /// The constants of the cell, from the scene itself.
 fn setup(scene: &Scene, t_end: f64, window: (f64, f64)) -> Result<Setup> {
-    let ring = scene.shrinking_ring.as_ref().context("the Couette scene has no shrinking ring")?;
+    let ring = scene
+        .shrinking_ring
+        .as_ref()
+        .context("the Couette scene has no shrinking ring")?;
     let inner = scene
         .walls
         .as_ref()
         .and_then(|w| w.cylinder.iter().find(|c| c.name != ring.wall))
         .context("the Couette scene has no inner wall")?;
-    let k_n = scene.normal.as_ref().and_then(|n| n.k_n).context("the Couette scene has no k_n")?;
-    let tang = scene.tangential.as_ref().context("the Couette scene has no tangential spring")?;
+    let k_n = scene
+        .normal
+        .as_ref()
+        .and_then(|n| n.k_n)
+        .context("the Couette scene has no k_n")?;
+    let tang = scene
+        .tangential
+        .as_ref()
+        .context("the Couette scene has no tangential spring")?;
     Ok(Setup {
         r_inner: inner.radius,
         r_outer: ring.to,
@@ -241,21 +286,30 @@ fn setup(scene: &Scene, t_end: f64, window: (f64, f64)) -> Result<Setup> {
 
 /// Step 1: one run, unless `reuse` and its folder is complete for this very scene.
 fn simulate_run(job: &Job, threads: usize, reuse: bool) -> Result<SimOutcome> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
     pool.install(|| {
         let mut sim = Simulation::new(&job.scene)?;
         let end = sim.step_of(job.scene.scene.t_end);
         let marker = format!("{}\n# end step {end}\n", sim.resolved_scene().to_toml());
         let marker_path = job.dir.join(COMPLETE);
         if reuse && std::fs::read_to_string(&marker_path).is_ok_and(|m| m == marker) {
-            return Ok(SimOutcome { seconds: 0.0, rate: f64::NAN, reused: true });
+            return Ok(SimOutcome {
+                seconds: 0.0,
+                rate: f64::NAN,
+                reused: true,
+            });
         }
         // Stale dumps of an earlier, different run would be picked up by the globs.
         if job.dir.exists() {
             for e in std::fs::read_dir(&job.dir)? {
                 let e = e?;
                 let n = e.file_name().to_string_lossy().to_string();
-                if ["dump.", "contacts.", "walls.", "restart", COMPLETE].iter().any(|p| n.starts_with(p)) {
+                if ["dump.", "contacts.", "walls.", "restart", COMPLETE]
+                    .iter()
+                    .any(|p| n.starts_with(p))
+                {
                     std::fs::remove_file(e.path())?;
                 }
             }
@@ -316,7 +370,13 @@ fn average_run(job: &Job, s: &Setup, rings: usize) -> Result<(PathBuf, String)> 
     super::average::run(&avg)?;
     let shown = argv
         .iter()
-        .map(|a| if a.contains('*') { format!("'{a}'") } else { a.clone() })
+        .map(|a| {
+            if a.contains('*') {
+                format!("'{a}'")
+            } else {
+                a.clone()
+            }
+        })
         .collect::<Vec<_>>()
         .join(" ");
     Ok((out, shown))
@@ -329,8 +389,10 @@ fn has_files(dir: &Path, prefix: &str) -> Result<bool> {
 }
 
 fn snapshots_used(json_path: &Path) -> Result<usize> {
-    let text = std::fs::read_to_string(json_path).with_context(|| format!("{}: cannot read it", json_path.display()))?;
-    let v: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{}: not JSON", json_path.display()))?;
+    let text = std::fs::read_to_string(json_path)
+        .with_context(|| format!("{}: cannot read it", json_path.display()))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not JSON", json_path.display()))?;
     v["snapshots_used"]
         .as_u64()
         .map(|n| n as usize)
@@ -346,11 +408,12 @@ fn last_snapshot(job: &Job, t_max: f64) -> Result<Snapshot> {
     let step = start + (max.saturating_sub(start) / every.max(1)) * every.max(1);
     let file = |p: &str| vec![job.dir.join(format!("{p}.{step}")).display().to_string()];
     let opts = ReadOptions {
-        input_script: Some(InputScript::read(&job.dir.join("in.granavg"))?),
+        input_script: Some(InputScript::read(job.dir.join("in.granavg"))?),
         ..ReadOptions::default()
     };
     let particles = FileSet::open(&file("dump"), &opts, Some(Kind::Particles))?;
-    let contacts = FileSet::open(&file("contacts"), &opts, Some(Kind::Contacts))?.contacts(&opts, false)?;
+    let contacts =
+        FileSet::open(&file("contacts"), &opts, Some(Kind::Contacts))?.contacts(&opts, false)?;
     let walls = if job.dir.join(format!("walls.{step}")).exists() {
         Some(FileSet::open(&file("walls"), &opts, Some(Kind::Walls))?.contacts(&opts, true)?)
     } else {
@@ -372,7 +435,11 @@ fn snapshot_time(snap: &Snapshot, dt: f64) -> String {
 /// disks are the ones centred on a wall circle (free disks cannot get within a radius of
 /// it); small and large are told apart by radius.
 fn count_particles(snap: &Snapshot, s: &Setup) -> Result<(usize, usize, f64)> {
-    let radius = snap.particles.radius.get().context("the snapshot has no radii")?;
+    let radius = snap
+        .particles
+        .radius
+        .get()
+        .context("the snapshot has no radii")?;
     let split = 0.5 * (3.71e-3 + 4.495e-3);
     let (mut n_small, mut n_large, mut area) = (0, 0, 0.0);
     for (x, a) in snap.particles.position.iter().zip(radius) {

@@ -48,7 +48,11 @@ pub fn contact_energy(snap: &Snapshot, k_n: f64, k_t: f64) -> Vec<f64> {
 
 /// The grey level (0 black … 255 white) of each energy: light for large.
 pub fn shades(energy: &[f64]) -> Vec<u8> {
-    let mut logs: Vec<f64> = energy.iter().filter(|&&e| e > 0.0).map(|e| e.log10()).collect();
+    let mut logs: Vec<f64> = energy
+        .iter()
+        .filter(|&&e| e > 0.0)
+        .map(|e| e.log10())
+        .collect();
     logs.sort_by(f64::total_cmp);
     if logs.is_empty() {
         return vec![40; energy.len()];
@@ -61,20 +65,35 @@ pub fn shades(energy: &[f64]) -> Vec<u8> {
             if e <= 0.0 {
                 return 40;
             }
-            let t = if hi > lo { ((e.log10() - lo) / (hi - lo)).clamp(0.0, 1.0) } else { 1.0 };
+            let t = if hi > lo {
+                ((e.log10() - lo) / (hi - lo)).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
             (60.0 + 195.0 * t).round() as u8
         })
         .collect()
 }
 
 /// Writes the picture of `snap` (2D, x–y plane) to `path` as SVG, `size` pixels wide.
-pub fn write(path: &Path, snap: &Snapshot, energy: &[f64], title: &str, size: u32) -> Result<(), String> {
+pub fn write(
+    path: &Path,
+    snap: &Snapshot,
+    energy: &[f64],
+    title: &str,
+    size: u32,
+) -> Result<(), String> {
     let p = &snap.particles;
     let radius = p
         .radius
         .get()
         .ok_or_else(|| format!("{}: the snapshot has no radii", path.display()))?;
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for (x, r) in p.position.iter().zip(radius) {
         x0 = x0.min(x.x - r);
         x1 = x1.max(x.x + r);
@@ -82,7 +101,10 @@ pub fn write(path: &Path, snap: &Snapshot, energy: &[f64], title: &str, size: u3
         y1 = y1.max(x.y + r);
     }
     if !(x1 > x0 && y1 > y0) {
-        return Err(format!("{}: the snapshot has no particles to draw", path.display()));
+        return Err(format!(
+            "{}: the snapshot has no particles to draw",
+            path.display()
+        ));
     }
     let scale = size as f64 / (x1 - x0).max(y1 - y0);
     let (w, h) = ((x1 - x0) * scale, (y1 - y0) * scale);

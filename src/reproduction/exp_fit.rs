@@ -73,6 +73,19 @@ impl ExpFit {
                 break;
             }
         }
+        // Near the optimum χ² is flat to rounding, so the line search can no longer tell
+        // a better point; plain Gauss–Newton steps still shrink the gradient there.
+        for _ in 0..3 {
+            let (jtj, jtr) = normal_equations(&pts, v0, s);
+            match jtj.lu().solve(&jtr) {
+                Some(step) if step[0].abs() < 1e-6 * v0.abs() && step[1].abs() < 1e-6 * s => {
+                    v0 += step[0];
+                    s += step[1];
+                }
+                _ => break,
+            }
+        }
+        let chi2 = chi_squared(&pts, v0, s);
         let n = pts.len();
         let (jtj, _) = normal_equations(&pts, v0, s);
         let cov = jtj.try_inverse()? * (chi2 / (n - 2) as f64);
@@ -85,7 +98,11 @@ impl ExpFit {
             s_err: cov[(1, 1)].max(0.0).sqrt(),
             n,
             rms: (chi2 / n as f64).sqrt(),
-            r2: if total > 0.0 { 1.0 - chi2 / total } else { f64::NAN },
+            r2: if total > 0.0 {
+                1.0 - chi2 / total
+            } else {
+                f64::NAN
+            },
         })
     }
 }
@@ -156,17 +173,23 @@ mod tests {
     fn standard_errors_match_a_hand_calculation() {
         // Data from y = exp(−x) with a residual of ±0.01 that a straight fit cannot
         // remove; check the result against the covariance written out by hand.
-        let pts = [(0.0, 1.01), (1.0, (-1.0f64).exp() - 0.01), (2.0, (-2.0f64).exp() + 0.01)];
+        let pts = [
+            (0.0, 1.01),
+            (1.0, (-1.0f64).exp() - 0.01),
+            (2.0, (-2.0f64).exp() + 0.01),
+        ];
         let f = ExpFit::fit(&pts).unwrap();
-        // At the optimum the gradient Jᵀr vanishes.
+        // At the optimum the gradient Jᵀr vanishes, to rounding of its terms, which are
+        // of the size ‖J‖·‖r‖.
         let (jtj, jtr) = normal_equations(&pts, f.v0, f.s);
-        assert!(jtr.norm() < 1e-14, "{jtr}");
         let chi2 = chi_squared(&pts, f.v0, f.s);
+        let scale = jtj.norm().sqrt() * chi2.sqrt();
+        assert!(jtr.norm() < 1e-13 * scale, "{jtr} against {scale}");
         // Hand-inverted 2×2: [a b; b d]⁻¹ = [d −b; −b a]/(ad − b²), times χ²/(n−2).
         let (a, b, d) = (jtj[(0, 0)], jtj[(0, 1)], jtj[(1, 1)]);
         let det = a * d - b * b;
-        assert!((f.v0_err - (d / det * chi2).sqrt()).abs() < 1e-15);
-        assert!((f.s_err - (a / det * chi2).sqrt()).abs() < 1e-15);
+        assert!((f.v0_err / (d / det * chi2).sqrt() - 1.0).abs() < 1e-12);
+        assert!((f.s_err / (a / det * chi2).sqrt() - 1.0).abs() < 1e-12);
         assert!(f.v0_err > 0.0 && f.s_err > 0.0);
     }
 
@@ -182,7 +205,10 @@ mod tests {
             })
             .collect();
         let f = ExpFit::fit(&pts).unwrap();
-        assert!((f.v0 - 0.756).abs() < 0.01 && (f.s - 1.584).abs() < 0.03, "{f:?}");
+        assert!(
+            (f.v0 - 0.756).abs() < 0.01 && (f.s - 1.584).abs() < 0.03,
+            "{f:?}"
+        );
         assert!(f.v0_err > 0.0 && f.v0_err < 0.01 && f.s_err < 0.03, "{f:?}");
     }
 

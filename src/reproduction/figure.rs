@@ -29,7 +29,12 @@ pub struct Series {
 }
 
 impl Series {
-    pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, style: Style, color: usize) -> Series {
+    pub fn new(
+        label: impl Into<String>,
+        points: Vec<(f64, f64)>,
+        style: Style,
+        color: usize,
+    ) -> Series {
         Series {
             label: label.into(),
             points,
@@ -99,11 +104,17 @@ fn span(values: impl Iterator<Item = f64>, fixed: Option<(f64, f64)>, log: bool)
             return (a, b);
         }
     }
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = if hi > lo { 0.04 * (hi - lo) } else { 0.5 * lo.abs().max(1e-12) };
+    let pad = if hi > lo {
+        0.04 * (hi - lo)
+    } else {
+        0.5 * lo.abs().max(1e-12)
+    };
     (lo - pad, hi + pad)
 }
 
@@ -139,7 +150,10 @@ pub fn render(panels: &[Panel], panel_size: (u32, u32)) -> Result<String, String
     Ok(svg)
 }
 
-fn draw_panel(p: &Panel, area: &DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<(), String> {
+fn draw_panel(
+    p: &Panel,
+    area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
+) -> Result<(), String> {
     let e = |e: DrawingAreaErrorKind<_>| e.to_string();
     let pts = |s: &Series| -> Vec<(f64, f64, f64, f64)> {
         // (x, y, y − err, y + err) on the axes' scale.
@@ -148,7 +162,12 @@ fn draw_panel(p: &Panel, area: &DrawingArea<SVGBackend, plotters::coord::Shift>)
             .enumerate()
             .filter_map(|(i, &(x, y))| {
                 let (ax, ay) = (axis(x, p.x_log)?, axis(y, p.y_log)?);
-                let err = s.errors.get(i).copied().filter(|v| v.is_finite()).unwrap_or(0.0);
+                let err = s
+                    .errors
+                    .get(i)
+                    .copied()
+                    .filter(|v| v.is_finite())
+                    .unwrap_or(0.0);
                 let lo = axis(y - err, p.y_log).unwrap_or(ay);
                 let hi = axis(y + err, p.y_log).unwrap_or(ay);
                 Some((ax, ay, lo, hi))
@@ -186,12 +205,15 @@ fn draw_panel(p: &Panel, area: &DrawingArea<SVGBackend, plotters::coord::Shift>)
         let mut labelled = false;
         if matches!(s.style, Style::Line | Style::LinePoints) {
             let series = chart
-                .draw_series(LineSeries::new(q.iter().map(|v| (v.0, v.1)), c.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    q.iter().map(|v| (v.0, v.1)),
+                    c.stroke_width(2),
+                ))
                 .map_err(e)?;
             if !s.label.is_empty() {
-                series
-                    .label(s.label.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+                series.label(s.label.as_str()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                });
                 labelled = true;
             }
         }

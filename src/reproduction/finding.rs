@@ -21,7 +21,12 @@ pub const BAND: (f64, f64) = (0.5, 5.0);
 pub const OUTER: (f64, f64) = (10.0, 17.0);
 
 /// The values of `col` on rings whose r̃ lies in `range` (finite ones only).
-pub fn values_in(p: &Profile, rt: &[f64], col: &str, range: (f64, f64)) -> Result<Vec<f64>, String> {
+pub fn values_in(
+    p: &Profile,
+    rt: &[f64],
+    col: &str,
+    range: (f64, f64),
+) -> Result<Vec<f64>, String> {
     let c = p.col(col)?;
     Ok(rt
         .iter()

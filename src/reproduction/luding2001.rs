@@ -68,6 +68,9 @@ pub struct Reproduction {
     pub findings: Vec<Finding>,
 }
 
+/// A measurement made on one run, given its profile and r̃ of every ring.
+type PerRun<'a> = &'a dyn Fn(&RunData, &[f64]) -> Result<f64, String>;
+
 fn paper_index(name: &str) -> Option<usize> {
     ["A", "B", "C"].iter().position(|n| *n == name)
 }
@@ -108,7 +111,7 @@ impl Reproduction {
                 .join(", ")
         };
         let mut out = Vec::new();
-        let per_run = |f: &dyn Fn(&RunData, &[f64]) -> Result<f64, String>| -> Result<Vec<f64>, String> {
+        let per_run = |f: PerRun| -> Result<Vec<f64>, String> {
             self.runs
                 .iter()
                 .map(|r| f(r, &self.r_tilde(&r.profile)?))
@@ -117,7 +120,8 @@ impl Reproduction {
 
         // A dilated shear band, less pronounced at higher density.
         let dnu = per_run(&|r, rt| {
-            Ok(mean(&values_in(&r.profile, rt, "nu", OUTER)?) - mean(&values_in(&r.profile, rt, "nu", BAND)?))
+            Ok(mean(&values_in(&r.profile, rt, "nu", OUTER)?)
+                - mean(&values_in(&r.profile, rt, "nu", BAND)?))
         })?;
         out.push(Finding {
             claim: "a dilated shear band forms next to the inner wheel".into(),
@@ -136,7 +140,11 @@ impl Reproduction {
         });
 
         // An exponential velocity profile.
-        let r2: Vec<f64> = self.fits.iter().map(|f| f.map_or(f64::NAN, |f| f.r2)).collect();
+        let r2: Vec<f64> = self
+            .fits
+            .iter()
+            .map(|f| f.map_or(f64::NAN, |f| f.r2))
+            .collect();
         out.push(Finding {
             claim: "the velocity profile is exponential, v_φ/ΩR_i = v0 exp(−r̃/s), in a band a few diameters wide".into(),
             measured: format!(
@@ -158,12 +166,19 @@ impl Reproduction {
                 .iter()
                 .map(|reg| values_in(&r.profile, rt, "sigma_tr", *reg).map(|v| mean(&v)))
                 .collect::<Result<_, _>>()?;
-            let (lo, hi) = m.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+            let (lo, hi) = m
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                    (a.min(*x), b.max(*x))
+                });
             Ok(hi / lo)
         })?;
         out.push(Finding {
             claim: "tr σ is almost constant over the cell".into(),
-            measured: format!("max/min of the mean tr σ over the band, middle and outer regions = {}", list(&tr_spread, 3)),
+            measured: format!(
+                "max/min of the mean tr σ over the band, middle and outer regions = {}",
+                list(&tr_spread, 3)
+            ),
             criterion: "max/min ≤ 1.25 in every run".into(),
             holds: tr_spread.iter().all(|x| *x <= 1.25),
         });
@@ -171,13 +186,18 @@ impl Reproduction {
             let ratio = |reg| -> Result<f64, String> {
                 let dev = values_in(&r.profile, rt, "sigma_dev", reg)?;
                 let tr = values_in(&r.profile, rt, "sigma_tr", reg)?;
-                Ok(median(&dev.iter().zip(&tr).map(|(d, t)| d / t).collect::<Vec<_>>()))
+                Ok(median(
+                    &dev.iter().zip(&tr).map(|(d, t)| d / t).collect::<Vec<_>>(),
+                ))
             };
             Ok(ratio(BAND)? / ratio(OUTER)?)
         })?;
         out.push(Finding {
             claim: "the deviatoric fraction σ_D/σ_V decays away from the inner ring".into(),
-            measured: format!("median dev σ/tr σ in the band over that in the outer region = {}", list(&dev_decay, 2)),
+            measured: format!(
+                "median dev σ/tr σ in the band over that in the outer region = {}",
+                list(&dev_decay, 2)
+            ),
             criterion: "≥ 1.5 in every run".into(),
             holds: dev_decay.iter().all(|x| *x >= 1.5),
         });
@@ -195,17 +215,29 @@ impl Reproduction {
         out.push(Finding {
             claim: "the off-diagonal stress decays as r⁻² (equilibrium of torques)".into(),
             measured: format!("log-log slope of |σ_rφ| against r = {}", list(&slope, 2)),
-            criterion: format!("slope within −2 ± 0.3 over r̃ ∈ [{}, {}] in every run", BAND.0, OUTER.1),
+            criterion: format!(
+                "slope within −2 ± 0.3 over r̃ ∈ [{}, {}] in every run",
+                BAND.0, OUTER.1
+            ),
             holds: slope.iter().all(|x| (x + 2.0).abs() <= 0.3),
         });
 
         // Orientation: fabric tilted more than stress, stress more than ε.
         let tilt = |col: &'static str| {
             per_run(&|r, rt| {
-                Ok(mean(&values_in(&r.profile, rt, col, BAND)?.iter().map(|a| a.abs().to_degrees()).collect::<Vec<_>>()))
+                Ok(mean(
+                    &values_in(&r.profile, rt, col, BAND)?
+                        .iter()
+                        .map(|a| a.abs().to_degrees())
+                        .collect::<Vec<_>>(),
+                ))
             })
         };
-        let (tf, ts, te) = (tilt("fabric_angle")?, tilt("sigma_angle")?, tilt("eps_angle")?);
+        let (tf, ts, te) = (
+            tilt("fabric_angle")?,
+            tilt("sigma_angle")?,
+            tilt("eps_angle")?,
+        );
         out.push(Finding {
             claim: "F, σ and ε are not co-linear: the fabric is tilted more than the stress, the stress more than ε".into(),
             measured: format!(
@@ -220,17 +252,19 @@ impl Reproduction {
 
         // Stiffnesses against the mean field.
         let collapse = per_run(&|r, rt| {
-            let e = values_in(&r.profile, rt, "bulk_stiffness", (BAND.0, OUTER.1))?;
-            let f = values_in(&r.profile, rt, "fabric_tr", (BAND.0, OUTER.1))?;
-            let _ = (e.len() == f.len()).then_some(()).ok_or("stiffness and fabric have NaNs in different rings")?;
-            Ok(median(
-                &e.iter()
-                    .zip(&f)
-                    .map(|(e, f)| 2.0 * std::f64::consts::PI * e / s.k_n_prime / f)
-                    .collect::<Vec<_>>(),
-            ))
-        })
-        .unwrap_or_else(|_| vec![f64::NAN; self.runs.len()]);
+            // Ring by ring, so a NaN in either column drops only that ring.
+            let e = r.profile.col("bulk_stiffness")?;
+            let f = r.profile.col("fabric_tr")?;
+            let ratios: Vec<f64> = rt
+                .iter()
+                .zip(e.iter().zip(f))
+                .filter(|(t, (e, f))| {
+                    **t >= BAND.0 && **t <= OUTER.1 && e.is_finite() && f.is_finite()
+                })
+                .map(|(_, (e, f))| 2.0 * std::f64::consts::PI * e / s.k_n_prime / f)
+                .collect();
+            Ok(median(&ratios))
+        })?;
         out.push(Finding {
             claim: "2πĒ/k_n' collapses on a line slightly above the mean field tr F".into(),
             measured: format!("median of (2πĒ/k_n')/tr F = {}", list(&collapse, 3)),
@@ -245,12 +279,23 @@ impl Reproduction {
             Ok(g(OUTER)? / g(BAND)?)
         })?;
         out.push(Finding {
-            claim: "the shear stiffness G grows far above the mean field outside the shear band".into(),
-            measured: format!("median πG/k_n' outside over that in the band = {}", list(&g_ratio, 2)),
+            claim: "the shear stiffness G grows far above the mean field outside the shear band"
+                .into(),
+            measured: format!(
+                "median πG/k_n' outside over that in the band = {}",
+                list(&g_ratio, 2)
+            ),
             criterion: "≥ 3 in every run".into(),
             holds: g_ratio.iter().all(|x| *x >= 3.0),
         });
-        let mu_c = per_run(&|r, rt| Ok(median(&values_in(&r.profile, rt, "torque_resistance", (BAND.0, OUTER.1))?)))?;
+        let mu_c = per_run(&|r, rt| {
+            Ok(median(&values_in(
+                &r.profile,
+                rt,
+                "torque_resistance",
+                (BAND.0, OUTER.1),
+            )?))
+        })?;
         out.push(Finding {
             claim: "the torque resistance μ_c grows with density".into(),
             measured: format!("median μ_c over the cell = {}", list(&mu_c, 4)),
@@ -290,23 +335,39 @@ impl Reproduction {
     pub fn figures(&self, dir: &Path) -> Result<Vec<(String, String)>, String> {
         let s = &self.setup;
         let mut out = Vec::new();
-        let mut put = |name: &str, caption: &str, panels: &[Panel], size: (u32, u32)| -> Result<(), String> {
-            figure::write(&dir.join(name), panels, size)?;
-            out.push((name.to_string(), caption.to_string()));
-            Ok(())
-        };
-        let rt_col = |p: &Profile, col: &str, f: &dyn Fn(f64) -> f64| -> Result<Vec<(f64, f64)>, String> {
-            Ok(self.r_tilde(p)?.into_iter().zip(p.col(col)?.iter().map(|v| f(*v))).collect())
-        };
+        let mut put =
+            |name: &str, caption: &str, panels: &[Panel], size: (u32, u32)| -> Result<(), String> {
+                figure::write(&dir.join(name), panels, size)?;
+                out.push((name.to_string(), caption.to_string()));
+                Ok(())
+            };
+        let rt_col =
+            |p: &Profile, col: &str, f: &dyn Fn(f64) -> f64| -> Result<Vec<(f64, f64)>, String> {
+                Ok(self
+                    .r_tilde(p)?
+                    .into_iter()
+                    .zip(p.col(col)?.iter().map(|v| f(*v)))
+                    .collect())
+            };
         let label = |r: &RunData| format!("{} (ν̄ = {:.4})", r.name, r.nu_global);
         let id = |v: f64| v;
 
         // Fig. 2: ν(r̃).
         let mut p = Panel::new("volume fraction", "r̃ = (r − R_i)/d̃", "ν");
         for (i, r) in self.runs.iter().enumerate() {
-            p.series.push(Series::new(label(r), rt_col(&r.profile, "nu", &id)?, Style::LinePoints, i));
+            p.series.push(Series::new(
+                label(r),
+                rt_col(&r.profile, "nu", &id)?,
+                Style::LinePoints,
+                i,
+            ));
         }
-        put("fig2_volume_fraction.svg", "ν against r̃ for A, B, C (paper Fig. 2)", &[p], (720, 460))?;
+        put(
+            "fig2_volume_fraction.svg",
+            "ν against r̃ for A, B, C (paper Fig. 2)",
+            &[p],
+            (720, 460),
+        )?;
 
         // Fig. 3: v_φ/ΩR_i with fits, log scale.
         let scale = 1.0 / (s.omega * s.r_inner);
@@ -314,8 +375,21 @@ impl Reproduction {
         p.y_log = true;
         p.y_range = Some((1e-4, 1.5));
         for (i, (r, f)) in self.runs.iter().zip(&self.fits).enumerate() {
-            let err: Vec<f64> = r.profile.col("v_phi_sem")?.iter().map(|e| e * scale).collect();
-            p.series.push(Series::new(label(r), rt_col(&r.profile, "v_phi", &|v| v * scale)?, Style::Points, i).with_errors(err));
+            let err: Vec<f64> = r
+                .profile
+                .col("v_phi_sem")?
+                .iter()
+                .map(|e| e * scale)
+                .collect();
+            p.series.push(
+                Series::new(
+                    label(r),
+                    rt_col(&r.profile, "v_phi", &|v| v * scale)?,
+                    Style::Points,
+                    i,
+                )
+                .with_errors(err),
+            );
             if let Some(f) = f {
                 let line: Vec<(f64, f64)> = (0..=60)
                     .map(|k| {
@@ -331,31 +405,61 @@ impl Reproduction {
                 ));
             }
         }
-        put("fig3_velocity.svg", "v_φ/ΩR_i against r̃ with the exponential fits over r̃ ∈ [0.25, 8.1] (paper Fig. 3)", &[p], (720, 480))?;
+        put(
+            "fig3_velocity.svg",
+            "v_φ/ΩR_i against r̃ with the exponential fits over r̃ ∈ [0.25, 8.1] (paper Fig. 3)",
+            &[p],
+            (720, 480),
+        )?;
 
         // Fig. 4: tr F and dev F/tr F for several numbers of rings (run B, or the first).
-        let b = self.runs.iter().find(|r| r.name == "B").unwrap_or(&self.runs[0]);
+        let b = self
+            .runs
+            .iter()
+            .find(|r| r.name == "B")
+            .unwrap_or(&self.runs[0]);
         let mut sets: Vec<(usize, &Profile)> = b.other_rings.iter().map(|(n, p)| (*n, p)).collect();
         sets.push((s.rings, &b.profile));
         sets.sort_by_key(|x| x.0);
         let mut p1 = Panel::new(&format!("tr F (run {})", b.name), "r (m)", "tr F");
-        let mut p2 = Panel::new(&format!("dev F / tr F (run {})", b.name), "r (m)", "dev F / tr F");
+        let mut p2 = Panel::new(
+            &format!("dev F / tr F (run {})", b.name),
+            "r (m)",
+            "dev F / tr F",
+        );
         for (i, (n, prof)) in sets.iter().enumerate() {
             let r = prof.col("r")?;
             let tr = prof.col("fabric_tr")?;
             let dev = prof.col("fabric_dev")?;
-            p1.series.push(Series::new(format!("{n} rings"), r.iter().copied().zip(tr.iter().copied()).collect(), Style::Line, i));
+            p1.series.push(Series::new(
+                format!("{n} rings"),
+                r.iter().copied().zip(tr.iter().copied()).collect(),
+                Style::Line,
+                i,
+            ));
             p2.series.push(Series::new(
                 format!("{n} rings"),
-                r.iter().copied().zip(dev.iter().zip(tr).map(|(d, t)| d / t)).collect(),
+                r.iter()
+                    .copied()
+                    .zip(dev.iter().zip(tr).map(|(d, t)| d / t))
+                    .collect(),
                 Style::Line,
                 i,
             ));
         }
-        put("fig4_fabric.svg", "tr F and dev F/tr F against r for several numbers of rings (paper Fig. 4)", &[p1, p2], (520, 420))?;
+        put(
+            "fig4_fabric.svg",
+            "tr F and dev F/tr F against r for several numbers of rings (paper Fig. 4)",
+            &[p1, p2],
+            (520, 420),
+        )?;
 
         // Fig. 5: stress components, log-log, with the r⁻² line.
-        let mut p = Panel::new(&format!("static stress (run {})", b.name), "r (m)", "σ (N/m², h = 1 m)");
+        let mut p = Panel::new(
+            &format!("static stress (run {})", b.name),
+            "r (m)",
+            "σ (N/m², h = 1 m)",
+        );
         p.x_log = true;
         p.y_log = true;
         let r = b.profile.col("r")?;
@@ -369,7 +473,11 @@ impl Reproduction {
         .enumerate()
         {
             let v = b.profile.col(col)?;
-            let pts = r.iter().copied().zip(v.iter().map(|x| if *sign < 0.0 { x.abs() } else { *x })).collect();
+            let pts = r
+                .iter()
+                .copied()
+                .zip(v.iter().map(|x| if *sign < 0.0 { x.abs() } else { *x }))
+                .collect();
             p.series.push(Series::new(*name, pts, Style::Points, i));
         }
         // The r⁻² line through |σ_rφ| (least squares of ln|σ_rφ| + 2 ln r).
@@ -387,21 +495,58 @@ impl Reproduction {
                 (x, c / (x * x))
             })
             .collect();
-        p.series.push(Series::new(format!("{c:.3e} / r²"), line, Style::Line, 5));
+        p.series
+            .push(Series::new(format!("{c:.3e} / r²"), line, Style::Line, 5));
         put("fig5_stress.svg", "static stress components against r, log-log, with the r⁻² line for the off-diagonal terms (paper Fig. 5)", &[p], (720, 480))?;
 
         // Orientations of F, σ, ε.
-        let mut p = Panel::new(&format!("tensor orientations (run {})", b.name), "r̃", "angle of the major eigenvector from radial (deg)");
-        for (i, (col, name)) in [("fabric_angle", "F"), ("sigma_angle", "σ"), ("eps_angle", "ε")].iter().enumerate() {
-            p.series.push(Series::new(*name, rt_col(&b.profile, col, &|a: f64| a.to_degrees())?, Style::LinePoints, i));
+        let mut p = Panel::new(
+            &format!("tensor orientations (run {})", b.name),
+            "r̃",
+            "angle of the major eigenvector from radial (deg)",
+        );
+        for (i, (col, name)) in [
+            ("fabric_angle", "F"),
+            ("sigma_angle", "σ"),
+            ("eps_angle", "ε"),
+        ]
+        .iter()
+        .enumerate()
+        {
+            p.series.push(Series::new(
+                *name,
+                rt_col(&b.profile, col, &|a: f64| a.to_degrees())?,
+                Style::LinePoints,
+                i,
+            ));
         }
-        put("fig_orientation.svg", "orientation angles of F, σ and ε against r̃ (paper §4.5, data not shown there)", &[p], (720, 460))?;
+        put(
+            "fig_orientation.svg",
+            "orientation angles of F, σ and ε against r̃ (paper §4.5, data not shown there)",
+            &[p],
+            (720, 460),
+        )?;
 
         // Fig. 6: −ω, −ω_c, the fit's −ω_c; and ω* for all runs.
         let mut p1 = Panel::new(&format!("angular velocities (run {})", b.name), "r̃", "1/s");
-        p1.series.push(Series::new("−ω", rt_col(&b.profile, "omega_z", &|v| -v)?, Style::Line, 0));
-        p1.series.push(Series::new("−ω_c", rt_col(&b.profile, "omega_c_z", &|v| -v)?, Style::Points, 1));
-        if let Some(f) = self.runs.iter().position(|r| std::ptr::eq(r, b)).and_then(|i| self.fits[i]) {
+        p1.series.push(Series::new(
+            "−ω",
+            rt_col(&b.profile, "omega_z", &|v| -v)?,
+            Style::Line,
+            0,
+        ));
+        p1.series.push(Series::new(
+            "−ω_c",
+            rt_col(&b.profile, "omega_c_z", &|v| -v)?,
+            Style::Points,
+            1,
+        ));
+        if let Some(f) = self
+            .runs
+            .iter()
+            .position(|r| std::ptr::eq(r, b))
+            .and_then(|i| self.fits[i])
+        {
             let line: Vec<(f64, f64)> = (0..=80)
                 .map(|k| {
                     let x = 0.25 + 12.0 * k as f64 / 80.0;
@@ -410,12 +555,22 @@ impl Reproduction {
                     (x, -0.5 * v * (1.0 / rr - 1.0 / (f.s * s.d_tilde)))
                 })
                 .collect();
-            p1.series.push(Series::new("−ω_c from the fit of v_φ", line, Style::Line, 2));
+            p1.series.push(Series::new(
+                "−ω_c from the fit of v_φ",
+                line,
+                Style::Line,
+                2,
+            ));
         }
         let mut p2 = Panel::new("excess rotation", "r̃", "−ω* (1/s)");
         p2.x_range = Some((0.0, 8.0));
         for (i, r) in self.runs.iter().enumerate() {
-            p2.series.push(Series::new(label(r), rt_col(&r.profile, "omega_star_z", &|v| -v)?, Style::Line, i));
+            p2.series.push(Series::new(
+                label(r),
+                rt_col(&r.profile, "omega_star_z", &|v| -v)?,
+                Style::Line,
+                i,
+            ));
         }
         put("fig6_spin.svg", "−ω, −ω_c and −ω_c from the velocity fit (run B), and −ω* near the wheel for all runs (paper Fig. 6 and its inset)", &[p1, p2], (560, 440))?;
 
@@ -433,29 +588,66 @@ impl Reproduction {
             }
             let e = r.profile.col("bulk_stiffness")?;
             let g = r.profile.col("shear_stiffness")?;
-            p7.series.push(Series::new(label(r), tr.iter().copied().zip(e.iter().map(|e| two_pi * e / s.k_n_prime)).collect(), Style::Points, i));
+            p7.series.push(Series::new(
+                label(r),
+                tr.iter()
+                    .copied()
+                    .zip(e.iter().map(|e| two_pi * e / s.k_n_prime))
+                    .collect(),
+                Style::Points,
+                i,
+            ));
             p8.series.push(Series::new(
                 label(r),
-                tr.iter().copied().zip(g.iter().map(|g| std::f64::consts::PI * g / s.k_n_prime)).collect(),
+                tr.iter()
+                    .copied()
+                    .zip(g.iter().map(|g| std::f64::consts::PI * g / s.k_n_prime))
+                    .collect(),
                 Style::Points,
                 i,
             ));
         }
         if f_lo.is_finite() {
             let line = vec![(f_lo, f_lo), (f_hi, f_hi)];
-            p7.series.push(Series::new("mean field 2πĒ/k_n' = tr F", line.clone(), Style::Line, 5));
-            p8.series.push(Series::new("identity", line, Style::Line, 5));
+            p7.series.push(Series::new(
+                "mean field 2πĒ/k_n' = tr F",
+                line.clone(),
+                Style::Line,
+                5,
+            ));
+            p8.series
+                .push(Series::new("identity", line, Style::Line, 5));
         }
-        put("fig7_bulk_stiffness.svg", "2πĒ/k_n' against tr F, one point per ring, with the mean-field line (paper Fig. 7)", &[p7], (720, 480))?;
-        put("fig8_shear_stiffness.svg", "πG/k_n' against tr F, one point per ring, with the identity (paper Fig. 8)", &[p8], (720, 480))?;
+        put(
+            "fig7_bulk_stiffness.svg",
+            "2πĒ/k_n' against tr F, one point per ring, with the mean-field line (paper Fig. 7)",
+            &[p7],
+            (720, 480),
+        )?;
+        put(
+            "fig8_shear_stiffness.svg",
+            "πG/k_n' against tr F, one point per ring, with the identity (paper Fig. 8)",
+            &[p8],
+            (720, 480),
+        )?;
 
         // Fig. 9: μ_c(r̃).
         let mut p = Panel::new("torque resistance", "r̃", "μ_c = |M|/|κ|");
         p.y_log = true;
         for (i, r) in self.runs.iter().enumerate() {
-            p.series.push(Series::new(label(r), rt_col(&r.profile, "torque_resistance", &id)?, Style::LinePoints, i));
+            p.series.push(Series::new(
+                label(r),
+                rt_col(&r.profile, "torque_resistance", &id)?,
+                Style::LinePoints,
+                i,
+            ));
         }
-        put("fig9_torque_resistance.svg", "μ_c against r̃ (paper Fig. 9)", &[p], (720, 460))?;
+        put(
+            "fig9_torque_resistance.svg",
+            "μ_c against r̃ (paper Fig. 9)",
+            &[p],
+            (720, 460),
+        )?;
         Ok(out)
     }
 
@@ -463,7 +655,10 @@ impl Reproduction {
     pub fn summary_json(&self) -> Value {
         let mut m = serde_json::Map::new();
         for (r, f) in self.runs.iter().zip(&self.fits) {
-            let num = |x: Option<f64>| x.filter(|v| v.is_finite()).map_or(Value::Null, |v| json!(v));
+            let num = |x: Option<f64>| {
+                x.filter(|v| v.is_finite())
+                    .map_or(Value::Null, |v| json!(v))
+            };
             m.insert(
                 r.name.clone(),
                 json!({
@@ -486,11 +681,15 @@ impl Reproduction {
             "| run | N_small paper / ours | N_large paper / ours | ν̄ paper / ours | v0 paper / ours | s paper / ours |\n|---|---|---|---|---|---|\n",
         );
         for (r, f) in self.runs.iter().zip(&self.fits) {
-            let Some(i) = paper_index(&r.name) else { continue };
-            let fit = |g: fn(&ExpFit) -> (f64, f64)| f.map_or("no fit".to_string(), |f| {
-                let (v, e) = g(&f);
-                format!("{v:.3} ± {e:.3}")
-            });
+            let Some(i) = paper_index(&r.name) else {
+                continue;
+            };
+            let fit = |g: fn(&ExpFit) -> (f64, f64)| {
+                f.map_or("no fit".to_string(), |f| {
+                    let (v, e) = g(&f);
+                    format!("{v:.3} ± {e:.3}")
+                })
+            };
             let _ = writeln!(
                 t,
                 "| {} | {} / {} | {} / {} | {:.4} / {:.4} | {:.3} / {} | {:.3} / {} |",
@@ -511,7 +710,9 @@ impl Reproduction {
     }
 
     pub fn findings_markdown(&self) -> String {
-        let mut t = String::from("| the paper finds | ours shows it? | measured | criterion |\n|---|---|---|---|\n");
+        let mut t = String::from(
+            "| the paper finds | ours shows it? | measured | criterion |\n|---|---|---|---|\n",
+        );
         for f in &self.findings {
             let _ = writeln!(
                 t,
@@ -596,16 +797,30 @@ mod tests {
     fn synthetic(name: &str, v0: f64, s: f64, setup: &Setup) -> RunData {
         let n = 150;
         let dr = (setup.r_outer - setup.r_inner) / n as f64;
-        let r: Vec<f64> = (0..n).map(|i| setup.r_inner + (i as f64 + 0.5) * dr).collect();
-        let rt: Vec<f64> = r.iter().map(|r| (r - setup.r_inner) / setup.d_tilde).collect();
-        let v: Vec<f64> = rt.iter().map(|x| setup.omega * setup.r_inner * v0 * (-x / s).exp()).collect();
+        let r: Vec<f64> = (0..n)
+            .map(|i| setup.r_inner + (i as f64 + 0.5) * dr)
+            .collect();
+        let rt: Vec<f64> = r
+            .iter()
+            .map(|r| (r - setup.r_inner) / setup.d_tilde)
+            .collect();
+        let v: Vec<f64> = rt
+            .iter()
+            .map(|x| setup.omega * setup.r_inner * v0 * (-x / s).exp())
+            .collect();
         let cols = vec![
             ("r", r.clone()),
             ("v_phi", v),
             ("v_phi_sem", vec![0.0; n]),
-            ("nu", rt.iter().map(|x| 0.8 - 0.05 * (-x / 3.0).exp()).collect()),
+            (
+                "nu",
+                rt.iter().map(|x| 0.8 - 0.05 * (-x / 3.0).exp()).collect(),
+            ),
             ("sigma_tr", vec![100.0; n]),
-            ("sigma_dev", rt.iter().map(|x| 50.0 * (-x / 4.0).exp()).collect()),
+            (
+                "sigma_dev",
+                rt.iter().map(|x| 50.0 * (-x / 4.0).exp()).collect(),
+            ),
             ("sigma_rr", vec![50.0; n]),
             ("sigma_phiphi", vec![50.0; n]),
             ("sigma_rphi", r.iter().map(|r| -0.1 / (r * r)).collect()),
@@ -617,9 +832,20 @@ mod tests {
             ("eps_angle", vec![0.3; n]),
             ("omega_z", vec![-0.01; n]),
             ("omega_c_z", vec![-0.01; n]),
-            ("omega_star_z", rt.iter().map(|x| 0.01 * (2.0 * std::f64::consts::PI * x).sin()).collect()),
-            ("bulk_stiffness", vec![1.1 * 3.0 * setup.k_n_prime / (2.0 * std::f64::consts::PI); n]),
-            ("shear_stiffness", rt.iter().map(|x| 1e3 * (1.0 + x * x)).collect()),
+            (
+                "omega_star_z",
+                rt.iter()
+                    .map(|x| 0.01 * (2.0 * std::f64::consts::PI * x).sin())
+                    .collect(),
+            ),
+            (
+                "bulk_stiffness",
+                vec![1.1 * 3.0 * setup.k_n_prime / (2.0 * std::f64::consts::PI); n],
+            ),
+            (
+                "shear_stiffness",
+                rt.iter().map(|x| 1e3 * (1.0 + x * x)).collect(),
+            ),
             ("torque_resistance", vec![1.0; n]),
         ];
         RunData {
@@ -659,15 +885,31 @@ mod tests {
     #[test]
     fn fits_and_findings_on_synthetic_profiles() {
         let s = setup();
-        let runs = vec![synthetic("A", 0.67, 1.662, &s), synthetic("B", 0.756, 1.584, &s), synthetic("C", 0.788, 1.191, &s)];
+        let runs = vec![
+            synthetic("A", 0.67, 1.662, &s),
+            synthetic("B", 0.756, 1.584, &s),
+            synthetic("C", 0.788, 1.191, &s),
+        ];
         let rep = Reproduction::new(s, runs).unwrap();
         for (f, (v0, sv)) in rep.fits.iter().zip(PAPER_V0.iter().zip(PAPER_S)) {
             let f = f.unwrap();
-            assert!((f.v0 - v0).abs() < 1e-10 && (f.s - sv).abs() < 1e-10, "{f:?}");
+            assert!(
+                (f.v0 - v0).abs() < 1e-10 && (f.s - sv).abs() < 1e-10,
+                "{f:?}"
+            );
         }
-        let holds = |claim: &str| rep.findings.iter().find(|f| f.claim.contains(claim)).unwrap().holds;
+        let holds = |claim: &str| {
+            rep.findings
+                .iter()
+                .find(|f| f.claim.contains(claim))
+                .unwrap()
+                .holds
+        };
         assert!(holds("dilated shear band"));
-        assert!(!holds("less pronounced"), "all three synthetic runs dilate equally");
+        assert!(
+            !holds("less pronounced"),
+            "all three synthetic runs dilate equally"
+        );
         assert!(holds("exponential"));
         assert!(holds("tr σ is almost constant"));
         assert!(holds("deviatoric fraction"));

@@ -17,7 +17,8 @@ pub struct Profile {
 impl Profile {
     /// Reads `path`; `NaN` cells (undefined values) stay NaN.
     pub fn read(path: &Path) -> Result<Profile, String> {
-        let mut rdr = csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut rdr =
+            csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let names: Vec<String> = rdr
             .headers()
             .map_err(|e| format!("{}: {e}", path.display()))?

@@ -5,7 +5,12 @@ use super::luding2001::{Reproduction, PAPER_S, PAPER_V0};
 use std::fmt::Write as _;
 
 /// The README text. `figures` are (file, caption); `commands` the `average` lines run.
-pub fn render(rep: &Reproduction, figures: &[(String, String)], wall_seconds: f64, commands: &[String]) -> String {
+pub fn render(
+    rep: &Reproduction,
+    figures: &[(String, String)],
+    wall_seconds: f64,
+    commands: &[String],
+) -> String {
     let s = &rep.setup;
     let mut t = String::new();
     let w = &mut t;
@@ -15,7 +20,9 @@ pub fn render(rep: &Reproduction, figures: &[(String, String)], wall_seconds: f6
         "Written by `granavg reproduce luding2001` (do not edit by hand: rerun it). Everything here was made \
          with granavg's own `simulate` and `average`; the raw dumps are not committed.\n"
     );
-    let paper_protocol = (s.t_end - 240.0).abs() < 1e-9 && (s.window.0 - 180.0).abs() < 1e-9 && (s.window.1 - 239.0).abs() < 1e-9;
+    let paper_protocol = (s.t_end - 240.0).abs() < 1e-9
+        && (s.window.0 - 180.0).abs() < 1e-9
+        && (s.window.1 - 239.0).abs() < 1e-9;
     if !paper_protocol {
         let _ = writeln!(
             w,
@@ -44,7 +51,11 @@ pub fn render(rep: &Reproduction, figures: &[(String, String)], wall_seconds: f6
                 r.name, r.sim_seconds, r.particle_steps_per_second, r.snapshots
             );
         } else {
-            let _ = writeln!(w, "- couette-{}: dumps reused from an earlier complete run; {} snapshots averaged", r.name, r.snapshots);
+            let _ = writeln!(
+                w,
+                "- couette-{}: dumps reused from an earlier complete run; {} snapshots averaged",
+                r.name, r.snapshots
+            );
         }
     }
     let _ = writeln!(w, "\n## Setup\n");
@@ -56,14 +67,50 @@ pub fn render(rep: &Reproduction, figures: &[(String, String)], wall_seconds: f6
     let _ = writeln!(w, "| quantity | value |\n|---|---|");
     let rows = [
         ("R_i (inner wheel)", format!("{} m", s.r_inner)),
-        ("R_o (outer ring, after shrinking from 0.30 m over 2 s)", format!("{} m", s.r_outer)),
-        ("Ω (inner wheel; outer ring fixed)", format!("{} 1/s", s.omega)),
-        ("glued small disks", "10 on the inner wheel, 26 on the outer ring, centred on the wall circles".into()),
-        ("normal contact", format!("linear spring–dashpot, k_n = {} N/m (k_n' = {} N/m², h = 1 m), restitution 0.60", s.k_n, s.k_n_prime)),
-        ("tangential", format!("Cundall–Strack spring k_t = {} N/m, Coulomb μ = {}", s.k_t, s.mu)),
-        ("time step", format!("{} s (t_c/51); {} s in all", s.dt, s.t_end)),
-        ("averaging", format!("t = {}…{} s, {} rings between R_i and R_o, slices weights", s.window.0, s.window.1, s.rings)),
-        ("velocity fit", format!("v_φ/ΩR_i = v0 exp(−r̃/s) over r̃ ∈ [{}, {}], r̃ = (r − R_i)/d̃, d̃ = {} m", s.fit_range.0, s.fit_range.1, s.d_tilde)),
+        (
+            "R_o (outer ring, after shrinking from 0.30 m over 2 s)",
+            format!("{} m", s.r_outer),
+        ),
+        (
+            "Ω (inner wheel; outer ring fixed)",
+            format!("{} 1/s", s.omega),
+        ),
+        (
+            "glued small disks",
+            "10 on the inner wheel, 26 on the outer ring, centred on the wall circles".into(),
+        ),
+        (
+            "normal contact",
+            format!(
+                "linear spring–dashpot, k_n = {} N/m (k_n' = {} N/m², h = 1 m), restitution 0.60",
+                s.k_n, s.k_n_prime
+            ),
+        ),
+        (
+            "tangential",
+            format!(
+                "Cundall–Strack spring k_t = {} N/m, Coulomb μ = {}",
+                s.k_t, s.mu
+            ),
+        ),
+        (
+            "time step",
+            format!("{} s (t_c/51); {} s in all", s.dt, s.t_end),
+        ),
+        (
+            "averaging",
+            format!(
+                "t = {}…{} s, {} rings between R_i and R_o, slices weights",
+                s.window.0, s.window.1, s.rings
+            ),
+        ),
+        (
+            "velocity fit",
+            format!(
+                "v_φ/ΩR_i = v0 exp(−r̃/s) over r̃ ∈ [{}, {}], r̃ = (r − R_i)/d̃, d̃ = {} m",
+                s.fit_range.0, s.fit_range.1, s.d_tilde
+            ),
+        ),
     ];
     for (k, v) in rows {
         let _ = writeln!(w, "| {k} | {v} |");
@@ -105,7 +152,9 @@ fn differences(rep: &Reproduction, w: &mut String) {
          depend on friction and on the wall roughness, so they are the numbers least expected to agree."
     );
     for (r, f) in rep.runs.iter().zip(&rep.fits) {
-        let Some(i) = ["A", "B", "C"].iter().position(|n| *n == r.name) else { continue };
+        let Some(i) = ["A", "B", "C"].iter().position(|n| *n == r.name) else {
+            continue;
+        };
         if let Some(f) = f {
             let _ = writeln!(
                 w,
@@ -136,6 +185,10 @@ fn differences(rep: &Reproduction, w: &mut String) {
         rep.runs.first().map_or(0, |r| r.snapshots)
     );
     for f in rep.findings.iter().filter(|f| !f.holds) {
-        let _ = writeln!(w, "- **Not shown by ours: {}.** Measured: {}.", f.claim, f.measured);
+        let _ = writeln!(
+            w,
+            "- **Not shown by ours: {}.** Measured: {}.",
+            f.claim, f.measured
+        );
     }
 }

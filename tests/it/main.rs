@@ -20,6 +20,7 @@ mod readers_liggghts_vtk;
 mod readers_mercury;
 mod readers_robustness;
 mod readers_yade;
+mod reproduce;
 mod sim_analytic;
 mod sim_balance;
 mod sim_cli;
