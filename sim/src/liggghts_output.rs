@@ -27,8 +27,9 @@ pub fn wall_file(dir: &Path, step: u64) -> PathBuf {
     dir.join(format!("walls.{step}"))
 }
 
-/// The input-script fragment that would make LIGGGHTS write these files.
-pub fn input_fragment(every: u64) -> String {
+/// The input-script fragment that would make LIGGGHTS write these files; the particle
+/// dump line names `particle_columns`, the columns of the dumps written.
+pub fn input_fragment(every: u64, particle_columns: &[&str]) -> String {
     format!(
         "# The computes and dumps that granavg-sim's output corresponds to (LIGGGHTS 3.8).\n{}{}",
         ContactDumpWriter::<Vec<u8>>::input_script_fragment(
@@ -36,10 +37,16 @@ pub fn input_fragment(every: u64) -> String {
             false,
             every,
             "dump.*",
+            particle_columns,
             "contacts.*"
         ),
         ContactDumpWriter::<Vec<u8>>::input_script_fragment(
-            "cwgl", true, every, "dump.*", "walls.*"
+            "cwgl",
+            true,
+            every,
+            "dump.*",
+            particle_columns,
+            "walls.*"
         )
         .lines()
         .filter(|l| !l.starts_with("dump dp "))

@@ -3,6 +3,7 @@
 use crate::liggghts_output::{input_fragment, write_bytes, write_file, write_snapshot};
 use crate::{SimError, Simulation};
 use granavg_model::Snapshot;
+use granavg_readers::lammps::DumpWriter;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
 use std::time::Instant;
@@ -40,7 +41,13 @@ pub fn run_to_dir(
     write_file(&scene_path, &sim.resolved_scene().to_toml()).map_err(io(&scene_path))?;
     let every = sim.step_of(sim.scene().output.every).max(1);
     let frag = out.join("in.granavg");
-    write_file(&frag, &input_fragment(every)).map_err(io(&frag))?;
+    let mut first = Snapshot::default();
+    sim.snapshot(&mut first);
+    write_file(
+        &frag,
+        &input_fragment(every, &DumpWriter::<Vec<u8>>::columns(&first)),
+    )
+    .map_err(io(&frag))?;
     let restart_every = sim
         .scene()
         .output

@@ -65,6 +65,16 @@ fn simulate_writes_liggghts_files_and_ends_with_the_rate() {
     assert_eq!(header.split_whitespace().count(), 2 + 35);
     let row = c.lines().last().unwrap();
     assert_eq!(row.split_whitespace().count(), 35);
+    // The input-script fragment's particle dump names the columns the dumps really have.
+    let frag = std::fs::read_to_string(dir.join("in.granavg")).unwrap();
+    let dump_line = frag.lines().find(|l| l.starts_with("dump dp ")).unwrap();
+    let d = std::fs::read_to_string(dir.join("dump.2500")).unwrap();
+    let atoms = d.lines().find(|l| l.starts_with("ITEM: ATOMS")).unwrap();
+    assert_eq!(
+        dump_line.split_whitespace().skip(6).collect::<Vec<_>>(),
+        atoms.split_whitespace().skip(2).collect::<Vec<_>>(),
+        "{dump_line}"
+    );
     // The resolved scene runs as a scene file and continues from the restart.
     let again = tempdir("sim_cli_resume");
     let out = run(&[

@@ -193,20 +193,28 @@ impl<W: Write> ContactDumpWriter<W> {
     }
 
     /// The input-script lines a LIGGGHTS run would need to write these files: the
-    /// compute, a `dump custom` of the particles and the `dump local` of the contacts.
+    /// compute, a `dump custom` of the particles with `particle_columns` (those of
+    /// [`DumpWriter::columns`] for the snapshots written) and the `dump local` of the
+    /// contacts.
     pub fn input_script_fragment(
         compute: &str,
         wall: bool,
         every: u64,
         particle_file: &str,
+        particle_columns: &[&str],
         contact_file: &str,
     ) -> String {
         let cols: Vec<String> = (1..=35).map(|k| format!("c_{compute}[{k}]")).collect();
         format!(
             "compute {compute} all {} {PAIR_GRAN_LOCAL_KEYWORDS}\n\
-             dump dp all custom {every} {particle_file} id type xu yu zu ix iy iz vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz radius mass\n\
+             dump dp all custom {every} {particle_file} {}\n\
              dump d{compute} all local {every} {contact_file} {}\n",
-            if wall { "wall/gran/local" } else { "pair/gran/local" },
+            if wall {
+                "wall/gran/local"
+            } else {
+                "pair/gran/local"
+            },
+            particle_columns.join(" "),
             cols.join(" ")
         )
     }
@@ -568,7 +576,20 @@ mod tests {
             false,
             100,
             "dump.*",
+            &DumpWriter::<Vec<u8>>::columns(&snap),
             "contacts.*",
+        );
+        // The dump line names the very columns of the particle file's header.
+        let mut text = Vec::new();
+        let mut w = DumpWriter::new(&mut text);
+        w.write(&snap).unwrap();
+        w.finish().unwrap();
+        let text = String::from_utf8(text).unwrap();
+        let header = text.lines().find(|l| l.starts_with("ITEM: ATOMS")).unwrap();
+        let dump_line = frag.lines().find(|l| l.starts_with("dump dp ")).unwrap();
+        assert_eq!(
+            dump_line.split_whitespace().skip(6).collect::<Vec<_>>(),
+            header.split_whitespace().skip(2).collect::<Vec<_>>()
         );
         let script = crate::input_script::InputScript::parse("in.frag", &frag);
         let header: Vec<String> = (1..=35).map(|k| format!("c_cpgl[{k}]")).collect();
