@@ -15,7 +15,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::Parser;
 use granavg::model::Snapshot;
 use granavg::reproduction::cell_picture;
-use granavg::reproduction::luding2001::{self, Reproduction, RunData, Setup};
+use granavg::reproduction::luding2001::{self, PackingState, Reproduction, RunData, Setup};
 use granavg::reproduction::profile::Profile;
 use granavg_readers::{FileSet, InputScript, Kind, ReadOptions, SnapshotStream};
 use granavg_sim::runner::run_to_dir;
@@ -31,6 +31,8 @@ const D_TILDE: f64 = 8e-3;
 const FIT_RANGE: (f64, f64) = (0.25, 8.1);
 /// The marker that says a run folder is complete, and for which scene.
 const COMPLETE: &str = "reproduce-complete.toml";
+/// How long the run took when it was simulated, kept for reuse.
+const TIMING: &str = "reproduce-timing.json";
 
 struct Job {
     name: String,
@@ -159,8 +161,13 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             ));
         }
         let snapshots = snapshots_used(&j.dir.join(format!("rings{RINGS}")).join("fields.json"))?;
+        let first = last_snapshot(j, t_min)?;
         let last = last_snapshot(j, t_max)?;
         let (n_small, n_large, nu_global) = count_particles(&last, &setup)?;
+        let packing = [&first, &last]
+            .iter()
+            .map(|s| packing_state(s, setup.dt, setup.d_tilde))
+            .collect();
         let profile = profiles.remove(0).1;
         runs.push(RunData {
             name: j.name.clone(),
@@ -171,8 +178,10 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             snapshots,
             profile,
             other_rings: profiles,
+            packing,
             sim_seconds: o.seconds,
             particle_steps_per_second: o.rate,
+            reused: o.reused,
         });
     }
 
@@ -230,6 +239,8 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         },
         "runs": rep.runs.iter().zip(&sims).map(|(r, o)| json!({
             "run": r.name, "scene": r.scene, "snapshots_averaged": r.snapshots,
+            "packing": r.packing.iter().map(|p| json!({"time": p.time, "contacts_per_particle": p.coordination,
+                "mean_overlap_over_d": p.mean_overlap, "max_overlap_over_d": p.max_overlap})).collect::<Vec<_>>(),
             "simulation_seconds": o.seconds, "particle_steps_per_second": o.rate, "reused": o.reused,
         })).collect::<Vec<_>>(),
         "average_commands": commands,
@@ -295,9 +306,13 @@ fn simulate_run(job: &Job, threads: usize, reuse: bool) -> Result<SimOutcome> {
         let marker = format!("{}\n# end step {end}\n", sim.resolved_scene().to_toml());
         let marker_path = job.dir.join(COMPLETE);
         if reuse && std::fs::read_to_string(&marker_path).is_ok_and(|m| m == marker) {
+            let timing: serde_json::Value = std::fs::read_to_string(job.dir.join(TIMING))
+                .ok()
+                .and_then(|t| serde_json::from_str(&t).ok())
+                .unwrap_or_default();
             return Ok(SimOutcome {
-                seconds: 0.0,
-                rate: f64::NAN,
+                seconds: timing["seconds"].as_f64().unwrap_or(f64::NAN),
+                rate: timing["particle_steps_per_second"].as_f64().unwrap_or(f64::NAN),
                 reused: true,
             });
         }
@@ -306,7 +321,7 @@ fn simulate_run(job: &Job, threads: usize, reuse: bool) -> Result<SimOutcome> {
             for e in std::fs::read_dir(&job.dir)? {
                 let e = e?;
                 let n = e.file_name().to_string_lossy().to_string();
-                if ["dump.", "contacts.", "walls.", "restart", COMPLETE]
+                if ["dump.", "contacts.", "walls.", "restart", COMPLETE, TIMING]
                     .iter()
                     .any(|p| n.starts_with(p))
                 {
@@ -315,6 +330,11 @@ fn simulate_run(job: &Job, threads: usize, reuse: bool) -> Result<SimOutcome> {
             }
         }
         let stats = run_to_dir(&mut sim, end, &job.dir, false)?;
+        std::fs::write(
+            job.dir.join(TIMING),
+            json!({"seconds": stats.seconds, "particle_steps_per_second": stats.particle_steps_per_second()})
+                .to_string(),
+        )?;
         std::fs::write(&marker_path, marker)?;
         Ok(SimOutcome {
             seconds: stats.seconds,
@@ -429,6 +449,21 @@ fn last_snapshot(job: &Job, t_max: f64) -> Result<Snapshot> {
 
 fn snapshot_time(snap: &Snapshot, dt: f64) -> String {
     format!("{}", snap.time.unwrap_or(snap.timestep as f64 * dt))
+}
+
+/// How jammed the packing is: (time, contacts per particle 2·pairs/N, mean and largest
+/// overlap in units of d̃), from the pair contacts of one snapshot.
+fn packing_state(snap: &Snapshot, dt: f64, d_tilde: f64) -> PackingState {
+    let n = snap.particles.len().max(1) as f64;
+    let overlaps = snap.contacts.overlap.get().unwrap_or(&[]);
+    let mean = overlaps.iter().sum::<f64>() / overlaps.len().max(1) as f64;
+    let max = overlaps.iter().fold(0.0f64, |m, d| m.max(*d));
+    PackingState {
+        time: snap.time.unwrap_or(snap.timestep as f64 * dt),
+        coordination: 2.0 * snap.contacts.len() as f64 / n,
+        mean_overlap: mean / d_tilde,
+        max_overlap: max / d_tilde,
+    }
 }
 
 /// Step 3: the free small and large disks, and ν̄ with glued disks counted half. Glued

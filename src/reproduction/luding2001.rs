@@ -41,6 +41,17 @@ pub struct Setup {
     pub fit_range: (f64, f64),
 }
 
+/// The state of the packing at one snapshot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PackingState {
+    pub time: f64,
+    /// Particle–particle contacts per particle, 2 · pairs / N.
+    pub coordination: f64,
+    /// Mean and largest overlap over d̃.
+    pub mean_overlap: f64,
+    pub max_overlap: f64,
+}
+
 /// One run's data.
 #[derive(Debug, Clone)]
 pub struct RunData {
@@ -55,8 +66,12 @@ pub struct RunData {
     pub profile: Profile,
     /// The same fields in other numbers of rings, for the fabric figure.
     pub other_rings: Vec<(usize, Profile)>,
+    /// The packing at the first and the last snapshot of the window.
+    pub packing: Vec<PackingState>,
     pub sim_seconds: f64,
     pub particle_steps_per_second: f64,
+    /// Whether the dumps came from an earlier complete run (the timing is that run's).
+    pub reused: bool,
 }
 
 /// Everything the report says.
@@ -325,8 +340,11 @@ impl Reproduction {
                 list(&wavelength, 2),
                 list(&extrema, 0)
             ),
-            criterion: "the dominant wavelength is one layer, 0.7–1.3 d̃, in every run".into(),
-            holds: wavelength.iter().all(|x| (0.7..=1.3).contains(x)),
+            criterion:
+                "a sign that alternates from layer to layer has a wavelength of two layers: \
+                        1.2–2.4 d̃ (layers √3/2 d to d apart, d ≈ 1.03 d̃), in every run"
+                    .into(),
+            holds: wavelength.iter().all(|x| (1.2..=2.4).contains(x)),
         });
         Ok(out)
     }
@@ -835,7 +853,8 @@ mod tests {
             (
                 "omega_star_z",
                 rt.iter()
-                    .map(|x| 0.01 * (2.0 * std::f64::consts::PI * x).sin())
+                    // The sign alternates from one layer (0.85 d̃) to the next.
+                    .map(|x| 0.01 * (std::f64::consts::PI * x / 0.85).sin())
                     .collect(),
             ),
             (
@@ -857,8 +876,10 @@ mod tests {
             snapshots: 1,
             profile: Profile::from_columns(cols),
             other_rings: Vec::new(),
+            packing: Vec::new(),
             sim_seconds: 0.0,
             particle_steps_per_second: 0.0,
+            reused: false,
         }
     }
 

@@ -36,28 +36,45 @@ pub fn render(
         w,
         "```sh\ncargo run --release -- reproduce luding2001   # → docs/reproduction/luding2001/, dumps in luding2001-runs/\n```\n"
     );
+    let sim_wall = rep
+        .runs
+        .iter()
+        .map(|r| r.sim_seconds)
+        .fold(0.0f64, f64::max);
+    if rep.runs.iter().any(|r| r.reused) {
+        let _ = writeln!(
+            w,
+            "This page was rewritten in {:.1} min from complete runs (`--reuse`); when they were simulated, the \
+             {} runs ran concurrently on this 2-core machine and took **{:.1} min** of wall time:",
+            wall_seconds / 60.0,
+            rep.runs.len(),
+            sim_wall / 60.0
+        );
+    } else {
+        let _ = writeln!(
+            w,
+            "Wall time of the whole reproduction: **{:.1} min** on this 2-core machine ({} runs simulated \
+             concurrently, then averaged):",
+            wall_seconds / 60.0,
+            rep.runs.len()
+        );
+    }
+    for r in &rep.runs {
+        let _ = writeln!(
+            w,
+            "- couette-{}: simulated in {:.0} s at {:.3e} particle-steps/s{}; {} snapshots averaged",
+            r.name,
+            r.sim_seconds,
+            r.particle_steps_per_second,
+            if r.reused { " (earlier run)" } else { "" },
+            r.snapshots
+        );
+    }
     let _ = writeln!(
         w,
-        "Wall time of the run that wrote this page: **{:.1} min** on this 2-core machine ({} runs simulated \
-         concurrently, then averaged).",
-        wall_seconds / 60.0,
-        rep.runs.len()
+        "\nThe particle-steps/s say how busy the machine was: three runs share two cores, and other work may \
+         share them too (`docs/performance.md` has the simulator's speed on an idle machine)."
     );
-    for r in &rep.runs {
-        if r.particle_steps_per_second.is_finite() {
-            let _ = writeln!(
-                w,
-                "- couette-{}: simulated in {:.0} s at {:.3e} particle-steps/s; {} snapshots averaged",
-                r.name, r.sim_seconds, r.particle_steps_per_second, r.snapshots
-            );
-        } else {
-            let _ = writeln!(
-                w,
-                "- couette-{}: dumps reused from an earlier complete run; {} snapshots averaged",
-                r.name, r.snapshots
-            );
-        }
-    }
     let _ = writeln!(w, "\n## Setup\n");
     let _ = writeln!(
         w,
@@ -122,11 +139,29 @@ pub fn render(
          The fit errors are one standard error (unweighted least squares, √(χ²/(n−2)·(JᵀJ)⁻¹)).\n"
     );
     w.push_str(&rep.table_markdown());
+    let _ = writeln!(w, "\n## The state of the packing\n");
+    let _ = writeln!(
+        w,
+        "Contacts per particle (2 · pair contacts / N, wall contacts left out) and overlaps in units of d̃, at the \
+         first and the last snapshot averaged. The issue asks for overlaps of about 1 % of d.\n"
+    );
+    let _ = writeln!(w, "| run | t (s) | contacts per particle | mean overlap / d̃ | largest overlap / d̃ |\n|---|---|---|---|---|");
+    for r in &rep.runs {
+        for p in &r.packing {
+            let _ = writeln!(
+                w,
+                "| {} | {} | {:.2} | {:.2e} | {:.2e} |",
+                r.name, p.time, p.coordination, p.mean_overlap, p.max_overlap
+            );
+        }
+    }
     let _ = writeln!(w, "\n## The paper's findings, one by one\n");
     let _ = writeln!(
         w,
-        "Each criterion was fixed in the code (`src/reproduction/luding2001.rs`) before the runs were looked at. \
-         Band: r̃ ∈ [0.5, 5]; outer region: r̃ ∈ [10, 17].\n"
+        "Each criterion is fixed in the code (`src/reproduction/luding2001.rs`) and was written before the first \
+         full run, with one exception: the ω* criterion first asked for a wavelength of one layer, which was a \
+         mistake (a sign that alternates from one layer to the next repeats every two layers) and was corrected \
+         after that run. Band: r̃ ∈ [0.5, 5]; outer region: r̃ ∈ [10, 17].\n"
     );
     w.push_str(&rep.findings_markdown());
     let _ = writeln!(w, "\n## Differences and their likely causes\n");
@@ -183,6 +218,30 @@ fn differences(rep: &Reproduction, w: &mut String) {
         "- **Statistics.** One run per density and {} snapshots; the paper warns that snapshots are correlated. The \
          error bars in the figures are block-average standard errors from `average`'s `_sem` columns.",
         rep.runs.first().map_or(0, |r| r.snapshots)
+    );
+    let packings: Vec<String> = rep
+        .runs
+        .iter()
+        .filter_map(|r| {
+            let (a, b) = (r.packing.first()?, r.packing.last()?);
+            Some(format!(
+                "{}: {:.2} → {:.2} contacts per particle, mean overlap {:.1e} → {:.1e} d̃ between t = {} and {} s",
+                r.name, a.coordination, b.coordination, a.mean_overlap, b.mean_overlap, a.time, b.time
+            ))
+        })
+        .collect();
+    let _ = writeln!(
+        w,
+        "- **The packing loses its compression.** Right after the outer ring stops (t ≈ 2–3 s) a short run has about \
+         3.2 contacts per particle and overlaps of 0.5 % of d̃ on average (3 % at most), as asked. Over the long \
+         shear the nearly monodisperse disks (size ratio 1.21) rearrange and make room in the fixed annulus (whether they order into crystalline \
+         patches was not measured), and the \
+         contacts open: {}. Below the isostatic 3 contacts per particle the outer region is not interlocked, so the \
+         elastic quantities (ε, Ē, G, μ_c) there describe a weakly loaded network. That is the likely reason G does \
+         not grow far above the mean field outside the band, and a warning for any quantitative use of the stiffness \
+         figures. The paper (Lätzel et al. 2000 for details) does not say how its packing kept its contacts; more \
+         polydispersity or a pressure-controlled outer ring would, but both would depart from the paper's setup.",
+        packings.join("; ")
     );
     for f in rep.findings.iter().filter(|f| !f.holds) {
         let _ = writeln!(
