@@ -32,9 +32,12 @@ if [ -z "${GRANAVG:-}" ]; then
   (cd "$root" && cargo build --release --quiet --bin granavg) || { echo "cargo build failed" >&2; exit 1; }
   GRANAVG="$root/target/release/granavg"
 fi
-[ -f "$data/big.particles" ] && [ -f "$data/big.contacts" ] || "$root/bench/make_big_snapshot.sh" "$data"
+# the big snapshot is only needed by the averaging sections
+if [ "${sections[*]}" != sim ]; then
+  [ -f "$data/big.particles" ] && [ -f "$data/big.contacts" ] || "$root/bench/make_big_snapshot.sh" "$data"
+fi
 P="$data/big.particles"; C="$data/big.contacts"
-bytes=$(( $(stat -c %s "$P") + $(stat -c %s "$C") ))
+bytes=$(( $(stat -c %s "$P" 2>/dev/null || echo 0) + $(stat -c %s "$C" 2>/dev/null || echo 0) ))
 keywords=pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint
 have_ovito=0; python3 -c "import ovito" 2>/dev/null && have_ovito=1
 

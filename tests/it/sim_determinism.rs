@@ -72,3 +72,42 @@ fn a_restart_continues_bit_identically() {
         .to_string();
     assert!(e.contains("checksum"), "{e}");
 }
+
+#[test]
+fn the_bench_packing_is_identical_for_every_thread_count_and_across_a_restart() {
+    // couette-bench has 12 blocks of particles (pairs across blocks go through slots) and
+    // sorts its particles again at the 9th list build (about step 600).
+    let scene = builtin::scene("couette-bench").unwrap();
+    let at = |threads: usize, f: &(dyn Fn() -> Snapshot + Sync)| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(f)
+    };
+    let whole = |steps: u64| {
+        move || {
+            let mut sim = Simulation::new(&builtin::scene("couette-bench").unwrap()).unwrap();
+            sim.advance(steps);
+            assert!(sim.rebuilds() > 9, "{} list builds", sim.rebuilds());
+            let mut s = Snapshot::default();
+            sim.snapshot(&mut s);
+            s
+        }
+    };
+    let one = at(1, &whole(800));
+    assert!(one.contacts.len() > 4000, "{} contacts", one.contacts.len());
+    assert_bits_equal(&one, &at(2, &whole(800)));
+    let resumed = at(2, &|| {
+        let mut first = Simulation::new(&scene).unwrap();
+        first.advance(450);
+        let bytes = first.save();
+        let mut sim =
+            Simulation::resume(&scene, &bytes, std::path::Path::new("restart.bin")).unwrap();
+        sim.advance(350);
+        let mut s = Snapshot::default();
+        sim.snapshot(&mut s);
+        s
+    });
+    assert_bits_equal(&one, &resumed);
+}
