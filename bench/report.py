@@ -339,6 +339,7 @@ def scaling_section(res, docs, lines):
     lines.append("| series | x | MB | granavg s | granavg peak RSS MB | pandas s | pandas peak RSS MB | pandas s / granavg s |")
     lines.append("|---|---|---|---|---|---|---|---|")
     fits = []
+    streaming = {}
     for series, _ in SERIES:
         g, p = best("granavg", series), best("pandas", series)
         for x in sorted(set(g) | set(p)):
@@ -359,6 +360,8 @@ def scaling_section(res, docs, lines):
                 dev = max(abs(t - (icpt + slope * x)) / t for x, t in zip(xs, ts))
                 rslope = (rs[-1] - rs[0]) / (xs[-1] - xs[0]) / 1024
                 fits.append(f"| {series} | {tool} | {icpt:.3g} | {slope:.3g} | {100 * dev:.0f}% | {rslope:.3g} |")
+                if series == "snapshots" and slope > 0:
+                    streaming[tool] = b[xs[0]][1] / xs[0] / slope / 1e6
     lines.append("")
     if fits:
         lines.append("A straight line t = a + b·x through each series (least squares; a holds the start-up, "
@@ -368,6 +371,11 @@ def scaling_section(res, docs, lines):
         lines.append("| series | tool | a (s) | b (s per unit of x) | largest deviation | RSS MB per unit of x |")
         lines.append("|---|---|---|---|---|---|")
         lines += fits
+        lines.append("")
+    if streaming:
+        lines.append("Streaming rate (the slope of the snapshots series: what each further snapshot of the "
+                     "same size costs, start-up, imports and the output files excluded): " +
+                     ", ".join(f"{tool} {v:.0f} MB/s" for tool, v in streaming.items()) + ".")
         lines.append("")
     if plot(pts, os.path.join(docs, "performance-scaling.svg")):
         lines.append("![time against size, per series](performance-scaling.svg)")
@@ -414,6 +422,36 @@ def plot(pts, path):
     return True
 
 
+def kept_section(docs, title):
+    """The section `## title` of the current docs/performance.md, as it stands, or None."""
+    try:
+        text = open(os.path.join(docs, "performance.md")).read().splitlines()
+    except OSError:
+        return None
+    out, inside = [], False
+    for line in text:
+        if line.startswith("## "):
+            if inside:
+                break
+            inside = line[3:].strip() == title
+        if inside:
+            out.append(line)
+    return out or None
+
+
+def section_or_kept(fn, res, section, docs, title, lines, *args):
+    """Renders `section` from its results; where this machine has none (another helper or
+    session measured it), keeps that section of the current page instead of dropping it."""
+    if load(res, section)[0] is None:
+        kept = kept_section(docs, title)
+        if kept is not None:
+            lines += kept
+            if lines[-1] != "":
+                lines.append("")
+            return
+    fn(*args)
+
+
 def main():
     res, docs = sys.argv[1:3]
     data_dir = os.path.dirname(os.path.abspath(res))
@@ -435,9 +473,9 @@ def main():
              "compares tools measured side by side in one run, and each section says the load it "
              "ran under. Scratch data (the big snapshot, scaled inputs, raw results as JSON lines) "
              "lives in `target/bench-data/`, never committed.", ""]
-    avg_section(res, data_dir, lines)
-    sim_section(res, lines)
-    scaling_section(res, docs, lines)
+    section_or_kept(avg_section, res, "avg", docs, "Averaging, end to end", lines, res, data_dir, lines)
+    section_or_kept(sim_section, res, "sim", docs, "Simulator: couette-bench against LIGGGHTS", lines, res, lines)
+    section_or_kept(scaling_section, res, "scaling", docs, "Scaling", lines, res, docs, lines)
     notes = os.path.join(os.path.dirname(os.path.abspath(__file__)), "performance-notes.md")
     if os.path.exists(notes):
         lines += open(notes).read().rstrip().splitlines() + [""]

@@ -209,7 +209,14 @@ impl ParticleReader for MultiParticles {
                 return Ok(false);
             };
             self.next_file += 1;
-            self.current = Some((self.open)(Source::open(path)?, &self.opts)?);
+            let source = Source::open(path)?;
+            let source = match &mut self.current {
+                Some(r) => r.recycle(source),
+                None => Some(source),
+            };
+            if let Some(source) = source {
+                self.current = Some((self.open)(source, &self.opts)?);
+            }
         }
     }
     fn path(&self) -> &Path {
@@ -252,7 +259,14 @@ impl ContactReader for MultiContacts {
                 return Ok(false);
             };
             self.next_file += 1;
-            self.current = Some((self.open)(Source::open(path)?, &self.opts, self.wall)?);
+            let source = Source::open(path)?;
+            let source = match &mut self.current {
+                Some(r) => r.recycle(source, self.wall),
+                None => Some(source),
+            };
+            if let Some(source) = source {
+                self.current = Some((self.open)(source, &self.opts, self.wall)?);
+            }
         }
     }
     fn attach(
@@ -285,6 +299,41 @@ impl ContactReader for MultiContacts {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A series of one-snapshot files read by one recycled reader gives what a fresh reader
+    /// per file gives: the column plan is redone per file (the second file orders its columns
+    /// differently), and errors name the file and line they are in.
+    #[test]
+    fn recycled_readers_read_each_file_afresh() {
+        let dir = std::env::temp_dir().join(format!("granavg-recycle-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let head = |t: u32, n: u32, cols: &str| {
+            format!("ITEM: TIMESTEP\n{t}\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ATOMS {cols}\n")
+        };
+        let files = [
+            head(10, 2, "id x y z radius") + "2 0.5 0.5 0.5 0.1\n1 0.25 0.5 0.5 0.1\n",
+            head(20, 2, "x y z id radius") + "0.125 0.5 0.5 1 0.1\n0.75 0.5 0.5 2 0.2\n",
+            head(30, 3, "id x y z radius") + "1 0.5 0.5 0.5 0.1\n2 0.5 0.5 oops 0.1\n3 0 0 0 0.1\n",
+        ];
+        for (k, text) in files.iter().enumerate() {
+            std::fs::write(dir.join(format!("dump.{}", k + 1)), text).unwrap();
+        }
+        let opts = ReadOptions::default();
+        let pattern = dir.join("dump.*").display().to_string();
+        let mut series = open_particles(&[pattern], &opts).unwrap();
+        let mut snap = Snapshot::default();
+        for (t, x1, r2) in [(10, 0.25, 0.1), (20, 0.125, 0.2)] {
+            assert!(series.next(&mut snap).unwrap());
+            assert_eq!(snap.timestep, t);
+            assert_eq!(snap.particles.id, [1, 2]);
+            assert_eq!(snap.particles.position[0].x, x1);
+            assert_eq!(snap.particles.radius.get().unwrap()[1], r2);
+        }
+        let e = series.next(&mut snap).unwrap_err().to_string();
+        assert!(e.contains("dump.3:11:"), "{e}");
+        assert!(e.contains("`oops`"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn natural_order_compares_numbers() {

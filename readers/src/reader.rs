@@ -1,6 +1,7 @@
 //! The streaming reader traits every format implements.
 
 use crate::error::ReadError;
+use crate::source::Source;
 use granavg_model::{Contacts, Real, SimBox, Snapshot};
 use std::path::{Path, PathBuf};
 
@@ -45,6 +46,13 @@ pub trait ParticleReader: Send {
     fn columns(&self) -> &[ColumnInfo];
     /// The registered format name (see [`crate::format::FORMATS`]).
     fn format(&self) -> &'static str;
+    /// Goes on with `source`, the next file of a series in the same format, as a reader
+    /// freshly opened on it would, but keeping this reader's buffers: a series of
+    /// one-snapshot files then reuses them instead of faulting in fresh memory per file.
+    /// Gives `source` back where the format does not support it (the caller opens anew).
+    fn recycle(&mut self, source: Source) -> Option<Source> {
+        Some(source)
+    }
 }
 
 /// One snapshot of contacts, as a contact file gives it.
@@ -108,5 +116,9 @@ pub trait ContactReader: Send {
     /// Whether the contacts are particle–wall contacts (partner is a wall).
     fn is_wall(&self) -> bool {
         false
+    }
+    /// As [`ParticleReader::recycle`]; `wall` as given to the format's opener.
+    fn recycle(&mut self, source: Source, _wall: bool) -> Option<Source> {
+        Some(source)
     }
 }

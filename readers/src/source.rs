@@ -13,6 +13,9 @@ use std::path::{Path, PathBuf};
 pub struct Source {
     path: PathBuf,
     inner: Box<dyn Read + Send>,
+    /// Bytes the stream will yield, where known (plain files and bytes): lets readers size
+    /// their buffers once instead of growing them.
+    len: Option<u64>,
 }
 
 const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
@@ -25,8 +28,14 @@ impl Source {
         let mut magic = [0u8; 2];
         let n = read_full(&mut file, &mut magic).map_err(|e| ReadError::io(&path, &e))?;
         let prefix = io::Cursor::new(magic[..n].to_vec());
+        let gzip = n == 2 && magic == GZIP_MAGIC;
+        let len = if gzip {
+            None
+        } else {
+            file.metadata().ok().map(|m| m.len())
+        };
         let chained = prefix.chain(file);
-        let inner: Box<dyn Read + Send> = if n == 2 && magic == GZIP_MAGIC {
+        let inner: Box<dyn Read + Send> = if gzip {
             Box::new(MultiGzDecoder::new(io::BufReader::with_capacity(
                 1 << 16,
                 chained,
@@ -34,23 +43,29 @@ impl Source {
         } else {
             Box::new(chained)
         };
-        Ok(Source { path, inner })
+        Ok(Source { path, inner, len })
     }
 
     /// A source over bytes in memory (gzip recognised as for files), named `path` in errors.
     pub fn from_bytes(path: impl Into<PathBuf>, bytes: Vec<u8>) -> Source {
         let path = path.into();
-        let inner: Box<dyn Read + Send> = if bytes.starts_with(&GZIP_MAGIC) {
-            Box::new(MultiGzDecoder::new(io::Cursor::new(bytes)))
+        let (inner, len): (Box<dyn Read + Send>, _) = if bytes.starts_with(&GZIP_MAGIC) {
+            (Box::new(MultiGzDecoder::new(io::Cursor::new(bytes))), None)
         } else {
-            Box::new(io::Cursor::new(bytes))
+            let len = Some(bytes.len() as u64);
+            (Box::new(io::Cursor::new(bytes)), len)
         };
-        Source { path, inner }
+        Source { path, inner, len }
     }
 
     /// The path errors name.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Bytes the stream will yield, where known without reading it (not for gzip).
+    pub fn len_hint(&self) -> Option<u64> {
+        self.len
     }
 
     /// The decompressed stream.
@@ -96,6 +111,8 @@ fn read_full(r: &mut dyn Read, buf: &mut [u8]) -> io::Result<usize> {
 pub struct LineReader {
     path: PathBuf,
     inner: Box<dyn Read + Send>,
+    /// Bytes of the stream not yet read into `buf`, where known.
+    unread: Option<u64>,
     buf: Vec<u8>,
     start: usize,
     end: usize,
@@ -111,16 +128,30 @@ pub const MAX_LINE: usize = 64 << 20;
 impl LineReader {
     /// Reads lines of `source`.
     pub fn new(source: Source) -> LineReader {
+        let unread = source.len_hint();
         let (path, inner) = source.into_parts();
         LineReader {
             path,
             inner,
+            unread,
             buf: vec![0u8; BLOCK],
             start: 0,
             end: 0,
             eof: false,
             line: 0,
         }
+    }
+
+    /// Starts over on `source`, as [`LineReader::new`] would, keeping the buffer.
+    pub fn restart(&mut self, source: Source) {
+        self.unread = source.len_hint();
+        let (path, inner) = source.into_parts();
+        self.path = path;
+        self.inner = inner;
+        self.start = 0;
+        self.end = 0;
+        self.eof = false;
+        self.line = 0;
     }
 
     /// The file's path.
@@ -181,6 +212,9 @@ impl LineReader {
                 }
                 Ok(k) => {
                     self.end += k;
+                    if let Some(u) = &mut self.unread {
+                        *u = u.saturating_sub(k as u64);
+                    }
                     return Ok(k);
                 }
                 Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
@@ -242,42 +276,103 @@ impl LineReader {
     /// Appends up to `n` whole lines to `out`, each ending in `\n` (one is added to a last
     /// line that lacks it). Returns how many lines were appended: fewer than `n` only at
     /// the end of the file. `out` grows with the data actually read, never with `n`.
+    ///
+    /// Past the lines already buffered, the stream is read straight into `out` in blocks
+    /// (one copy fewer than through the line buffer); what follows the n-th line goes back
+    /// into the line buffer for the next call.
     pub fn read_lines_into(&mut self, n: u64, out: &mut Vec<u8>) -> Result<u64, ReadError> {
+        self.reserve_for(n, out);
         let mut got = 0u64;
-        while got < n {
-            if self.start == self.end && self.fill()? == 0 {
-                break;
-            }
+        // Where the line being read begins in `out`.
+        let mut line_start = out.len();
+        if n > 0 && self.start < self.end {
             let avail = &self.buf[self.start..self.end];
-            let mut last_nl = None;
+            let mut last = None;
             for k in memchr::memchr_iter(b'\n', avail) {
                 got += 1;
-                last_nl = Some(k);
+                last = Some(k);
                 if got == n {
                     break;
                 }
             }
-            match last_nl {
-                Some(k) => {
-                    out.extend_from_slice(&avail[..=k]);
-                    self.start += k + 1;
+            let take = match last {
+                Some(k) if got == n => k + 1,
+                _ => avail.len(),
+            };
+            line_start += last.map_or(0, |k| k + 1);
+            out.extend_from_slice(&avail[..take]);
+            self.start += take;
+        }
+        while got < n && !self.eof {
+            let from = out.len();
+            let k = match (&mut self.inner).take(BLOCK as u64).read_to_end(out) {
+                Ok(k) => k,
+                Err(e) => {
+                    return Err(ReadError::at_line(
+                        &self.path,
+                        self.line + got + 1,
+                        format!("read failed: {e}"),
+                    )
+                    .with_kind(ErrorKind::Io))
                 }
-                None => {
-                    // No whole line buffered: read more, or take the unterminated last line.
-                    if self.fill()? == 0 {
-                        if self.start < self.end {
-                            out.extend_from_slice(&self.buf[self.start..self.end]);
-                            out.push(b'\n');
-                            self.start = self.end;
-                            got += 1;
-                        }
-                        break;
-                    }
+            };
+            if k == 0 {
+                self.eof = true;
+                break;
+            }
+            if let Some(u) = &mut self.unread {
+                *u = u.saturating_sub(k as u64);
+            }
+            for nl in memchr::memchr_iter(b'\n', &out[from..]) {
+                got += 1;
+                line_start = from + nl + 1;
+                if got == n {
+                    break;
                 }
             }
+            if got == n {
+                // At most one block follows the n-th line, and the buffer holds a block.
+                let rest = out.len() - line_start;
+                self.buf[..rest].copy_from_slice(&out[line_start..]);
+                self.start = 0;
+                self.end = rest;
+                out.truncate(line_start);
+            } else if out.len() - line_start >= MAX_LINE {
+                return Err(self.error_at(
+                    self.line + got + 1,
+                    format!("line longer than {} MiB: not a text dump", MAX_LINE >> 20),
+                ));
+            }
+        }
+        if got < n && out.len() > line_start {
+            // The last line of the file has no newline.
+            out.push(b'\n');
+            got += 1;
         }
         self.line += got;
         Ok(got)
+    }
+}
+
+impl LineReader {
+    /// Reserves `out` once for `n` lines of the length of the next buffered one (plus a
+    /// margin), but never beyond what is left of the file: growing a block of tens of MB by
+    /// doubling copies it and faults in every page twice, which profiling showed as a fifth
+    /// of a run's time. A wrong estimate costs only one more growth.
+    fn reserve_for(&mut self, n: u64, out: &mut Vec<u8>) {
+        let Some(unread) = self.unread else {
+            return;
+        };
+        let avail = &self.buf[self.start..self.end];
+        let Some(first) = memchr::memchr(b'\n', avail) else {
+            return;
+        };
+        let left = unread + avail.len() as u64;
+        let want = (n.saturating_mul(first as u64 + 1) / 16 * 17).min(left);
+        let want = usize::try_from(want).unwrap_or(usize::MAX);
+        if want > out.capacity() - out.len() {
+            out.reserve(want);
+        }
     }
 }
 
@@ -326,6 +421,41 @@ mod tests {
         let mut out = Vec::new();
         assert_eq!(r.read_lines_into(3000, &mut out).unwrap(), 3000);
         assert!(out.starts_with(b"2000 "));
+        assert_eq!(r.next_line().unwrap(), None);
+    }
+
+    /// Blocks of lines larger than the read block go straight into the caller's buffer; the
+    /// bytes after the last requested line come back for the next call, line numbers stay
+    /// right, and an unterminated last line still gets its newline.
+    #[test]
+    fn direct_reads_give_back_the_rest() {
+        let mut text = Vec::new();
+        for i in 0..40_000 {
+            text.extend(format!("{i} {}\n", "y".repeat(i % 97)).bytes());
+        }
+        text.extend(b"tail without newline");
+        let mut r = reader(&text);
+        let mut out = Vec::new();
+        let mut next = 0usize;
+        for (k, n) in [1u64, 25_000, 3, 10_000, 2].into_iter().enumerate() {
+            out.clear();
+            assert_eq!(r.read_lines_into(n, &mut out).unwrap(), n);
+            let lines: Vec<&[u8]> = out.split(|&b| b == b'\n').collect();
+            assert_eq!(lines.len() as u64, n + 1, "call {k}");
+            for l in &lines[..n as usize] {
+                assert!(l.starts_with(format!("{next} ").as_bytes()), "call {k}");
+                next += 1;
+            }
+            assert_eq!(r.line(), next as u64);
+            let l = r.next_line().unwrap().unwrap();
+            assert!(l.starts_with(format!("{next} ").as_bytes()));
+            next += 1;
+        }
+        out.clear();
+        let left = 40_000 - next as u64;
+        assert_eq!(r.read_lines_into(left + 5, &mut out).unwrap(), left + 1);
+        assert!(out.ends_with(b"tail without newline\n"));
+        assert_eq!(r.line(), 40_001);
         assert_eq!(r.next_line().unwrap(), None);
     }
 

@@ -627,4 +627,12 @@ impl ParticleReader for DumpCustomReader {
     fn format(&self) -> &'static str {
         super::DUMP_CUSTOM.name
     }
+    fn recycle(&mut self, source: Source) -> Option<Source> {
+        // Everything `new` sets, except the buffers (`block`, `perm`, the line buffer).
+        self.lines.restart(source);
+        self.header = DumpHeader::default();
+        self.plan = Plan::default();
+        self.plan_raw.clear();
+        None
+    }
 }

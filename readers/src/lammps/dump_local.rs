@@ -545,4 +545,17 @@ impl ContactReader for DumpLocalReader {
     fn is_wall(&self) -> bool {
         self.wall
     }
+    fn recycle(&mut self, source: Source, wall: bool) -> Option<Source> {
+        // Everything `new` sets, except the buffers (`block`, the line buffer).
+        self.lines.restart(source);
+        self.header = DumpHeader::default();
+        self.wall = wall;
+        self.layout = ContactLayout::default();
+        self.targets.clear();
+        self.columns.clear();
+        self.plan_raw.clear();
+        self.provenance = Provenance::Given;
+        self.confirmed = false;
+        None
+    }
 }

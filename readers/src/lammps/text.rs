@@ -61,6 +61,35 @@ const POW10: [f64; 23] = [
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
+/// Significant digits a u64 holds whatever they are (10^19 < 2^64).
+const MAX_DIGITS: u32 = 19;
+
+/// Decimal exponents the integer paths below handle: 5^27 < 2^63.
+const MAX_EXACT: i32 = 27;
+
+const POW5: [u64; 28] = {
+    let mut t = [1u64; 28];
+    let mut i = 1;
+    while i < 28 {
+        t[i] = t[i - 1] * 5;
+        i += 1;
+    }
+    t
+};
+
+/// For k ≥ 1: the bit length b of 5^k and ⌊2^(63 + b) / 5^k⌋ + 1, a 64-bit reciprocal of 5^k
+/// that errs high by less than one unit.
+const RECIP5: [(u32, u64); 28] = {
+    let mut t = [(0u32, 0u64); 28];
+    let mut k = 1;
+    while k < 28 {
+        let bits = 64 - POW5[k].leading_zeros();
+        t[k] = (bits, ((1u128 << (63 + bits)) / POW5[k] as u128) as u64 + 1);
+        k += 1;
+    }
+    t
+};
+
 /// Whether the eight bytes of `v` are all ASCII digits.
 #[inline]
 fn eight_digits(v: u64) -> bool {
@@ -80,11 +109,94 @@ fn parse_eight(v: u64) -> u64 {
     (lo.wrapping_add(hi)) >> 32
 }
 
-/// Clinger's fast path for the short decimals engines write (`%g`: `-4.72211`,
-/// `1.0472e-05`): a mantissa below 2^53 times or over an exact power of ten up to 1e22 is a
-/// single correctly rounded IEEE operation, so the result is the exact nearest double.
-/// `None` for anything else (long mantissas, big exponents, NaN, junk), which the general
-/// parser then handles.
+/// 2^e as a double, where that is a normal number.
+#[inline]
+fn pow2(e: i32) -> Option<f64> {
+    (-1022..=1023)
+        .contains(&e)
+        .then(|| f64::from_bits(((e + 1023) as u64) << 52))
+}
+
+/// The double nearest to w·2^e2 (w ≠ 0), where `sticky` says nonzero bits were cut below w's
+/// last bit: 53 bits, ties to even. `None` where the result would not be normal.
+#[inline]
+fn round_bits(w: u128, e2: i32, sticky: bool) -> Option<f64> {
+    let shift = 128 - w.leading_zeros() as i32 - 53;
+    if shift <= 0 {
+        // w has at most 53 bits: exact (the quotient path always keeps 64 bits, so bits
+        // lost below a short w do not occur).
+        return if sticky {
+            None
+        } else {
+            Some(w as u64 as f64 * pow2(e2)?)
+        };
+    }
+    let mut m = (w >> shift) as u64;
+    let rest = w & ((1u128 << shift) - 1);
+    let half = 1u128 << (shift - 1);
+    if rest > half || (rest == half && (sticky || m & 1 == 1)) {
+        m += 1;
+    }
+    let mut e = e2 + shift;
+    if m == 1 << 53 {
+        m >>= 1;
+        e += 1;
+    }
+    Some(m as f64 * pow2(e)?)
+}
+
+/// w/10^k (1 ≤ k ≤ 27) by one multiplication with the reciprocal of 5^k. The 128-bit product
+/// exceeds the exact one by less than 2^64, so wherever the bits below the 53 kept ones are
+/// not within 2^64 of the rounding point, the rounding is that of the exact quotient;
+/// elsewhere (a fraction of a percent of values) `None`.
+#[inline]
+fn by_reciprocal(w: u64, k: usize) -> Option<f64> {
+    let s = w.leading_zeros();
+    let (bits, r) = RECIP5[k];
+    let p = (w << s) as u128 * r as u128;
+    let t = 128 - p.leading_zeros() - 53;
+    let low = p & ((1u128 << t) - 1);
+    let half = 1u128 << (t - 1);
+    let err = 1u128 << 64;
+    let mut m = (p >> t) as u64;
+    if low >= half + err {
+        m += 1;
+    } else if !(err..half).contains(&low) {
+        return None;
+    }
+    let mut e2 = t as i32 - (63 + bits + k as u32 + s) as i32;
+    if m == 1 << 53 {
+        m >>= 1;
+        e2 += 1;
+    }
+    Some(m as f64 * pow2(e2)?)
+}
+
+/// w·10^q correctly rounded, for |q| ≤ 27 and w ≠ 0, in integer arithmetic: w·5^q is exact in
+/// 128 bits; w/5^k by reciprocal, or where that cannot decide, by an exact 128-bit division
+/// keeping a quotient of at least 64 bits and the remainder as a sticky bit.
+#[inline]
+fn scaled(w: u64, q: i32) -> Option<f64> {
+    if q >= 0 {
+        return round_bits(w as u128 * POW5[q as usize] as u128, q, false);
+    }
+    let k = (-q) as usize;
+    if let Some(v) = by_reciprocal(w, k) {
+        return Some(v);
+    }
+    let s = w.leading_zeros() + 63;
+    let n = (w as u128) << s;
+    let d = POW5[k] as u128;
+    round_bits(n / d, -(s as i32) - k as i32, n % d != 0)
+}
+
+/// One pass over a decimal token as engines write it (`%g`: `-4.72211`, `1.0472e-05`;
+/// `%.17g`: `0.00051610115635816788`): sign, up to 19 significant digits (eight at a time in
+/// the fraction), exponent. Short mantissas with small exponents go through Clinger's fast
+/// path (both operands exact, one IEEE operation); the rest within 10^±27 through
+/// [`scaled`]. All of these are correctly rounded, so the result is the nearest double,
+/// as from any correct parser. `None` for anything else (more digits, big exponents, NaN,
+/// junk), which the general parser then handles.
 #[inline]
 fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
     let mut q = p;
@@ -100,47 +212,62 @@ fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
         _ => false,
     };
     let mut m: u64 = 0;
-    let mut digits = 0;
+    // Significant digits in m: leading zeros do not count.
+    let mut nd: u32 = 0;
+    let mut any = false;
     let mut e: i32 = 0;
     while let Some(&c) = line.get(q) {
         if !c.is_ascii_digit() {
             break;
         }
-        m = m * 10 + (c - b'0') as u64;
-        digits += 1;
-        q += 1;
-        if digits > 18 {
-            return None;
+        any = true;
+        if m != 0 || c != b'0' {
+            if nd == MAX_DIGITS {
+                return None;
+            }
+            m = m * 10 + (c - b'0') as u64;
+            nd += 1;
         }
+        q += 1;
     }
     if line.get(q) == Some(&b'.') {
         q += 1;
-        // Eight fraction digits at a time where they are there (the usual `%g` tail).
-        if digits <= 10 {
-            if let Some(chunk) = line.get(q..q + 8) {
-                let v = u64::from_le_bytes(chunk.try_into().unwrap_or([0; 8]));
-                if eight_digits(v) {
-                    m = m * 100_000_000 + parse_eight(v);
-                    digits += 8;
-                    e -= 8;
-                    q += 8;
-                }
+        while nd + 8 <= MAX_DIGITS {
+            let Some(chunk) = line.get(q..q + 8) else {
+                break;
+            };
+            let v = u64::from_le_bytes(chunk.try_into().unwrap_or([0; 8]));
+            if !eight_digits(v) {
+                break;
             }
+            let d = parse_eight(v);
+            nd = match (m, d) {
+                (0, 0) => 0,
+                (0, d) => d.ilog10() + 1,
+                _ => nd + 8,
+            };
+            m = m * 100_000_000 + d;
+            e -= 8;
+            q += 8;
+            any = true;
         }
         while let Some(&c) = line.get(q) {
             if !c.is_ascii_digit() {
                 break;
             }
-            m = m * 10 + (c - b'0') as u64;
-            digits += 1;
+            any = true;
+            if m != 0 || c != b'0' {
+                if nd == MAX_DIGITS {
+                    return None;
+                }
+                m = m * 10 + (c - b'0') as u64;
+                nd += 1;
+            }
             e -= 1;
             q += 1;
-            if digits > 18 {
-                return None;
-            }
         }
     }
-    if digits == 0 {
+    if !any {
         return None;
     }
     if let Some(b'e' | b'E') = line.get(q) {
@@ -156,16 +283,19 @@ fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
             }
             _ => false,
         };
-        let mut x: i32 = 0;
         let start = q;
+        let mut x: i32 = 0;
         while let Some(&c) = line.get(q) {
-            if !c.is_ascii_digit() || q - start > 4 {
+            if !c.is_ascii_digit() {
                 break;
+            }
+            if q - start == 4 {
+                return None;
             }
             x = x * 10 + (c - b'0') as i32;
             q += 1;
         }
-        if q == start || line.get(q).is_some_and(|c| c.is_ascii_digit()) {
+        if q == start {
             return None;
         }
         e += if eneg { -x } else { x };
@@ -173,15 +303,16 @@ fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
     if q < line.len() && !is_space(line[q]) {
         return None;
     }
-    if m > 1 << 53 {
-        return None;
-    }
     let v = if m == 0 {
         0.0
-    } else if (0..=22).contains(&e) {
-        m as f64 * POW10[e as usize]
-    } else if (-22..0).contains(&e) {
-        m as f64 / POW10[(-e) as usize]
+    } else if m <= 1 << 53 && (-22..=22).contains(&e) {
+        if e >= 0 {
+            m as f64 * POW10[e as usize]
+        } else {
+            m as f64 / POW10[(-e) as usize]
+        }
+    } else if (-MAX_EXACT..=MAX_EXACT).contains(&e) {
+        scaled(m, e)?
     } else {
         return None;
     };
@@ -369,6 +500,137 @@ mod tests {
                     proptest::prop_assert_eq!(got, want.filter(|&b| f64::from_bits(b).is_finite()), "{}", text);
                 }
             }
+        }
+    }
+
+    /// The one-pass parser against the standard library's (correctly rounded) `str::parse`,
+    /// bit for bit: edge strings, then random doubles in every form engines print and random
+    /// digit strings, with halfway cases written out in full.
+    #[test]
+    fn fast_decimal_matches_std_parse() {
+        let check = |t: &str| {
+            let want: Option<f64> = t.parse().ok();
+            if let Some((v, e)) = fast_decimal(t.as_bytes(), 0) {
+                assert_eq!(e, t.len(), "{t}");
+                let w = want.unwrap_or_else(|| panic!("accepted `{t}`, which str::parse refuses"));
+                assert_eq!(v.to_bits(), w.to_bits(), "{t}: {v:e} against {w:e}");
+            }
+            // The public entry point, whichever path it takes, agrees too.
+            match (float_at(t.as_bytes(), 0, 0), want) {
+                (Ok((v, _)), Some(w)) => assert_eq!(v.to_bits(), w.to_bits(), "{t}"),
+                (Ok((v, _)), None) => panic!("float_at accepted `{t}` as {v}"),
+                (Err(_), Some(w)) => assert!(
+                    !w.is_finite() || t.contains(['i', 'n', 'I', 'N']),
+                    "float_at refused `{t}`"
+                ),
+                (Err(_), None) => {}
+            }
+        };
+        for t in [
+            "0",
+            "-0",
+            "-0.0",
+            "0.0",
+            "+0",
+            "1",
+            "1.",
+            ".5",
+            "-.5",
+            "1e5",
+            "1E-5",
+            "1e+22",
+            "1e23",
+            "9007199254740993",
+            "9007199254740992",
+            "9007199254740993e-3",
+            "0.1",
+            "0.30000000000000004",
+            "2.2250738585072014e-308",
+            "2.2250738585072011e-308",
+            "4.9e-324",
+            "5e-324",
+            "1.7976931348623157e308",
+            "1.7976931348623159e308",
+            "123456789012345678901",
+            "1234567890123456789",
+            "12345678901234567890",
+            "0.000000000000000000000000001",
+            "1e-27",
+            "1e-28",
+            "9.999999999999999e-28",
+            "99999999999999999999e-27",
+            "1.0000000000000002",
+            "0.00051610115635816788",
+            "-0.0049970602376007735",
+            "24465",
+            "1.2e+06",
+            "-4.72211",
+            "1.0472e-05",
+            "0.1000000000000000055511151231257827",
+            "1e",
+            "1e+",
+            "-",
+            "+",
+            ".",
+            "e5",
+            "1.5x",
+            "--1",
+            "1e00001",
+            "nan",
+            "inf",
+            "-inf",
+            "1ee5",
+            "0x10",
+        ] {
+            check(t);
+        }
+        let mut st = 0x1234_5678_9abc_def0u64;
+        let mut rnd = move || {
+            st ^= st << 13;
+            st ^= st >> 7;
+            st ^= st << 17;
+            st
+        };
+        for _ in 0..20_000 {
+            let r = rnd();
+            let x = f64::from_bits(r);
+            let digits = (rnd() % 19 + 1) as usize;
+            let mag = (rnd() % 60) as i32 - 35;
+            let y = x.abs().max(1e-300).log10().fract().abs() * 10f64.powi(mag);
+            for v in [
+                x,
+                y,
+                -y,
+                f64::from_bits(r >> 12),
+                f64::MIN_POSITIVE * (r % 1000) as f64,
+            ] {
+                if !v.is_finite() {
+                    continue;
+                }
+                check(&format!("{v:e}"));
+                check(&format!("{v:.digits$e}"));
+                check(&format!("{v}"));
+                check(&format!("{v:.digits$}"));
+                check(&format!("{v:.17e}"));
+                check(&format!("{v:.16e}"));
+            }
+            let n = (rnd() % 22 + 1) as usize;
+            let mant: String = (0..n)
+                .map(|_| (b'0' + (rnd() % 10) as u8) as char)
+                .collect();
+            let dot = (rnd() as usize) % (n + 1);
+            let sign = if r & 1 == 1 { "-" } else { "" };
+            let ex = (rnd() % 70) as i32 - 40;
+            check(&format!("{sign}{}.{}e{ex}", &mant[..dot], &mant[dot..]));
+            check(&format!("{sign}{}.{}", &mant[..dot], &mant[dot..]));
+            // Exact halfway points between neighbouring doubles: a 54-bit odd integer
+            // times 2^j, written out as the integer N = odd·2^j, or as odd·5^k·10^-k.
+            let odd = (rnd() >> 10) | 1 | (1 << 53);
+            let j = (rnd() % 10) as u32;
+            check(&format!("{}", (odd as u128) << j));
+            let k = (rnd() % 4) as u32;
+            check(&format!("{}e-{k}", odd as u128 * 5u128.pow(k)));
+            check(&format!("{}e-{}", odd as u128 * 5u128.pow(k + 8), k + 8));
         }
     }
 
