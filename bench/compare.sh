@@ -15,7 +15,8 @@
 # Every section writes BENCH_DATA/results/<section>.jsonl anew (one run: ratios are meaningful
 # within it) plus <section>.meta.json (date, load, commit); report.py renders whatever exists.
 # Env: BENCH_DATA (default target/bench-data), REPS (3), STEPS (5000), GRANAVG (default: build
-# target/release/granavg), NO_REPORT=1 to skip writing docs/, REUSE_LIGGGHTS=1 to keep the last
+# target/release/granavg), GRANAVG_BASE (an earlier build, also timed in avg: GRANAVG_BASE_LABEL
+# names it), NO_REPORT=1 to skip writing docs/, REUSE_LIGGGHTS=1 to keep the last
 # LIGGGHTS measurement of the sim section (its 2-rank runs take many minutes under load).
 set -uo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -71,7 +72,7 @@ for section in "${sections[@]}"; do
   avg)
     state=$(avg_state)
     echo "== avg: $(uptime); granavg average: $state"
-    meta avg "$(python3 -c 'import json,sys; print(json.dumps({"granavg_average": sys.argv[1], "bytes": int(sys.argv[2]), "ovito": bool(int(sys.argv[3]))}))' "$state" $bytes $have_ovito)"
+    meta avg "$(python3 -c 'import json,sys; print(json.dumps({"granavg_average": sys.argv[1], "bytes": int(sys.argv[2]), "ovito": bool(int(sys.argv[3])), "base_label": sys.argv[4]}))' "$state" $bytes $have_ovito "${GRANAVG_BASE_LABEL:-an earlier build}")"
     cat "$P" "$C" > /dev/null   # page cache warm for everyone
     for r in $(seq "$reps"); do
       echo " round $r"
@@ -83,6 +84,9 @@ for section in "${sections[@]}"; do
           measure "$out" avg "granavg --threads $t" $bytes -- "$GRANAVG" average "$P" --contacts "$C" \
             --liggghts-keywords "$keywords" --bins 10,10,10 --weight slices --threads $t --quiet --out "$data/out-avg-t$t"
         done
+        # An earlier build, for a before/after ratio measured under the same load
+        [ -n "${GRANAVG_BASE:-}" ] && measure "$out" avg "granavg before --threads 2" $bytes -- "$GRANAVG_BASE" average "$P" --contacts "$C" \
+            --liggghts-keywords "$keywords" --bins 10,10,10 --weight slices --threads 2 --quiet --out "$data/out-avg-before"
       fi
     done
     ;;

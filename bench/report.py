@@ -175,6 +175,9 @@ def avg_section(res, data_dir, lines):
         g1 = speed("granavg --threads 1")
         if g1:
             lines.append(f"| granavg 2 threads / 1 thread | {g / g1:.2f}× | |")
+        gb = speed("granavg before --threads 2")
+        if gb:
+            lines.append(f"| granavg now / before (`--threads 2`; before = {meta.get('base_label', 'an earlier build')}) | {g / gb:.2f}× | |")
     else:
         lines.append(f"| granavg / pandas, granavg / OVITO, granavg vs `cat` | pending: granavg average is not on main yet | 3×, 3×, within 10× |")
         p, o = speed("pandas"), speed("ovito")

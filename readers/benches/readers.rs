@@ -1,6 +1,7 @@
 //! Parsing throughput of the LAMMPS-family readers on a large, real-shaped snapshot:
 //! 27k particles (`dump custom`, 19 columns) and 85k contacts (`pair/gran/local`, 35
-//! columns), numbers in `%g`-like 6-digit form as LIGGGHTS writes them.
+//! columns), numbers in `%g`-like 6-digit form as LIGGGHTS writes them, and the contacts also
+//! with 17 significant digits (`%.17g`, as `bench/make_big_snapshot.sh` writes them).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use granavg_model::Snapshot;
@@ -40,7 +41,8 @@ fn particle_dump() -> Vec<u8> {
     s.into_bytes()
 }
 
-fn contact_dump() -> Vec<u8> {
+/// `prec` digits after the point: 5 as `%g` writes, 16 for the 17 significant digits of `%.17g`.
+fn contact_dump(prec: usize) -> Vec<u8> {
     let mut s = String::new();
     let mut st = 7u64;
     for t in 0..SNAPSHOTS {
@@ -51,11 +53,11 @@ fn contact_dump() -> Vec<u8> {
         s.push('\n');
         for i in 0..CONTACTS {
             for _ in 0..12 {
-                let _ = write!(s, "{:.5e} ", rnd(&mut st));
+                let _ = write!(s, "{:.*e} ", prec, rnd(&mut st));
             }
             let _ = write!(s, "{} {} 0 ", i % PARTICLES + 1, (i * 7) % PARTICLES + 1);
             for _ in 0..20 {
-                let _ = write!(s, "{:.5e} ", rnd(&mut st) - 0.5);
+                let _ = write!(s, "{:.*e} ", prec, rnd(&mut st) - 0.5);
             }
             s.push('\n');
         }
@@ -65,7 +67,8 @@ fn contact_dump() -> Vec<u8> {
 
 fn bench(c: &mut Criterion) {
     let p = particle_dump();
-    let k = contact_dump();
+    let k = contact_dump(5);
+    let k17 = contact_dump(16);
     let mut g = c.benchmark_group("readers");
     g.sample_size(10);
     g.throughput(Throughput::Bytes(p.len() as u64));
@@ -92,6 +95,19 @@ fn bench(c: &mut Criterion) {
         let mut frame = ContactSnapshot::default();
         b.iter(|| {
             let mut r = DumpLocalReader::new(Source::from_bytes("bench", k.clone()), &opts, false);
+            let mut n = 0;
+            while r.next(&mut frame).unwrap() {
+                n += frame.contacts.len();
+            }
+            assert_eq!(n, CONTACTS * SNAPSHOTS, "every contact read");
+        })
+    });
+    g.throughput(Throughput::Bytes(k17.len() as u64));
+    g.bench_function("dump_local_17_digits", |b| {
+        let mut frame = ContactSnapshot::default();
+        b.iter(|| {
+            let mut r =
+                DumpLocalReader::new(Source::from_bytes("bench", k17.clone()), &opts, false);
             let mut n = 0;
             while r.next(&mut frame).unwrap() {
                 n += frame.contacts.len();
