@@ -172,6 +172,12 @@ def avg_section(res, data_dir, lines):
         if c:
             lines.append(f"| granavg time / `cat` time | {c / g:.1f}× | at most 10× |")
         lines.append(f"| granavg MB/s | {g / 1e6:.0f} MB/s | at least 1000 MB/s on 2 cores |")
+        if cpu("granavg --threads 1"):
+            lines.append(f"| granavg MB per CPU second (whole process, `--threads 1`; the rate two idle cores "
+                         f"could at most double) | {nbytes / cpu('granavg --threads 1') / 1e6:.0f} MB/s | |")
+            if cpu("cat x10"):
+                lines.append(f"| granavg CPU seconds / `cat` CPU seconds, same bytes | "
+                             f"{cpu('granavg --threads 1') / (cpu('cat x10') / 10):.1f}× | |")
         g1 = speed("granavg --threads 1")
         if g1:
             lines.append(f"| granavg 2 threads / 1 thread | {g / g1:.2f}× | |")
@@ -326,12 +332,20 @@ def scaling_section(res, docs, lines):
         lines.append(f"granavg rows pending: `granavg average` answers `{meta['granavg_average']}`; "
                      "pandas is measured for reference.")
     lines.append("")
-    pts = {}
+    lines.append("Times are CPU seconds (user + system) of the whole process, start-up and output files "
+                 "included; the wall time is given next to them. granavg ran with the default thread "
+                 "count (2).")
+    lines.append("")
+    pts, walls = {}, {}
     for r in rows:
         tool, series, x = r["tool"].split("|")
         if r["rc"] != 0:
             continue
-        pts.setdefault((tool, series), []).append((float(x), r["wall"], r["bytes"], r.get("rss_kb")))
+        # CPU seconds of the whole process (user + system): on this shared machine a process's
+        # wall time was up to 10x its CPU time, and then measures the other jobs more than the tool
+        cpu = (r.get("user") or 0) + (r.get("sys") or 0)
+        pts.setdefault((tool, series), []).append((float(x), cpu if cpu > 0 else r["wall"], r["bytes"], r.get("rss_kb")))
+        walls.setdefault((tool, series, float(x)), []).append(r["wall"])
     def best(tool, series):
         b = {}
         for x, t, nb, rss in pts.get((tool, series), []):
@@ -339,8 +353,8 @@ def scaling_section(res, docs, lines):
                 b[x] = (t, nb, rss)
         return b
 
-    lines.append("| series | x | MB | granavg s | granavg peak RSS MB | pandas s | pandas peak RSS MB | pandas s / granavg s |")
-    lines.append("|---|---|---|---|---|---|---|---|")
+    lines.append("| series | x | MB | granavg CPU s | granavg wall s | granavg peak RSS MB | pandas CPU s | pandas wall s | pandas peak RSS MB | pandas / granavg (CPU s) |")
+    lines.append("|---|---|---|---|---|---|---|---|---|---|")
     fits = []
     streaming = {}
     for series, _ in SERIES:
@@ -348,8 +362,11 @@ def scaling_section(res, docs, lines):
         for x in sorted(set(g) | set(p)):
             mb = (g.get(x) or p.get(x))[1] / 1e6
             gt, pt = g.get(x), p.get(x)
-            cells = [fmt(gt[0]) if gt else "", fmt(gt[2] / 1024 if gt and gt[2] else None) if gt else "",
-                     fmt(pt[0]) if pt else "", fmt(pt[2] / 1024 if pt and pt[2] else None) if pt else "",
+            def wall(tool):
+                w = walls.get((tool, series, x))
+                return fmt(min(w)) if w else ""
+            cells = [fmt(gt[0]) if gt else "", wall("granavg"), fmt(gt[2] / 1024 if gt and gt[2] else None) if gt else "",
+                     fmt(pt[0]) if pt else "", wall("pandas"), fmt(pt[2] / 1024 if pt and pt[2] else None) if pt else "",
                      f"{pt[0] / gt[0]:.2f}" if gt and pt else ""]
             lines.append(f"| {series} | {x:g} | {mb:.0f} | " + " | ".join(cells) + " |")
         for tool, b in (("granavg", g), ("pandas", p)):
@@ -367,7 +384,7 @@ def scaling_section(res, docs, lines):
                     streaming[tool] = b[xs[0]][1] / xs[0] / slope / 1e6
     lines.append("")
     if fits:
-        lines.append("A straight line t = a + b·x through each series (least squares; a holds the start-up, "
+        lines.append("A straight line t = a + b·x (t in CPU seconds) through each series (least squares; a holds the start-up, "
                      "the imports for pandas, and the parse where x does not grow the input); "
                      "the largest deviation of a point from the line, and the growth of the peak RSS per unit of x:")
         lines.append("")
@@ -377,7 +394,8 @@ def scaling_section(res, docs, lines):
         lines.append("")
     if streaming:
         lines.append("Streaming rate (the slope of the snapshots series: what each further snapshot of the "
-                     "same size costs, start-up, imports and the output files excluded): " +
+                     "same size costs, start-up, imports and the output files excluded), in MB of dump text "
+                     "per CPU second: " +
                      ", ".join(f"{tool} {v:.0f} MB/s" for tool, v in streaming.items()) + ".")
         lines.append("")
     if plot(pts, os.path.join(docs, "performance-scaling.svg")):
@@ -415,10 +433,10 @@ def plot(pts, path):
             ax.set_xlim(left=0)
             ax.set_ylim(bottom=0)
         ax.set_xlabel(label)
-        ax.set_ylabel("wall s")
+        ax.set_ylabel("CPU s (user + system)")
         ax.set_title(series)
         ax.legend(fontsize=8)
-    fig.suptitle("granavg average and the pandas pipeline: wall time against size (dotted: least-squares line a + b x)")
+    fig.suptitle("granavg average and the pandas pipeline: CPU time against size (dotted: least-squares line a + b x)")
     fig.tight_layout()
     fig.savefig(path, format="svg", metadata={"Date": None})
     plt.close(fig)
