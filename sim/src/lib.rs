@@ -26,6 +26,7 @@ pub mod builtin;
 pub mod contact_law;
 pub mod effect_registry;
 pub mod error;
+pub mod fuzz_entry;
 pub mod liggghts_output;
 pub mod restart;
 pub mod runner;

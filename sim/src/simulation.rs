@@ -314,8 +314,51 @@ impl Simulation {
                 }
             }
         }
+        let mut soft_warning = None;
+        // Soft contacts: two particles meeting head-on at twice the largest initial speed
+        // (particles, walls, glued bodies) overlap at most 2 v √(m_eff/k_n) (undamped
+        // linear spring); beyond half the smaller radius they may pass through each other.
+        if fx.normal && hertz.is_none() && k_n > 0.0 {
+            let mut v_max = seeds.iter().map(|s| s.v.norm()).fold(0.0, Real::max);
+            if let Some(w) = &scene.walls {
+                for c in &w.cylinder {
+                    v_max = v_max.max(c.omega.abs() * c.radius);
+                }
+            }
+            for b in &bodies {
+                let reach = seeds
+                    .iter()
+                    .map(|s| (s.x - b.center).norm())
+                    .fold(0.0, Real::max);
+                v_max = v_max.max(b.velocity.norm() + b.omega.abs() * reach);
+            }
+            let mut worst: Option<(Real, Real, String, String)> = None;
+            for (a, &sa) in used.iter().enumerate() {
+                for &sb in &used[a..] {
+                    let (ma, mb) = (mass_of(sa), mass_of(sb));
+                    let meff = ma * mb / (ma + mb);
+                    let r = scene.species[sa].radius.min(scene.species[sb].radius);
+                    let delta = 2.0 * v_max * (meff / k_n).sqrt();
+                    if delta > 0.5 * r && worst.as_ref().map_or(true, |w| delta / r > w.0 / w.1) {
+                        worst = Some((
+                            delta,
+                            r,
+                            scene.species[sa].name.clone(),
+                            scene.species[sb].name.clone(),
+                        ));
+                    }
+                }
+            }
+            if let Some((delta, r, sa, sb)) = worst {
+                soft_warning = Some(format!(
+                    "{name}: contacts are very soft: at the largest initial speed ({v_max:e} m/s, met head-on) a {sa}–{sb} pair would overlap by {delta:e} m, {:.2} of the smaller radius {r:e} m; particles may pass through each other (raise k_n)",
+                    delta / r
+                ));
+            }
+        }
         let criterion = Criterion::from_pairings(&pairings);
         let mut warnings = Vec::new();
+        warnings.extend(soft_warning);
         let dt = match (scene.scene.dt, criterion) {
             (Some(dt), Some(c)) => {
                 if dt.is_nan() || dt <= 0.0 {

@@ -32,6 +32,8 @@ struct Entry {
 struct ChunkBuf {
     weights: Vec<(u32, u32, Real)>,
     scratch: Vec<(u32, Real)>,
+    /// Largest overlap over radius δ/a seen from a particle of the chunk, and its id.
+    worst_overlap: (Real, u64),
 }
 
 /// Averages snapshots into the fields of every volume.
@@ -166,6 +168,7 @@ impl Averager {
         self.periodic = snap.sim_box.periodic();
         self.build_entries(snap);
         self.compute_particles(snap);
+        self.note_overlaps(snap);
         self.accumulate(snap);
         self.acc.add(&self.sums);
         self.used += 1;
@@ -212,6 +215,12 @@ impl Averager {
         if !p.velocity.is_present() && !p.is_empty() {
             w.once("velocity", || format!("snapshot at TIMESTEP {t} has no velocities: flux, v, mom, ekin, sigdyn, gradv, D, W, omega_c, omega_star are NaN"));
         }
+        if let Some(m) = p.mass.get() {
+            let bad = m.iter().filter(|m| !(m.is_finite() && **m > 0.0)).count();
+            if bad > 0 {
+                w.once("bad-mass", || format!("snapshot at TIMESTEP {t}: {bad} particle(s) with zero, negative or non-finite mass: rho, mom, ekin, sigdyn count them as such"));
+            }
+        }
         if !p.mass.is_present() && self.config.density.is_none() && !p.is_empty() {
             w.once("mass", || format!("snapshot at TIMESTEP {t} has no masses and no --density was given: rho, mom, ekin, sigdyn are NaN"));
         }
@@ -236,6 +245,21 @@ impl Averager {
             if has_walls && !list.contact_point.is_present() && !list.overlap.is_present() {
                 w.once("wall-delta", || format!("wall contacts at TIMESTEP {t} carry neither contact point nor overlap: eps and kappa of their volumes are NaN"));
             }
+        }
+    }
+
+    /// Warns (once) where a contact overlaps by more than a particle's radius: the
+    /// branch vector then points past the partner's centre and ε, κ there mean little;
+    /// it is usually a unit or radius mix-up in the files.
+    fn note_overlaps(&mut self, snap: &Snapshot) {
+        let nchunks = snap.particles.len().div_ceil(CHUNK);
+        let (ratio, id) = self.chunks[..nchunks]
+            .iter()
+            .map(|b| b.worst_overlap)
+            .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+        if ratio > 1.0 {
+            let t = snap.timestep;
+            self.warnings.once("overlap", || format!("snapshot at TIMESTEP {t}: a contact of particle id {id} overlaps by {ratio:.3} times its radius (overlap larger than the radius): check the radii and units; eps and kappa of its volumes are unreliable"));
         }
     }
 
@@ -326,10 +350,15 @@ impl Averager {
             .enumerate()
             .for_each(|(ci, (qs, buf))| {
                 buf.weights.clear();
+                buf.worst_overlap = (0.0, 0);
                 for (k, q) in qs.iter_mut().enumerate() {
                     let row = ci * CHUNK + k;
                     let es = &entries[starts[row] as usize..starts[row + 1] as usize];
-                    *q = particle_q(snap, row, radius(row), es, &data, volumes);
+                    let mut worst = 0.0;
+                    *q = particle_q(snap, row, radius(row), es, &data, volumes, &mut worst);
+                    if worst > buf.worst_overlap.0 {
+                        buf.worst_overlap = (worst, p.id[row]);
+                    }
                     let x = if any_periodic {
                         data.imager.wrap(&p.position[row])
                     } else {
@@ -433,7 +462,8 @@ impl Averager {
 }
 
 /// V^p Q^p of every row of Eq. (1) and tables 1–3 for particle `row`, in the volume
-/// frame at the particle's centre.
+/// frame at the particle's centre; raises `worst_overlap` to the largest δ/a of its
+/// contacts.
 fn particle_q(
     snap: &Snapshot,
     row: usize,
@@ -441,6 +471,7 @@ fn particle_q(
     entries: &[Entry],
     data: &ContactData,
     volumes: &dyn Volumes,
+    worst_overlap: &mut Real,
 ) -> [Real; PARTICLE_WIDTH] {
     let cfg = data.config;
     let p = &snap.particles;
@@ -465,6 +496,9 @@ fn particle_q(
     for e in entries {
         let list = if e.walls { &snap.walls } else { &snap.contacts };
         let s = data.side(list, e.index as usize, e.second);
+        if s.delta > *worst_overlap * a {
+            *worst_overlap = s.delta / a;
+        }
         nn += s.n * s.n.transpose();
         fl += s.f * s.l.transpose();
         let xi_eps = if s.xi.iter().all(|c| c.is_finite()) {

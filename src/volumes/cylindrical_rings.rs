@@ -14,7 +14,8 @@
 //!   side are at distance ρ from the axis, so the slab between −R_hi and −R_lo is added.
 //!   The weights then still sum to the fraction inside `[r_min, r_max]`.
 //!   Straight cuts assume the ring is locally straight over the particle: next to the axis
-//!   (ring radius ≲ a) they over-weight the innermost rings; `exact` is right there.
+//!   (ring radius ≲ a) they over-weight the innermost rings (ν above 1), so particles
+//!   closer to the axis than 3 a get the `exact` weights under `slices` too.
 //! - `exact`: the disk ∩ annulus area from circle–circle lens areas (2D); in 3D its
 //!   quadrature over z (see [`sphere_geometry::ball_cylinder_volume`]); each ring's share is
 //!   the difference of the shares inside its outer and inner circle (cylinder), computed once
@@ -26,6 +27,11 @@
 use super::{disk_geometry, slab_fraction, sphere_geometry, Volumes, VolumesError, WeightScheme};
 use granavg_model::{Dimension, Matrix, Real, SimBox, Vector};
 use std::f64::consts::PI;
+
+/// Distance from the axis, in radii, below which `slices` uses the exact weights: there
+/// the rings are curved on the scale of the particle and straight cuts over-weight the
+/// innermost rings (a disk centred on the axis gave ν = 3.1 in a ring of width 0.4 a).
+const NEAR_AXIS: Real = 3.0;
 
 /// Rings of equal width about an axis along z.
 #[derive(Debug, Clone)]
@@ -150,7 +156,7 @@ impl Volumes for CylindricalRings {
         }
         let first = self.ring_of(r_lo);
         let last = self.ring_of(r_hi);
-        if scheme == WeightScheme::Slices {
+        if scheme == WeightScheme::Slices && d >= NEAR_AXIS * a {
             for v in first..=last {
                 let (lo, hi) = self.bounds(v);
                 let near = slab_fraction::slab_fraction(dim, (lo - d) / a, (hi - d) / a);

@@ -112,7 +112,18 @@ fn triangle_disk_area(r: Real, p: [Real; 2], q: [Real; 2]) -> Real {
         t1 = r1.clamp(0.0, 1.0);
         t2 = r2.clamp(0.0, 1.0);
     }
-    let at = |t: Real| [p[0] + t * d[0], p[1] + t * d[1]];
+    // The ends themselves where the segment starts or ends inside: p + 1·(q − p) is not q
+    // in floating point, and next to the centre the sector between two nearby but unequal
+    // points can span any angle (a cell corner 2e-16 from the centre made 0.3 % of error).
+    let at = |t: Real| {
+        if t == 0.0 {
+            p
+        } else if t == 1.0 {
+            q
+        } else {
+            [p[0] + t * d[0], p[1] + t * d[1]]
+        }
+    };
     if t2 <= t1 {
         return sector(p, q);
     }

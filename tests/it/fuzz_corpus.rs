@@ -8,11 +8,12 @@ use std::path::PathBuf;
 
 type Entry = (&'static str, fn(&[u8]));
 
-const TARGETS: [Entry; 4] = [
+const TARGETS: [Entry; 5] = [
     ("mercury_data", fe::mercury_data),
     ("mercury_fstat", fe::mercury_fstat),
     ("yade_text", fe::yade_text),
     ("vtk", fe::vtk),
+    ("scene_toml", granavg_sim::fuzz_entry::scene_toml),
 ];
 
 fn corpus() -> Vec<(String, PathBuf)> {

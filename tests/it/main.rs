@@ -13,6 +13,8 @@ mod engine_output;
 mod engine_scenes;
 mod fixtures_engines;
 mod fuzz_corpus;
+mod hard_cases;
+mod hard_cases_sim;
 mod output_readers;
 mod readers_bad_input;
 mod readers_lammps;

@@ -18,6 +18,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
+mod snapshots;
+mod timestep;
+
 /// Lattice columns: prime, so that bin widths L / n are rarely commensurate with d / 2.
 const COLUMNS: usize = 47;
 /// Lattice periods in y (two rows each); divisible by every y-bin multiple used below.
@@ -142,8 +145,8 @@ fn measure(
     Ok(((sum / t.rows.len() as Real).sqrt(), seconds))
 }
 
-/// Runs every study.
-pub fn studies(quick: bool) -> Result<Vec<Row>> {
+/// Runs every study; the rows and notes on what was simulated.
+pub fn studies(quick: bool) -> Result<(Vec<Row>, Vec<String>)> {
     let lat = lattice();
     let reps = if quick { 3 } else { 20 };
     let mut rows = Vec::new();
@@ -173,12 +176,15 @@ pub fn studies(quick: bool) -> Result<Vec<Row>> {
             seconds,
         });
     }
-    Ok(rows)
+    let (snap_rows, note) = snapshots::study(quick)?;
+    rows.extend(snap_rows);
+    rows.extend(timestep::study(quick)?);
+    Ok((rows, vec![note]))
 }
 
 /// `granavg accuracy`.
 pub fn run(args: &AccuracyArgs) -> Result<()> {
-    let rows = studies(args.quick)?;
+    let (rows, notes) = studies(args.quick)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
     let mut csv = String::from("study,setting,error,seconds\n");
@@ -190,10 +196,13 @@ pub fn run(args: &AccuracyArgs) -> Result<()> {
         );
     }
     write(&args.out.join("accuracy.csv"), &csv)?;
-    write(&args.out.join("accuracy.md"), &markdown(&rows, args.quick))?;
+    write(
+        &args.out.join("accuracy.md"),
+        &markdown(&rows, &notes, args.quick),
+    )?;
     plot(&rows, &args.out.join("accuracy.svg"))?;
     if !args.quiet {
-        eprint!("{}", markdown(&rows, args.quick));
+        eprint!("{}", markdown(&rows, &notes, args.quick));
     }
     Ok(())
 }
@@ -202,13 +211,19 @@ fn write(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
 }
 
-fn markdown(rows: &[Row], quick: bool) -> String {
+fn markdown(rows: &[Row], notes: &[String], quick: bool) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "# granavg accuracy{}\n\nScene: periodic hexagonal lattice of {} touching disks (radius {RADIUS}), \
-         shifted off the bin planes. Error: RMS over the bins of ν − exact ν, the exact ν from the \
-         closed-form disk area between two lines (bins span whole lattice periods in y).\n",
+        "# granavg accuracy{}\n\n`weight`, `volume-size`: periodic hexagonal lattice of {} touching disks \
+         (radius {RADIUS}), shifted off the bin planes; error = RMS over the bins of ν − exact ν, the \
+         exact ν from the closed-form disk area between two lines (bins span whole lattice periods in y).\n\n\
+         `snapshots`: Couette v_phi and sigma_rphi profiles (12 rings) over the first k snapshots; \
+         error = RMS over the rings of the difference to the all-snapshot profile, and (`sem`) the RMS of \
+         the engine's block standard error, both relative to the RMS of the all-snapshot profile.\n\n\
+         `timestep`: dt = t_c/N; `restitution`: |e(dt) − e| for the analytic head-on linear \
+         spring–dashpot collision; `oblique`: largest deviation of the final velocities and ω a from a \
+         run at t_c/20000, relative to the impact speed.\n",
         if quick { " --quick" } else { "" },
         COLUMNS * 2 * PERIODS
     );
@@ -220,11 +235,10 @@ fn markdown(rows: &[Row], quick: bool) -> String {
             r.study, r.setting, r.error, r.seconds
         );
     }
-    s.push_str(
-        "\nNot measured yet: `snapshots` (block SEM of the Couette profiles) and `timestep` \
-         (restitution against the analytic collision) need the simulator `granavg-sim`, which \
-         is not on main yet.\n",
-    );
+    s.push('\n');
+    for n in notes {
+        let _ = writeln!(s, "- {n}");
+    }
     s
 }
 
@@ -257,9 +271,12 @@ fn plot(rows: &[Row], path: &Path) -> Result<()> {
         chart
             .configure_mesh()
             .x_desc("seconds per average")
-            .y_desc("RMS error of ν")
+            .y_desc("error (see accuracy.md)")
             .draw()?;
-        for (k, study) in ["weight", "volume-size"].iter().enumerate() {
+        for (k, study) in ["weight", "volume-size", "snapshots", "timestep"]
+            .iter()
+            .enumerate()
+        {
             let color = Palette99::pick(k).to_rgba();
             let series: Vec<(Real, Real)> = rows
                 .iter()
