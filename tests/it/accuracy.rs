@@ -56,4 +56,21 @@ fn quick_accuracy_writes_its_files_and_exact_is_exact() {
     assert!(err("center") > 0.05, "center: {}", err("center"));
     assert!(rows.iter().all(|r| r.3 > 0.0 && r.2.is_finite()));
     assert!(rows.iter().filter(|r| r.0 == "volume-size").count() == 4);
+    // timestep: |e(dt) − e| against the analytic linear spring–dashpot restitution. Velocity
+    // Verlet with a velocity-dependent force and a contact that starts between steps
+    // converges at first order at small dt: t_c/1000 is within 1e-5 of the analytic e, and
+    // coarser steps are worse.
+    let ts = |s: &str| {
+        rows.iter()
+            .find(|r| r.0 == "timestep" && r.1 == s)
+            .unwrap_or_else(|| panic!("{s} missing"))
+            .2
+    };
+    assert!(ts("restitution tc/1000") < 1e-5, "{}", ts("restitution tc/1000"));
+    assert!(ts("restitution tc/50") < 1e-3, "{}", ts("restitution tc/50"));
+    assert!(ts("restitution tc/5") > 10.0 * ts("restitution tc/50"));
+    assert!(ts("oblique tc/1000") < ts("oblique tc/10"));
+    // snapshots: a profile error and its SEM for each k, both finite and below 1 (relative).
+    let snaps: Vec<_> = rows.iter().filter(|r| r.0 == "snapshots").collect();
+    assert!(snaps.len() >= 8 && snaps.iter().all(|r| r.2 > 0.0 && r.2 < 1.0));
 }

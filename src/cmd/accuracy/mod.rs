@@ -227,7 +227,7 @@ fn markdown(rows: &[Row], notes: &[String], quick: bool) -> String {
         if quick { " --quick" } else { "" },
         COLUMNS * 2 * PERIODS
     );
-    s.push_str("| study | setting | error (RMS ν) | seconds |\n|---|---|---|---|\n");
+    s.push_str("| study | setting | error | seconds |\n|---|---|---|---|\n");
     for r in rows {
         let _ = writeln!(
             s,
