@@ -506,12 +506,38 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             if self.periodic[k] {
                 lo[k] = self.lo[k];
                 hi[k] = self.hi[k];
-                let len = hi[k] - lo[k];
-                dims[k] = ((len / cut).floor() as usize).max(1);
-                size[k] = len / dims[k] as Real;
-            } else {
-                dims[k] = (((hi[k] - lo[k]) / cut).floor() as usize + 1).max(1);
             }
+        }
+        // Cells of at least `cut`, but no more than a few per particle: a few particles
+        // spread far apart (1e5 diameters) would otherwise ask for ~1e17 empty cells.
+        let max_cells = (8 * self.n()).max(64);
+        let mut cell = if cut > 0.0 { cut } else { Real::MIN_POSITIVE };
+        let mut fits = false;
+        // Doubling from the smallest positive number reaches any finite size in 2100 steps;
+        // past that (NaN positions) one cell holds everything, which is slow but right.
+        for _ in 0..2100 {
+            for k in 0..D::D {
+                let len = hi[k] - lo[k];
+                if self.periodic[k] {
+                    dims[k] = ((len / cell).floor().min(1e9) as usize).max(1);
+                    size[k] = len / dims[k] as Real;
+                } else {
+                    dims[k] = ((len / cell).floor().min(1e9) as usize + 1).max(1);
+                    size[k] = cell;
+                }
+            }
+            if dims
+                .iter()
+                .try_fold(1usize, |a, &d| a.checked_mul(d))
+                .is_some_and(|c| c <= max_cells)
+            {
+                fits = true;
+                break;
+            }
+            cell *= 2.0;
+        }
+        if !fits {
+            dims = [1; 3];
         }
         Grid { lo, size, dims }
     }

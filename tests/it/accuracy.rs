@@ -66,8 +66,16 @@ fn quick_accuracy_writes_its_files_and_exact_is_exact() {
             .unwrap_or_else(|| panic!("{s} missing"))
             .2
     };
-    assert!(ts("restitution tc/1000") < 1e-5, "{}", ts("restitution tc/1000"));
-    assert!(ts("restitution tc/50") < 1e-3, "{}", ts("restitution tc/50"));
+    assert!(
+        ts("restitution tc/1000") < 1e-5,
+        "{}",
+        ts("restitution tc/1000")
+    );
+    assert!(
+        ts("restitution tc/50") < 1e-3,
+        "{}",
+        ts("restitution tc/50")
+    );
     assert!(ts("restitution tc/5") > 10.0 * ts("restitution tc/50"));
     assert!(ts("oblique tc/1000") < ts("oblique tc/10"));
     // snapshots: a profile error and its SEM for each k, both finite and below 1 (relative).

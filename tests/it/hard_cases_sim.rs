@@ -120,3 +120,18 @@ fn dt_at_the_stability_limit_is_warned_below_and_refused_above() {
         other => panic!("expected a refusal, got {other:?}"),
     }
 }
+
+/// Particles far apart (two disks 2e5 diameters apart in x and y): the neighbour grid is
+/// capped at a few cells per particle instead of asking for ~8e9 empty cells (found by the
+/// mutated scene files of `tests/it/fuzz_corpus.rs`: an allocation of 3.6e17 bytes aborted
+/// the test binary); the pair flies freely and its energy is kept.
+#[test]
+fn particles_far_apart_do_not_blow_up_the_neighbour_grid() {
+    let mut s = head_on(1e4);
+    s.particles.explicit.as_mut().unwrap().x = vec![vec![-1000.0, -1000.0], vec![1000.0, 1000.0]];
+    let mut sim = Simulation::new(&s).unwrap();
+    let e0 = sim.balance().kinetic;
+    sim.advance(100);
+    let e1 = sim.balance().kinetic;
+    assert!((e1 / e0 - 1.0).abs() < 1e-12, "{e0} → {e1}");
+}
