@@ -163,7 +163,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         let snapshots = snapshots_used(&j.dir.join(format!("rings{RINGS}")).join("fields.json"))?;
         let first = last_snapshot(j, t_min)?;
         let last = last_snapshot(j, t_max)?;
-        let (n_small, n_large, nu_global) = count_particles(&last, &setup)?;
+        let (n_small, n_large, nu_global) = count_particles(&last, &setup, &j.scene)?;
         let packing = [&first, &last]
             .iter()
             .map(|s| packing_state(s, setup.dt, setup.d_tilde))
@@ -196,7 +196,8 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let mut figures = rep.figures(&args.out).map_err(|e| anyhow!(e))?;
     let pic = jobs.iter().find(|j| j.name == "B").unwrap_or(&jobs[0]);
     let snap = last_snapshot(pic, t_max)?;
-    let energy = cell_picture::contact_energy(&snap, setup.k_n, setup.k_t);
+    let energy = cell_picture::contact_energy(&snap, setup.k_n, setup.k_t)
+        .map_err(|e| anyhow!("{}: {e}", pic.dir.display()))?;
     let fig1 = "fig1_snapshot.svg";
     cell_picture::write(
         &args.out.join(fig1),
@@ -469,13 +470,23 @@ fn packing_state(snap: &Snapshot, dt: f64, d_tilde: f64) -> PackingState {
 /// Step 3: the free small and large disks, and ν̄ with glued disks counted half. Glued
 /// disks are the ones centred on a wall circle (free disks cannot get within a radius of
 /// it); small and large are told apart by radius.
-fn count_particles(snap: &Snapshot, s: &Setup) -> Result<(usize, usize, f64)> {
+fn count_particles(snap: &Snapshot, s: &Setup, scene: &Scene) -> Result<(usize, usize, f64)> {
     let radius = snap
         .particles
         .radius
         .get()
         .context("the snapshot has no radii")?;
-    let split = 0.5 * (3.71e-3 + 4.495e-3);
+    let radius_of = |name: &str| {
+        scene
+            .species
+            .iter()
+            .find(|sp| sp.name == name)
+            .map(|sp| sp.radius)
+    };
+    let (Some(small), Some(large)) = (radius_of("small"), radius_of("large")) else {
+        bail!("the Couette scene has no `small` and `large` species");
+    };
+    let split = 0.5 * (small + large);
     let (mut n_small, mut n_large, mut area) = (0, 0, 0.0);
     for (x, a) in snap.particles.position.iter().zip(radius) {
         let r = x.x.hypot(x.y);

@@ -7,20 +7,18 @@
 //! linear in log10 of the energy over the 2nd–98th percentile, because contact energies
 //! span decades and the paper's picture shows force chains, not just the strongest few.
 
-use crate::model::{Partner, Snapshot};
+use crate::model::{IdIndex, Partner, Snapshot};
 use crate::output::AtomicFile;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The contact potential energy of every particle of `snap`, in its particle order.
-pub fn contact_energy(snap: &Snapshot, k_n: f64, k_t: f64) -> Vec<f64> {
-    let index: std::collections::HashMap<u64, usize> = snap
-        .particles
-        .id
-        .iter()
-        .enumerate()
-        .map(|(i, &id)| (id, i))
-        .collect();
+/// The contact potential energy of every particle of `snap`, in its particle order; an
+/// error naming the id where the snapshot's ids repeat.
+pub fn contact_energy(snap: &Snapshot, k_n: f64, k_t: f64) -> Result<Vec<f64>, String> {
+    let mut index = IdIndex::default();
+    index
+        .rebuild(&snap.particles.id)
+        .map_err(|id| format!("particle id {id} appears twice"))?;
     let mut e = vec![0.0; snap.particles.len()];
     for (contacts, wall_file) in [(&snap.contacts, false), (&snap.walls, true)] {
         let (Some(delta), hist) = (contacts.overlap.get(), contacts.history.get()) else {
@@ -29,13 +27,13 @@ pub fn contact_energy(snap: &Snapshot, k_n: f64, k_t: f64) -> Vec<f64> {
         for c in 0..contacts.len() {
             let xi2 = hist.map_or(0.0, |h| h[c].norm_squared());
             let energy = 0.5 * k_n * delta[c] * delta[c] + 0.5 * k_t * xi2;
-            let Some(&i) = index.get(&contacts.id1[c]) else {
+            let Some(i) = index.get(contacts.id1[c]) else {
                 continue;
             };
             match contacts.partner[c] {
                 Partner::Particle(j) if !wall_file => {
                     e[i] += 0.5 * energy;
-                    if let Some(&j) = index.get(&j) {
+                    if let Some(j) = index.get(j) {
                         e[j] += 0.5 * energy;
                     }
                 }
@@ -43,7 +41,7 @@ pub fn contact_energy(snap: &Snapshot, k_n: f64, k_t: f64) -> Vec<f64> {
             }
         }
     }
-    e
+    Ok(e)
 }
 
 /// The grey level (0 black … 255 white) of each energy: light for large.
@@ -153,7 +151,7 @@ mod tests {
         s.walls.id1 = vec![9];
         s.walls.partner = vec![Partner::Wall(0)];
         s.walls.overlap = Column::from_vec(vec![0.02]);
-        let e = contact_energy(&s, 1e4, 5e3);
+        let e = contact_energy(&s, 1e4, 5e3).unwrap();
         // Pair: ½·1e4·1e-4 + ½·5e3·4e-6 = 0.5 + 0.01 = 0.51, half each.
         // Wall: ½·1e4·4e-4 = 2.0, all to particle 9.
         assert!((e[0] - 0.255).abs() < 1e-15, "{e:?}");

@@ -76,8 +76,8 @@ pub fn log_log_slope(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
-/// Number of sign changes of the discrete second difference's neighbours, i.e. local
-/// extrema, of a sequence: the layer-to-layer oscillation of ω* shows up as many of them.
+/// The number of local extrema of a sequence (NaNs skipped): points where the first
+/// difference changes sign.
 pub fn local_extrema(v: &[f64]) -> usize {
     let v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
     v.windows(3)

@@ -772,8 +772,8 @@ pub fn dominant_wavelength(pts: &[(f64, f64)]) -> f64 {
     let y: Vec<f64> = pts.iter().map(|p| p.1 - my - slope * (p.0 - mx)).collect();
     let length = (pts[n - 1].0 - pts[0].0) * n as f64 / (n - 1) as f64;
     let mut best = (0.0, f64::NAN);
-    // Periods from a quarter of the range down to two samples; a finer grid of
-    // frequencies than the DFT's own, so the peak is not quantised to length/k.
+    // Periods from half the range down to two samples, on a finer grid of frequencies
+    // than the DFT's own, so the peak is not quantised to length/k.
     let (k_lo, k_hi) = (2.0, n as f64 / 2.0);
     let steps = 400;
     for i in 0..=steps {

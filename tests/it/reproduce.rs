@@ -11,25 +11,32 @@ use crate::support::{run, tempdir};
 fn a_short_run_of_b_gives_the_papers_counts_and_every_file() {
     let dir = tempdir("reproduce");
     let (work, out) = (dir.join("work"), dir.join("out"));
-    let o = run(&[
-        "reproduce",
-        "luding2001",
-        "--runs",
-        "B",
-        "--t-end",
-        "2.5",
-        "--t-min",
-        "2.2",
-        "--t-max",
-        "2.5",
-        "--dump-every",
-        "0.1",
-        "--work",
-        work.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let (w, o_dir) = (work.to_str().unwrap(), out.to_str().unwrap());
+    // A short run of B; `extra` adds flags.
+    let short_b = |extra: &[&str]| {
+        let mut args = vec![
+            "reproduce",
+            "luding2001",
+            "--runs",
+            "B",
+            "--t-end",
+            "2.5",
+            "--t-min",
+            "2.2",
+            "--t-max",
+            "2.5",
+            "--dump-every",
+            "0.1",
+            "--work",
+            w,
+            "--out",
+            o_dir,
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        run(&args)
+    };
+    let o = short_b(&[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
@@ -81,25 +88,7 @@ fn a_short_run_of_b_gives_the_papers_counts_and_every_file() {
     assert!(work.join("couette-B/rings300/fields.csv").is_file());
 
     // --reuse skips the complete simulation and gives the same summary.
-    let again = run(&[
-        "reproduce",
-        "--runs",
-        "B",
-        "--t-end",
-        "2.5",
-        "--t-min",
-        "2.2",
-        "--t-max",
-        "2.5",
-        "--dump-every",
-        "0.1",
-        "--work",
-        work.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-        "--reuse",
-    ]);
+    let again = short_b(&["--reuse"]);
     assert!(
         again.status.success(),
         "{}",
