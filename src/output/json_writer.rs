@@ -55,6 +55,14 @@ pub fn head_json(table: &FieldTable, prov: &Provenance) -> Value {
     })
 }
 
+/// Appends `x` as serde_json writes an f64 (shortest round trip; NaN and ±∞ as `null`),
+/// without an allocation per value.
+fn write_number(out: &mut Vec<u8>, x: f64) {
+    if serde_json::to_writer(&mut *out, &x).is_err() {
+        out.extend_from_slice(b"null");
+    }
+}
+
 /// Writes `table` as JSON to `path` (atomically): the head pretty-printed, then the rows
 /// streamed one per line. Building the rows as a `serde_json::Value` tree first cost as much
 /// as parsing the contact file (docs/performance.md); the bytes of every value are the same,
@@ -71,7 +79,7 @@ pub fn write_json(table: &FieldTable, prov: &Provenance, path: &Path) -> Result<
     let keys: Vec<String> = table
         .columns
         .iter()
-        .map(|c| serde_json::to_string(&c.name).unwrap_or_else(|_| format!("\"{}\"", c.name)))
+        .map(|c| Value::String(c.name.clone()).to_string())
         .collect();
     let mut file = AtomicFile::create(path)?;
     let io = |e: std::io::Error| OutputError::io(path, e);
@@ -79,23 +87,20 @@ pub fn write_json(table: &FieldTable, prov: &Provenance, path: &Path) -> Result<
         let w = file.writer();
         w.write_all(open.as_bytes()).map_err(io)?;
         w.write_all(b",\n  \"rows\": [").map_err(io)?;
-        let mut line = String::with_capacity(64 * keys.len());
+        let mut line: Vec<u8> = Vec::with_capacity(64 * keys.len());
         for (i, row) in table.rows.iter().enumerate() {
             line.clear();
-            line.push_str(if i == 0 { "\n    {" } else { ",\n    {" });
+            line.extend_from_slice(if i == 0 { b"\n    {" } else { b",\n    {" });
             for (k, (key, &x)) in keys.iter().zip(row).enumerate() {
                 if k > 0 {
-                    line.push_str(", ");
+                    line.extend_from_slice(b", ");
                 }
-                line.push_str(key);
-                line.push_str(": ");
-                match serde_json::Number::from_f64(x) {
-                    Some(n) => line.push_str(&n.to_string()),
-                    None => line.push_str("null"),
-                }
+                line.extend_from_slice(key.as_bytes());
+                line.extend_from_slice(b": ");
+                write_number(&mut line, x);
             }
-            line.push('}');
-            w.write_all(line.as_bytes()).map_err(io)?;
+            line.push(b'}');
+            w.write_all(&line).map_err(io)?;
         }
         w.write_all(if table.rows.is_empty() {
             b"]\n}\n"
@@ -105,4 +110,36 @@ pub fn write_json(table: &FieldTable, prov: &Provenance, path: &Path) -> Result<
         .map_err(io)?;
     }
     file.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The streamed numbers are the bytes serde_json gives the same values in a tree.
+    #[test]
+    fn streamed_numbers_are_serde_jsons_own() {
+        for x in [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            0.1,
+            1e-300,
+            5e-324,
+            1.7976931348623157e308,
+            123456789.125,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
+            let mut out = Vec::new();
+            write_number(&mut out, x);
+            assert_eq!(
+                String::from_utf8(out).unwrap(),
+                number(x).to_string(),
+                "{x}"
+            );
+        }
+    }
 }
