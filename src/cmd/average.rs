@@ -61,13 +61,41 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         inputs,
         geometry: spec.to_json(),
     };
-    csv_writer::write_csv(&table, &args.out.join("fields.csv"))?;
-    vtk_writer::write_vtk_with(&table, Some(volumes.as_ref()), &args.out)?;
-    if args.plots {
-        plots::write_plots(&table, &args.out.join("plots"))?;
+    let write = || -> Result<()> {
+        // fields.csv, the VTK file and the plots are independent: written side by side.
+        let (csv, (vtk, plotted)) = rayon::join(
+            || csv_writer::write_csv(&table, &args.out.join("fields.csv")),
+            || {
+                rayon::join(
+                    || vtk_writer::write_vtk_with(&table, Some(volumes.as_ref()), &args.out),
+                    || {
+                        if args.plots {
+                            plots::write_plots(&table, &args.out.join("plots")).map(|_| ())
+                        } else {
+                            Ok(())
+                        }
+                    },
+                )
+            },
+        );
+        csv?;
+        vtk?;
+        plotted?;
+        // Last, so that fields.json marks a complete output.
+        json_writer::write_json(&table, &prov, &args.out.join("fields.json"))?;
+        Ok(())
+    };
+    let written = match &pool {
+        Some(p) => p.install(write),
+        None => write(),
+    };
+    if let Err(e) = written {
+        // A failed run leaves none of the outputs, not even those written before the failure.
+        for name in OUTPUTS {
+            let _ = std::fs::remove_file(args.out.join(name));
+        }
+        return Err(e);
     }
-    // Last, so that fields.json marks a complete output.
-    json_writer::write_json(&table, &prov, &args.out.join("fields.json"))?;
     if !args.quiet {
         summary(&table, &args.out);
     }

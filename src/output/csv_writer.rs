@@ -2,25 +2,40 @@
 
 use super::atomic_file::AtomicFile;
 use super::error::OutputError;
+use super::parallel_rows::write_rows;
 use crate::engine::FieldTable;
+use std::io::Write;
 use std::path::Path;
 
-/// Writes `table` as CSV to `path` (atomically).
+/// Writes `table` as CSV to `path` (atomically). The header goes through the csv crate,
+/// which quotes a name where CSV needs it; the rows are numbers only, which never need
+/// quoting, so they are formatted straight into per-chunk buffers on all threads of the
+/// current rayon pool.
 pub fn write_csv(table: &FieldTable, path: &Path) -> Result<(), OutputError> {
+    let mut header = csv::Writer::from_writer(Vec::new());
+    header
+        .write_record(table.columns.iter().map(|c| c.name.as_str()))
+        .map_err(|e| OutputError::format(path, e.to_string()))?;
+    let header = header
+        .into_inner()
+        .map_err(|e| OutputError::format(path, e.to_string()))?;
     let mut file = AtomicFile::create(path)?;
-    {
-        let mut w = csv::Writer::from_writer(file.writer());
-        let err = |e: csv::Error| OutputError::format(path, e.to_string());
-        w.write_record(table.columns.iter().map(|c| c.name.as_str()))
-            .map_err(err)?;
-        let mut cells: Vec<String> = Vec::with_capacity(table.columns.len());
-        for row in &table.rows {
-            cells.clear();
-            // `{}` prints the shortest text that reads back to the same f64.
-            cells.extend(row.iter().map(|x| format!("{x}")));
-            w.write_record(&cells).map_err(err)?;
-        }
-        w.flush().map_err(|e| OutputError::io(path, e))?;
-    }
+    let io = |e: std::io::Error| OutputError::io(path, e);
+    let w = file.writer();
+    w.write_all(&header).map_err(io)?;
+    write_rows(w, &table.rows, |_, row, out| write_row(row, out)).map_err(io)?;
     file.commit()
+}
+
+/// Appends one row: each value as `{}` prints it (the shortest text that reads back to
+/// the same f64, `NaN` for NaN), separated by commas, ended by `\n`.
+fn write_row(row: &[f64], out: &mut Vec<u8>) {
+    for (k, x) in row.iter().enumerate() {
+        if k > 0 {
+            out.push(b',');
+        }
+        // Writing into a Vec cannot fail.
+        let _ = write!(out, "{x}");
+    }
+    out.push(b'\n');
 }

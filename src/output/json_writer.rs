@@ -2,6 +2,7 @@
 
 use super::atomic_file::AtomicFile;
 use super::error::OutputError;
+use super::parallel_rows::write_rows;
 use crate::engine::FieldTable;
 use serde_json::{json, Map, Value};
 use std::io::Write;
@@ -64,9 +65,10 @@ fn write_number(out: &mut Vec<u8>, x: f64) {
 }
 
 /// Writes `table` as JSON to `path` (atomically): the head pretty-printed, then the rows
-/// streamed one per line. Building the rows as a `serde_json::Value` tree first cost as much
-/// as parsing the contact file (docs/performance.md); the bytes of every value are the same,
-/// serde_json's shortest round-trip form, NaN as `null`.
+/// streamed one per line, formatted in chunks on all threads of the current rayon pool.
+/// Building the rows as a `serde_json::Value` tree first cost as much as parsing the contact
+/// file (docs/performance.md); the bytes of every value are the same, serde_json's shortest
+/// round-trip form, NaN as `null`.
 pub fn write_json(table: &FieldTable, prov: &Provenance, path: &Path) -> Result<(), OutputError> {
     let head = serde_json::to_string_pretty(&head_json(table, prov))
         .map_err(|e| OutputError::format(path, e.to_string()))?;
@@ -87,9 +89,7 @@ pub fn write_json(table: &FieldTable, prov: &Provenance, path: &Path) -> Result<
         let w = file.writer();
         w.write_all(open.as_bytes()).map_err(io)?;
         w.write_all(b",\n  \"rows\": [").map_err(io)?;
-        let mut line: Vec<u8> = Vec::with_capacity(64 * keys.len());
-        for (i, row) in table.rows.iter().enumerate() {
-            line.clear();
+        write_rows(w, &table.rows, |i, row, line| {
             line.extend_from_slice(if i == 0 { b"\n    {" } else { b",\n    {" });
             for (k, (key, &x)) in keys.iter().zip(row).enumerate() {
                 if k > 0 {
@@ -97,11 +97,11 @@ pub fn write_json(table: &FieldTable, prov: &Provenance, path: &Path) -> Result<
                 }
                 line.extend_from_slice(key.as_bytes());
                 line.extend_from_slice(b": ");
-                write_number(&mut line, x);
+                write_number(line, x);
             }
             line.push(b'}');
-            w.write_all(&line).map_err(io)?;
-        }
+        })
+        .map_err(io)?;
         w.write_all(if table.rows.is_empty() {
             b"]\n}\n"
         } else {

@@ -6,6 +6,7 @@ pub mod atomic_file;
 pub mod csv_writer;
 pub mod error;
 pub mod json_writer;
+mod parallel_rows;
 pub mod plots;
 pub mod vtk_writer;
 

@@ -15,6 +15,7 @@ mod fixtures_engines;
 mod fuzz_corpus;
 mod hard_cases;
 mod hard_cases_sim;
+mod output_bytes;
 mod output_readers;
 mod readers_bad_input;
 mod readers_lammps;

@@ -1,0 +1,149 @@
+//! The exact bytes of the output files: fields.csv holds std's shortest round-trip `{}`
+//! text of every value, and no output file depends on the thread count.
+
+use crate::engine_scenes::{average, config, hexagonal};
+use crate::support::{repo, run, tempdir};
+use granavg::engine::Coordinates;
+use granavg::model::Dimension;
+use granavg::output::csv_writer::write_csv;
+use granavg::volumes::GeometrySpec;
+use std::path::Path;
+
+/// More rows than one formatting batch (2048), on 1 and 3 threads: the file is the
+/// header line, then per row each value as `format!("{}")` gives it (`NaN` for an
+/// undefined value, as the contract says), joined by commas, ended by `\n`.
+#[test]
+fn csv_bytes_are_std_shortest_round_trip_text_per_value() {
+    let lat = hexagonal(20, 20, 1.0, 0.02, 1.0e3);
+    let s = &lat.snap;
+    let spec = GeometrySpec::cartesian(Some("60,50"), None).unwrap();
+    let t = average(
+        spec.build(&s.sim_box, s.dimension).unwrap(),
+        config(Dimension::Two, Coordinates::Cartesian),
+        &[s],
+    );
+    assert_eq!(t.rows.len(), 3000);
+    let mut want = String::new();
+    for (k, c) in t.columns.iter().enumerate() {
+        assert!(
+            !c.name.contains([',', '"', '\n', '\r']),
+            "{} needs quoting",
+            c.name
+        );
+        want += if k > 0 { "," } else { "" };
+        want += &c.name;
+    }
+    want += "\n";
+    let mut nans = 0;
+    for row in &t.rows {
+        let cells: Vec<String> = row.iter().map(|x| x.to_string()).collect();
+        nans += row.iter().filter(|x| x.is_nan()).count();
+        want += &cells.join(",");
+        want += "\n";
+    }
+    assert!(nans > 0 && want.contains(",NaN,"), "empty cells are NaN");
+    let dir = tempdir("output_bytes_csv");
+    for threads in [1, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let path = dir.join(format!("fields{threads}.csv"));
+        pool.install(|| write_csv(&t, &path)).unwrap();
+        let got = std::fs::read_to_string(&path).unwrap();
+        if got != want {
+            let line = got
+                .lines()
+                .zip(want.lines())
+                .position(|(a, b)| a != b)
+                .unwrap_or(got.lines().count().min(want.lines().count()));
+            panic!(
+                "{threads} threads: line {line} differs:\n{:?}\n{:?}",
+                got.lines().nth(line),
+                want.lines().nth(line)
+            );
+        }
+    }
+}
+
+/// Runs `granavg average <args> --threads <n>` into a fresh folder.
+fn average_into(args: &[&str], threads: &str, out: &Path) {
+    let mut all = vec!["average"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&[
+        "--threads",
+        threads,
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let o = run(&all);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// fields.json from `"inputs"` on: everything but the command line (which names the
+/// thread count and the output folder).
+fn json_after_command(dir: &Path) -> Vec<u8> {
+    let j = std::fs::read(dir.join("fields.json")).unwrap();
+    let at = j
+        .windows(8)
+        .position(|w| w == b"\"inputs\"")
+        .expect("fields.json has inputs");
+    j[at..].to_vec()
+}
+
+/// The four outputs are the same bytes on 1 and 2 threads (and 3), for a Cartesian grid
+/// of more cells than one formatting batch (fields.vtr) and for rings (fields.vtu).
+#[test]
+fn every_output_is_the_same_bytes_whatever_the_thread_count() {
+    let dir = repo().join("fixtures/liggghts/periodic3d");
+    let (p, c) = (dir.join("dump.particles"), dir.join("dump.contacts"));
+    let keywords =
+        "pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint";
+    let common = [
+        p.to_str().unwrap(),
+        "--contacts",
+        c.to_str().unwrap(),
+        "--liggghts-keywords",
+        keywords,
+    ];
+    let cartesian = ["--bins", "14,14,14"];
+    let rings = [
+        "--geometry",
+        "cylindrical",
+        "--center",
+        "0.00375,0.00375",
+        "--r-max",
+        "0.00375",
+        "--bins",
+        "40",
+    ];
+    for (name, extra, vtk) in [
+        ("cartesian", &cartesian[..], "fields.vtr"),
+        ("rings", &rings[..], "fields.vtu"),
+    ] {
+        let args: Vec<&str> = common.iter().chain(extra).copied().collect();
+        let one = tempdir(&format!("output_bytes_{name}_1"));
+        average_into(&args, "1", &one);
+        for threads in ["2", "3"] {
+            let other = tempdir(&format!("output_bytes_{name}_{threads}"));
+            average_into(&args, threads, &other);
+            for file in ["fields.csv", vtk] {
+                let (a, b) = (
+                    std::fs::read(one.join(file)).unwrap(),
+                    std::fs::read(other.join(file)).unwrap(),
+                );
+                assert!(a == b, "{name}: {file} differs on {threads} threads");
+            }
+            assert!(
+                json_after_command(&one) == json_after_command(&other),
+                "{name}: fields.json differs on {threads} threads"
+            );
+        }
+        let rows = std::fs::read_to_string(one.join("fields.csv"))
+            .unwrap()
+            .lines()
+            .count();
+        assert!(rows > 1, "{name}: {rows} lines");
+    }
+}
