@@ -2,7 +2,7 @@
 
 use super::accumulator::Accumulator;
 use super::config::{AverageConfig, Coordinates};
-use super::contact_geometry::ContactData;
+use super::contact_geometry::{ContactData, ContactPair, NO_ROW};
 use super::error::EngineError;
 use super::field_table::FieldTable;
 use super::fields::Deriver;
@@ -10,7 +10,7 @@ use super::imager::Imager;
 use super::layout::*;
 use super::warnings::Warnings;
 use crate::volumes::Volumes;
-use granavg_model::{Contacts, Dimension, IdIndex, Matrix, Partner, Real, Snapshot, Vector};
+use granavg_model::{Dimension, IdIndex, Matrix, Partner, Real, Snapshot, Vector};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -19,12 +19,15 @@ use std::f64::consts::PI;
 /// are independent and merged serially in particle order).
 const CHUNK: usize = 2048;
 
-/// One contact list entry of a particle: which list, which contact, which side.
+/// Contacts per parallel work item of the contact pass (fixed, like [`CHUNK`]).
+const CONTACT_CHUNK: usize = 4096;
+
+/// One contact list entry of a particle: which resolved contact, which side.
 #[derive(Debug, Clone, Copy)]
 struct Entry {
-    walls: bool,
     second: bool,
-    index: u32,
+    /// Index into the resolved contacts (particle contacts first, then wall contacts).
+    pair: u32,
 }
 
 /// Per-chunk results: `(row, volume, weight)` in particle order, and scratch.
@@ -50,6 +53,8 @@ pub struct Averager {
     box_lengths: Option<Vector>,
     periodic: [bool; 3],
     index: IdIndex,
+    /// Every contact of the snapshot resolved once, particle contacts then walls.
+    pairs: Vec<ContactPair>,
     entry_start: Vec<u32>,
     entries: Vec<Entry>,
     fill: Vec<u32>,
@@ -86,6 +91,7 @@ impl Averager {
             box_lengths: None,
             periodic: [false; 3],
             index: IdIndex::default(),
+            pairs: Vec::new(),
             entry_start: Vec::new(),
             entries: Vec::new(),
             fill: Vec::new(),
@@ -166,6 +172,7 @@ impl Averager {
             self.box_lengths = Some(snap.sim_box.lengths());
         }
         self.periodic = snap.sim_box.periodic();
+        self.resolve_contacts(snap);
         self.build_entries(snap);
         self.compute_particles(snap);
         self.note_overlaps(snap);
@@ -263,22 +270,52 @@ impl Averager {
         }
     }
 
+    /// Resolves every contact once (rows, normal, branches, force, overlap, ξ of both
+    /// sides), in parallel; each contact's result depends on that contact alone.
+    fn resolve_contacts(&mut self, snap: &Snapshot) {
+        if !snap.has_contacts {
+            self.pairs.clear();
+            return;
+        }
+        let p = &snap.particles;
+        let data = ContactData {
+            positions: &p.position,
+            radii: p.radius.get(),
+            default_radius: self.config.radius.unwrap_or(Real::NAN),
+            index: &self.index,
+            imager: Imager::new(&snap.sim_box),
+            config: &self.config,
+        };
+        let (contacts, walls) = (&snap.contacts, &snap.walls);
+        let nc = contacts.len();
+        // Written in place (no collect): a pair is 136 bytes and moving it through a
+        // temporary cost more than computing it.
+        self.pairs.resize(nc + walls.len(), ContactPair::EMPTY);
+        self.pairs
+            .par_chunks_mut(CONTACT_CHUNK)
+            .enumerate()
+            .for_each(|(ci, out)| {
+                for (j, slot) in out.iter_mut().enumerate() {
+                    let k = ci * CONTACT_CHUNK + j;
+                    *slot = if k < nc {
+                        data.resolve(contacts, k)
+                    } else {
+                        data.resolve(walls, k - nc)
+                    };
+                }
+            });
+    }
+
     /// Lists, for every particle row, its contact entries (contact order, id1 sides
-    /// and partner sides interleaved as they come).
+    /// and partner sides interleaved as they come; particle contacts before walls).
     fn build_entries(&mut self, snap: &Snapshot) {
         let n = snap.particles.len();
         self.entry_start.clear();
         self.entry_start.resize(n + 1, 0);
-        let lists: [(&Contacts, bool); 2] = [(&snap.contacts, false), (&snap.walls, true)];
-        let index = &self.index;
-        if snap.has_contacts {
-            for (list, _) in lists {
-                for (i, &id1) in list.id1.iter().enumerate() {
-                    self.entry_start[index.get(id1).expect("validated") + 1] += 1;
-                    if let Partner::Particle(id2) = list.partner[i] {
-                        self.entry_start[index.get(id2).expect("validated") + 1] += 1;
-                    }
-                }
+        for c in &self.pairs {
+            self.entry_start[c.row1 as usize + 1] += 1;
+            if c.row2 != NO_ROW {
+                self.entry_start[c.row2 as usize + 1] += 1;
             }
         }
         for r in 0..n {
@@ -289,33 +326,26 @@ impl Averager {
         self.entries.resize(
             total,
             Entry {
-                walls: false,
                 second: false,
-                index: 0,
+                pair: 0,
             },
         );
         self.fill.clear();
         self.fill.extend_from_slice(&self.entry_start[..n]);
-        if snap.has_contacts {
-            for (list, walls) in lists {
-                for (i, &id1) in list.id1.iter().enumerate() {
-                    let r1 = index.get(id1).expect("validated");
-                    self.entries[self.fill[r1] as usize] = Entry {
-                        walls,
-                        second: false,
-                        index: i as u32,
-                    };
-                    self.fill[r1] += 1;
-                    if let Partner::Particle(id2) = list.partner[i] {
-                        let r2 = index.get(id2).expect("validated");
-                        self.entries[self.fill[r2] as usize] = Entry {
-                            walls,
-                            second: true,
-                            index: i as u32,
-                        };
-                        self.fill[r2] += 1;
-                    }
-                }
+        for (k, c) in self.pairs.iter().enumerate() {
+            let slot = &mut self.fill[c.row1 as usize];
+            self.entries[*slot as usize] = Entry {
+                second: false,
+                pair: k as u32,
+            };
+            *slot += 1;
+            if c.row2 != NO_ROW {
+                let slot = &mut self.fill[c.row2 as usize];
+                self.entries[*slot as usize] = Entry {
+                    second: true,
+                    pair: k as u32,
+                };
+                *slot += 1;
             }
         }
     }
@@ -334,13 +364,8 @@ impl Averager {
         let radius = move |row: usize| radii.map_or(default_radius, |r| r[row]);
         let config = &self.config;
         let volumes = self.volumes.as_ref();
-        let data = ContactData {
-            positions: &p.position,
-            radius: &radius,
-            index: &self.index,
-            imager: Imager::new(&snap.sim_box),
-            config,
-        };
+        let imager = Imager::new(&snap.sim_box);
+        let pairs = &self.pairs;
         let entries = &self.entries;
         let starts = &self.entry_start;
         let any_periodic = snap.sim_box.periodic().iter().any(|&b| b);
@@ -355,12 +380,21 @@ impl Averager {
                     let row = ci * CHUNK + k;
                     let es = &entries[starts[row] as usize..starts[row + 1] as usize];
                     let mut worst = 0.0;
-                    *q = particle_q(snap, row, radius(row), es, &data, volumes, &mut worst);
+                    *q = particle_q(
+                        snap,
+                        row,
+                        radius(row),
+                        es,
+                        pairs,
+                        config,
+                        volumes,
+                        &mut worst,
+                    );
                     if worst > buf.worst_overlap.0 {
                         buf.worst_overlap = (worst, p.id[row]);
                     }
                     let x = if any_periodic {
-                        data.imager.wrap(&p.position[row])
+                        imager.wrap(&p.position[row])
                     } else {
                         p.position[row]
                     };
@@ -469,11 +503,11 @@ fn particle_q(
     row: usize,
     a: Real,
     entries: &[Entry],
-    data: &ContactData,
+    pairs: &[ContactPair],
+    cfg: &AverageConfig,
     volumes: &dyn Volumes,
     worst_overlap: &mut Real,
 ) -> [Real; PARTICLE_WIDTH] {
-    let cfg = data.config;
     let p = &snap.particles;
     let x = p.position[row];
     let vp = match cfg.dimension {
@@ -494,8 +528,7 @@ fn particle_q(
     let mut lfl = Matrix::zeros();
     let mut ldl = Matrix::zeros();
     for e in entries {
-        let list = if e.walls { &snap.walls } else { &snap.contacts };
-        let s = data.side(list, e.index as usize, e.second);
+        let s = pairs[e.pair as usize].side(e.second);
         if s.delta > *worst_overlap * a {
             *worst_overlap = s.delta / a;
         }

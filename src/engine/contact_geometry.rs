@@ -20,10 +20,90 @@ pub struct ContactSide {
     pub xi: Vector,
 }
 
+/// Row of a wall contact's missing partner.
+pub const NO_ROW: u32 = u32::MAX;
+
+/// One contact resolved once for both of its sides: the particle rows and what
+/// [`ContactPair::side`] needs to give either side without recomputing anything shared.
+/// The second side's vectors are the first side's negated (exact), so both sides come
+/// out bit for bit as if each had been computed on its own.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactPair {
+    /// Row of the first particle.
+    pub row1: u32,
+    /// Row of the partner particle, [`NO_ROW`] for a wall.
+    pub row2: u32,
+    /// Normal from the first particle.
+    n1: Vector,
+    /// Force on the first particle.
+    f1: Vector,
+    delta: Real,
+    /// ξ of the first particle (for a wall, ξ of its only side).
+    xi1: Vector,
+    /// Branch vectors of the first and the partner side.
+    l1: Vector,
+    l2: Vector,
+}
+
+impl ContactPair {
+    /// A placeholder, overwritten before use.
+    pub const EMPTY: ContactPair = ContactPair {
+        row1: NO_ROW,
+        row2: NO_ROW,
+        n1: NAN3,
+        f1: NAN3,
+        delta: Real::NAN,
+        xi1: NAN3,
+        l1: NAN3,
+        l2: NAN3,
+    };
+
+    /// Whether the partner is a wall (then there is no second side).
+    #[inline]
+    pub fn is_wall(&self) -> bool {
+        self.row2 == NO_ROW
+    }
+
+    /// The contact seen from its first particle (`second == false`) or its partner
+    /// particle (`second == true`; only for particle–particle contacts).
+    #[inline]
+    pub fn side(&self, second: bool) -> ContactSide {
+        if self.is_wall() {
+            debug_assert!(!second, "a wall contact has one particle");
+            return ContactSide {
+                n: self.n1,
+                l: self.l1,
+                f: self.f1,
+                delta: self.delta,
+                xi: self.xi1,
+            };
+        }
+        if second {
+            ContactSide {
+                n: -self.n1,
+                l: self.l2,
+                f: -self.f1,
+                delta: self.delta,
+                xi: self.xi1 * -1.0,
+            }
+        } else {
+            ContactSide {
+                n: self.n1,
+                l: self.l1,
+                f: self.f1,
+                delta: self.delta,
+                xi: self.xi1 * 1.0,
+            }
+        }
+    }
+}
+
 /// What the contact lists of a snapshot let the engine compute.
 pub struct ContactData<'a> {
     pub positions: &'a [Vector],
-    pub radius: &'a (dyn Fn(usize) -> Real + Sync),
+    /// Per-row radii, or `None` where every particle has `default_radius`.
+    pub radii: Option<&'a [Real]>,
+    pub default_radius: Real,
     pub index: &'a IdIndex,
     pub imager: Imager<'a>,
     pub config: &'a AverageConfig,
@@ -32,18 +112,23 @@ pub struct ContactData<'a> {
 const NAN3: Vector = Vector::new(Real::NAN, Real::NAN, Real::NAN);
 
 impl ContactData<'_> {
-    /// Contact `i` of `list`, seen from its first particle (`second == false`) or its
-    /// partner particle (`second == true`; only for particle–particle contacts).
-    pub fn side(&self, list: &Contacts, i: usize, second: bool) -> ContactSide {
+    #[inline]
+    fn radius(&self, row: usize) -> Real {
+        self.radii.map_or(self.default_radius, |r| r[row])
+    }
+
+    /// Contact `i` of `list`, both sides.
+    #[inline]
+    pub fn resolve(&self, list: &Contacts, i: usize) -> ContactPair {
         let row1 = self.index.get(list.id1[i]).expect("validated contact id");
         let x1 = self.positions[row1];
-        let a1 = (self.radius)(row1);
+        let a1 = self.radius(row1);
         let f1 = list.total_force(i).unwrap_or(NAN3);
         match list.partner[i] {
             Partner::Particle(id2) => {
                 let row2 = self.index.get(id2).expect("validated contact id");
                 let x2 = self.positions[row2];
-                let a2 = (self.radius)(row2);
+                let a2 = self.radius(row2);
                 let d12 = match list.branch.get() {
                     Some(b) => -b[i],
                     None => self.imager.image(&(x2 - x1)),
@@ -54,24 +139,28 @@ impl ContactData<'_> {
                     Some(o) => o[i],
                     None => a1 + a2 - dist,
                 };
-                let (xp, ap, n, f, sign) = if second {
-                    (x2, a2, -n1, -f1, -1.0)
-                } else {
-                    (x1, a1, n1, f1, 1.0)
-                };
-                let l = match self.config.branch {
-                    Branch::Radius => n * ap,
+                let (l1, l2) = match self.config.branch {
+                    Branch::Radius => (n1 * a1, -n1 * a2),
                     Branch::Contact => match list.contact_point.get() {
-                        Some(cp) => self.imager.image(&(cp[i] - xp)),
-                        None if second => -d12 * (a2 / (a1 + a2)),
-                        None => d12 * (a1 / (a1 + a2)),
+                        Some(cp) => (
+                            self.imager.image(&(cp[i] - x1)),
+                            self.imager.image(&(cp[i] - x2)),
+                        ),
+                        None => (d12 * (a1 / (a1 + a2)), -d12 * (a2 / (a1 + a2))),
                     },
                 };
-                let xi = self.xi1(list, i, &f1, &n1) * sign;
-                ContactSide { n, l, f, delta, xi }
+                ContactPair {
+                    row1: row1 as u32,
+                    row2: row2 as u32,
+                    n1,
+                    f1,
+                    delta,
+                    xi1: self.xi1(list, i, &f1, &n1),
+                    l1,
+                    l2,
+                }
             }
             Partner::Wall(_) => {
-                debug_assert!(!second, "a wall contact has one particle");
                 let (n, l_contact, delta) = match list.contact_point.get() {
                     Some(cp) => {
                         let l = self.imager.image(&(cp[i] - x1));
@@ -98,12 +187,15 @@ impl ContactData<'_> {
                     Branch::Radius => n * a1,
                     Branch::Contact => l_contact,
                 };
-                ContactSide {
-                    n,
-                    l,
-                    f: f1,
+                ContactPair {
+                    row1: row1 as u32,
+                    row2: NO_ROW,
+                    n1: n,
+                    f1,
                     delta,
-                    xi: self.xi1(list, i, &f1, &n),
+                    xi1: self.xi1(list, i, &f1, &n),
+                    l1: l,
+                    l2: NAN3,
                 }
             }
         }
