@@ -19,6 +19,8 @@ pub struct Accumulator {
     current: Vec<f64>,
     compensation: Vec<f64>,
     current_len: u64,
+    /// Block vectors freed by merges, reused for the next complete block.
+    spare: Vec<Vec<f64>>,
 }
 
 impl Accumulator {
@@ -33,6 +35,7 @@ impl Accumulator {
             current: vec![0.0; width],
             compensation: vec![0.0; width],
             current_len: 0,
+            spare: Vec::new(),
         }
     }
 
@@ -66,7 +69,8 @@ impl Accumulator {
         }
         self.current_len += 1;
         if self.current_len == self.block_len {
-            let mut done = vec![0.0; self.width];
+            // Every entry of `done` is written below, so a spare needs no clearing.
+            let mut done = self.spare.pop().unwrap_or_else(|| vec![0.0; self.width]);
             for ((d, s), c) in done
                 .iter_mut()
                 .zip(&mut self.current)
@@ -92,6 +96,7 @@ impl Accumulator {
                 *x += y;
             }
             self.blocks.push(a);
+            self.spare.push(b);
         }
         self.block_len *= 2;
     }

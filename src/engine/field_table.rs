@@ -3,7 +3,7 @@
 use super::accumulator::standard_error;
 use super::config::AverageConfig;
 use super::fields::{Deriver, VolumeFields};
-use super::tensor::{deviator, norm_of, orientation, ratio, sym_eigen, trace};
+use super::tensor::{deviator_of, norm_of, orientation_of, ratio, trace, Eigen};
 use super::warnings::{volume_list, Warnings};
 use granavg_model::{Dimension, Matrix, Real, Vector};
 
@@ -245,12 +245,13 @@ fn field_columns(dim: Dimension, an: [&'static str; 3]) -> Vec<Field> {
         |f| f.omega_star,
     );
     type TensorOf = fn(&VolumeFields) -> Matrix;
-    let invariants: [(&str, &str, TensorOf); 3] = [
-        ("fabric", "1", |f| f.fabric),
-        ("sigma", "Pa", |f| f.sigma),
-        ("eps", "1", |f| f.eps),
+    type EigenOf = fn(&VolumeFields) -> &Eigen;
+    let invariants: [(&str, &str, TensorOf, EigenOf); 3] = [
+        ("fabric", "1", |f| f.fabric, |f| &f.fabric_eigen),
+        ("sigma", "Pa", |f| f.sigma, |f| &f.sigma_eigen),
+        ("eps", "1", |f| f.eps, |f| &f.eps_eigen),
     ];
-    for (name, unit, f) in invariants {
+    for (name, unit, f, e) in invariants {
         out.push(Field {
             spec: spec(format!("{name}_tr"), unit, format!("trace of {name}")),
             get: Box::new(move |vf| trace(&f(vf), d)),
@@ -261,7 +262,7 @@ fn field_columns(dim: Dimension, an: [&'static str; 3]) -> Vec<Field> {
                 unit,
                 format!("deviator of {name}: lambda_max - lambda_min of its symmetric part"),
             ),
-            get: Box::new(move |vf| deviator(&f(vf), d)),
+            get: Box::new(move |vf| deviator_of(e(vf), d)),
         });
         out.push(Field {
             spec: spec(
@@ -272,17 +273,24 @@ fn field_columns(dim: Dimension, an: [&'static str; 3]) -> Vec<Field> {
                     an[0]
                 ),
             ),
-            get: Box::new(move |vf| orientation(&f(vf), d)),
+            get: Box::new(move |vf| orientation_of(e(vf), d)),
         });
     }
     out.push(Field {
         spec: spec("bulk_stiffness".into(), "Pa", "tr sigma / tr eps".into()),
-        get: Box::new(move |vf| stiffness(trace(&vf.sigma, d), trace(&vf.eps, d), &vf.eps, d)),
+        get: Box::new(move |vf| {
+            stiffness(trace(&vf.sigma, d), trace(&vf.eps, d), &vf.eps_eigen, d)
+        }),
     });
     out.push(Field {
         spec: spec("shear_stiffness".into(), "Pa", "dev sigma / dev eps".into()),
         get: Box::new(move |vf| {
-            stiffness(deviator(&vf.sigma, d), deviator(&vf.eps, d), &vf.eps, d)
+            stiffness(
+                deviator_of(&vf.sigma_eigen, d),
+                deviator_of(&vf.eps_eigen, d),
+                &vf.eps_eigen,
+                d,
+            )
         }),
     });
     let (ang2, comps2) = (ang.clone(), comps.clone());
@@ -311,8 +319,7 @@ fn field_columns(dim: Dimension, an: [&'static str; 3]) -> Vec<Field> {
 
 /// `num / den` where `den` is more than rounding noise of ε's own size: an isotropic ε
 /// has a deviator of 1e-17 or so, and dividing by it would make up a huge stiffness.
-fn stiffness(num: Real, den: Real, eps: &Matrix, d: usize) -> Real {
-    let (l, _) = sym_eigen(eps, d);
+fn stiffness(num: Real, den: Real, (l, _): &Eigen, d: usize) -> Real {
     let scale = l[..d].iter().map(|x| x.abs()).fold(0.0, Real::max);
     if den.abs() > STIFFNESS_NOISE * scale {
         ratio(num, den)
@@ -359,14 +366,16 @@ impl FieldTable {
             )
         }));
         let vf = deriver.derive(mean);
-        let block_values: Vec<Vec<Vec<Real>>> = blocks
+        // One flat volumes × fields table per block, not a vector per volume.
+        let nf = fields.len();
+        let block_values: Vec<Vec<Real>> = blocks
             .iter()
             .map(|b| {
-                deriver
-                    .derive(b)
-                    .iter()
-                    .map(|f| fields.iter().map(|c| (c.get)(f)).collect())
-                    .collect()
+                let mut values = Vec::with_capacity(n * nf);
+                for f in &deriver.derive(b) {
+                    values.extend(fields.iter().map(|c| (c.get)(f)));
+                }
+                values
             })
             .collect();
         if blocks.len() < 2 {
@@ -382,9 +391,9 @@ impl FieldTable {
             row.push(v as Real);
             row.extend(volumes.describe(v).into_iter().map(|(_, x)| x));
             row.extend(fields.iter().map(|c| (c.get)(f)));
-            for c in 0..fields.len() {
+            for c in 0..nf {
                 scratch.clear();
-                scratch.extend(block_values.iter().map(|b| b[v][c]));
+                scratch.extend(block_values.iter().map(|b| b[v * nf + c]));
                 row.push(standard_error(&scratch));
             }
             rows.push(row);

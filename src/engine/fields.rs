@@ -3,7 +3,7 @@
 
 use super::config::{AverageConfig, Coordinates};
 use super::layout::*;
-use super::tensor::inverse_spd;
+use super::tensor::{inverse_spd_of, sym_eigen, Eigen};
 use crate::volumes::Volumes;
 use granavg_model::{Dimension, Matrix, Real, Vector};
 use std::f64::consts::PI;
@@ -33,6 +33,11 @@ pub struct VolumeFields {
     pub contacts: Real,
     /// Whether F could be inverted (false also where F is NaN).
     pub fabric_invertible: bool,
+    /// [`sym_eigen`] of fabric, sigma and eps, computed once here: the invariant and
+    /// stiffness columns need them ten times per volume.
+    pub fabric_eigen: Eigen,
+    pub sigma_eigen: Eigen,
+    pub eps_eigen: Eigen,
 }
 
 /// Turns mean sums into fields; shared by the mean and every block.
@@ -67,12 +72,14 @@ impl Deriver<'_> {
                 // 0/0 is NaN: an empty volume has no velocity.
                 let by_nu = |x: Vector| x / nu_sum;
                 let fabric = mat_at(s, FABRIC).map(per);
-                let inv = inverse_spd(&fabric, d);
+                let fabric_eigen = sym_eigen(&fabric, d);
+                let inv = inverse_spd_of(&fabric, &fabric_eigen, d);
                 let nan = Matrix::repeat(Real::NAN);
                 let (eps, kappa) = match inv {
                     Some(fi) => (mat_at(s, EPS).map(per) * fi, mat_at(s, KAPPA).map(per) * fi),
                     None => (nan, nan),
                 };
+                let sigma = mat_at(s, SIGMA).map(per);
                 VolumeFields {
                     nu: per(nu_sum),
                     rho: per(s[MASS]),
@@ -81,7 +88,7 @@ impl Deriver<'_> {
                     mom: vec_at(s, MOM).map(per),
                     ekin: per(s[EKIN]),
                     sigdyn: mat_at(s, SIGDYN).map(per),
-                    sigma: mat_at(s, SIGMA).map(per),
+                    sigma,
                     fabric,
                     eps,
                     spin: vec_at(s, SPIN).map(per),
@@ -95,6 +102,9 @@ impl Deriver<'_> {
                     omega_star: Vector::repeat(Real::NAN),
                     contacts: s[CONTACTS],
                     fabric_invertible: inv.is_some(),
+                    fabric_eigen,
+                    sigma_eigen: sym_eigen(&sigma, d),
+                    eps_eigen: sym_eigen(&eps, d),
                 }
             })
             .collect();

@@ -51,9 +51,16 @@ pub fn sym_eigen(t: &Matrix, d: usize) -> ([Real; 3], Vector) {
     }
 }
 
+/// Eigenvalues (ascending) and major eigenvector, as [`sym_eigen`] gives them.
+pub type Eigen = ([Real; 3], Vector);
+
 /// λmax − λmin of the symmetric part.
 pub fn deviator(t: &Matrix, d: usize) -> Real {
-    let (l, _) = sym_eigen(t, d);
+    deviator_of(&sym_eigen(t, d), d)
+}
+
+/// [`deviator`] from the tensor's [`sym_eigen`].
+pub fn deviator_of((l, _): &Eigen, d: usize) -> Real {
     l[d - 1] - l[0]
 }
 
@@ -62,7 +69,11 @@ pub fn deviator(t: &Matrix, d: usize) -> Real {
 /// axes 0 and 1. NaN where the major eigenvalue is (nearly) degenerate, or (3D) where
 /// the major eigenvector is (nearly) along axis 2.
 pub fn orientation(t: &Matrix, d: usize) -> Real {
-    let (l, v) = sym_eigen(t, d);
+    orientation_of(&sym_eigen(t, d), d)
+}
+
+/// [`orientation`] from the tensor's [`sym_eigen`].
+pub fn orientation_of((l, v): &Eigen, d: usize) -> Real {
     let scale = l[..d].iter().map(|x| x.abs()).fold(0.0, Real::max);
     if scale.is_nan() || scale <= 0.0 || l[d - 1] - l[d - 2] <= DEGENERATE_GAP * scale {
         return Real::NAN;
@@ -91,7 +102,11 @@ pub fn fold_half_turn(mut a: Real) -> Real {
 /// axes, or `None` where it is singular or its condition number exceeds
 /// [`MAX_FABRIC_CONDITION`]. Components beyond `d` are zero.
 pub fn inverse_spd(f: &Matrix, d: usize) -> Option<Matrix> {
-    let (l, _) = sym_eigen(f, d);
+    inverse_spd_of(f, &sym_eigen(f, d), d)
+}
+
+/// [`inverse_spd`] where `f`'s [`sym_eigen`] is at hand.
+pub fn inverse_spd_of(f: &Matrix, (l, _): &Eigen, d: usize) -> Option<Matrix> {
     let (lmin, lmax) = (l[0], l[d - 1]);
     if lmax.is_nan() || lmax <= 0.0 || lmin.is_nan() || lmin <= lmax / MAX_FABRIC_CONDITION {
         return None;
