@@ -2,7 +2,7 @@
 
 use super::accumulator::Accumulator;
 use super::config::{AverageConfig, Coordinates};
-use super::contact_geometry::{ContactData, ContactPair, NO_ROW};
+use super::contact_geometry::{ContactData, ContactPair, ContactSide, NO_ROW};
 use super::error::EngineError;
 use super::field_table::FieldTable;
 use super::fields::Deriver;
@@ -380,16 +380,8 @@ impl Averager {
                     let row = ci * CHUNK + k;
                     let es = &entries[starts[row] as usize..starts[row + 1] as usize];
                     let mut worst = 0.0;
-                    *q = particle_q(
-                        snap,
-                        row,
-                        radius(row),
-                        es,
-                        pairs,
-                        config,
-                        volumes,
-                        &mut worst,
-                    );
+                    let sides = es.iter().map(|e| pairs[e.pair as usize].side(e.second));
+                    *q = particle_q(snap, row, radius(row), sides, config, volumes, &mut worst);
                     if worst > buf.worst_overlap.0 {
                         buf.worst_overlap = (worst, p.id[row]);
                     }
@@ -496,14 +488,13 @@ impl Averager {
 }
 
 /// V^p Q^p of every row of Eq. (1) and tables 1–3 for particle `row`, in the volume
-/// frame at the particle's centre; raises `worst_overlap` to the largest δ/a of its
-/// contacts.
+/// frame at the particle's centre, from its contacts as `sides` (in entry order: the
+/// sums run in that order); raises `worst_overlap` to the largest δ/a of its contacts.
 fn particle_q(
     snap: &Snapshot,
     row: usize,
     a: Real,
-    entries: &[Entry],
-    pairs: &[ContactPair],
+    sides: impl ExactSizeIterator<Item = ContactSide>,
     cfg: &AverageConfig,
     volumes: &dyn Volumes,
     worst_overlap: &mut Real,
@@ -527,8 +518,8 @@ fn particle_q(
     let mut dl = Matrix::zeros();
     let mut lfl = Matrix::zeros();
     let mut ldl = Matrix::zeros();
-    for e in entries {
-        let s = pairs[e.pair as usize].side(e.second);
+    let count = sides.len();
+    for s in sides {
         if s.delta > *worst_overlap * a {
             *worst_overlap = s.delta / a;
         }
@@ -570,7 +561,7 @@ fn particle_q(
         put_mat(&mut q, EPS, &(rot(&dl) * per_area));
         put_mat(&mut q, COUPLE, &(-rot(&lfl)));
         put_mat(&mut q, KAPPA, &(rot(&ldl) * per_area));
-        q[CONTACTS] = entries.len() as Real;
+        q[CONTACTS] = count as Real;
     } else {
         for k in [FABRIC, SIGMA, EPS, COUPLE, KAPPA] {
             q[k..k + 9].iter_mut().for_each(|x| *x = Real::NAN);
