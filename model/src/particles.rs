@@ -93,9 +93,10 @@ impl Particles {
     }
 
     /// Sorts every column by particle id (the order readers hand out), reusing `perm`.
-    pub fn sort_by_id(&mut self, perm: &mut Vec<usize>) {
+    /// Returns whether rows moved; then `perm[k]` is the row that sorted row `k` came from.
+    pub fn sort_by_id(&mut self, perm: &mut Vec<usize>) -> bool {
         if self.id.windows(2).all(|w| w[0] <= w[1]) {
-            return;
+            return false;
         }
         perm.clear();
         perm.extend(0..self.id.len());
@@ -115,6 +116,7 @@ impl Particles {
         self.kind.permute(p, &mut Vec::new());
         self.image.permute(p, &mut Vec::new());
         self.fixed.permute(p, &mut Vec::new());
+        true
     }
 }
 

@@ -5,6 +5,7 @@
 //! refills one [`granavg_model::Snapshot`] in place. [`SnapshotStream`] pairs particle
 //! and contact snapshots by TIMESTEP.
 
+pub mod chunk_pipeline;
 pub mod contact_layout;
 pub mod error;
 pub mod file_set;

@@ -164,6 +164,11 @@ impl LineReader {
         self.line
     }
 
+    /// Bytes not yet handed out (buffered plus unread), where the stream's length is known.
+    pub fn remaining_bytes(&self) -> Option<u64> {
+        self.unread.map(|u| u + (self.end - self.start) as u64)
+    }
+
     /// An error at the last line handed out.
     pub fn error(&self, message: impl Into<String>) -> ReadError {
         ReadError::at_line(&self.path, self.line.max(1), message)
@@ -233,6 +238,16 @@ impl LineReader {
     /// The next line without its `\n` (and `\r`), or `None` at the end of the file.
     pub fn next_line(&mut self) -> Result<Option<&[u8]>, ReadError> {
         Ok(self.next_range()?.map(|(s, e)| trim_cr(&self.buf[s..e])))
+    }
+
+    /// The next line, as [`LineReader::next_line`] would return it, without consuming it.
+    pub fn peek_line(&mut self) -> Result<Option<&[u8]>, ReadError> {
+        let line = self.line;
+        Ok(self.next_range()?.map(|(s, e)| {
+            self.start = s;
+            self.line = line;
+            trim_cr(&self.buf[s..e])
+        }))
     }
 
     /// The next line that is not blank, or `None` at the end.

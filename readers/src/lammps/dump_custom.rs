@@ -2,14 +2,14 @@
 
 use super::dump_header::{read_header, DumpHeader, DumpKind};
 use super::text::{
-    chunk_count, chunk_ranges, float_at, int_at, skip_space, take_front, take_front_mut, token_end,
-    uint_at, RowError,
+    float_at, int_at, skip_space, take_front, take_front_mut, token_end, uint_at, RowError,
 };
+use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
 use crate::error::{ErrorKind, ReadError};
 use crate::read_options::ReadOptions;
 use crate::reader::{ColumnInfo, ParticleReader};
 use crate::source::{LineReader, Source};
-use granavg_model::{Dimension, Snapshot, Vector};
+use granavg_model::{Dimension, Particles, Snapshot, Vector};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -246,7 +246,62 @@ struct Rows<'a> {
     image: Option<&'a mut [[i32; 3]]>,
 }
 
-impl<'a> Rows<'a> {
+/// The particle columns a plan fills.
+struct ParticleTable<'s> {
+    p: &'s mut Particles,
+    has: Has,
+}
+
+impl RowTable for ParticleTable<'_> {
+    type Rows<'a>
+        = Rows<'a>
+    where
+        Self: 'a;
+
+    fn grow(&mut self, n: usize) {
+        fn grow<T: Clone>(c: &mut granavg_model::Column<T>, n: usize, zero: T) {
+            if c.is_present() {
+                c.buffer_mut().resize(n, zero);
+            }
+        }
+        let p = &mut *self.p;
+        p.id.resize(n, 0);
+        p.position.resize(n, Vector::zeros());
+        grow(&mut p.kind, n, 0);
+        grow(&mut p.radius, n, 0.0);
+        grow(&mut p.mass, n, 0.0);
+        grow(&mut p.velocity, n, Vector::zeros());
+        grow(&mut p.omega, n, Vector::zeros());
+        grow(&mut p.force, n, Vector::zeros());
+        grow(&mut p.torque, n, Vector::zeros());
+        grow(&mut p.image, n, [0; 3]);
+        debug_assert!(!self.has.kind || p.kind.is_present());
+    }
+
+    fn rows_from(&mut self, from: usize) -> Rows<'_> {
+        let p = &mut *self.p;
+        Rows {
+            id: &mut p.id[from..],
+            pos: &mut p.position[from..],
+            kind: p.kind.get_mut().map(|s| &mut s[from..]),
+            radius: p.radius.get_mut().map(|s| &mut s[from..]),
+            mass: p.mass.get_mut().map(|s| &mut s[from..]),
+            vel: p.velocity.get_mut().map(|s| &mut s[from..]),
+            omega: p.omega.get_mut().map(|s| &mut s[from..]),
+            force: p.force.get_mut().map(|s| &mut s[from..]),
+            torque: p.torque.get_mut().map(|s| &mut s[from..]),
+            image: p.image.get_mut().map(|s| &mut s[from..]),
+        }
+    }
+
+    type Plan = [Target];
+
+    fn parse(plan: &[Target], text: &[u8], rows: &mut Rows<'_>) -> Result<(), (usize, RowError)> {
+        parse_chunk(text, plan, rows)
+    }
+}
+
+impl<'a> RowSlices for Rows<'a> {
     fn take_front(&mut self, n: usize) -> Rows<'a> {
         Rows {
             id: take_front_mut(&mut self.id, n),
@@ -393,7 +448,7 @@ pub struct DumpCustomReader {
     header: DumpHeader,
     plan: Plan,
     plan_raw: Vec<u8>,
-    block: Vec<u8>,
+    pipeline: ChunkPipeline,
     opts: ReadOptions,
     perm: Vec<usize>,
 }
@@ -406,7 +461,7 @@ impl DumpCustomReader {
             header: DumpHeader::default(),
             plan: Plan::default(),
             plan_raw: Vec::new(),
-            block: Vec::new(),
+            pipeline: ChunkPipeline::default(),
             opts: opts.clone(),
             perm: Vec::new(),
         }
@@ -437,80 +492,53 @@ impl DumpCustomReader {
         if let Some(p) = self.opts.periodic {
             snap.sim_box.set_periodic(p);
         }
-        // The rows: grown with the data actually read, never from the header's count.
-        self.block.clear();
         let first_row = self.lines.line() + 1;
-        let got = self.lines.read_lines_into(h.count, &mut self.block)?;
-        if got < h.count {
-            return Err(ReadError::at_line(
-                self.lines.path(),
-                self.lines.line() + 1,
-                format!(
-                    "file ends after {got} of the {} rows of TIMESTEP {} (snapshot from line {})",
-                    h.count, h.timestep, h.start_line
-                ),
-            )
-            .with_kind(ErrorKind::Truncated));
-        }
-        let n = got as usize;
+        let count = h.count;
         let has = self.plan.has;
         let p = &mut snap.particles;
         p.id.clear();
-        p.id.resize(n, 0);
         p.position.clear();
-        p.position.resize(n, Vector::zeros());
-        fn prep<T: Clone>(c: &mut granavg_model::Column<T>, on: bool, n: usize, zero: T) {
+        fn prep<T>(c: &mut granavg_model::Column<T>, on: bool) {
             if on {
-                c.start().resize(n, zero);
+                c.start();
             } else {
                 c.set_absent();
             }
         }
-        prep(&mut p.kind, has.kind, n, 0);
-        prep(&mut p.radius, has.radius, n, 0.0);
-        prep(&mut p.mass, has.mass, n, 0.0);
-        prep(&mut p.velocity, has.vel, n, Vector::zeros());
-        prep(&mut p.omega, has.omega, n, Vector::zeros());
-        prep(&mut p.force, has.force, n, Vector::zeros());
-        prep(&mut p.torque, has.torque, n, Vector::zeros());
-        prep(&mut p.image, has.image, n, [0; 3]);
+        prep(&mut p.kind, has.kind);
+        prep(&mut p.radius, has.radius);
+        prep(&mut p.mass, has.mass);
+        prep(&mut p.velocity, has.vel);
+        prep(&mut p.omega, has.omega);
+        prep(&mut p.force, has.force);
+        prep(&mut p.torque, has.torque);
+        prep(&mut p.image, has.image);
         p.fixed.set_absent();
-        // Chunks of whole lines, parsed in parallel into disjoint row ranges.
-        let ranges = chunk_ranges(&self.block, chunk_count(self.block.len()));
-        let block = &self.block;
-        let counts: Vec<usize> = ranges
-            .par_iter()
-            .map(|&(s, e)| memchr::memchr_iter(b'\n', &block[s..e]).count())
-            .collect();
-        let mut rows = Rows {
-            id: &mut p.id,
-            pos: &mut p.position,
-            kind: p.kind.get_mut(),
-            radius: p.radius.get_mut(),
-            mass: p.mass.get_mut(),
-            vel: p.velocity.get_mut(),
-            omega: p.omega.get_mut(),
-            force: p.force.get_mut(),
-            torque: p.torque.get_mut(),
-            image: p.image.get_mut(),
-        };
-        let mut jobs = Vec::with_capacity(ranges.len());
-        let mut row0 = 0;
-        for (&(s, e), &c) in ranges.iter().zip(&counts) {
-            jobs.push((s, e, row0, rows.take_front(c)));
-            row0 += c;
-        }
+        // The rows grow with the data the file holds, never from the header's count alone.
         let targets = &self.plan.targets;
-        let results: Vec<Result<(), (usize, RowError)>> = jobs
-            .into_par_iter()
-            .map(|(s, e, r0, mut rows)| {
-                parse_chunk(&block[s..e], targets, &mut rows).map_err(|(i, er)| (r0 + i, er))
-            })
-            .collect();
-        if let Some(Err((row, e))) = results.into_iter().find(|r| r.is_err()) {
+        let min_row_bytes = 2 * targets.len();
+        let out = self.pipeline.read(
+            &mut self.lines,
+            count,
+            min_row_bytes,
+            &mut ParticleTable { p, has },
+            targets.as_slice(),
+        )?;
+        if out.lines < count {
             return Err(ReadError::at_line(
                 self.lines.path(),
-                first_row + row as u64,
+                self.lines.line() + 1,
+                format!(
+                    "file ends after {} of the {} rows of TIMESTEP {} (snapshot from line {})",
+                    out.lines, h.count, h.timestep, h.start_line
+                ),
+            )
+            .with_kind(ErrorKind::Truncated));
+        }
+        if let Some((row, e)) = out.error {
+            return Err(ReadError::at_line(
+                self.lines.path(),
+                first_row + row,
                 row_message(&e, &self.header.columns, "ATOMS"),
             ));
         }
@@ -551,50 +579,27 @@ impl DumpCustomReader {
                 }
             }
         };
-        // Remember rows before sorting, to name the lines of a duplicate.
-        p.sort_by_id(&mut self.perm);
+        let moved = p.sort_by_id(&mut self.perm);
         if let Some(w) = p.id.windows(2).position(|w| w[0] == w[1]) {
             let id = p.id[w];
-            let lines = self.lines_of_id(id, first_row);
+            // The file rows of this id: those the sort brought together, in file order.
+            let mut rows: Vec<usize> = (w..p.id.len())
+                .take_while(|&k| p.id[k] == id)
+                .map(|k| if moved { self.perm[k] } else { k })
+                .collect();
+            rows.sort_unstable();
             return Err(ReadError::at_line(
                 self.lines.path(),
-                lines.1,
+                first_row + rows[1] as u64,
                 format!(
                     "duplicate particle id {id} in TIMESTEP {} (first at line {})",
-                    snap.timestep, lines.0
+                    snap.timestep,
+                    first_row + rows[0] as u64
                 ),
             )
             .with_kind(ErrorKind::Inconsistent));
         }
         Ok(())
-    }
-
-    /// The lines of the first two rows with `id` (only on the error path).
-    fn lines_of_id(&self, id: u64, first_row: u64) -> (u64, u64) {
-        let col = self
-            .plan
-            .targets
-            .iter()
-            .position(|t| *t == Target::Id)
-            .unwrap_or(0);
-        let mut found = Vec::new();
-        for (i, line) in self.block.split(|&b| b == b'\n').enumerate() {
-            let mut p = 0;
-            for _ in 0..col {
-                p = token_end(line, skip_space(line, p));
-            }
-            p = skip_space(line, p);
-            if uint_at(line, p, col).map(|r| r.0) == Ok(id) {
-                found.push(first_row + i as u64);
-                if found.len() == 2 {
-                    break;
-                }
-            }
-        }
-        (
-            found.first().copied().unwrap_or(first_row),
-            found.get(1).copied().unwrap_or(first_row),
-        )
     }
 }
 

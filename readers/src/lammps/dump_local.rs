@@ -7,6 +7,7 @@ use super::text::{
     chunk_count, chunk_ranges, float_at, skip_space, take_front, take_front_mut, token_end,
     uint_at, RowError,
 };
+use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
 use crate::contact_layout::{ContactField, ContactLayout, LIGGGHTS_KEYWORDS};
 use crate::error::{ErrorKind, ReadError};
 use crate::read_options::ReadOptions;
@@ -67,7 +68,78 @@ struct Rows<'a> {
     periodic: Option<&'a mut [bool]>,
 }
 
-impl<'a> Rows<'a> {
+/// The contact columns a layout fills.
+struct ContactTable<'s> {
+    c: &'s mut Contacts,
+}
+
+/// What parsing a row needs: what each column fills, and whether partners are walls.
+struct RowPlan {
+    targets: Vec<Target>,
+    wall: bool,
+}
+
+impl RowTable for ContactTable<'_> {
+    type Rows<'a>
+        = Rows<'a>
+    where
+        Self: 'a;
+    type Plan = RowPlan;
+
+    fn grow(&mut self, n: usize) {
+        let c = &mut *self.c;
+        c.id1.resize(n, 0);
+        c.partner.resize(n, Partner::Wall(0));
+        for col in vector_columns(c) {
+            if col.is_present() {
+                col.buffer_mut().resize(n, Vector::zeros());
+            }
+        }
+        for col in [&mut c.area, &mut c.overlap] {
+            if col.is_present() {
+                col.buffer_mut().resize(n, 0.0);
+            }
+        }
+        if c.periodic.is_present() {
+            c.periodic.buffer_mut().resize(n, false);
+        }
+    }
+
+    fn rows_from(&mut self, from: usize) -> Rows<'_> {
+        let mut rows = all_rows(self.c);
+        rows.take_front(from);
+        rows
+    }
+
+    fn parse(plan: &RowPlan, text: &[u8], rows: &mut Rows<'_>) -> Result<(), (usize, RowError)> {
+        parse_chunk(text, &plan.targets, plan.wall, rows)
+    }
+}
+
+/// Views of every row of every column in use.
+fn all_rows(c: &mut Contacts) -> Rows<'_> {
+    Rows {
+        id1: &mut c.id1,
+        partner: &mut c.partner,
+        vecs: [
+            c.pos1.get_mut(),
+            c.pos2.get_mut(),
+            c.vel1.get_mut(),
+            c.vel2.get_mut(),
+            c.force.get_mut(),
+            c.force_normal.get_mut(),
+            c.force_tangential.get_mut(),
+            c.torque.get_mut(),
+            c.history.get_mut(),
+            c.contact_point.get_mut(),
+            c.branch.get_mut(),
+        ],
+        scalars: [c.area.get_mut(), c.overlap.get_mut()],
+        periodic: c.periodic.get_mut(),
+    }
+}
+
+impl<'a> RowSlices for Rows<'a> {
     fn take_front(&mut self, n: usize) -> Rows<'a> {
         Rows {
             id1: take_front_mut(&mut self.id1, n),
@@ -167,12 +239,15 @@ pub struct DumpLocalReader {
     opts: ReadOptions,
     wall: bool,
     layout: ContactLayout,
-    targets: Vec<Target>,
+    row: RowPlan,
     columns: Vec<ColumnInfo>,
     plan_raw: Vec<u8>,
     provenance: Provenance,
     confirmed: bool,
+    /// Whether a snapshot with contacts has shown an inferred layout to be that of pairs.
+    told_apart: bool,
     block: Vec<u8>,
+    pipeline: ChunkPipeline,
 }
 
 impl DumpLocalReader {
@@ -184,12 +259,17 @@ impl DumpLocalReader {
             opts: opts.clone(),
             wall,
             layout: ContactLayout::default(),
-            targets: Vec::new(),
+            row: RowPlan {
+                targets: Vec::new(),
+                wall,
+            },
             columns: Vec::new(),
             plan_raw: Vec::new(),
             provenance: Provenance::Given,
             confirmed: false,
+            told_apart: false,
             block: Vec::new(),
+            pipeline: ChunkPipeline::default(),
         }
     }
 
@@ -259,7 +339,8 @@ impl DumpLocalReader {
         let h = &self.header;
         layout.columns.resize(h.columns.len(), None);
         layout.wall = self.wall;
-        self.targets = layout
+        self.row.wall = self.wall;
+        self.row.targets = layout
             .columns
             .iter()
             .map(|m| match *m {
@@ -289,7 +370,7 @@ impl DumpLocalReader {
         if !read_header(&mut self.lines, DumpKind::Entries, &mut self.header)? {
             return Ok(false);
         }
-        if self.plan_raw != self.header.columns_raw || self.targets.is_empty() {
+        if self.plan_raw != self.header.columns_raw || self.row.targets.is_empty() {
             self.plan()?;
         }
         let h = &self.header;
@@ -303,39 +384,115 @@ impl DumpLocalReader {
         }
         frame.sim_box = Some(b);
         frame.box_line = h.box_line;
-        self.block.clear();
         let first_row = self.lines.line() + 1;
         frame.first_row_line = first_row;
-        let got = self.lines.read_lines_into(h.count, &mut self.block)?;
-        if got < h.count {
-            return Err(ReadError::at_line(
-                self.lines.path(),
-                self.lines.line() + 1,
-                format!(
-                    "file ends after {got} of the {} rows of TIMESTEP {} (snapshot from line {})",
-                    h.count, h.timestep, h.start_line
-                ),
-            )
-            .with_kind(ErrorKind::Truncated));
-        }
-        self.parse_block(frame, got as usize, first_row)?;
-        // An inferred layout cannot know a wall file from a pair file by its header; LIGGGHTS
-        // writes wall/gran/local's contactPoint as zeros, which no pair contact has.
-        if self.provenance == Provenance::Inferred && !self.wall && !frame.contacts.is_empty() {
-            let zeros = frame
-                .contacts
-                .contact_point
-                .get()
-                .is_some_and(|cp| cp.iter().all(|v| *v == Vector::zeros()));
-            if zeros {
-                if let Some(l) = infer(&self.header.columns, true) {
-                    self.wall = true;
-                    self.install(l, Provenance::Inferred);
-                    self.parse_block(frame, got as usize, first_row)?;
-                }
+        // An inferred layout cannot know a wall file from a pair file by its header: until
+        // the rows have told them apart, they are kept whole to be parsed a second time as
+        // walls (below); after that they stream through the pipeline.
+        if self.provenance == Provenance::Inferred && !self.wall && !self.told_apart {
+            self.told_apart = self.header.count > 0 && self.first_row_is_pair()?;
+            if !self.told_apart {
+                return self.fill_whole(frame, first_row);
             }
         }
+        let count = self.header.count;
+        prepare_columns(&mut frame.contacts, &self.layout, 0);
+        let min_row_bytes = 2 * self.row.targets.len();
+        let out = self.pipeline.read(
+            &mut self.lines,
+            count,
+            min_row_bytes,
+            &mut ContactTable {
+                c: &mut frame.contacts,
+            },
+            &self.row,
+        )?;
+        if out.lines < count {
+            return Err(self.truncated(out.lines));
+        }
+        if let Some((row, e)) = out.error {
+            return Err(ReadError::at_line(
+                self.lines.path(),
+                first_row + row,
+                row_message(&e, &self.header.columns, "ENTRIES"),
+            ));
+        }
+        self.finish_rows(&mut frame.contacts);
         Ok(true)
+    }
+
+    fn truncated(&self, got: u64) -> ReadError {
+        let h = &self.header;
+        ReadError::at_line(
+            self.lines.path(),
+            self.lines.line() + 1,
+            format!(
+                "file ends after {got} of the {} rows of TIMESTEP {} (snapshot from line {})",
+                h.count, h.timestep, h.start_line
+            ),
+        )
+        .with_kind(ErrorKind::Truncated)
+    }
+
+    /// The rows of a snapshot read whole, then parsed (an inferred layout, walls unknown).
+    fn fill_whole(
+        &mut self,
+        frame: &mut ContactSnapshot,
+        first_row: u64,
+    ) -> Result<bool, ReadError> {
+        self.block.clear();
+        let count = self.header.count;
+        let got = self.lines.read_lines_into(count, &mut self.block)?;
+        if got < count {
+            return Err(self.truncated(got));
+        }
+        self.parse_block(frame, got as usize, first_row)?;
+        if frame.contacts.is_empty() {
+            return Ok(true);
+        }
+        // LIGGGHTS writes wall/gran/local's contactPoint as zeros, which no pair contact has.
+        let zeros = frame
+            .contacts
+            .contact_point
+            .get()
+            .is_some_and(|cp| cp.iter().all(|v| *v == Vector::zeros()));
+        if zeros {
+            if let Some(l) = infer(&self.header.columns, true) {
+                self.wall = true;
+                self.install(l, Provenance::Inferred);
+                self.parse_block(frame, got as usize, first_row)?;
+            }
+        }
+        self.told_apart = true;
+        self.block = Vec::new();
+        Ok(true)
+    }
+
+    /// Whether the first data row, parsed with the pair layout, has a nonzero contact point,
+    /// which LIGGGHTS' wall/gran/local never writes.
+    fn first_row_is_pair(&mut self) -> Result<bool, ReadError> {
+        let Some(line) = self.lines.peek_line()? else {
+            return Ok(false);
+        };
+        let mut one = Contacts::default();
+        prepare_columns(&mut one, &self.layout, 1);
+        let parsed = ContactTable::parse(&self.row, line, &mut all_rows(&mut one));
+        Ok(parsed.is_ok()
+            && one
+                .contact_point
+                .get()
+                .is_some_and(|cp| cp[0] != Vector::zeros()))
+    }
+
+    /// What every block's rows need after parsing.
+    fn finish_rows(&self, c: &mut Contacts) {
+        // wall/gran/local writes zeros as contactPoint: the wall point is the contact point.
+        if self.wall && !c.contact_point.is_present() {
+            if let Some(w) = c.pos2.get() {
+                let w = w.to_vec();
+                c.contact_point.start().extend(w);
+            }
+        }
     }
 
     fn parse_block(
@@ -345,67 +502,25 @@ impl DumpLocalReader {
         first_row: u64,
     ) -> Result<(), ReadError> {
         let c = &mut frame.contacts;
-        c.id1.clear();
-        c.id1.resize(n, 0);
-        c.partner.clear();
-        c.partner.resize(n, Partner::Wall(0));
-        let l = &self.layout;
-        for (col, f) in vector_columns(c).into_iter().zip(VECTORS) {
-            if l.has(f) {
-                col.start().resize(n, Vector::zeros());
-            } else {
-                col.set_absent();
-            }
-        }
-        for (col, f) in [&mut c.area, &mut c.overlap].into_iter().zip(SCALARS) {
-            if l.has(f) {
-                col.start().resize(n, 0.0);
-            } else {
-                col.set_absent();
-            }
-        }
-        if l.has(ContactField::Periodic) {
-            c.periodic.start().resize(n, false);
-        } else {
-            c.periodic.set_absent();
-        }
+        prepare_columns(c, &self.layout, n);
         let block = &self.block;
         let ranges = chunk_ranges(block, chunk_count(block.len()));
         let counts: Vec<usize> = ranges
             .par_iter()
             .map(|&(s, e)| memchr::memchr_iter(b'\n', &block[s..e]).count())
             .collect();
-        let mut rows = Rows {
-            id1: &mut c.id1,
-            partner: &mut c.partner,
-            vecs: [
-                c.pos1.get_mut(),
-                c.pos2.get_mut(),
-                c.vel1.get_mut(),
-                c.vel2.get_mut(),
-                c.force.get_mut(),
-                c.force_normal.get_mut(),
-                c.force_tangential.get_mut(),
-                c.torque.get_mut(),
-                c.history.get_mut(),
-                c.contact_point.get_mut(),
-                c.branch.get_mut(),
-            ],
-            scalars: [c.area.get_mut(), c.overlap.get_mut()],
-            periodic: c.periodic.get_mut(),
-        };
+        let mut rows = all_rows(c);
         let mut jobs = Vec::with_capacity(ranges.len());
         let mut row0 = 0;
         for (&(s, e), &k) in ranges.iter().zip(&counts) {
             jobs.push((s, e, row0, rows.take_front(k)));
             row0 += k;
         }
-        let targets = &self.targets;
-        let wall = self.wall;
+        let plan = &self.row;
         let results: Vec<Result<(), (usize, RowError)>> = jobs
             .into_par_iter()
             .map(|(s, e, r0, mut rows)| {
-                parse_chunk(&block[s..e], targets, wall, &mut rows).map_err(|(i, er)| (r0 + i, er))
+                ContactTable::parse(plan, &block[s..e], &mut rows).map_err(|(i, er)| (r0 + i, er))
             })
             .collect();
         if let Some(Err((row, e))) = results.into_iter().find(|r| r.is_err()) {
@@ -415,14 +530,35 @@ impl DumpLocalReader {
                 row_message(&e, &self.header.columns, "ENTRIES"),
             ));
         }
-        // wall/gran/local writes zeros as contactPoint: the wall point is the contact point.
-        if self.wall && !c.contact_point.is_present() {
-            if let Some(w) = c.pos2.get() {
-                let w = w.to_vec();
-                c.contact_point.start().extend(w);
-            }
-        }
+        self.finish_rows(c);
         Ok(())
+    }
+}
+
+/// Empties the columns and sizes those `layout` fills to `n` rows (the others absent).
+fn prepare_columns(c: &mut Contacts, l: &ContactLayout, n: usize) {
+    c.id1.clear();
+    c.id1.resize(n, 0);
+    c.partner.clear();
+    c.partner.resize(n, Partner::Wall(0));
+    for (col, f) in vector_columns(c).into_iter().zip(VECTORS) {
+        if l.has(f) {
+            col.start().resize(n, Vector::zeros());
+        } else {
+            col.set_absent();
+        }
+    }
+    for (col, f) in [&mut c.area, &mut c.overlap].into_iter().zip(SCALARS) {
+        if l.has(f) {
+            col.start().resize(n, 0.0);
+        } else {
+            col.set_absent();
+        }
+    }
+    if l.has(ContactField::Periodic) {
+        c.periodic.start().resize(n, false);
+    } else {
+        c.periodic.set_absent();
     }
 }
 
@@ -551,11 +687,12 @@ impl ContactReader for DumpLocalReader {
         self.header = DumpHeader::default();
         self.wall = wall;
         self.layout = ContactLayout::default();
-        self.targets.clear();
+        self.row.targets.clear();
         self.columns.clear();
         self.plan_raw.clear();
         self.provenance = Provenance::Given;
         self.confirmed = false;
+        self.told_apart = false;
         None
     }
 }
