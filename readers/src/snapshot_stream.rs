@@ -11,16 +11,29 @@ struct Side {
     frame: ContactSnapshot,
     /// `frame` holds a snapshot not yet paired.
     ahead: bool,
+    /// The error of a read ahead, reported where `fill` would have met it.
+    failed: Option<ReadError>,
     wall: bool,
 }
 
 impl Side {
-    fn fill(&mut self) -> Result<(), ReadError> {
-        if !self.ahead {
+    /// Reads the next snapshot into `frame` unless it holds one; an error is kept for `fill`.
+    fn prefetch(&mut self) {
+        if !self.ahead && self.failed.is_none() {
             self.frame.clear();
-            self.ahead = self.reader.next(&mut self.frame)?;
+            match self.reader.next(&mut self.frame) {
+                Ok(a) => self.ahead = a,
+                Err(e) => self.failed = Some(e),
+            }
         }
-        Ok(())
+    }
+
+    fn fill(&mut self) -> Result<(), ReadError> {
+        self.prefetch();
+        match self.failed.take() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
     }
 }
 
@@ -55,6 +68,7 @@ impl SnapshotStream {
             reader: r,
             frame: ContactSnapshot::default(),
             ahead: false,
+            failed: None,
             wall,
         };
         SnapshotStream {
@@ -86,7 +100,19 @@ impl SnapshotStream {
     /// Refills `snap` with the next paired snapshot; `Ok(false)` at the end.
     pub fn next(&mut self, snap: &mut Snapshot) -> Result<bool, ReadError> {
         snap.clear();
-        if !self.particles.next(snap)? {
+        // The contact files are read while the particle file is: each reader's own serial
+        // part (the read calls, the line splitting) then overlaps the other's.
+        let (particles, contacts, walls) =
+            (&mut self.particles, &mut self.contacts, &mut self.walls);
+        let (more, ()) = rayon::join(
+            || particles.next(snap),
+            || {
+                for side in [contacts, walls].into_iter().flatten() {
+                    side.prefetch();
+                }
+            },
+        );
+        if !more? {
             for side in [&mut self.contacts, &mut self.walls].into_iter().flatten() {
                 side.fill()?;
                 while side.ahead {

@@ -366,3 +366,56 @@ fn unsorted_ids_with_gaps_and_empty_snapshots() {
     assert_eq!((s.timestep, s.particles.len()), (6, 0));
     assert!(!r.next(&mut s).unwrap());
 }
+
+/// The particle and contact files are read at the same time (issue 8); the error reported
+/// is still the one reading them in turn would meet first: the particle file's, then the
+/// contact file's, each at its line.
+#[test]
+fn concurrent_reads_report_the_same_first_error() {
+    let dir = crate::support::tempdir("concurrent-errors");
+    let particles = |bad: bool| {
+        let mut t = String::from(
+            "ITEM: TIMESTEP\n5\nITEM: NUMBER OF ATOMS\n3\nITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n0 10\nITEM: ATOMS id x y z radius\n",
+        );
+        t += "1 1 1 1 0.6\n2 2 1 1 0.6\n";
+        t += if bad {
+            "3 3 x 1 0.6\n"
+        } else {
+            "3 3 1 1 0.6\n"
+        };
+        t
+    };
+    let contacts = |bad: bool| {
+        let mut t = String::from(
+            "ITEM: TIMESTEP\n5\nITEM: NUMBER OF ENTRIES\n2\nITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n0 10\nITEM: ENTRIES c_1[1] c_1[2] c_1[3] c_1[4] c_1[5]\n",
+        );
+        t += "1 2 0.1 0 0\n";
+        t += if bad {
+            "2 3 0.1 zz 0\n"
+        } else {
+            "2 3 0.1 0 0\n"
+        };
+        t
+    };
+    let opts = ReadOptions {
+        contact_columns: Some("id1=1,id2=2,force=3:5".into()),
+        ..ReadOptions::default()
+    };
+    let run = |p: bool, c: bool| {
+        let (pp, cp) = (
+            dir.join(format!("p{p}.dump")),
+            dir.join(format!("c{c}.dump")),
+        );
+        std::fs::write(&pp, particles(p)).unwrap();
+        std::fs::write(&cp, contacts(c)).unwrap();
+        let mut st = stream(&[pp], &[cp], &[], &opts);
+        st.next(&mut Snapshot::default())
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    };
+    assert_eq!(run(false, false), Ok(()));
+    let both = run(true, true).unwrap_err();
+    assert!(both.contains("ptrue.dump:12:"), "{both}");
+    let contact = run(false, true).unwrap_err();
+    assert!(contact.contains("ctrue.dump:11:"), "{contact}");
+}

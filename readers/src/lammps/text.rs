@@ -61,9 +61,6 @@ const POW10: [f64; 23] = [
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
-/// Significant digits a u64 holds whatever they are (10^19 < 2^64).
-const MAX_DIGITS: u32 = 19;
-
 /// Decimal exponents the integer paths below handle: 5^27 < 2^63.
 const MAX_EXACT: i32 = 27;
 
@@ -90,14 +87,6 @@ const RECIP5: [(u32, u64); 28] = {
     t
 };
 
-/// Whether the eight bytes of `v` are all ASCII digits.
-#[inline]
-fn eight_digits(v: u64) -> bool {
-    (v & 0xF0F0_F0F0_F0F0_F0F0) == 0x3030_3030_3030_3030
-        && ((v.wrapping_add(0x0606_0606_0606_0606)) & 0xF0F0_F0F0_F0F0_F0F0)
-            == 0x3030_3030_3030_3030
-}
-
 /// The value of eight ASCII digits (first digit in the lowest byte), by pairwise
 /// multiply-adds in one register.
 #[inline]
@@ -107,6 +96,67 @@ fn parse_eight(v: u64) -> u64 {
     let lo = (v & 0x0000_00FF_0000_00FF).wrapping_mul(100 + (1_000_000 << 32));
     let hi = ((v >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32));
     (lo.wrapping_add(hi)) >> 32
+}
+
+/// 10^k as integers, k = 0..=19.
+const POW10_U64: [u64; 20] = {
+    let mut t = [1u64; 20];
+    let mut i = 1;
+    while i < 20 {
+        t[i] = t[i - 1] * 10;
+        i += 1;
+    }
+    t
+};
+
+/// How many of the eight bytes of `v` are ASCII digits before the first that is not (the
+/// lowest byte first). A carry out of a byte ≥ 0xFA, itself no digit, only reaches later
+/// bytes, so the count is exact.
+#[inline(always)]
+fn digit_run(v: u64) -> usize {
+    let hi = (v & 0xF0F0_F0F0_F0F0_F0F0) ^ 0x3030_3030_3030_3030;
+    let lo =
+        (v.wrapping_add(0x0606_0606_0606_0606) & 0xF0F0_F0F0_F0F0_F0F0) ^ 0x3030_3030_3030_3030;
+    ((hi | lo).trailing_zeros() / 8) as usize
+}
+
+/// Appends the digits at `q` to `m`: eight bytes at a time with no branch per digit (the
+/// profile's cost was the mispredicted end of per-digit loops), one at a time near the end
+/// of the line. `None` where `m` would pass 19 significant digits (leading zeros add none).
+#[inline(always)]
+fn digits(line: &[u8], mut q: usize, m: &mut u64) -> Option<usize> {
+    while q + 8 <= line.len() {
+        let mut eight = [0u8; 8];
+        eight.copy_from_slice(&line[q..q + 8]);
+        let v = u64::from_le_bytes(eight);
+        let n = digit_run(v);
+        if n == 0 {
+            return Some(q);
+        }
+        if *m >= POW10_U64[19 - n] {
+            return None;
+        }
+        // The n digits moved to the last places of eight, with '0's before them.
+        let sh = 8 * (8 - n) as u32;
+        let padded = (v << sh) | (0x3030_3030_3030_3030 & !(u64::MAX << sh));
+        *m = *m * POW10_U64[n] + parse_eight(padded);
+        q += n;
+        if n < 8 {
+            return Some(q);
+        }
+    }
+    while q < line.len() {
+        let d = line[q].wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        if *m >= POW10_U64[18] {
+            return None;
+        }
+        *m = *m * 10 + d as u64;
+        q += 1;
+    }
+    Some(q)
 }
 
 /// 2^e as a double, where that is a normal number.
@@ -149,21 +199,29 @@ fn round_bits(w: u128, e2: i32, sticky: bool) -> Option<f64> {
 /// exceeds the exact one by less than 2^64, so wherever the bits below the 53 kept ones are
 /// not within 2^64 of the rounding point, the rounding is that of the exact quotient;
 /// elsewhere (a fraction of a percent of values) `None`.
+///
+/// Both factors have their top bit set, so the product has 127 or 128 bits and the 53 kept
+/// bits and the rounding bits below them all lie in its upper 64 bits: the decision needs no
+/// 128-bit shifts (which the profile showed as a fifth of the parse).
 #[inline]
 fn by_reciprocal(w: u64, k: usize) -> Option<f64> {
     let s = w.leading_zeros();
     let (bits, r) = RECIP5[k];
-    let p = (w << s) as u128 * r as u128;
-    let t = 128 - p.leading_zeros() - 53;
-    let low = p & ((1u128 << t) - 1);
-    let half = 1u128 << (t - 1);
-    let err = 1u128 << 64;
-    let mut m = (p >> t) as u64;
-    if low >= half + err {
-        m += 1;
-    } else if !(err..half).contains(&low) {
+    let hi = (((w << s) as u128 * r as u128) >> 64) as u64;
+    // Bits of the product below the kept 53: t = 74 or 75, of which sh lie in `hi`.
+    let top = hi.leading_zeros();
+    let t = 75 - top;
+    let sh = 11 - top;
+    let mut m = hi >> sh;
+    // The low t bits are below/above half by more than 2^64 where these bits of `hi` say so:
+    // low ≥ half + 2^64 ⟺ rest > half_hi; 2^64 ≤ low < half ⟺ 0 < rest < half_hi.
+    let rest = hi & ((1u64 << sh) - 1);
+    let half_hi = 1u64 << (sh - 1);
+    if rest == 0 || rest == half_hi {
         return None;
     }
+    // Up or down at random from value to value: no branch to mispredict.
+    m += (rest > half_hi) as u64;
     let mut e2 = t as i32 - (63 + bits + k as u32 + s) as i32;
     if m == 1 << 53 {
         m >>= 1;
@@ -197,80 +255,29 @@ fn scaled(w: u64, q: i32) -> Option<f64> {
 /// [`scaled`]. All of these are correctly rounded, so the result is the nearest double,
 /// as from any correct parser. `None` for anything else (more digits, big exponents, NaN,
 /// junk), which the general parser then handles.
-#[inline]
+#[inline(always)]
 fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
+    let len = line.len();
     let mut q = p;
-    let neg = match line.get(q) {
-        Some(b'-') => {
-            q += 1;
-            true
-        }
-        Some(b'+') => {
-            q += 1;
-            false
-        }
-        _ => false,
-    };
+    let c0 = *line.get(q)?;
+    let neg = c0 == b'-';
+    q += (neg || c0 == b'+') as usize;
     let mut m: u64 = 0;
-    // Significant digits in m: leading zeros do not count.
-    let mut nd: u32 = 0;
-    let mut any = false;
     let mut e: i32 = 0;
-    while let Some(&c) = line.get(q) {
-        if !c.is_ascii_digit() {
-            break;
-        }
-        any = true;
-        if m != 0 || c != b'0' {
-            if nd == MAX_DIGITS {
-                return None;
-            }
-            m = m * 10 + (c - b'0') as u64;
-            nd += 1;
-        }
+    let int_start = q;
+    q = digits(line, q, &mut m)?;
+    let mut any = q > int_start;
+    if q < len && line[q] == b'.' {
         q += 1;
-    }
-    if line.get(q) == Some(&b'.') {
-        q += 1;
-        while nd + 8 <= MAX_DIGITS {
-            let Some(chunk) = line.get(q..q + 8) else {
-                break;
-            };
-            let v = u64::from_le_bytes(chunk.try_into().unwrap_or([0; 8]));
-            if !eight_digits(v) {
-                break;
-            }
-            let d = parse_eight(v);
-            nd = match (m, d) {
-                (0, 0) => 0,
-                (0, d) => d.ilog10() + 1,
-                _ => nd + 8,
-            };
-            m = m * 100_000_000 + d;
-            e -= 8;
-            q += 8;
-            any = true;
-        }
-        while let Some(&c) = line.get(q) {
-            if !c.is_ascii_digit() {
-                break;
-            }
-            any = true;
-            if m != 0 || c != b'0' {
-                if nd == MAX_DIGITS {
-                    return None;
-                }
-                m = m * 10 + (c - b'0') as u64;
-                nd += 1;
-            }
-            e -= 1;
-            q += 1;
-        }
+        let frac_start = q;
+        q = digits(line, q, &mut m)?;
+        e = -((q - frac_start) as i32);
+        any |= q > frac_start;
     }
     if !any {
         return None;
     }
-    if let Some(b'e' | b'E') = line.get(q) {
+    if q < len && (line[q] | 0x20) == b'e' {
         q += 1;
         let eneg = match line.get(q) {
             Some(b'-') => {
@@ -285,14 +292,15 @@ fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
         };
         let start = q;
         let mut x: i32 = 0;
-        while let Some(&c) = line.get(q) {
-            if !c.is_ascii_digit() {
+        while q < len {
+            let d = line[q].wrapping_sub(b'0');
+            if d > 9 {
                 break;
             }
             if q - start == 4 {
                 return None;
             }
-            x = x * 10 + (c - b'0') as i32;
+            x = x * 10 + d as i32;
             q += 1;
         }
         if q == start {
@@ -300,7 +308,7 @@ fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
         }
         e += if eneg { -x } else { x };
     }
-    if q < line.len() && !is_space(line[q]) {
+    if q < len && !is_space(line[q]) {
         return None;
     }
     let v = if m == 0 {
@@ -316,11 +324,12 @@ fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
     } else {
         return None;
     };
-    Some((if neg { -v } else { v }, q))
+    // v ≥ 0 (or +0): the sign bit alone negates it, without a branch.
+    Some((f64::from_bits(v.to_bits() | (neg as u64) << 63), q))
 }
 
 /// Parses a finite float token at `p`; returns it and the position after it.
-#[inline]
+#[inline(always)]
 pub fn float_at(line: &[u8], p: usize, col: usize) -> Result<(f64, usize), RowError> {
     if let Some(r) = fast_decimal(line, p) {
         return Ok(r);
@@ -637,11 +646,48 @@ mod tests {
     #[test]
     fn eight_digits_at_once() {
         let v = u64::from_le_bytes(*b"12345678");
-        assert!(eight_digits(v));
+        assert_eq!(digit_run(v), 8);
         assert_eq!(parse_eight(v), 12_345_678);
         assert_eq!(parse_eight(u64::from_le_bytes(*b"00299849")), 299_849);
-        assert!(!eight_digits(u64::from_le_bytes(*b"1234e678")));
-        assert!(!eight_digits(u64::from_le_bytes(*b"1234 678")));
+        assert_eq!(digit_run(u64::from_le_bytes(*b"1234e678")), 4);
+        assert_eq!(digit_run(u64::from_le_bytes(*b"1234 678")), 4);
+        assert_eq!(digit_run(u64::from_le_bytes(*b" 1234567")), 0);
+        assert_eq!(digit_run(u64::from_le_bytes(*b"9/:01234")), 1);
+        // A byte >= 0xFA carries into the next byte: only bytes after a non-digit.
+        assert_eq!(
+            digit_run(u64::from_le_bytes([
+                b'7', 0xFF, b'0', 0xFA, b'1', b'2', b'3', b'4'
+            ])),
+            1
+        );
+        for b in 0..=255u8 {
+            let v = u64::from_le_bytes([b, b'5', b'5', b'5', b'5', b'5', b'5', b'5']);
+            assert_eq!(
+                digit_run(v),
+                if b.is_ascii_digit() { 8 } else { 0 },
+                "byte {b}"
+            );
+        }
+        // Digits at every length through `digits`, each against the plain value.
+        for len in 1..=19 {
+            let t = "9876543210123456789"[..len].to_string() + " ";
+            let mut m = 0;
+            assert_eq!(digits(t.as_bytes(), 0, &mut m), Some(len));
+            assert_eq!(m, t.trim().parse::<u64>().unwrap());
+        }
+        let mut m = 0;
+        assert_eq!(
+            digits(b"12345678901234567890 ", 0, &mut m),
+            None,
+            "20 digits"
+        );
+        let mut m = 0;
+        assert_eq!(
+            digits(b"00000000000000000000001 ", 0, &mut m),
+            Some(23),
+            "leading zeros"
+        );
+        assert_eq!(m, 1);
         assert_eq!(float_at(b"0.00299849 ", 0, 0), Ok((0.00299849, 10)));
         assert_eq!(
             float_at(b"-12.345678901e-3", 0, 0),
