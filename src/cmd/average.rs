@@ -62,18 +62,28 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         geometry: spec.to_json(),
     };
     let write = || -> Result<()> {
-        // fields.csv, the VTK file and the plots are independent: written side by side.
-        let (csv, (vtk, plotted)) = rayon::join(
+        // The outputs are independent: formatted side by side, fields.json included, but
+        // fields.json is put in place (renamed from its temporary name) last, so that it
+        // marks a complete output.
+        let (csv, (vtk, (plotted, json))) = rayon::join(
             || csv_writer::write_csv(&table, &args.out.join("fields.csv")),
             || {
                 rayon::join(
                     || vtk_writer::write_vtk_with(&table, Some(volumes.as_ref()), &args.out),
                     || {
-                        if args.plots {
-                            plots::write_plots(&table, &args.out.join("plots")).map(|_| ())
-                        } else {
-                            Ok(())
-                        }
+                        rayon::join(
+                            || {
+                                if args.plots {
+                                    plots::write_plots(&table, &args.out.join("plots")).map(|_| ())
+                                } else {
+                                    Ok(())
+                                }
+                            },
+                            || {
+                                let path = args.out.join("fields.json");
+                                json_writer::write_json_unplaced(&table, &prov, &path)
+                            },
+                        )
                     },
                 )
             },
@@ -81,8 +91,7 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         csv?;
         vtk?;
         plotted?;
-        // Last, so that fields.json marks a complete output.
-        json_writer::write_json(&table, &prov, &args.out.join("fields.json"))?;
+        json?.commit()?;
         Ok(())
     };
     let written = match &pool {

@@ -1,6 +1,7 @@
 //! `fields.csv`: a header of column names, one row per volume, `NaN` where undefined.
 
 use super::atomic_file::AtomicFile;
+use super::display_f64::write_display;
 use super::error::OutputError;
 use super::parallel_rows::write_rows;
 use crate::engine::FieldTable;
@@ -34,8 +35,7 @@ fn write_row(row: &[f64], out: &mut Vec<u8>) {
         if k > 0 {
             out.push(b',');
         }
-        // Writing into a Vec cannot fail.
-        let _ = write!(out, "{x}");
+        write_display(out, *x);
     }
     out.push(b'\n');
 }

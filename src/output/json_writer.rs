@@ -70,6 +70,18 @@ fn write_number(out: &mut Vec<u8>, x: f64) {
 /// file (docs/performance.md); the bytes of every value are the same, serde_json's shortest
 /// round-trip form, NaN as `null`.
 pub fn write_json(table: &FieldTable, prov: &Provenance, path: &Path) -> Result<(), OutputError> {
+    write_json_unplaced(table, prov, path)?.commit()
+}
+
+/// Writes the whole of `path`'s JSON (see [`write_json`]) under its temporary name and
+/// returns the file, to be put in place by [`AtomicFile::commit`] once every other output
+/// is: `average` formats fields.json alongside the others but renames it last, so that
+/// its presence still marks a complete output.
+pub fn write_json_unplaced(
+    table: &FieldTable,
+    prov: &Provenance,
+    path: &Path,
+) -> Result<AtomicFile, OutputError> {
     let head = serde_json::to_string_pretty(&head_json(table, prov))
         .map_err(|e| OutputError::format(path, e.to_string()))?;
     // The head is an object: drop its closing brace and go on with "rows".
@@ -109,7 +121,7 @@ pub fn write_json(table: &FieldTable, prov: &Provenance, path: &Path) -> Result<
         })
         .map_err(io)?;
     }
-    file.commit()
+    Ok(file)
 }
 
 #[cfg(test)]

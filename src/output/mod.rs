@@ -4,6 +4,7 @@
 
 pub mod atomic_file;
 pub mod csv_writer;
+mod display_f64;
 pub mod error;
 pub mod json_writer;
 mod parallel_rows;

@@ -5,10 +5,11 @@ use std::io::{self, Write};
 
 /// Rows one task formats into one buffer. Fixed (not derived from the thread count), and
 /// each row's text depends on that row alone, so the bytes never depend on the threads.
-const CHUNK_ROWS: usize = 64;
-/// Chunks formatted while the previous batch is written: bounds the memory held to a
-/// few MB whatever the table's size.
-const BATCH_CHUNKS: usize = 32;
+const CHUNK_ROWS: usize = 16;
+/// Chunks formatted while the previous batch is written: small enough that the buffers
+/// stay in cache (a 246-column fields.json row is 6.5 kB; batches of 13 MB made the JSON
+/// rows 40 % slower than one reused line buffer), large enough to share among threads.
+const BATCH_CHUNKS: usize = 8;
 
 /// Writes the text of every row of `rows` to `w`, in order; `format(i, row, out)` appends
 /// the text of row `i` to `out`. Formatting of one batch overlaps writing of the previous.
