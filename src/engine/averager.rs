@@ -288,22 +288,17 @@ impl Averager {
         };
         let (contacts, walls) = (&snap.contacts, &snap.walls);
         let nc = contacts.len();
-        // Written in place (no collect): a pair is 136 bytes and moving it through a
-        // temporary cost more than computing it.
-        self.pairs.resize(nc + walls.len(), ContactPair::EMPTY);
-        self.pairs
-            .par_chunks_mut(CONTACT_CHUNK)
-            .enumerate()
-            .for_each(|(ci, out)| {
-                for (j, slot) in out.iter_mut().enumerate() {
-                    let k = ci * CONTACT_CHUNK + j;
-                    *slot = if k < nc {
-                        data.resolve(contacts, k)
-                    } else {
-                        data.resolve(walls, k - nc)
-                    };
+        (0..nc + walls.len())
+            .into_par_iter()
+            .with_min_len(CONTACT_CHUNK)
+            .map(|k| {
+                if k < nc {
+                    data.resolve(contacts, k)
+                } else {
+                    data.resolve(walls, k - nc)
                 }
-            });
+            })
+            .collect_into_vec(&mut self.pairs);
     }
 
     /// Lists, for every particle row, its contact entries (contact order, id1 sides

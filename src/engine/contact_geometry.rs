@@ -46,18 +46,6 @@ pub struct ContactPair {
 }
 
 impl ContactPair {
-    /// A placeholder, overwritten before use.
-    pub const EMPTY: ContactPair = ContactPair {
-        row1: NO_ROW,
-        row2: NO_ROW,
-        n1: NAN3,
-        f1: NAN3,
-        delta: Real::NAN,
-        xi1: NAN3,
-        l1: NAN3,
-        l2: NAN3,
-    };
-
     /// Whether the partner is a wall (then there is no second side).
     #[inline]
     pub fn is_wall(&self) -> bool {
