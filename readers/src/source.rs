@@ -298,6 +298,7 @@ impl LineReader {
     pub fn read_lines_into(&mut self, n: u64, out: &mut Vec<u8>) -> Result<u64, ReadError> {
         self.reserve_for(n, out);
         let mut got = 0u64;
+        let base = out.len();
         // Where the line being read begins in `out`.
         let mut line_start = out.len();
         if n > 0 && self.start < self.end {
@@ -320,7 +321,17 @@ impl LineReader {
         }
         while got < n && !self.eof {
             let from = out.len();
-            let k = match (&mut self.inner).take(BLOCK as u64).read_to_end(out) {
+            // Read about what the lines still to come take, at the length of those read so
+            // far: what follows the n-th line is copied back into the line buffer, and
+            // reading a whole block each time copied most bytes twice more.
+            let ask = if got == 0 {
+                BLOCK
+            } else {
+                let per = (line_start - base) as u64 / got.max(1);
+                let rest = per.saturating_mul(n - got);
+                (rest + rest / 8 + 4096).min(BLOCK as u64) as usize
+            };
+            let k = match (&mut self.inner).take(ask as u64).read_to_end(out) {
                 Ok(k) => k,
                 Err(e) => {
                     return Err(ReadError::at_line(
