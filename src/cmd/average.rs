@@ -175,7 +175,10 @@ fn average(
     let mut stream =
         SnapshotStream::new(particles.particles(opts)?, contacts, walls, allow_missing);
     let bar = progress(args.quiet);
+    // Two snapshots: while one is averaged, the next is read (the engine's serial steps and
+    // the readers' then overlap); the first error in file order is still the one reported.
     let mut snap = Snapshot::default();
+    let mut ahead = Snapshot::default();
     let mut averager: Option<Averager> = None;
     // The box the averager's volumes were built from, and the first box used.
     let mut built_from = None;
@@ -183,8 +186,11 @@ fn average(
     let mut box_changed: Option<u64> = None;
     let mut read = 0u64;
     let path = |stream: &SnapshotStream| stream.particle_reader().path().display().to_string();
-    while stream.next(&mut snap)? {
+    let mut more = stream.next(&mut snap)?;
+    while more {
         read += 1;
+        // The file of this snapshot, named before the stream moves on to the next one.
+        let here = path(&stream);
         if args.contacts.is_empty() && args.walls.is_empty() {
             // No contact files at all: every contact field is NaN (said once by the engine).
             snap.has_contacts = false;
@@ -198,7 +204,7 @@ fn average(
                     && built_from.as_ref() != Some(&shaping(&snap.sim_box, spec, snap.dimension))
                     && av
                         .in_time_window(snap.timestep, av.time_of(&snap))
-                        .map_err(|e| anyhow!("{}: {e}", path(&stream)))?
+                        .map_err(|e| anyhow!("{here}: {e}"))?
             }
         };
         if rebuild {
@@ -212,16 +218,14 @@ fn average(
             .ok_or_else(|| anyhow!("no averager after the first snapshot"))?;
         if snap.dimension != av.config().dimension {
             bail!(
-                "{}: snapshot at TIMESTEP {} is {}D but the first snapshot was {}D (give --dimension)",
-                path(&stream),
+                "{here}: snapshot at TIMESTEP {} is {}D but the first snapshot was {}D (give --dimension)",
                 snap.timestep,
                 snap.dimension.count(),
                 av.config().dimension.count()
             );
         }
-        let used = av
-            .add_snapshot(&snap)
-            .map_err(|e| anyhow!("{}: {e}", path(&stream)))?;
+        let (used, next) = rayon::join(|| av.add_snapshot(&snap), || stream.next(&mut ahead));
+        let used = used.map_err(|e| anyhow!("{here}: {e}"))?;
         // Say so if the box moves among the snapshots used, where that moves the volumes.
         if used {
             let shape = shaping(&snap.sim_box, spec, snap.dimension);
@@ -234,6 +238,8 @@ fn average(
             }
         }
         bar.inc(1);
+        more = next?;
+        std::mem::swap(&mut snap, &mut ahead);
     }
     bar.finish_and_clear();
     let (Some(av), Some(built_from)) = (averager, built_from) else {
