@@ -6,6 +6,7 @@ use super::fields::{Deriver, VolumeFields};
 use super::tensor::{deviator_of, norm_of, orientation_of, ratio, trace, Eigen};
 use super::warnings::{volume_list, Warnings};
 use granavg_model::{Dimension, Matrix, Real, Vector};
+use rayon::prelude::*;
 
 /// Name, unit and meaning of one column.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -44,7 +45,7 @@ pub struct FieldTable {
     pub meta: TableMeta,
 }
 
-type Getter = Box<dyn Fn(&VolumeFields) -> Real>;
+type Getter = Box<dyn Fn(&VolumeFields) -> Real + Send + Sync>;
 
 struct Field {
     spec: ColumnSpec,
@@ -369,7 +370,7 @@ impl FieldTable {
         // One flat volumes × fields table per block, not a vector per volume.
         let nf = fields.len();
         let block_values: Vec<Vec<Real>> = blocks
-            .iter()
+            .par_iter()
             .map(|b| {
                 let mut values = Vec::with_capacity(n * nf);
                 for f in &deriver.derive(b) {
@@ -384,20 +385,27 @@ impl FieldTable {
                 blocks.len()
             ));
         }
-        let mut rows = Vec::with_capacity(n);
-        let mut scratch = Vec::with_capacity(blocks.len());
-        for (v, f) in vf.iter().enumerate() {
-            let mut row = Vec::with_capacity(columns.len());
-            row.push(v as Real);
-            row.extend(volumes.describe(v).into_iter().map(|(_, x)| x));
-            row.extend(fields.iter().map(|c| (c.get)(f)));
-            for c in 0..nf {
-                scratch.clear();
-                scratch.extend(block_values.iter().map(|b| b[v * nf + c]));
-                row.push(standard_error(&scratch));
-            }
-            rows.push(row);
-        }
+        // Rows on their own, in parallel, collected in volume order.
+        let width = columns.len();
+        let rows: Vec<Vec<Real>> = vf
+            .par_iter()
+            .enumerate()
+            .map_init(
+                || Vec::with_capacity(blocks.len()),
+                |scratch, (v, f)| {
+                    let mut row = Vec::with_capacity(width);
+                    row.push(v as Real);
+                    row.extend(volumes.describe(v).into_iter().map(|(_, x)| x));
+                    row.extend(fields.iter().map(|c| (c.get)(f)));
+                    for c in 0..nf {
+                        scratch.clear();
+                        scratch.extend(block_values.iter().map(|b| b[v * nf + c]));
+                        row.push(standard_error(scratch));
+                    }
+                    row
+                },
+            )
+            .collect();
         volume_warnings(&vf, config, volumes.binned_axes().is_empty(), warnings);
         FieldTable {
             columns,

@@ -6,6 +6,7 @@ use super::layout::*;
 use super::tensor::{inverse_spd_of, sym_eigen, Eigen};
 use crate::volumes::Volumes;
 use granavg_model::{Dimension, Matrix, Real, Vector};
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Every field of one volume, components in the volume's frame.
@@ -63,7 +64,9 @@ impl Deriver<'_> {
         let n = self.volumes.len();
         let d = self.config.dimension.count();
         let depth = self.config.depth();
+        // Every volume on its own: in parallel, collected in volume order.
         let mut out: Vec<VolumeFields> = (0..n)
+            .into_par_iter()
             .map(|v| {
                 let s = &sums[v * WIDTH..(v + 1) * WIDTH];
                 let vol = self.volumes.measure(v) * depth;
@@ -109,6 +112,7 @@ impl Deriver<'_> {
             })
             .collect();
         let coords: Vec<Vector> = (0..n)
+            .into_par_iter()
             .map(|v| {
                 let s = &sums[v * WIDTH..(v + 1) * WIDTH];
                 let c = vec_at(s, CENTROID) / s[NU];
@@ -122,13 +126,17 @@ impl Deriver<'_> {
             })
             .collect();
         let binned = self.volumes.binned_axes();
-        for v in 0..n {
-            let g = if binned.is_empty() {
-                Matrix::repeat(Real::NAN)
-            } else {
-                self.gradient(v, &binned, &coords, &out)
-            };
-            let f = &mut out[v];
+        let grads: Vec<Matrix> = (0..n)
+            .into_par_iter()
+            .map(|v| {
+                if binned.is_empty() {
+                    Matrix::repeat(Real::NAN)
+                } else {
+                    self.gradient(v, &binned, &coords, &out)
+                }
+            })
+            .collect();
+        for (f, g) in out.iter_mut().zip(grads) {
             f.gradv = g;
             f.d = (g + g.transpose()) * 0.5;
             f.w = (g - g.transpose()) * 0.5;
