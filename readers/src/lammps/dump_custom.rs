@@ -2,7 +2,8 @@
 
 use super::dump_header::{read_header, DumpHeader, DumpKind};
 use super::text::{
-    float_at, int_at, skip_space, take_front, take_front_mut, token_end, uint_at, RowError,
+    float_at, int_at, skip_space, take_front, take_front_mut, token_end, token_start, uint_at,
+    RowError,
 };
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
 use crate::error::{ErrorKind, ReadError};
@@ -334,28 +335,7 @@ fn parse_chunk(text: &[u8], targets: &[Target], rows: &mut Rows) -> Result<(), (
         }
         let mut p = 0;
         for (j, &t) in targets.iter().enumerate() {
-            p = skip_space(line, p);
-            if p >= line.len() {
-                if j == 0 && line.is_empty() {
-                    return Err((
-                        i,
-                        RowError::Short {
-                            found: 0,
-                            expected: ncol,
-                        },
-                    ));
-                }
-                return Err((
-                    i,
-                    RowError::Short {
-                        found: j,
-                        expected: ncol,
-                    },
-                ));
-            }
-            if j == 0 && line[p..].starts_with(b"ITEM:") {
-                return Err((i, RowError::Item));
-            }
+            p = token_start(line, p, j, ncol).map_err(|e| (i, e))?;
             let r = match t {
                 Target::Ignore => Ok(token_end(line, p)),
                 Target::Id => uint_at(line, p, j).map(|(v, e)| {
@@ -525,15 +505,7 @@ impl DumpCustomReader {
             targets.as_slice(),
         )?;
         if out.lines < count {
-            return Err(ReadError::at_line(
-                self.lines.path(),
-                self.lines.line() + 1,
-                format!(
-                    "file ends after {} of the {} rows of TIMESTEP {} (snapshot from line {})",
-                    out.lines, h.count, h.timestep, h.start_line
-                ),
-            )
-            .with_kind(ErrorKind::Truncated));
+            return Err(h.truncated(&self.lines, out.lines));
         }
         if let Some((row, e)) = out.error {
             return Err(ReadError::at_line(

@@ -2,7 +2,7 @@
 //! `dump local` share it).
 
 use super::text::{float_at, skip_space, uint_at};
-use crate::error::ReadError;
+use crate::error::{ErrorKind, ReadError};
 use crate::source::LineReader;
 use granavg_model::{Boundary, SimBox, Vector};
 
@@ -23,6 +23,21 @@ pub struct DumpHeader {
     pub columns_line: u64,
     /// Line of the snapshot's first ITEM.
     pub start_line: u64,
+}
+
+impl DumpHeader {
+    /// The error of a file that ends after `got` of this snapshot's rows.
+    pub fn truncated(&self, lines: &LineReader, got: u64) -> ReadError {
+        ReadError::at_line(
+            lines.path(),
+            lines.line() + 1,
+            format!(
+                "file ends after {got} of the {} rows of TIMESTEP {} (snapshot from line {})",
+                self.count, self.timestep, self.start_line
+            ),
+        )
+        .with_kind(ErrorKind::Truncated)
+    }
 }
 
 /// Which dump the header belongs to.

@@ -5,7 +5,7 @@ use super::dump_custom::row_message;
 use super::dump_header::{read_header, DumpHeader, DumpKind};
 use super::text::{
     chunk_count, chunk_ranges, float_at, skip_space, take_front, take_front_mut, token_end,
-    uint_at, RowError,
+    token_start, uint_at, RowError,
 };
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
 use crate::contact_layout::{ContactField, ContactLayout, LIGGGHTS_KEYWORDS};
@@ -164,19 +164,7 @@ fn parse_chunk(
         }
         let mut p = 0;
         for (j, &t) in targets.iter().enumerate() {
-            p = skip_space(line, p);
-            if p >= line.len() {
-                return Err((
-                    i,
-                    RowError::Short {
-                        found: j,
-                        expected: ncol,
-                    },
-                ));
-            }
-            if j == 0 && line[p..].starts_with(b"ITEM:") {
-                return Err((i, RowError::Item));
-            }
+            p = token_start(line, p, j, ncol).map_err(|e| (i, e))?;
             let r = match t {
                 Target::Ignore => Ok(token_end(line, p)),
                 Target::Id1 => uint_at(line, p, j).map(|(v, e)| {
@@ -422,16 +410,7 @@ impl DumpLocalReader {
     }
 
     fn truncated(&self, got: u64) -> ReadError {
-        let h = &self.header;
-        ReadError::at_line(
-            self.lines.path(),
-            self.lines.line() + 1,
-            format!(
-                "file ends after {got} of the {} rows of TIMESTEP {} (snapshot from line {})",
-                h.count, h.timestep, h.start_line
-            ),
-        )
-        .with_kind(ErrorKind::Truncated)
+        self.header.truncated(&self.lines, got)
     }
 
     /// The rows of a snapshot read whole, then parsed (an inferred layout, walls unknown).

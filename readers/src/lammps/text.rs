@@ -34,6 +34,24 @@ pub fn skip_space(line: &[u8], mut p: usize) -> usize {
     p
 }
 
+/// The start of column `j`'s token (of `ncol`) in a data row, from `p`: a row that ends
+/// first is short, and an `ITEM:` line where the row should start means the header's count
+/// was too large.
+#[inline]
+pub fn token_start(line: &[u8], p: usize, j: usize, ncol: usize) -> Result<usize, RowError> {
+    let p = skip_space(line, p);
+    if p >= line.len() {
+        return Err(RowError::Short {
+            found: j,
+            expected: ncol,
+        });
+    }
+    if j == 0 && line[p..].starts_with(b"ITEM:") {
+        return Err(RowError::Item);
+    }
+    Ok(p)
+}
+
 /// End of the token starting at `p`.
 #[inline]
 pub fn token_end(line: &[u8], mut p: usize) -> usize {
