@@ -240,12 +240,13 @@ fn by_reciprocal(w: u64, k: usize) -> Option<f64> {
     }
     // Up or down at random from value to value: no branch to mispredict.
     m += (rest > half_hi) as u64;
-    let mut e2 = t as i32 - (63 + bits + k as u32 + s) as i32;
-    if m == 1 << 53 {
-        m >>= 1;
-        e2 += 1;
-    }
-    Some(m as f64 * pow2(e2)?)
+    let e2 = t as i32 - (63 + bits + k as u32 + s) as i32;
+    // m is in [2^52, 2^53]: the double's bits are the exponent field plus m without its
+    // leading bit; m = 2^53 (rounded up past 53 bits) carries into the exponent by itself.
+    let biased = e2 + 52 + 1023;
+    (1..=2045)
+        .contains(&biased)
+        .then(|| f64::from_bits(((biased as u64) << 52) + m - (1 << 52)))
 }
 
 /// w·10^q correctly rounded, for |q| ≤ 27 and w ≠ 0, in integer arithmetic: w·5^q is exact in
@@ -588,6 +589,13 @@ mod tests {
             "99999999999999999999e-27",
             "1.0000000000000002",
             "0.00051610115635816788",
+            // Round up to a power of two: the mantissa carries into the exponent.
+            "0.99999999999999999",
+            "0.99999999999999998",
+            "1.9999999999999999e-5",
+            "0.49999999999999999",
+            "3.9999999999999999e-20",
+            "7.9999999999999999e+20",
             "-0.0049970602376007735",
             "24465",
             "1.2e+06",
