@@ -73,8 +73,9 @@ struct Pending {
 
 impl ChunkPipeline {
     /// Reads `count` rows from `lines` into `table` (whose columns the caller has emptied),
-    /// parsing them with the table's parser and `plan`. `min_row_bytes` is the fewest bytes a valid row takes with its newline: the
-    /// rows are allocated for what the rest of the input can hold, never from `count` alone.
+    /// parsing them with the table's parser and `plan`. `min_row_bytes` is the fewest bytes a
+    /// valid row takes with its newline: the rows are allocated for what the rest of the
+    /// input can hold, never from `count` alone.
     pub fn read<T: RowTable>(
         &mut self,
         lines: &mut LineReader,
@@ -89,7 +90,8 @@ impl ChunkPipeline {
             .map(|b| usize::try_from(b / min_row_bytes.max(1) as u64 + 1).unwrap_or(usize::MAX));
         let mut cap = want.min(fits.unwrap_or(UNKNOWN_LENGTH_ROWS));
         let in_flight_max = rayon::current_num_threads() * 3;
-        // Rows parsed (or handed out) so far, lines read so far, bytes of them.
+        // Rows handed out to parsers so far, and the bytes of the chunks read (for the
+        // lines-per-chunk estimate).
         let mut rows_done = 0usize;
         let mut bytes_read = 0usize;
         let mut pending: Option<Pending> = None;
