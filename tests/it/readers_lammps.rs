@@ -419,3 +419,60 @@ fn concurrent_reads_report_the_same_first_error() {
     let contact = run(false, true).unwrap_err();
     assert!(contact.contains("ctrue.dump:11:"), "{contact}");
 }
+
+/// A `wall/gran/local` file whose 35 columns are inferred reads the same wall contacts as
+/// with the input script, whether given as walls (streamed in chunks from the start) or as
+/// contacts (kept whole until its zero contact points show it is a wall file, then parsed
+/// again as walls).
+#[test]
+fn inferred_wall_files_read_the_same_as_with_the_script() {
+    let d = fixture("liggghts/wall2d");
+    let script = ReadOptions {
+        input_script: Some(InputScript::read(d.join("in.wall2d")).unwrap()),
+        ..Default::default()
+    };
+    let inferred = ReadOptions::default();
+    let (p, w) = (d.join("dump.particles"), d.join("dump.walls"));
+    let mut by_script = stream(
+        &[p.clone()],
+        &[d.join("dump.contacts")],
+        &[w.clone()],
+        &script,
+    );
+    let mut as_walls = stream(
+        &[p.clone()],
+        &[d.join("dump.contacts")],
+        &[w.clone()],
+        &inferred,
+    );
+    let mut as_contacts = stream(&[p], &[w], &[], &inferred);
+    let (mut a, mut b, mut c) = (
+        Snapshot::default(),
+        Snapshot::default(),
+        Snapshot::default(),
+    );
+    let mut k = 0;
+    while by_script.next(&mut a).unwrap() {
+        assert!(as_walls.next(&mut b).unwrap());
+        assert!(as_contacts.next(&mut c).unwrap());
+        assert!(
+            !a.walls.is_empty(),
+            "TIMESTEP {} has wall contacts",
+            a.timestep
+        );
+        for other in [&b.walls, &c.contacts] {
+            assert_eq!(other.len(), a.walls.len());
+            assert_eq!(other.id1, a.walls.id1);
+            assert_eq!(
+                other.partner, a.walls.partner,
+                "wall indices, not particle ids"
+            );
+            assert_eq!(other.force.get(), a.walls.force.get());
+            assert_eq!(other.contact_point.get(), a.walls.contact_point.get());
+            assert_eq!(other.overlap.get(), a.walls.overlap.get());
+        }
+        k += 1;
+    }
+    assert!(k > 0);
+    assert!(!as_walls.next(&mut b).unwrap() && !as_contacts.next(&mut c).unwrap());
+}
