@@ -434,15 +434,15 @@ fn inferred_wall_files_read_the_same_as_with_the_script() {
     let inferred = ReadOptions::default();
     let (p, w) = (d.join("dump.particles"), d.join("dump.walls"));
     let mut by_script = stream(
-        &[p.clone()],
+        std::slice::from_ref(&p),
         &[d.join("dump.contacts")],
-        &[w.clone()],
+        std::slice::from_ref(&w),
         &script,
     );
     let mut as_walls = stream(
-        &[p.clone()],
+        std::slice::from_ref(&p),
         &[d.join("dump.contacts")],
-        &[w.clone()],
+        std::slice::from_ref(&w),
         &inferred,
     );
     let mut as_contacts = stream(&[p], &[w], &[], &inferred);
