@@ -138,31 +138,75 @@ fn digit_run(v: u64) -> usize {
     ((hi | lo).trailing_zeros() / 8) as usize
 }
 
-/// Appends the digits at `q` to `m`: eight bytes at a time with no branch per digit (the
-/// profile's cost was the mispredicted end of per-digit loops), one at a time near the end
-/// of the line. `None` where `m` would pass 19 significant digits (leading zeros add none).
+/// What one eight-byte step of [`digits`] found.
+enum Step {
+    /// Eight digits taken: go on from here.
+    More(usize),
+    /// Fewer than eight: the digits end here.
+    Done(usize),
+    /// Fewer than eight bytes left in the line: go on one digit at a time from here.
+    Short(usize),
+    /// More than 19 significant digits.
+    Overflow,
+}
+
+/// Up to eight digits at `q` appended to `m`, with no branch per digit.
 #[inline(always)]
-fn digits(line: &[u8], mut q: usize, m: &mut u64) -> Option<usize> {
-    while q + 8 <= line.len() {
-        let mut eight = [0u8; 8];
-        eight.copy_from_slice(&line[q..q + 8]);
-        let v = u64::from_le_bytes(eight);
-        let n = digit_run(v);
-        if n == 0 {
-            return Some(q);
-        }
-        if *m >= POW10_U64[19 - n] {
-            return None;
-        }
-        // The n digits moved to the last places of eight, with '0's before them.
-        let sh = 8 * (8 - n) as u32;
-        let padded = (v << sh) | (0x3030_3030_3030_3030 & !(u64::MAX << sh));
-        *m = *m * POW10_U64[n] + parse_eight(padded);
-        q += n;
-        if n < 8 {
-            return Some(q);
-        }
+fn step(line: &[u8], q: usize, m: &mut u64) -> Step {
+    if q + 8 > line.len() {
+        return Step::Short(q);
     }
+    let mut eight = [0u8; 8];
+    eight.copy_from_slice(&line[q..q + 8]);
+    let v = u64::from_le_bytes(eight);
+    let n = digit_run(v);
+    if *m >= POW10_U64[19 - n] {
+        return Step::Overflow;
+    }
+    // The n digits moved to the last places of eight, with '0's before them (n = 0 adds 0).
+    let sh = (8 * (8 - n) as u32).min(63);
+    let padded = if n == 0 {
+        0x3030_3030_3030_3030
+    } else {
+        (v << sh) | (0x3030_3030_3030_3030 & !(u64::MAX << sh))
+    };
+    *m = *m * POW10_U64[n] + parse_eight(padded);
+    if n < 8 {
+        Step::Done(q + n)
+    } else {
+        Step::More(q + 8)
+    }
+}
+
+/// Appends the digits at `q` to `m`, eight bytes at a time (the profile's cost was the
+/// mispredicted end of per-digit loops), one at a time near the end of the line. The first
+/// three steps are written out: each then has a branch of its own, which learns where
+/// `%.17g` fractions end (after two full steps, mostly) far better than one shared branch.
+/// `None` where `m` would pass 19 significant digits (leading zeros add none).
+#[inline(always)]
+fn digits(line: &[u8], q: usize, m: &mut u64) -> Option<usize> {
+    let mut q = q;
+    macro_rules! one_step {
+        () => {
+            match step(line, q, m) {
+                Step::More(next) => q = next,
+                Step::Done(end) => return Some(end),
+                Step::Overflow => return None,
+                Step::Short(at) => return digits_one_by_one(line, at, m),
+            }
+        };
+    }
+    one_step!();
+    one_step!();
+    one_step!();
+    loop {
+        one_step!();
+    }
+}
+
+/// The digits at `q`, one at a time (the last bytes of a line).
+#[inline(always)]
+fn digits_one_by_one(line: &[u8], mut q: usize, m: &mut u64) -> Option<usize> {
     while q < line.len() {
         let d = line[q].wrapping_sub(b'0');
         if d > 9 {
@@ -284,7 +328,15 @@ fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
     let mut m: u64 = 0;
     let mut e: i32 = 0;
     let int_start = q;
-    q = digits(line, q, &mut m)?;
+    // `%g` and `%.17g` write one digit before the point (`0.…` below 1, `7.69…e-06`): such an
+    // integer part needs no digit loop.
+    match line.get(q..q + 2) {
+        Some(&[d, b'.']) if d.is_ascii_digit() => {
+            m = (d - b'0') as u64;
+            q += 1;
+        }
+        _ => q = digits(line, q, &mut m)?,
+    }
     let mut any = q > int_start;
     if q < len && line[q] == b'.' {
         q += 1;
@@ -527,6 +579,22 @@ mod tests {
                     let got = float_at(text.as_bytes(), 0, 0).ok().map(|r| r.0.to_bits());
                     proptest::prop_assert_eq!(got, want.filter(|&b| f64::from_bits(b).is_finite()), "{}", text);
                 }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        /// Random decimal texts of every shape the digit steps meet (integer parts of 0 to
+        /// 21 digits, with or without a point, fractions of 0 to 25 digits, leading zeros,
+        /// exponents) against `str::parse`, bit for bit, also when the token ends the line.
+        #[test]
+        fn digit_steps_match_std_parse(t in "[-+]?[0-9]{0,21}(\\.[0-9]{0,25})?([eE][-+]?[0-9]{1,3})?", tail in 0u8..3) {
+            let text = match tail { 0 => t.clone(), 1 => format!("{t} 1.5"), _ => format!("{t}\t") };
+            let want: Option<f64> = t.parse().ok().filter(|v: &f64| v.is_finite());
+            let got = float_at(text.as_bytes(), 0, 0).ok();
+            proptest::prop_assert_eq!(got.map(|r| r.0.to_bits()), want.map(f64::to_bits), "{}", text);
+            if let Some((_, end)) = got {
+                proptest::prop_assert_eq!(end, t.len());
             }
         }
     }
