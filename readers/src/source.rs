@@ -48,14 +48,24 @@ impl Source {
 
     /// A source over bytes in memory (gzip recognised as for files), named `path` in errors.
     pub fn from_bytes(path: impl Into<PathBuf>, bytes: Vec<u8>) -> Source {
-        let path = path.into();
-        let (inner, len): (Box<dyn Read + Send>, _) = if bytes.starts_with(&GZIP_MAGIC) {
-            (Box::new(MultiGzDecoder::new(io::Cursor::new(bytes))), None)
-        } else {
-            let len = Some(bytes.len() as u64);
-            (Box::new(io::Cursor::new(bytes)), len)
-        };
-        Source { path, inner, len }
+        if !bytes.starts_with(&GZIP_MAGIC) {
+            return Source::from_text(path, bytes);
+        }
+        Source {
+            path: path.into(),
+            inner: Box::new(MultiGzDecoder::new(io::Cursor::new(bytes))),
+            len: None,
+        }
+    }
+
+    /// A source over text in memory, read as it is (no gzip sniffing), named `path` in errors.
+    pub fn from_text(path: impl Into<PathBuf>, text: Vec<u8>) -> Source {
+        let len = Some(text.len() as u64);
+        Source {
+            path: path.into(),
+            inner: Box::new(io::Cursor::new(text)),
+            len,
+        }
     }
 
     /// The path errors name.

@@ -4,8 +4,7 @@
 use super::dump_custom::row_message;
 use super::dump_header::{read_header, DumpHeader, DumpKind};
 use super::text::{
-    chunk_count, chunk_ranges, float_at, skip_space, take_front, take_front_mut, token_end,
-    token_start, uint_at, RowError,
+    float_at, skip_space, take_front, take_front_mut, token_end, token_start, uint_at, RowError,
 };
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
 use crate::contact_layout::{ContactField, ContactLayout, LIGGGHTS_KEYWORDS};
@@ -14,7 +13,6 @@ use crate::read_options::ReadOptions;
 use crate::reader::{ColumnInfo, ContactReader, ContactSnapshot};
 use crate::source::{LineReader, Source};
 use granavg_model::{Contacts, Partner, Snapshot, Vector};
-use rayon::prelude::*;
 use std::path::Path;
 
 /// What a column fills.
@@ -383,18 +381,33 @@ impl DumpLocalReader {
                 return self.fill_whole(frame, first_row);
             }
         }
+        self.parse_rows(frame, first_row, false)?;
+        Ok(true)
+    }
+
+    /// Parses the snapshot's rows into `frame` through the chunk pipeline: from the file, or
+    /// (`from_block`) from the rows already read whole into `block`, which stay there.
+    fn parse_rows(
+        &mut self,
+        frame: &mut ContactSnapshot,
+        first_row: u64,
+        from_block: bool,
+    ) -> Result<(), ReadError> {
         let count = self.header.count;
         prepare_columns(&mut frame.contacts, &self.layout, 0);
         let min_row_bytes = 2 * self.row.targets.len();
-        let out = self.pipeline.read(
-            &mut self.lines,
-            count,
-            min_row_bytes,
-            &mut ContactTable {
-                c: &mut frame.contacts,
-            },
-            &self.row,
-        )?;
+        let mut table = ContactTable {
+            c: &mut frame.contacts,
+        };
+        let out = if from_block {
+            let text = Source::from_text(self.lines.path(), self.block.clone());
+            let mut block = LineReader::new(text);
+            self.pipeline
+                .read(&mut block, count, min_row_bytes, &mut table, &self.row)?
+        } else {
+            self.pipeline
+                .read(&mut self.lines, count, min_row_bytes, &mut table, &self.row)?
+        };
         if out.lines < count {
             return Err(self.truncated(out.lines));
         }
@@ -406,7 +419,7 @@ impl DumpLocalReader {
             ));
         }
         self.finish_rows(&mut frame.contacts);
-        Ok(true)
+        Ok(())
     }
 
     fn truncated(&self, got: u64) -> ReadError {
@@ -425,7 +438,7 @@ impl DumpLocalReader {
         if got < count {
             return Err(self.truncated(got));
         }
-        self.parse_block(frame, got as usize, first_row)?;
+        self.parse_rows(frame, first_row, true)?;
         if frame.contacts.is_empty() {
             return Ok(true);
         }
@@ -439,7 +452,7 @@ impl DumpLocalReader {
             if let Some(l) = infer(&self.header.columns, true) {
                 self.wall = true;
                 self.install(l, Provenance::Inferred);
-                self.parse_block(frame, got as usize, first_row)?;
+                self.parse_rows(frame, first_row, true)?;
             }
         }
         self.told_apart = true;
@@ -472,45 +485,6 @@ impl DumpLocalReader {
                 c.contact_point.start().extend(w);
             }
         }
-    }
-
-    fn parse_block(
-        &mut self,
-        frame: &mut ContactSnapshot,
-        n: usize,
-        first_row: u64,
-    ) -> Result<(), ReadError> {
-        let c = &mut frame.contacts;
-        prepare_columns(c, &self.layout, n);
-        let block = &self.block;
-        let ranges = chunk_ranges(block, chunk_count(block.len()));
-        let counts: Vec<usize> = ranges
-            .par_iter()
-            .map(|&(s, e)| memchr::memchr_iter(b'\n', &block[s..e]).count())
-            .collect();
-        let mut rows = all_rows(c);
-        let mut jobs = Vec::with_capacity(ranges.len());
-        let mut row0 = 0;
-        for (&(s, e), &k) in ranges.iter().zip(&counts) {
-            jobs.push((s, e, row0, rows.take_front(k)));
-            row0 += k;
-        }
-        let plan = &self.row;
-        let results: Vec<Result<(), (usize, RowError)>> = jobs
-            .into_par_iter()
-            .map(|(s, e, r0, mut rows)| {
-                ContactTable::parse(plan, &block[s..e], &mut rows).map_err(|(i, er)| (r0 + i, er))
-            })
-            .collect();
-        if let Some(Err((row, e))) = results.into_iter().find(|r| r.is_err()) {
-            return Err(ReadError::at_line(
-                self.lines.path(),
-                first_row + row as u64,
-                row_message(&e, &self.header.columns, "ENTRIES"),
-            ));
-        }
-        self.finish_rows(c);
-        Ok(())
     }
 }
 

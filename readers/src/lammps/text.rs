@@ -1,5 +1,5 @@
-//! Tokens and numbers of LAMMPS-style text, and the split of a data block into chunks of
-//! whole lines for parallel parsing.
+//! Tokens and numbers of LAMMPS-style text (the rows' split into chunks for parallel
+//! parsing is `crate::chunk_pipeline`'s).
 
 /// Why one row could not be parsed (turned into a `path:line:` error by the caller).
 #[derive(Debug, Clone, PartialEq)]
@@ -497,35 +497,6 @@ pub fn lines(text: &[u8]) -> impl Iterator<Item = &[u8]> {
     })
 }
 
-/// Byte ranges of about `parts` chunks of `block`, each made of whole lines.
-pub fn chunk_ranges(block: &[u8], parts: usize) -> Vec<(usize, usize)> {
-    let parts = parts.max(1);
-    let mut out = Vec::with_capacity(parts);
-    let step = block.len() / parts + 1;
-    let mut start = 0;
-    while start < block.len() {
-        let target = (start + step).min(block.len());
-        let end = if target >= block.len() {
-            block.len()
-        } else {
-            match memchr::memchr(b'\n', &block[target - 1..]) {
-                Some(k) => target + k,
-                None => block.len(),
-            }
-        };
-        out.push((start, end));
-        start = end;
-    }
-    out
-}
-
-/// How many chunks to parse a block of `len` bytes in: one per 256 KiB, at most four per
-/// thread of the current rayon pool. The result never depends on it.
-pub fn chunk_count(len: usize) -> usize {
-    let by_size = len / (256 * 1024) + 1;
-    by_size.min(rayon::current_num_threads() * 4).max(1)
-}
-
 /// Takes the first `n` elements off an optional slice.
 #[inline]
 pub fn take_front<'a, T>(s: &mut Option<&'a mut [T]>, n: usize) -> Option<&'a mut [T]> {
@@ -787,22 +758,5 @@ mod tests {
             float_at(b"-12.345678901e-3", 0, 0),
             Ok((-12.345678901e-3, 16))
         );
-    }
-
-    #[test]
-    fn chunks_cover_whole_lines() {
-        let block = b"a\nbb\nccc\ndddd\ne\n";
-        for parts in 1..8 {
-            let r = chunk_ranges(block, parts);
-            assert_eq!(r.first().unwrap().0, 0);
-            assert_eq!(r.last().unwrap().1, block.len());
-            for w in r.windows(2) {
-                assert_eq!(w[0].1, w[1].0);
-            }
-            for &(_, e) in &r {
-                assert_eq!(block[e - 1], b'\n');
-            }
-        }
-        assert!(chunk_ranges(b"", 4).is_empty());
     }
 }
