@@ -336,6 +336,17 @@ pub struct Fixed {
 }
 
 impl Scene {
+    /// The Couette cell's inner wheel: the first cylinder that the shrinking ring does not
+    /// move (`None` without a shrinking ring or such a cylinder).
+    pub fn inner_cylinder(&self) -> Option<&CylinderWall> {
+        let ring = self.shrinking_ring.as_ref()?;
+        self.walls
+            .as_ref()?
+            .cylinder
+            .iter()
+            .find(|c| c.name != ring.wall)
+    }
+
     /// Parses TOML; `file` names the source in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Scene, crate::SimError> {
         let scene: Scene = toml::from_str(text).map_err(|e| {

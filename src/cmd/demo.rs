@@ -41,9 +41,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         .as_ref()
         .context("the demo scene has no shrinking outer ring")?;
     let r_i = scene
-        .walls
-        .as_ref()
-        .and_then(|w| w.cylinder.iter().find(|c| c.name != ring.wall))
+        .inner_cylinder()
         .map(|c| c.radius)
         .context("the demo scene has no inner wall")?;
     let (r_o, t_min) = (ring.to, ring.duration);

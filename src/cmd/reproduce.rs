@@ -266,9 +266,7 @@ fn setup(scene: &Scene, t_end: f64, window: (f64, f64)) -> Result<Setup> {
         .as_ref()
         .context("the Couette scene has no shrinking ring")?;
     let inner = scene
-        .walls
-        .as_ref()
-        .and_then(|w| w.cylinder.iter().find(|c| c.name != ring.wall))
+        .inner_cylinder()
         .context("the Couette scene has no inner wall")?;
     let k_n = scene
         .normal

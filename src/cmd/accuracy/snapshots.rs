@@ -48,9 +48,7 @@ fn simulate(t0: Real, t_end: Real, every: Real) -> Result<Run> {
         .clone()
         .context("couette-quick has no shrinking ring")?;
     let r_min = scene
-        .walls
-        .as_ref()
-        .and_then(|w| w.cylinder.iter().find(|c| c.name != ring.wall))
+        .inner_cylinder()
         .map(|c| c.radius)
         .context("couette-quick has no inner wall")?;
     // Thirty times couette-quick's 0.1 1/s: the quick scene at 0.1 1/s sees under one
