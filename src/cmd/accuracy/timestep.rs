@@ -93,27 +93,11 @@ fn steps(quick: bool) -> &'static [u32] {
 }
 
 pub fn study(quick: bool) -> Result<Vec<Row>> {
-    let mut rows = Vec::new();
-    // Each side closes at 0.1 m/s: a gap g meets g / 0.1 after the start.
-    let gap = |dt: Real, j: usize| (j as Real + 0.5) / PHASES as Real * 0.1 * dt;
     let (t_c, e) = analytic(&pair(false, 1e-7, 0.0)?)?;
-    for &n in steps(quick) {
-        let dt = t_c / n as Real;
-        let (mut ss, mut seconds) = (0.0, 0.0);
-        for j in 0..PHASES {
-            let (v, s) = collide(&pair(false, dt, gap(dt, j))?)?;
-            // Relative velocity after over before (0.2 m/s): v_x of 2 minus v_x of 1.
-            let e_dt = (v[3] - v[0]) / 0.2;
-            ss += (e_dt - e).powi(2);
-            seconds += s;
-        }
-        rows.push(Row {
-            study: "timestep",
-            setting: format!("restitution tc/{n}"),
-            error: (ss / PHASES as Real).sqrt(),
-            seconds: seconds / PHASES as Real,
-        });
-    }
+    // Relative velocity after over before (0.2 m/s): v_x of 2 minus v_x of 1.
+    let mut rows = sweep(quick, false, t_c, "restitution", |v| {
+        (v[3] - v[0]) / 0.2 - e
+    })?;
     // The reference: 20 000 steps per contact (velocity Verlet is second order, so its own
     // error is ~(50/20000)² ≈ 6e-6 of the default dt's). Its onset phase does not matter:
     // the pair flies freely before and after, so the outcome does not depend on the gap.
@@ -121,24 +105,44 @@ pub fn study(quick: bool) -> Result<Vec<Row>> {
     let dt_ref = t_c_o / 20_000.0;
     let reference = collide(&pair(true, dt_ref, gap(dt_ref, 0))?)?.0;
     let speed = Vector::new(0.2, 0.1, 0.0).norm();
+    // Largest deviation of any velocity or ω a, relative to the impact speed.
+    rows.extend(sweep(quick, true, t_c_o, "oblique", |v| {
+        v.iter()
+            .zip(&reference)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, Real::max)
+            / speed
+    })?);
+    Ok(rows)
+}
+
+/// Each side closes at 0.1 m/s: a gap g meets g / 0.1 after the start, here (j + ½)/PHASES of
+/// a step.
+fn gap(dt: Real, j: usize) -> Real {
+    (j as Real + 0.5) / PHASES as Real * 0.1 * dt
+}
+
+/// One row per step count n of [`steps`]: the RMS over the onset phases of `error` of the
+/// velocities after a collision at dt = t_c/n, and the mean time a collision took.
+fn sweep(
+    quick: bool,
+    oblique: bool,
+    t_c: Real,
+    label: &str,
+    error: impl Fn(&[Real]) -> Real,
+) -> Result<Vec<Row>> {
+    let mut rows = Vec::new();
     for &n in steps(quick) {
-        let dt = t_c_o / n as Real;
+        let dt = t_c / n as Real;
         let (mut ss, mut seconds) = (0.0, 0.0);
         for j in 0..PHASES {
-            let (v, s) = collide(&pair(true, dt, gap(dt, j))?)?;
-            // Largest deviation of any velocity or ω a, relative to the impact speed.
-            let err = v
-                .iter()
-                .zip(&reference)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, Real::max)
-                / speed;
-            ss += err * err;
+            let (v, s) = collide(&pair(oblique, dt, gap(dt, j))?)?;
+            ss += error(&v).powi(2);
             seconds += s;
         }
         rows.push(Row {
             study: "timestep",
-            setting: format!("oblique tc/{n}"),
+            setting: format!("{label} tc/{n}"),
             error: (ss / PHASES as Real).sqrt(),
             seconds: seconds / PHASES as Real,
         });
