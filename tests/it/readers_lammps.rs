@@ -423,10 +423,11 @@ fn concurrent_reads_report_the_same_first_error() {
 /// A `wall/gran/local` file whose 35 columns are inferred reads the same wall contacts as
 /// with the input script, whether given as walls (streamed in chunks from the start) or as
 /// contacts (kept whole until its zero contact points show it is a wall file, then parsed
-/// again as walls).
+/// again as walls), and whose force sum is the one LIGGGHTS reported on the wall.
 #[test]
 fn inferred_wall_files_read_the_same_as_with_the_script() {
     let d = fixture("liggghts/wall2d");
+    let want = expected("liggghts/wall2d");
     let script = ReadOptions {
         input_script: Some(InputScript::read(d.join("in.wall2d")).unwrap()),
         ..Default::default()
@@ -470,6 +471,24 @@ fn inferred_wall_files_read_the_same_as_with_the_script() {
             assert_eq!(other.force.get(), a.walls.force.get());
             assert_eq!(other.contact_point.get(), a.walls.contact_point.get());
             assert_eq!(other.overlap.get(), a.walls.overlap.get());
+            // And against LIGGGHTS itself: the bottom wall feels minus the rows' force sum.
+            let sum = other
+                .force
+                .get()
+                .unwrap()
+                .iter()
+                .fold(granavg_model::Vector::zeros(), |s, f| s + f);
+            let fb = &want["snapshots"][k]["wall_force_bottom"];
+            assert_eq!(want["snapshots"][k]["timestep"].as_u64(), Some(a.timestep));
+            for ax in 0..3 {
+                let f = fb[ax].as_f64().unwrap();
+                assert!(
+                    (sum[ax] + f).abs() <= 1e-9 * fb[1].as_f64().unwrap().abs(),
+                    "TIMESTEP {} wall force {ax}: {} vs LIGGGHTS {f}",
+                    a.timestep,
+                    sum[ax]
+                );
+            }
         }
         k += 1;
     }
