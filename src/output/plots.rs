@@ -51,6 +51,12 @@ pub fn write_plots(table: &FieldTable, dir: &Path) -> Result<usize, OutputError>
 }
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    padded_range(values, 0.05, 1e-300)
+}
+
+/// The span of `values` widened by `pad` of its width on each side (by half its magnitude,
+/// at least `tiny`, where all values are equal); (0, 1) where there is no finite value.
+pub(crate) fn padded_range(values: impl Iterator<Item = f64>, pad: f64, tiny: f64) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
         (a.min(x), b.max(x))
     });
@@ -58,9 +64,9 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
         return (0.0, 1.0);
     }
     let pad = if hi > lo {
-        0.05 * (hi - lo)
+        pad * (hi - lo)
     } else {
-        0.5 * lo.abs().max(1e-300)
+        0.5 * lo.abs().max(tiny)
     };
     (lo - pad, hi + pad)
 }

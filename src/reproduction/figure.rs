@@ -104,18 +104,7 @@ fn span(values: impl Iterator<Item = f64>, fixed: Option<(f64, f64)>, log: bool)
             return (a, b);
         }
     }
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-        (a.min(x), b.max(x))
-    });
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    let pad = if hi > lo {
-        0.04 * (hi - lo)
-    } else {
-        0.5 * lo.abs().max(1e-12)
-    };
-    (lo - pad, hi + pad)
+    crate::output::plots::padded_range(values, 0.04, 1e-12)
 }
 
 fn tick(v: f64, log: bool) -> String {
