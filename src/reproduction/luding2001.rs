@@ -369,17 +369,22 @@ impl Reproduction {
             };
         let label = |r: &RunData| format!("{} (ν̄ = {:.4})", r.name, r.nu_global);
         let id = |v: f64| v;
+        // One series per run: profile column `col` through `f` against r̃.
+        let per_run = |p: &mut Panel,
+                       col: &str,
+                       f: &dyn Fn(f64) -> f64,
+                       style: Style|
+         -> Result<(), String> {
+            for (i, r) in self.runs.iter().enumerate() {
+                p.series
+                    .push(Series::new(label(r), rt_col(&r.profile, col, f)?, style, i));
+            }
+            Ok(())
+        };
 
         // Fig. 2: ν(r̃).
         let mut p = Panel::new("volume fraction", "r̃ = (r − R_i)/d̃", "ν");
-        for (i, r) in self.runs.iter().enumerate() {
-            p.series.push(Series::new(
-                label(r),
-                rt_col(&r.profile, "nu", &id)?,
-                Style::LinePoints,
-                i,
-            ));
-        }
+        per_run(&mut p, "nu", &id, Style::LinePoints)?;
         put(
             "fig2_volume_fraction.svg",
             "ν against r̃ for A, B, C (paper Fig. 2)",
@@ -582,14 +587,7 @@ impl Reproduction {
         }
         let mut p2 = Panel::new("excess rotation", "r̃", "−ω* (1/s)");
         p2.x_range = Some((0.0, 8.0));
-        for (i, r) in self.runs.iter().enumerate() {
-            p2.series.push(Series::new(
-                label(r),
-                rt_col(&r.profile, "omega_star_z", &|v| -v)?,
-                Style::Line,
-                i,
-            ));
-        }
+        per_run(&mut p2, "omega_star_z", &|v| -v, Style::Line)?;
         put("fig6_spin.svg", "−ω, −ω_c and −ω_c from the velocity fit (run B), and −ω* near the wheel for all runs (paper Fig. 6 and its inset)", &[p1, p2], (560, 440))?;
 
         // Fig. 7 and 8: stiffnesses against tr F.
@@ -652,14 +650,7 @@ impl Reproduction {
         // Fig. 9: μ_c(r̃).
         let mut p = Panel::new("torque resistance", "r̃", "μ_c = |M|/|κ|");
         p.y_log = true;
-        for (i, r) in self.runs.iter().enumerate() {
-            p.series.push(Series::new(
-                label(r),
-                rt_col(&r.profile, "torque_resistance", &id)?,
-                Style::LinePoints,
-                i,
-            ));
-        }
+        per_run(&mut p, "torque_resistance", &id, Style::LinePoints)?;
         put(
             "fig9_torque_resistance.svg",
             "μ_c against r̃ (paper Fig. 9)",
