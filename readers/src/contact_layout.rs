@@ -115,6 +115,47 @@ impl ContactField {
     }
 }
 
+/// A set of [`ContactField`]s: what a reader's caller uses ([`crate::ReadOptions`]).
+///
+/// Text readers skip the columns of the other fields unparsed (a row must still have every
+/// column) and leave them absent, which saves a third of the parsing of LIGGGHTS' full
+/// `pair/gran/local` rows. The fields a reader needs itself (ids, positions for the branch
+/// vector, forces, overlap and contact point to confirm an inferred layout) are always read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ContactFields(u32);
+
+impl ContactFields {
+    /// Every field (the default: nothing skipped).
+    pub const ALL: ContactFields = ContactFields::of(&ContactField::ALL);
+
+    /// The set of `fields`.
+    pub const fn of(fields: &[ContactField]) -> ContactFields {
+        let mut bits = 0;
+        let mut k = 0;
+        while k < fields.len() {
+            bits |= 1 << fields[k] as u32;
+            k += 1;
+        }
+        ContactFields(bits)
+    }
+
+    /// Whether `field` is in the set.
+    pub const fn has(self, field: ContactField) -> bool {
+        self.0 & (1 << field as u32) != 0
+    }
+
+    /// Both sets together.
+    pub const fn with(self, other: ContactFields) -> ContactFields {
+        ContactFields(self.0 | other.0)
+    }
+}
+
+impl Default for ContactFields {
+    fn default() -> Self {
+        ContactFields::ALL
+    }
+}
+
 impl fmt::Display for ContactField {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())

@@ -63,6 +63,12 @@ pub fn dump_local(bytes: &[u8]) {
             contact_columns: Some("id1=1,id2=2,fn=3:5,branch=6:8,delta=9".into()),
             ..Default::default()
         },
+        // the columns of fields nobody asked for skipped unparsed
+        ReadOptions {
+            liggghts_keywords: Some(crate::lammps::PAIR_GRAN_LOCAL_KEYWORDS.into()),
+            contact_fields: crate::ContactFields::of(&[crate::ContactField::History]),
+            ..Default::default()
+        },
     ];
     for opts in &variants {
         for wall in [false, true] {

@@ -22,7 +22,7 @@ pub mod source;
 pub mod vtk;
 pub mod yade;
 
-pub use contact_layout::{ContactField, ContactLayout, SpecError};
+pub use contact_layout::{ContactField, ContactFields, ContactLayout, SpecError};
 pub use error::{ErrorKind, Position, ReadError};
 pub use file_set::{open_contacts, open_particles, FileSet};
 pub use format::{Engine, Format, Kind, FORMATS};

@@ -1,6 +1,6 @@
 //! What the user said about the input files (the shared options of `average` and `info`).
 
-use crate::contact_layout::{ContactLayout, SpecError};
+use crate::contact_layout::{ContactFields, ContactLayout, SpecError};
 use crate::format::Engine;
 use crate::input_script::InputScript;
 use granavg_model::Dimension;
@@ -20,6 +20,8 @@ pub struct ReadOptions {
     pub periodic: Option<[bool; 3]>,
     /// `--dimension`: `None` decides per snapshot (2 where every z and vz is 0).
     pub dimension: Option<Dimension>,
+    /// The contact fields the caller uses; text readers skip the columns of the others.
+    pub contact_fields: ContactFields,
 }
 
 impl ReadOptions {

@@ -7,7 +7,7 @@ use granavg::model::{Boundary, Dimension, SimBox, Snapshot};
 use granavg::output::json_writer::{InputInfo, Provenance};
 use granavg::output::{csv_writer, json_writer, plots, vtk_writer};
 use granavg::volumes::{GeometrySpec, Volumes, WeightScheme};
-use granavg_readers::{FileSet, Kind, ReadOptions, SnapshotStream};
+use granavg_readers::{ContactField, ContactFields, FileSet, Kind, ReadOptions, SnapshotStream};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
 
@@ -111,9 +111,27 @@ pub fn run(args: &AverageArgs) -> Result<()> {
     Ok(())
 }
 
+/// The contact fields the engine uses (`engine::contact_geometry` and `Averager`): the pair,
+/// the periodic flag, the forces, the spring displacement, the overlap, the contact point and
+/// a branch vector where a file gives one. No field reads the contact velocities, torque or
+/// area, so their columns are skipped unparsed.
+const ENGINE_CONTACT_FIELDS: ContactFields = ContactFields::of(&[
+    ContactField::Id1,
+    ContactField::Id2,
+    ContactField::Periodic,
+    ContactField::Force,
+    ContactField::Fn,
+    ContactField::Ft,
+    ContactField::History,
+    ContactField::Delta,
+    ContactField::Cp,
+    ContactField::Branch,
+]);
+
 /// The shared input options of `average` and `info`, plus `average`'s `--dimension`.
 fn read_options(args: &AverageArgs) -> Result<ReadOptions> {
     let mut opts = super::input::read_options(&args.input)?;
+    opts.contact_fields = ENGINE_CONTACT_FIELDS;
     opts.dimension = match args.dimension {
         DimensionArg::Auto => None,
         DimensionArg::Two => Some(Dimension::Two),

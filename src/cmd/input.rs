@@ -2,7 +2,7 @@
 
 use crate::cli::{FormatArg, InputArgs};
 use anyhow::{anyhow, Result};
-use granavg_readers::{ContactLayout, Engine, InputScript, ReadOptions};
+use granavg_readers::{ContactFields, ContactLayout, Engine, InputScript, ReadOptions};
 
 /// The readers' options for `args`; a malformed option is an error naming it.
 pub fn read_options(args: &InputArgs) -> Result<ReadOptions> {
@@ -37,5 +37,6 @@ pub fn read_options(args: &InputArgs) -> Result<ReadOptions> {
         input_script,
         periodic,
         dimension: None,
+        contact_fields: ContactFields::ALL,
     })
 }

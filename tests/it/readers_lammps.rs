@@ -3,7 +3,10 @@
 
 use crate::support::repo;
 use granavg_model::{Dimension, Matrix, Snapshot};
-use granavg_readers::{open_contacts, open_particles, InputScript, ReadOptions, SnapshotStream};
+use granavg_readers::{
+    open_contacts, open_particles, ContactField, ContactFields, InputScript, ReadOptions,
+    SnapshotStream,
+};
 use std::path::{Path, PathBuf};
 
 fn fixture(rel: &str) -> PathBuf {
@@ -494,4 +497,117 @@ fn inferred_wall_files_read_the_same_as_with_the_script() {
     }
     assert!(k > 0);
     assert!(!as_walls.next(&mut b).unwrap() && !as_contacts.next(&mut c).unwrap());
+}
+
+/// Every snapshot of a stream, read whole.
+fn read_all(st: &mut SnapshotStream) -> Result<Vec<Snapshot>, String> {
+    let mut out = Vec::new();
+    let mut snap = Snapshot::default();
+    while st.next(&mut snap).map_err(|e| e.to_string())? {
+        out.push(snap.clone());
+    }
+    Ok(out)
+}
+
+#[test]
+fn contact_fields_nobody_uses_are_skipped_and_the_rest_read_as_before() {
+    let dir = "liggghts/periodic3d";
+    let d = fixture(dir);
+    let keywords = "pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint";
+    // What `average` asks for: neither velocities nor the contact torque nor the area.
+    let wanted = ContactFields::of(&[
+        ContactField::Id1,
+        ContactField::Id2,
+        ContactField::Periodic,
+        ContactField::Force,
+        ContactField::History,
+        ContactField::Cp,
+    ]);
+    let kw = |fields| ReadOptions {
+        liggghts_keywords: Some(keywords.into()),
+        contact_fields: fields,
+        ..Default::default()
+    };
+    let inferred = ReadOptions {
+        contact_fields: wanted,
+        ..Default::default()
+    };
+    // Still LIGGGHTS' own pressure tensor, by keywords and by inference.
+    let all = expected(dir)["snapshots"].as_array().unwrap().len();
+    for opts in [&kw(wanted), &inferred] {
+        let n = check_against_engine(
+            dir,
+            &[d.join("dump.particles")],
+            &[d.join("dump.contacts")],
+            opts,
+        );
+        assert_eq!(n, all);
+    }
+    let read = |opts: &ReadOptions, contacts: &Path| {
+        read_all(&mut stream(
+            &[d.join("dump.particles")],
+            &[contacts.to_path_buf()],
+            &[],
+            opts,
+        ))
+    };
+    let full = read(&kw(ContactFields::ALL), &d.join("dump.contacts")).unwrap();
+    let part = read(&kw(wanted), &d.join("dump.contacts")).unwrap();
+    assert_eq!(full.len(), part.len());
+    for (a, b) in full.iter().zip(&part) {
+        let (a, b) = (&a.contacts, &b.contacts);
+        assert!(a.vel1.is_present() && a.torque.is_present() && a.area.is_present());
+        assert!(!b.vel1.is_present() && !b.vel2.is_present());
+        assert!(!b.torque.is_present() && !b.area.is_present());
+        // The reader's own needs (positions, parts of the force, overlap) stay read.
+        assert!(b.pos1.is_present() && b.force_normal.is_present() && b.overlap.is_present());
+        assert_eq!(a.id1, b.id1);
+        assert_eq!(a.partner, b.partner);
+        for (x, y) in [
+            (&a.force, &b.force),
+            (&a.force_normal, &b.force_normal),
+            (&a.force_tangential, &b.force_tangential),
+            (&a.history, &b.history),
+            (&a.contact_point, &b.contact_point),
+            (&a.branch, &b.branch),
+            (&a.pos1, &b.pos1),
+            (&a.pos2, &b.pos2),
+        ] {
+            assert_eq!(x.get(), y.get());
+        }
+        assert_eq!(a.overlap.get(), b.overlap.get());
+        assert_eq!(a.periodic.get(), b.periodic.get());
+    }
+
+    // A skipped column is not parsed: junk there is no error. A read column with junk, or a
+    // row one column short, still is, naming the line.
+    let text = std::fs::read_to_string(d.join("dump.contacts")).unwrap();
+    let tmp = crate::support::tempdir("skipped-contact-columns");
+    let edit = |col: usize, with: Option<&str>| {
+        let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+        let mut toks: Vec<String> = lines[9].split(' ').map(str::to_owned).collect();
+        match with {
+            Some(w) => toks[col] = w.into(),
+            None => {
+                toks.remove(col);
+            }
+        }
+        lines[9] = toks.join(" ");
+        let p = tmp.join(format!("c{col}-{}", with.unwrap_or("short")));
+        std::fs::write(&p, lines.join("\n") + "\n").unwrap();
+        p
+    };
+    let junk_vel = edit(6, Some("junk"));
+    let skipped = read(&kw(wanted), &junk_vel).unwrap();
+    assert_eq!(skipped.len(), part.len());
+    assert_eq!(
+        skipped[0].contacts.force.get(),
+        part[0].contacts.force.get()
+    );
+    let e = read(&kw(ContactFields::ALL), &junk_vel).unwrap_err();
+    assert!(e.contains(":10:") && e.contains("junk"), "{e}");
+    let e = read(&kw(wanted), &edit(15, Some("junk"))).unwrap_err();
+    assert!(e.contains(":10:") && e.contains("junk"), "{e}");
+    let e = read(&kw(wanted), &edit(6, None)).unwrap_err();
+    assert!(e.contains(":10:") && e.contains("35"), "{e}");
 }

@@ -7,7 +7,7 @@ use super::text::{
     float_at, skip_space, take_front, take_front_mut, token_end, token_start, uint_at, RowError,
 };
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
-use crate::contact_layout::{ContactField, ContactLayout, LIGGGHTS_KEYWORDS};
+use crate::contact_layout::{ContactField, ContactFields, ContactLayout, LIGGGHTS_KEYWORDS};
 use crate::error::{ErrorKind, ReadError};
 use crate::read_options::ReadOptions;
 use crate::reader::{ColumnInfo, ContactReader, ContactSnapshot};
@@ -41,6 +41,21 @@ const VECTORS: [ContactField; 11] = [
     ContactField::Branch,
 ];
 const SCALARS: [ContactField; 2] = [ContactField::Area, ContactField::Delta];
+
+/// The fields this reader uses itself, read whatever the caller asks for: the ids; the
+/// positions (the branch vector, a wall's contact point); forces and overlap (to confirm an
+/// inferred layout); the contact point (to tell an inferred wall file from a pair file).
+const READER_USES: ContactFields = ContactFields::of(&[
+    ContactField::Id1,
+    ContactField::Id2,
+    ContactField::Pos1,
+    ContactField::Pos2,
+    ContactField::Force,
+    ContactField::Fn,
+    ContactField::Ft,
+    ContactField::Delta,
+    ContactField::Cp,
+]);
 
 fn vector_columns(c: &mut Contacts) -> [&mut granavg_model::Column<Vector>; 11] {
     [
@@ -225,6 +240,8 @@ pub struct DumpLocalReader {
     opts: ReadOptions,
     wall: bool,
     layout: ContactLayout,
+    /// The fields whose columns are parsed: the caller's and [`READER_USES`].
+    read: ContactFields,
     row: RowPlan,
     columns: Vec<ColumnInfo>,
     plan_raw: Vec<u8>,
@@ -245,6 +262,7 @@ impl DumpLocalReader {
             opts: opts.clone(),
             wall,
             layout: ContactLayout::default(),
+            read: opts.contact_fields.with(READER_USES),
             row: RowPlan {
                 targets: Vec::new(),
                 wall,
@@ -326,11 +344,13 @@ impl DumpLocalReader {
         layout.columns.resize(h.columns.len(), None);
         layout.wall = self.wall;
         self.row.wall = self.wall;
+        let read = self.read;
         self.row.targets = layout
             .columns
             .iter()
             .map(|m| match *m {
                 None => Target::Ignore,
+                Some((f, _)) if !read.has(f) => Target::Ignore,
                 Some((ContactField::Id1, _)) => Target::Id1,
                 Some((ContactField::Id2, _)) => Target::Id2,
                 Some((ContactField::Periodic, _)) => Target::Periodic,
@@ -394,7 +414,7 @@ impl DumpLocalReader {
         from_block: bool,
     ) -> Result<(), ReadError> {
         let count = self.header.count;
-        prepare_columns(&mut frame.contacts, &self.layout, 0);
+        prepare_columns(&mut frame.contacts, &self.layout, self.read, 0);
         let min_row_bytes = 2 * self.row.targets.len();
         let mut table = ContactTable {
             c: &mut frame.contacts,
@@ -467,7 +487,7 @@ impl DumpLocalReader {
             return Ok(false);
         };
         let mut one = Contacts::default();
-        prepare_columns(&mut one, &self.layout, 1);
+        prepare_columns(&mut one, &self.layout, self.read, 1);
         let parsed = ContactTable::parse(&self.row, line, &mut all_rows(&mut one));
         Ok(parsed.is_ok()
             && one
@@ -488,27 +508,29 @@ impl DumpLocalReader {
     }
 }
 
-/// Empties the columns and sizes those `layout` fills to `n` rows (the others absent).
-fn prepare_columns(c: &mut Contacts, l: &ContactLayout, n: usize) {
+/// Empties the columns and sizes those `layout` fills and `read` asks for to `n` rows (the
+/// others absent).
+fn prepare_columns(c: &mut Contacts, l: &ContactLayout, read: ContactFields, n: usize) {
+    let has = |f| l.has(f) && read.has(f);
     c.id1.clear();
     c.id1.resize(n, 0);
     c.partner.clear();
     c.partner.resize(n, Partner::Wall(0));
     for (col, f) in vector_columns(c).into_iter().zip(VECTORS) {
-        if l.has(f) {
+        if has(f) {
             col.start().resize(n, Vector::zeros());
         } else {
             col.set_absent();
         }
     }
     for (col, f) in [&mut c.area, &mut c.overlap].into_iter().zip(SCALARS) {
-        if l.has(f) {
+        if has(f) {
             col.start().resize(n, 0.0);
         } else {
             col.set_absent();
         }
     }
-    if l.has(ContactField::Periodic) {
+    if has(ContactField::Periodic) {
         c.periodic.start().resize(n, false);
     } else {
         c.periodic.set_absent();

@@ -52,13 +52,32 @@ pub fn token_start(line: &[u8], p: usize, j: usize, ncol: usize) -> Result<usize
     Ok(p)
 }
 
-/// End of the token starting at `p`.
+/// End of the token starting at `p`, eight bytes at a time (skipped columns are a third of
+/// LIGGGHTS' contact rows).
 #[inline]
 pub fn token_end(line: &[u8], mut p: usize) -> usize {
+    while let Some(eight) = line.get(p..p + 8) {
+        let m = blank_bytes(u64::from_le_bytes(eight.try_into().unwrap_or_default()));
+        if m != 0 {
+            return p + (m.trailing_zeros() / 8) as usize;
+        }
+        p += 8;
+    }
     while p < line.len() && !is_space(line[p]) {
         p += 1;
     }
     p
+}
+
+/// The top bit of each byte of `v` that [`is_space`]; bytes above the lowest such byte may
+/// be flagged wrongly (a borrow), so only the lowest flag counts.
+#[inline(always)]
+fn blank_bytes(v: u64) -> u64 {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    let zero = |x: u64| x.wrapping_sub(ONES) & !x & (ONES << 7);
+    zero(v ^ (ONES * b' ' as u64))
+        | zero(v ^ (ONES * b'\t' as u64))
+        | zero(v ^ (ONES * b'\r' as u64))
 }
 
 fn token_string(line: &[u8], p: usize) -> String {
@@ -705,6 +724,36 @@ mod tests {
             let k = (rnd() % 4) as u32;
             check(&format!("{}e-{k}", odd as u128 * 5u128.pow(k)));
             check(&format!("{}e-{}", odd as u128 * 5u128.pow(k + 8), k + 8));
+        }
+    }
+
+    #[test]
+    fn token_end_finds_the_first_blank() {
+        // Every position of every blank, in tokens shorter and longer than eight bytes,
+        // against the byte loop; bytes that only look near a blank (0x1F, 0x21, 0x08,
+        // 0x0A, 0x0C, 0x0E, 0xA0, 0x89) are not blanks.
+        for len in 0..20 {
+            for filler in [b'7', 0x1F, 0x21, 0x08, 0x0A, 0x0C, 0x0E, 0xA0, 0x89] {
+                for blank in [b' ', b'\t', b'\r'] {
+                    for at in 0..=len {
+                        let mut line = vec![filler; len];
+                        if at < len {
+                            line[at] = blank;
+                            // a second blank later must not matter
+                            if at + 2 < len {
+                                line[at + 2] = b' ';
+                            }
+                        }
+                        for p in 0..=len {
+                            let mut q = p;
+                            while q < line.len() && !is_space(line[q]) {
+                                q += 1;
+                            }
+                            assert_eq!(token_end(&line, p), q, "{line:?} from {p}");
+                        }
+                    }
+                }
+            }
         }
     }
 
