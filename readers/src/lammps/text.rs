@@ -284,7 +284,7 @@ fn round_bits(w: u128, e2: i32, sticky: bool) -> Option<f64> {
 /// Both factors have their top bit set, so the product has 127 or 128 bits and the 53 kept
 /// bits and the rounding bits below them all lie in its upper 64 bits: the decision needs no
 /// 128-bit shifts (which the profile showed as a fifth of the parse).
-#[inline]
+#[inline(always)]
 fn by_reciprocal(w: u64, k: usize) -> Option<f64> {
     let s = w.leading_zeros();
     let (bits, r) = RECIP5[k];
@@ -315,15 +315,27 @@ fn by_reciprocal(w: u64, k: usize) -> Option<f64> {
 /// w·10^q correctly rounded, for |q| ≤ 27 and w ≠ 0, in integer arithmetic: w·5^q is exact in
 /// 128 bits; w/5^k by reciprocal, or where that cannot decide, by an exact 128-bit division
 /// keeping a quotient of at least 64 bits and the remainder as a sticky bit.
-#[inline]
+///
+/// The reciprocal path, taken by nearly every `%.17g` number, is inlined into the parser;
+/// the rest is out of line so that it costs the hot loop nothing.
+#[inline(always)]
 fn scaled(w: u64, q: i32) -> Option<f64> {
+    if q < 0 {
+        if let Some(v) = by_reciprocal(w, (-q) as usize) {
+            return Some(v);
+        }
+    }
+    scaled_exactly(w, q)
+}
+
+/// [`scaled`] where the reciprocal cannot decide, or for q ≥ 0.
+#[cold]
+#[inline(never)]
+fn scaled_exactly(w: u64, q: i32) -> Option<f64> {
     if q >= 0 {
         return round_bits(w as u128 * POW5[q as usize] as u128, q, false);
     }
     let k = (-q) as usize;
-    if let Some(v) = by_reciprocal(w, k) {
-        return Some(v);
-    }
     let s = w.leading_zeros() + 63;
     let n = (w as u128) << s;
     let d = POW5[k] as u128;
