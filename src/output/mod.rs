@@ -6,6 +6,7 @@ pub mod atomic_file;
 pub mod csv_writer;
 mod display_f64;
 pub mod error;
+pub mod figure;
 pub mod json_writer;
 mod parallel_rows;
 pub mod plots;

@@ -3,8 +3,8 @@
 
 use super::atomic_file::AtomicFile;
 use super::error::OutputError;
+use super::figure::{self, Panel, Series, Style};
 use crate::engine::FieldTable;
-use plotters::prelude::*;
 use std::path::Path;
 
 /// The abscissa: the centre column of the first binned axis (`r`, `x`, `y` or `z`), or
@@ -50,71 +50,25 @@ pub fn write_plots(table: &FieldTable, dir: &Path) -> Result<usize, OutputError>
     Ok(written)
 }
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    padded_range(values, 0.05, 1e-300)
-}
-
-/// The span of `values` widened by `pad` of its width on each side (by half its magnitude,
-/// at least `tiny`, where all values are equal); (0, 1) where there is no finite value.
-pub(crate) fn padded_range(values: impl Iterator<Item = f64>, pad: f64, tiny: f64) -> (f64, f64) {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-        (a.min(x), b.max(x))
-    });
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    let pad = if hi > lo {
-        pad * (hi - lo)
-    } else {
-        0.5 * lo.abs().max(tiny)
-    };
-    (lo - pad, hi + pad)
-}
-
+/// The profile of one field: a line through its values with ±1 standard error bars.
 fn render(
     points: &[(f64, f64, f64)],
     xname: &str,
     name: &str,
     unit: &str,
 ) -> Result<String, String> {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (640, 420)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let (x0, x1) = range(points.iter().map(|p| p.0));
-        let (y0, y1) = range(points.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2]));
-        let mut chart = ChartBuilder::on(&root)
-            .caption(format!("{name} [{unit}]"), ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc(xname)
-            .y_desc(format!("{name} [{unit}]"))
-            .draw()
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), &BLUE))
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .map(|p| Circle::new((p.0, p.1), 2, BLUE.filled())),
-            )
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .filter(|p| p.2 > 0.0)
-                    .map(|p| PathElement::new(vec![(p.0, p.1 - p.2), (p.0, p.1 + p.2)], BLACK)),
-            )
-            .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    Ok(svg)
+    let title = format!("{name} [{unit}]");
+    let mut panel = Panel::new(&title, xname, &title);
+    // A constant profile of tiny values (or of zeros) still gets an axis around it.
+    panel.pad = (0.05, 1e-300);
+    panel.series.push(
+        Series::new(
+            "",
+            points.iter().map(|p| (p.0, p.1)).collect(),
+            Style::LinePoints,
+            0,
+        )
+        .with_errors(points.iter().map(|p| p.2).collect()),
+    );
+    figure::render(&[panel], (640, 420))
 }

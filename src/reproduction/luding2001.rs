@@ -6,9 +6,9 @@
 //! `granavg reproduce` runs `simulate` and `average` to make them.
 
 use super::exp_fit::ExpFit;
-use super::figure::{self, Panel, Series, Style};
 use super::finding::{local_extrema, log_log_slope, mean, median, values_in, Finding, BAND, OUTER};
 use super::profile::Profile;
+use crate::output::figure::{self, Panel, Series, Style};
 use crate::output::AtomicFile;
 use serde_json::{json, Value};
 use std::fmt::Write as _;

@@ -1,11 +1,12 @@
-//! A figure of the paper, redrawn: one or more panels side by side, each with several
-//! series (lines, symbols, error bars), linear or logarithmic axes, and a legend.
+//! The one SVG renderer: one or more panels side by side, each with several series (lines,
+//! symbols, error bars), linear or logarithmic axes, and a legend. It draws the paper's
+//! figures (`reproduce`) and the field profiles of `average --plots`.
 //!
 //! Logarithmic axes are drawn as linear axes of log10 of the data, with the tick labels
 //! turned back into values: one chart type for every panel keeps this small, and points
 //! that a log axis cannot show (zero, negative) are simply left out and counted.
 
-use crate::output::atomic_file::AtomicFile;
+use super::atomic_file::AtomicFile;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -60,6 +61,9 @@ pub struct Panel {
     /// Fixed axis ranges (in data units); `None`: from the data.
     pub x_range: Option<(f64, f64)>,
     pub y_range: Option<(f64, f64)>,
+    /// How ranges from the data are widened: by this fraction of their width on each side,
+    /// and by at least half this much where all values are equal.
+    pub pad: (f64, f64),
     pub series: Vec<Series>,
 }
 
@@ -69,6 +73,7 @@ impl Panel {
             title: title.into(),
             x_label: x_label.into(),
             y_label: y_label.into(),
+            pad: (0.04, 1e-12),
             ..Panel::default()
         }
     }
@@ -98,28 +103,60 @@ fn axis(v: f64, log: bool) -> Option<f64> {
     }
 }
 
-fn span(values: impl Iterator<Item = f64>, fixed: Option<(f64, f64)>, log: bool) -> (f64, f64) {
+fn span(
+    values: impl Iterator<Item = f64>,
+    fixed: Option<(f64, f64)>,
+    log: bool,
+    (pad, tiny): (f64, f64),
+) -> (f64, f64) {
     if let Some((a, b)) = fixed {
         if let (Some(a), Some(b)) = (axis(a, log), axis(b, log)) {
             return (a, b);
         }
     }
-    crate::output::plots::padded_range(values, 0.04, 1e-12)
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = if hi > lo {
+        pad * (hi - lo)
+    } else {
+        0.5 * lo.abs().max(tiny)
+    };
+    (lo - pad, hi + pad)
 }
 
-fn tick(v: f64, log: bool) -> String {
+/// A tick label: three significant places or so, but at least as many as tell apart labels
+/// `step` apart (a tenth of the axis, about the spacing plotters gives its labels), so that an
+/// axis over [0, 0.0055] reads 0.0040, 0.0045 and not 0.004, 0.004.
+fn tick(v: f64, log: bool, step: f64) -> String {
     let x = if log { 10f64.powf(v) } else { v };
     let a = x.abs();
-    if x == 0.0 {
+    // Places after the point that a linear axis needs at this step (a log axis has labels
+    // a power of ten or more apart in value: its default places do).
+    let need = |places_of: f64| -> usize {
+        if log || step.is_nan() || step <= 0.0 || step.is_infinite() {
+            0
+        } else {
+            (places_of - step.log10().floor()).clamp(0.0, 15.0) as usize
+        }
+    };
+    // A tick computed as a sum of steps can miss zero by a rounding error (5e-20).
+    if x == 0.0 || (!log && a < 1e-9 * step) {
         "0".into()
     } else if !(1e-3..1e4).contains(&a) {
-        format!("{x:.1e}")
-    } else if a >= 100.0 {
-        format!("{x:.0}")
-    } else if a >= 1.0 {
-        format!("{x:.2}")
+        format!("{x:.*e}", need(a.log10().floor()).max(1))
     } else {
-        format!("{x:.3}")
+        let default = if a >= 100.0 {
+            0
+        } else if a >= 1.0 {
+            2
+        } else {
+            3
+        };
+        format!("{x:.*}", need(0.0).max(default))
     }
 }
 
@@ -164,11 +201,12 @@ fn draw_panel(
             .collect()
     };
     let all: Vec<Vec<(f64, f64, f64, f64)>> = p.series.iter().map(pts).collect();
-    let (x0, x1) = span(all.iter().flatten().map(|q| q.0), p.x_range, p.x_log);
+    let (x0, x1) = span(all.iter().flatten().map(|q| q.0), p.x_range, p.x_log, p.pad);
     let (y0, y1) = span(
         all.iter().flatten().flat_map(|q| [q.2, q.3]),
         p.y_range,
         p.y_log,
+        p.pad,
     );
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, ("sans-serif", 17))
@@ -178,12 +216,13 @@ fn draw_panel(
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(e)?;
     let (xl, yl) = (p.x_log, p.y_log);
+    let (xs, ys) = ((x1 - x0) / 10.0, (y1 - y0) / 10.0);
     chart
         .configure_mesh()
         .x_desc(p.x_label.as_str())
         .y_desc(p.y_label.as_str())
-        .x_label_formatter(&|v| tick(*v, xl))
-        .y_label_formatter(&|v| tick(*v, yl))
+        .x_label_formatter(&|v| tick(*v, xl, xs))
+        .y_label_formatter(&|v| tick(*v, yl, ys))
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(e)?;
@@ -259,8 +298,36 @@ mod tests {
         let svg = render(&[p], (400, 300)).unwrap();
         // Two of three symbols are drawn (the negative one cannot be on a log axis).
         assert_eq!(svg.matches("<circle").count(), 2 + 1 /* legend */);
-        assert_eq!(tick(-1.0, true), "0.100");
-        assert_eq!(tick(2.0, true), "100");
-        assert_eq!(tick(0.5, false), "0.500");
+        assert_eq!(tick(-1.0, true, 0.3), "0.100");
+        assert_eq!(tick(2.0, true, 0.3), "100");
+        assert_eq!(tick(0.5, false, 0.1), "0.500");
+    }
+
+    #[test]
+    fn tick_labels_a_step_apart_differ() {
+        // Labels 0.0005 apart on an axis over [0, 0.0055] (step 0.00055): 4 places.
+        assert_eq!(tick(0.004, false, 0.00055), "0.0040");
+        assert_eq!(tick(0.0045, false, 0.00055), "0.0045");
+        // Coarse steps keep three significant places.
+        assert_eq!(tick(0.25, false, 0.1), "0.250");
+        assert_eq!(tick(12.5, false, 5.0), "12.50");
+        assert_eq!(tick(250.0, false, 50.0), "250");
+        // ... and fine ones get more: 1.2345 vs 1.2350, 100.5 vs 101.0.
+        assert_eq!(tick(1.2345, false, 0.0005), "1.2345");
+        assert_eq!(tick(100.5, false, 0.5), "100.5");
+        // Scientific labels: a mantissa place per decade between value and step.
+        assert_eq!(tick(4.5e-4, false, 5e-5), "4.5e-4");
+        assert_eq!(tick(4.55e-4, false, 5e-6), "4.55e-4");
+        assert_eq!(tick(2.0e5, false, 1e5), "2.0e5");
+        assert_eq!(tick(5.4e-20, false, 0.00055), "0");
+        // Every label of a real axis is distinct.
+        let (lo, hi) = (-0.000_55_f64, 0.005_f64);
+        let step = (hi - lo) / 10.0;
+        let labels: Vec<String> = (0..12)
+            .map(|k| tick(-0.0005 + 0.0005 * k as f64, false, step))
+            .collect();
+        let mut unique = labels.clone();
+        unique.dedup();
+        assert_eq!(unique.len(), labels.len(), "{labels:?}");
     }
 }
