@@ -3,6 +3,7 @@
 use crate::error::{ErrorKind, ReadError};
 use crate::reader::{ContactReader, ContactSnapshot, ParticleReader};
 use granavg_model::{Contacts, IdIndex, Partner, SimBox, Snapshot};
+use rayon::prelude::*;
 use std::path::PathBuf;
 
 /// One contact input (contacts or walls) and the snapshot read ahead from it.
@@ -277,20 +278,25 @@ pub fn complete(
             )
             .with_kind(ErrorKind::Inconsistent)
     };
-    let mut all_particles = true;
-    for (i, (&id1, p)) in c.id1.iter().zip(&c.partner).enumerate() {
-        if index.get(id1).is_none() {
-            return Err(unknown(i, id1));
-        }
-        match *p {
-            Partner::Particle(id2) => {
-                if index.get(id2).is_none() {
-                    return Err(unknown(i, id2));
-                }
-            }
-            Partner::Wall(_) => all_particles = false,
-        }
+    // In parallel (a serial step between the parallel parse and the engine otherwise), and
+    // still the first unknown id in file order.
+    let known = |id: u64| index.get(id).is_some();
+    let bad = c
+        .id1
+        .par_iter()
+        .zip(&c.partner)
+        .enumerate()
+        .find_first(|(_, (&id1, p))| {
+            !known(id1) || matches!(**p, Partner::Particle(id2) if !known(id2))
+        });
+    if let Some((i, (&id1, p))) = bad {
+        let id = match *p {
+            Partner::Particle(id2) if known(id1) => id2,
+            _ => id1,
+        };
+        return Err(unknown(i, id));
     }
+    let all_particles = !c.partner.par_iter().any(|p| matches!(p, Partner::Wall(_)));
     if !frame.contacts.branch.is_present() && all_particles {
         fill_branch(&mut frame.contacts, snap, index);
     }
@@ -304,18 +310,24 @@ fn fill_branch(c: &mut Contacts, snap: &Snapshot, index: &IdIndex) {
     out.reserve(n);
     match (c.pos1.get(), c.pos2.get()) {
         (Some(p1), Some(p2)) => {
-            out.extend(p1.iter().zip(p2).map(|(a, bb)| b.minimum_image(&(a - bb))));
+            out.par_extend(
+                p1.par_iter()
+                    .zip(p2)
+                    .map(|(a, bb)| b.minimum_image(&(a - bb))),
+            );
         }
         _ => {
             let x = &snap.particles.position;
-            for (&id1, p) in c.id1.iter().zip(&c.partner) {
-                let Partner::Particle(id2) = *p else {
-                    unreachable!("checked above")
+            out.par_extend(c.id1.par_iter().zip(&c.partner).map(|(&id1, p)| {
+                // Both ids were checked against the index by `complete`, and every partner
+                // is a particle.
+                let id2 = match *p {
+                    Partner::Particle(id2) => id2,
+                    Partner::Wall(_) => id1,
                 };
-                // Both ids were checked against the index by `complete`.
                 let (i, j) = (index.get(id1).unwrap_or(0), index.get(id2).unwrap_or(0));
-                out.push(b.minimum_image(&(x[i] - x[j])));
-            }
+                b.minimum_image(&(x[i] - x[j]))
+            }));
         }
     }
 }

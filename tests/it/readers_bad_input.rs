@@ -189,6 +189,27 @@ fn contacts_naming_unknown_particles() {
             p.display()
         )
     );
+    // Many rows, checked in parallel: still the first bad row in file order, and of a row
+    // with two unknown ids, the first id.
+    let mut rows = String::new();
+    for k in 0..20_000 {
+        rows += match k {
+            12_345 => "77 98 0.1 0 0\n",
+            12_346 | 19_000 => "1 96 0.1 0 0\n",
+            _ => "1 3 0.1 0 0\n",
+        };
+    }
+    let head = LOCAL_HEAD.replace("ENTRIES\n2\n", "ENTRIES\n20000\n");
+    let c = write(&d, "dump.many", &format!("{head}{rows}"));
+    assert_eq!(
+        fails(&[&p, &c], &["--contact-columns", "id1=1,id2=2"]),
+        format!(
+            "{}:{}: contact names particle id 77, which the particle snapshot at TIMESTEP 0 ({}) does not have",
+            c.display(),
+            9 + 12_345 + 1,
+            p.display()
+        )
+    );
 }
 
 #[test]
