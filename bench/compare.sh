@@ -2,7 +2,7 @@
 # Side-by-side performance comparison of issue 8; writes docs/performance.md and
 # docs/performance-scaling.svg (through bench/report.py).
 #
-#   bench/compare.sh [avg] [sim] [scaling]     (default: all three sections)
+#   bench/compare.sh [avg] [sim] [scaling] [stream]     (default: all four sections)
 #
 # avg     : the same big LIGGGHTS snapshot (bench/make_big_snapshot.sh) read by cat, the pandas
 #           pipeline, OVITO (when `import ovito` works) and `granavg average` (2 threads and 1),
@@ -11,6 +11,9 @@
 #           LIGGGHTS 3.8 on the same scene (fixtures/liggghts/couette-bench/bench.sh STEPS).
 # scaling : granavg (and pandas for reference) on inputs cut from the big snapshot
 #           (bench/scale_inputs.py): particles, contacts, volumes, snapshots.
+# stream  : 64 copies of the big snapshot at successive TIMESTEPs (4.5 GB, bench/scale_inputs.py
+#           snapshots:64, in the page cache): cat, then `granavg average` at 2 threads and 1
+#           (and GRANAVG_BASE), REPS rounds; the fields.csv of both thread counts compared.
 #
 # Every section writes BENCH_DATA/results/<section>.jsonl anew (one run: ratios are meaningful
 # within it) plus <section>.meta.json (date, load, commit); report.py renders whatever exists.
@@ -26,7 +29,7 @@ steps="${STEPS:-5000}"
 res="$data/results"
 mkdir -p "$res"
 sections=("$@")
-[ ${#sections[@]} -eq 0 ] && sections=(avg sim scaling)
+[ ${#sections[@]} -eq 0 ] && sections=(avg sim scaling stream)
 measure() { python3 "$root/bench/measure.py" "$@"; }
 
 if [ -z "${GRANAVG:-}" ]; then
@@ -149,7 +152,35 @@ for section in "${sections[@]}"; do
     run_point snapshots 1 base 10,10,10
     for nb in 1 5 10 20 40; do run_point volumes $((nb * nb * nb)) base $nb,$nb,$nb; done
     ;;
-  *) echo "unknown section $section (avg, sim, scaling)" >&2; exit 2 ;;
+  stream)
+    state=$(avg_state)
+    echo "== stream: $(uptime); granavg average: $state"
+    sd="$data/scaled/snapshots-64"
+    [ -d "$sd" ] || python3 "$root/bench/scale_inputs.py" "$P" "$C" "$data/scaled" snapshots:64
+    ps=("$sd"/particles.*); cs=("$sd"/contacts.*)
+    b=0; for f in "${ps[@]}" "${cs[@]}"; do b=$((b + $(stat -c %s "$f"))); done
+    meta stream "$(python3 -c 'import json,sys; print(json.dumps({"granavg_average": sys.argv[1], "bytes": int(sys.argv[2]), "snapshots": int(sys.argv[3]), "base_label": sys.argv[4]}))' "$state" $b ${#ps[@]} "${GRANAVG_BASE_LABEL:-an earlier build}")"
+    cat "${ps[@]}" "${cs[@]}" > /dev/null   # page cache warm
+    for r in $(seq "$reps"); do
+      echo " round $r"
+      measure "$out" stream cat $b -- sh -c "cat $sd/particles.* $sd/contacts.* > /dev/null"
+      if [ "$state" = ok ]; then
+        for t in 2 1; do
+          measure "$out" stream "granavg --threads $t" $b -- "$GRANAVG" average "${ps[@]}" --contacts "${cs[@]}" \
+            --liggghts-keywords "$keywords" --bins 10,10,10 --weight slices --threads $t --quiet --out "$data/out-stream-t$t"
+        done
+        [ -n "${GRANAVG_BASE:-}" ] && measure "$out" stream "granavg before --threads 2" $b -- "$GRANAVG_BASE" average "${ps[@]}" --contacts "${cs[@]}" \
+            --liggghts-keywords "$keywords" --bins 10,10,10 --weight slices --threads 2 --quiet --out "$data/out-stream-before"
+      fi
+    done
+    if cmp -s "$data/out-stream-t1/fields.csv" "$data/out-stream-t2/fields.csv"; then same=true; else same=false; fi
+    python3 - "$res/stream.meta.json" $same <<'EOF2'
+import json, sys
+m = json.load(open(sys.argv[1])); m["same_fields_t1_t2"] = sys.argv[2] == "true"
+json.dump(m, open(sys.argv[1], "w"))
+EOF2
+    ;;
+  *) echo "unknown section $section (avg, sim, scaling, stream)" >&2; exit 2 ;;
   esac
 done
 if [ "${NO_REPORT:-0}" != 1 ]; then

@@ -2,7 +2,7 @@
 """Renders the results of bench/compare.sh into docs/performance.md and docs/performance-scaling.svg.
 
 Usage: report.py RESULTS_DIR DOCS_DIR
-Reads RESULTS_DIR/{avg,sim,scaling}.jsonl and .meta.json (whichever exist), liggghts.out and the
+Reads RESULTS_DIR/{avg,sim,scaling,stream}.jsonl and .meta.json (whichever exist), liggghts.out and the
 big snapshot's LIGGGHTS log (for the engine's own pressure tensor), and granavg's fields.csv.
 """
 import csv
@@ -443,6 +443,40 @@ def plot(pts, path):
     return True
 
 
+def stream_section(res, lines):
+    meta, rows = load(res, "stream")
+    lines.append("## Averaging a series (streaming)")
+    lines.append("")
+    if meta is None:
+        lines.append("Not measured yet (`bench/compare.sh stream`).")
+        lines.append("")
+        return
+    nbytes = meta["bytes"]
+    lines.append(f"Measured {meta['date']}, `{meta['commit']}`; load: `{meta['uptime']}`.")
+    lines.append("")
+    lines.append(f"Input: {meta['snapshots']} copies of the big snapshot at successive TIMESTEPs, one "
+                 f"file per snapshot (`bench/scale_inputs.py ... snapshots:64`): {nbytes / 1e9:.2f} GB, "
+                 f"in the page cache. Work: every field in 10×10×10 cells with slices weights, "
+                 f"averaged over all snapshots. fields.csv at 1 and 2 threads: "
+                 f"{'identical' if meta.get('same_fields_t1_t2') else '**different**'}.")
+    lines.append("")
+    lines.append("| tool | best wall s | median wall s | GB/s (best) | × cat (best) | CPU s | peak RSS MB |")
+    lines.append("|---|---|---|---|---|---|---|")
+    tools = by_tool([r for r in rows if r["rc"] == 0])
+    cat = min((r["wall"] for r in tools.get("cat", [])), default=None)
+    for tool, rs in tools.items():
+        walls = sorted(r["wall"] for r in rs)
+        best = walls[0]
+        med = statistics.median(walls)
+        cpu = min((r.get("user") or 0) + (r.get("sys") or 0) for r in rs)
+        rss = max((r.get("rss_kb") or 0) for r in rs) / 1e3
+        ratio = best / cat if cat else None
+        label = tool if tool != "granavg before --threads 2" else f"{tool} ({meta.get('base_label', 'an earlier build')})"
+        lines.append(f"| {label} | {best:.3f} | {med:.3f} | {nbytes / best / 1e9:.2f} | "
+                     f"{fmt(ratio)} | {cpu:.2f} | {rss:.0f} |")
+    lines.append("")
+
+
 def kept_section(docs, title):
     """The section `## title` of the current docs/performance.md, as it stands, or None."""
     try:
@@ -496,6 +530,7 @@ def main():
              "lives in `target/bench-data/`, never committed.", ""]
     section_or_kept(avg_section, res, "avg", docs, "Averaging, end to end", lines, res, data_dir, lines)
     section_or_kept(sim_section, res, "sim", docs, "Simulator: couette-bench against LIGGGHTS", lines, res, lines)
+    section_or_kept(stream_section, res, "stream", docs, "Averaging a series (streaming)", lines, res, lines)
     section_or_kept(scaling_section, res, "scaling", docs, "Scaling", lines, res, docs, lines)
     notes = os.path.join(os.path.dirname(os.path.abspath(__file__)), "performance-notes.md")
     if os.path.exists(notes):
