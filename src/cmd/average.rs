@@ -10,12 +10,49 @@ use granavg::volumes::{GeometrySpec, Volumes, WeightScheme};
 use granavg_readers::{ContactField, ContactFields, FileSet, Kind, ReadOptions, SnapshotStream};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
+use std::time::{Duration, Instant};
 
 /// The files `average` writes; removed first, so a failed run leaves none of them.
 const OUTPUTS: [&str; 4] = ["fields.csv", "fields.json", "fields.vtr", "fields.vtu"];
 
+/// Wall time per phase, printed to stderr when `GRANAVG_PROFILE` is set (as the simulator's
+/// `GRANAVG_SIM_PROFILE`): where a run's time goes, without a profiler.
+#[derive(Debug, Default)]
+struct Phases {
+    /// From the start of `run` to the first snapshot read (files opened, headers, first parse).
+    first_read: Duration,
+    /// `add_snapshot`, summed over the snapshots.
+    add: Duration,
+    /// Reading the next snapshot while the current one is averaged, summed.
+    read_ahead: Duration,
+    /// The joins of the two: what the loop took.
+    looped: Duration,
+    finish: Duration,
+    outputs: Duration,
+    snapshots: u64,
+}
+
+impl Phases {
+    fn print(&self, total: Duration) {
+        let s = |d: Duration| d.as_secs_f64();
+        eprintln!(
+            "phases: first read {:.4} s; {} snapshots: add_snapshot {:.4} s, reading ahead {:.4} s, together {:.4} s; finish {:.4} s; outputs {:.4} s; total {:.4} s",
+            s(self.first_read),
+            self.snapshots,
+            s(self.add),
+            s(self.read_ahead),
+            s(self.looped),
+            s(self.finish),
+            s(self.outputs),
+            s(total)
+        );
+    }
+}
+
 /// Runs `granavg average`.
 pub fn run(args: &AverageArgs) -> Result<()> {
+    let began = Instant::now();
+    let mut phases = Phases::default();
     let opts = read_options(args)?;
     let spec = match args.geometry {
         GeometryArg::Cartesian => {
@@ -50,7 +87,7 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         Some(n) => Some(rayon::ThreadPoolBuilder::new().num_threads(n).build()?),
         None => None,
     };
-    let work = || average(args, &opts, &spec);
+    let mut work = || average(args, &opts, &spec, began, &mut phases);
     let (table, volumes, inputs) = match &pool {
         Some(p) => p.install(work)?,
         None => work()?,
@@ -94,10 +131,12 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         json?.commit()?;
         Ok(())
     };
+    let writing = Instant::now();
     let written = match &pool {
         Some(p) => p.install(write),
         None => write(),
     };
+    phases.outputs = writing.elapsed();
     if let Err(e) = written {
         // A failed run leaves none of the outputs, not even those written before the failure.
         for name in OUTPUTS {
@@ -107,6 +146,9 @@ pub fn run(args: &AverageArgs) -> Result<()> {
     }
     if !args.quiet {
         summary(&table, &args.out);
+    }
+    if std::env::var_os("GRANAVG_PROFILE").is_some() {
+        phases.print(began.elapsed());
     }
     Ok(())
 }
@@ -171,6 +213,8 @@ fn average(
     args: &AverageArgs,
     opts: &ReadOptions,
     spec: &GeometrySpec,
+    began: Instant,
+    phases: &mut Phases,
 ) -> Result<(FieldTable, Box<dyn Volumes>, Vec<InputInfo>)> {
     let particles = FileSet::open(&args.particle_files, opts, Some(Kind::Particles))?;
     let mut inputs = vec![input_info(&particles)];
@@ -205,6 +249,7 @@ fn average(
     let mut read = 0u64;
     let path = |stream: &SnapshotStream| stream.particle_reader().path().display().to_string();
     let mut more = stream.next(&mut snap)?;
+    phases.first_read = began.elapsed();
     while more {
         read += 1;
         // The file of this snapshot, named before the stream moves on to the next one.
@@ -242,7 +287,21 @@ fn average(
                 av.config().dimension.count()
             );
         }
-        let (used, next) = rayon::join(|| av.add_snapshot(&snap), || stream.next(&mut ahead));
+        let joined = Instant::now();
+        let ((used, added), (next, read_ahead)) = rayon::join(
+            || {
+                let t = Instant::now();
+                (av.add_snapshot(&snap), t.elapsed())
+            },
+            || {
+                let t = Instant::now();
+                (stream.next(&mut ahead), t.elapsed())
+            },
+        );
+        phases.looped += joined.elapsed();
+        phases.add += added;
+        phases.read_ahead += read_ahead;
+        phases.snapshots += 1;
         let used = used.map_err(|e| anyhow!("{here}: {e}"))?;
         // Say so if the box moves among the snapshots used, where that moves the volumes.
         if used {
@@ -275,7 +334,9 @@ fn average(
     let volumes = spec
         .build(&built_from, av.config().dimension)
         .map_err(|e| anyhow!("{e}"))?;
+    let finishing = Instant::now();
     let mut table = av.finish();
+    phases.finish = finishing.elapsed();
     warnings.append(&mut table.warnings);
     table.warnings = warnings;
     // Every input contributed one snapshot to each paired snapshot read.

@@ -90,3 +90,48 @@ fn average_accepts_every_contract_flag() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn granavg_profile_prints_the_phases_of_a_run() {
+    // GRANAVG_PROFILE=1: one stderr line of wall times whose phases, run one after the other,
+    // add up to no more than the total.
+    let d = crate::support::repo().join("fixtures/liggghts/periodic3d");
+    let out_dir = crate::support::tempdir("cli-profile");
+    let out = crate::support::granavg()
+        .env("GRANAVG_PROFILE", "1")
+        .args(["average", "--quiet", "--bins", "2", "--liggghts-keywords"])
+        .arg("pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint")
+        .arg(d.join("dump.particles"))
+        .arg("--contacts")
+        .arg(d.join("dump.contacts"))
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("phases: first read "))
+        .unwrap_or_else(|| panic!("no phases line: {err}"));
+    let secs = |after: &str| -> f64 {
+        let k = line
+            .find(after)
+            .unwrap_or_else(|| panic!("{after} in {line}"))
+            + after.len();
+        line[k..].split(' ').next().unwrap().parse().unwrap()
+    };
+    let (first, together, finish, outputs, total) = (
+        secs("first read "),
+        secs("together "),
+        secs("finish "),
+        secs("outputs "),
+        secs("total "),
+    );
+    assert!(line.contains("; 3 snapshots:"), "{line}");
+    assert!(
+        first + together + finish + outputs <= total + 5e-4,
+        "{line}"
+    );
+    assert!(secs("add_snapshot ") <= together + 1e-4, "{line}");
+}
