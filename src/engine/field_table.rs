@@ -367,9 +367,13 @@ impl FieldTable {
             )
         }));
         let vf = deriver.derive(mean);
-        // One flat volumes × fields table per block, not a vector per volume.
+        // One flat volumes × fields table per block, not a vector per volume. A standard
+        // error needs two blocks: with fewer, every `_sem` is NaN whatever the block
+        // values, so they are not derived (for a one-snapshot run that was half of
+        // `finish`).
         let nf = fields.len();
-        let block_values: Vec<Vec<Real>> = blocks
+        let sem_blocks = if blocks.len() < 2 { &[][..] } else { blocks };
+        let block_values: Vec<Vec<Real>> = sem_blocks
             .par_iter()
             .map(|b| {
                 let mut values = Vec::with_capacity(n * nf);
