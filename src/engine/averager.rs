@@ -2,7 +2,7 @@
 
 use super::accumulator::Accumulator;
 use super::config::{AverageConfig, Coordinates};
-use super::contact_geometry::{ContactData, ContactPair, ContactSide, NO_ROW};
+use super::contact_geometry::{ContactData, ContactPair, ContactSide, Side, NO_ROW};
 use super::error::EngineError;
 use super::field_table::FieldTable;
 use super::fields::Deriver;
@@ -16,8 +16,14 @@ use std::f64::consts::PI;
 
 /// Particles per parallel work item. Fixed, so the work split does not depend on the
 /// number of threads (it would not matter for the result anyway: per-particle results
-/// are independent and merged serially in particle order).
-const CHUNK: usize = 2048;
+/// are independent and merged serially in particle order). A chunk's Q rows are 137 kB.
+const CHUNK: usize = 256;
+
+/// Chunks computed while the previous wave of chunks is summed.
+const WAVE_CHUNKS: usize = 8;
+
+/// Particles per wave.
+const WAVE: usize = CHUNK * WAVE_CHUNKS;
 
 /// Contacts per parallel work item of the contact pass (fixed, like [`CHUNK`]).
 const CONTACT_CHUNK: usize = 4096;
@@ -25,15 +31,28 @@ const CONTACT_CHUNK: usize = 4096;
 /// One contact list entry of a particle: which resolved contact, which side.
 #[derive(Debug, Clone, Copy)]
 struct Entry {
-    second: bool,
+    side: Side,
     /// Index into the resolved contacts (particle contacts first, then wall contacts).
     pair: u32,
 }
 
-/// Per-chunk results: `(row, volume, weight)` in particle order, and scratch.
+/// One particle's share of one volume: what the serial sum adds there.
+#[derive(Debug, Clone, Copy)]
+struct Share {
+    /// The particle's row within its chunk.
+    row: u32,
+    vol: u32,
+    w: Real,
+    /// w V^p (x_p − centre), in the volume's coordinates.
+    centroid: [Real; 3],
+}
+
+/// Per-chunk results, reused from wave to wave: Q^p V^p of every particle of the chunk,
+/// its shares in particle order, and scratch.
 #[derive(Debug, Default)]
 struct ChunkBuf {
-    weights: Vec<(u32, u32, Real)>,
+    q: Vec<[Real; PARTICLE_WIDTH]>,
+    weights: Vec<Share>,
     scratch: Vec<(u32, Real)>,
     /// Largest overlap over radius δ/a seen from a particle of the chunk, and its id.
     worst_overlap: (Real, u64),
@@ -55,11 +74,15 @@ pub struct Averager {
     index: IdIndex,
     /// Every contact of the snapshot resolved once, particle contacts then walls.
     pairs: Vec<ContactPair>,
+    /// The particle rows of each of `pairs` (the second [`NO_ROW`] for a wall).
+    pair_rows: Vec<[u32; 2]>,
     entry_start: Vec<u32>,
     entries: Vec<Entry>,
     fill: Vec<u32>,
-    q: Vec<[Real; PARTICLE_WIDTH]>,
-    chunks: Vec<ChunkBuf>,
+    /// The wave being summed and the wave being computed.
+    waves: [Vec<ChunkBuf>; 2],
+    /// Largest δ/a of the last snapshot, and its particle's id (the first in row order).
+    worst_overlap: (Real, u64),
     sums: Vec<Real>,
     warnings: Warnings,
     in_window: u64,
@@ -92,11 +115,12 @@ impl Averager {
             periodic: [false; 3],
             index: IdIndex::default(),
             pairs: Vec::new(),
+            pair_rows: Vec::new(),
             entry_start: Vec::new(),
             entries: Vec::new(),
             fill: Vec::new(),
-            q: Vec::new(),
-            chunks: Vec::new(),
+            waves: [Vec::new(), Vec::new()],
+            worst_overlap: (0.0, 0),
             sums: vec![0.0; n * WIDTH],
             warnings: Warnings::default(),
             in_window: 0,
@@ -174,9 +198,8 @@ impl Averager {
         self.periodic = snap.sim_box.periodic();
         self.resolve_contacts(snap);
         self.build_entries(snap);
-        self.compute_particles(snap);
+        self.compute_and_accumulate(snap);
         self.note_overlaps(snap);
-        self.accumulate(snap);
         self.acc.add(&self.sums);
         self.used += 1;
         if let Some(t) = time {
@@ -259,11 +282,7 @@ impl Averager {
     /// branch vector then points past the partner's centre and ε, κ there mean little;
     /// it is usually a unit or radius mix-up in the files.
     fn note_overlaps(&mut self, snap: &Snapshot) {
-        let nchunks = snap.particles.len().div_ceil(CHUNK);
-        let (ratio, id) = self.chunks[..nchunks]
-            .iter()
-            .map(|b| b.worst_overlap)
-            .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+        let (ratio, id) = self.worst_overlap;
         if ratio > 1.0 {
             let t = snap.timestep;
             self.warnings.once("overlap", || format!("snapshot at TIMESTEP {t}: a contact of particle id {id} overlaps by {ratio:.3} times its radius (overlap larger than the radius): check the radii and units; eps and kappa of its volumes are unreliable"));
@@ -275,6 +294,7 @@ impl Averager {
     fn resolve_contacts(&mut self, snap: &Snapshot) {
         if !snap.has_contacts {
             self.pairs.clear();
+            self.pair_rows.clear();
             return;
         }
         let p = &snap.particles;
@@ -298,7 +318,7 @@ impl Averager {
                     data.resolve(walls, k - nc)
                 }
             })
-            .collect_into_vec(&mut self.pairs);
+            .unzip_into_vecs(&mut self.pairs, &mut self.pair_rows);
     }
 
     /// Lists, for every particle row, its contact entries (contact order, id1 sides
@@ -307,10 +327,10 @@ impl Averager {
         let n = snap.particles.len();
         self.entry_start.clear();
         self.entry_start.resize(n + 1, 0);
-        for c in &self.pairs {
-            self.entry_start[c.row1 as usize + 1] += 1;
-            if c.row2 != NO_ROW {
-                self.entry_start[c.row2 as usize + 1] += 1;
+        for &[row1, row2] in &self.pair_rows {
+            self.entry_start[row1 as usize + 1] += 1;
+            if row2 != NO_ROW {
+                self.entry_start[row2 as usize + 1] += 1;
             }
         }
         for r in 0..n {
@@ -321,23 +341,24 @@ impl Averager {
         self.entries.resize(
             total,
             Entry {
-                second: false,
+                side: Side::First,
                 pair: 0,
             },
         );
         self.fill.clear();
         self.fill.extend_from_slice(&self.entry_start[..n]);
-        for (k, c) in self.pairs.iter().enumerate() {
-            let slot = &mut self.fill[c.row1 as usize];
+        for (k, &[row1, row2]) in self.pair_rows.iter().enumerate() {
+            let wall = row2 == NO_ROW;
+            let slot = &mut self.fill[row1 as usize];
             self.entries[*slot as usize] = Entry {
-                second: false,
+                side: if wall { Side::Wall } else { Side::First },
                 pair: k as u32,
             };
             *slot += 1;
-            if c.row2 != NO_ROW {
-                let slot = &mut self.fill[c.row2 as usize];
+            if !wall {
+                let slot = &mut self.fill[row2 as usize];
                 self.entries[*slot as usize] = Entry {
-                    second: true,
+                    side: Side::Second,
                     pair: k as u32,
                 };
                 *slot += 1;
@@ -345,102 +366,64 @@ impl Averager {
         }
     }
 
-    /// Every particle's Q^p V^p of Eq. (1) and its weights, in parallel.
-    fn compute_particles(&mut self, snap: &Snapshot) {
-        let n = snap.particles.len();
-        self.q.resize(n, [0.0; PARTICLE_WIDTH]);
-        let nchunks = n.div_ceil(CHUNK);
-        if self.chunks.len() < nchunks {
-            self.chunks.resize_with(nchunks, ChunkBuf::default);
-        }
-        let p = &snap.particles;
-        let default_radius = self.config.radius.unwrap_or(Real::NAN);
-        let radii = p.radius.get();
-        let radius = move |row: usize| radii.map_or(default_radius, |r| r[row]);
-        let config = &self.config;
-        let volumes = self.volumes.as_ref();
-        let imager = Imager::new(&snap.sim_box);
-        let pairs = &self.pairs;
-        let entries = &self.entries;
-        let starts = &self.entry_start;
-        let any_periodic = snap.sim_box.periodic().iter().any(|&b| b);
-        self.q
-            .par_chunks_mut(CHUNK)
-            .zip(self.chunks[..nchunks].par_iter_mut())
-            .enumerate()
-            .for_each(|(ci, (qs, buf))| {
-                buf.weights.clear();
-                buf.worst_overlap = (0.0, 0);
-                for (k, q) in qs.iter_mut().enumerate() {
-                    let row = ci * CHUNK + k;
-                    let es = &entries[starts[row] as usize..starts[row + 1] as usize];
-                    let mut worst = 0.0;
-                    let sides = es.iter().map(|e| pairs[e.pair as usize].side(e.second));
-                    *q = particle_q(snap, row, radius(row), sides, config, volumes, &mut worst);
-                    if worst > buf.worst_overlap.0 {
-                        buf.worst_overlap = (worst, p.id[row]);
-                    }
-                    let x = if any_periodic {
-                        imager.wrap(&p.position[row])
-                    } else {
-                        p.position[row]
-                    };
-                    volumes.weights(
-                        &x,
-                        radius(row),
-                        config.dimension,
-                        config.weight,
-                        &mut buf.scratch,
-                    );
-                    buf.weights
-                        .extend(buf.scratch.iter().map(|&(v, w)| (row as u32, v, w)));
-                }
-            });
-    }
-
-    /// Σ_p w_p Q^p V^p per volume, serially in particle order (fixed-order reduction).
-    fn accumulate(&mut self, snap: &Snapshot) {
+    /// Σ_p w_p Q^p V^p per volume (Eq. (1)): every particle's Q^p V^p and weights in
+    /// parallel, a wave of chunks at a time, each wave summed serially in particle order
+    /// (a fixed-order reduction, whatever the threads) while the next wave is computed.
+    /// Only two waves of Q rows exist at a time, in buffers reused from wave to wave:
+    /// a one-snapshot run used to fault in a fresh 14 MB table of every particle's Q,
+    /// and the serial sum then read it back from memory.
+    fn compute_and_accumulate(&mut self, snap: &Snapshot) {
         self.sums.iter_mut().for_each(|s| *s = 0.0);
-        let imager = Imager::new(&snap.sim_box);
-        let nchunks = snap.particles.len().div_ceil(CHUNK);
-        for buf in &self.chunks[..nchunks] {
-            for &(row, vol, w) in &buf.weights {
-                let q = &self.q[row as usize];
-                let (vol, row) = (vol as usize, row as usize);
-                let offset = self.centroid_offset(snap, &imager, row, vol);
-                let s = &mut self.sums[vol * WIDTH..(vol + 1) * WIDTH];
-                for (acc, &x) in s[..PARTICLE_WIDTH].iter_mut().zip(q.iter()) {
-                    *acc += w * x;
-                }
-                for a in 0..3 {
-                    s[CENTROID + a] += w * q[NU] * offset[a];
-                }
+        self.worst_overlap = (0.0, 0);
+        let n = snap.particles.len();
+        let nwaves = n.div_ceil(WAVE);
+        let [ready, next] = &mut self.waves;
+        for bufs in [&mut *ready, &mut *next] {
+            if bufs.len() < WAVE_CHUNKS {
+                bufs.resize_with(WAVE_CHUNKS, ChunkBuf::default);
             }
         }
-    }
-
-    /// Particle position relative to the centre of volume `vol`, in the volume's
-    /// coordinates (x, y, z or r, φ, z), taking the periodic image nearest the volume.
-    fn centroid_offset(&self, snap: &Snapshot, imager: &Imager, row: usize, vol: usize) -> Vector {
-        let x = snap.particles.position[row];
-        let c = self.centres[vol];
-        match self.config.coordinates {
-            Coordinates::Cartesian => imager.image(&(x - c)),
-            Coordinates::Cylindrical { center } => {
-                let (dx, dy) = (x.x - center[0], x.y - center[1]);
-                let r = dx.hypot(dy);
-                let mut dphi = dy.atan2(dx) - c.y;
-                dphi -= (dphi / (2.0 * PI)).round() * 2.0 * PI;
-                let mut dz = snap
-                    .sim_box
-                    .minimum_image(&Vector::new(0.0, 0.0, x.z - c.z))
-                    .z;
-                if self.config.dimension == Dimension::Two {
-                    dz = 0.0;
+        let work = ParticleWork {
+            snap,
+            config: &self.config,
+            volumes: self.volumes.as_ref(),
+            centres: &self.centres,
+            imager: Imager::new(&snap.sim_box),
+            pairs: &self.pairs,
+            entries: &self.entries,
+            starts: &self.entry_start,
+            any_periodic: snap.sim_box.periodic().iter().any(|&b| b),
+        };
+        let sums = &mut self.sums;
+        let worst = &mut self.worst_overlap;
+        let mut sum = |bufs: &[ChunkBuf]| {
+            for buf in bufs {
+                if buf.worst_overlap.0 > worst.0 {
+                    *worst = buf.worst_overlap;
                 }
-                Vector::new(r - c.x, dphi, dz)
+                for c in &buf.weights {
+                    let q = &buf.q[c.row as usize];
+                    let vol = c.vol as usize;
+                    let s = &mut sums[vol * WIDTH..(vol + 1) * WIDTH];
+                    for (acc, &x) in s[..PARTICLE_WIDTH].iter_mut().zip(q.iter()) {
+                        *acc += c.w * x;
+                    }
+                    for a in 0..3 {
+                        s[CENTROID + a] += c.centroid[a];
+                    }
+                }
             }
+        };
+        if nwaves == 0 {
+            return;
         }
+        let mut used = work.wave(0, ready);
+        for k in 1..nwaves {
+            let (_, now) = rayon::join(|| sum(&ready[..used]), || work.wave(k, next));
+            std::mem::swap(ready, next);
+            used = now;
+        }
+        sum(&ready[..used]);
     }
 
     /// The fields of every volume, time-averaged, with standard errors.
@@ -479,6 +462,101 @@ impl Averager {
         table.meta.time_window = first_time.zip(last_time).map(|(a, b)| [a, b]);
         table.warnings = warnings.into_vec();
         table
+    }
+}
+
+/// What the per-particle pass reads: the snapshot, its resolved contacts and the volumes.
+struct ParticleWork<'a> {
+    snap: &'a Snapshot,
+    config: &'a AverageConfig,
+    volumes: &'a dyn Volumes,
+    centres: &'a [Vector],
+    imager: Imager<'a>,
+    pairs: &'a [ContactPair],
+    entries: &'a [Entry],
+    starts: &'a [u32],
+    any_periodic: bool,
+}
+
+impl ParticleWork<'_> {
+    /// Q^p V^p and the shares of every particle of wave `k`, in parallel, one chunk per
+    /// buffer of `bufs`; returns how many buffers the wave filled.
+    fn wave(&self, k: usize, bufs: &mut [ChunkBuf]) -> usize {
+        let n = self.snap.particles.len();
+        let first = k * WAVE;
+        let used = (n - first).min(WAVE).div_ceil(CHUNK);
+        bufs[..used]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(c, buf)| {
+                let start = first + c * CHUNK;
+                self.chunk(start..n.min(start + CHUNK), buf)
+            });
+        used
+    }
+
+    /// Q^p V^p and the shares of the particles in `rows`, into `buf`.
+    fn chunk(&self, rows: std::ops::Range<usize>, buf: &mut ChunkBuf) {
+        let p = &self.snap.particles;
+        let config = self.config;
+        let default_radius = config.radius.unwrap_or(Real::NAN);
+        let radius = |row: usize| p.radius.get().map_or(default_radius, |r| r[row]);
+        buf.weights.clear();
+        buf.q.clear();
+        buf.worst_overlap = (0.0, 0);
+        for row in rows {
+            let a = radius(row);
+            let es = &self.entries[self.starts[row] as usize..self.starts[row + 1] as usize];
+            let mut worst = 0.0;
+            let sides = es.iter().map(|e| self.pairs[e.pair as usize].side(e.side));
+            let q = particle_q(self.snap, row, a, sides, config, self.volumes, &mut worst);
+            if worst > buf.worst_overlap.0 {
+                buf.worst_overlap = (worst, p.id[row]);
+            }
+            let x = if self.any_periodic {
+                self.imager.wrap(&p.position[row])
+            } else {
+                p.position[row]
+            };
+            self.volumes
+                .weights(&x, a, config.dimension, config.weight, &mut buf.scratch);
+            let local = buf.q.len() as u32;
+            for &(vol, w) in &buf.scratch {
+                let offset = self.centroid_offset(row, vol as usize);
+                buf.weights.push(Share {
+                    row: local,
+                    vol,
+                    w,
+                    centroid: [0, 1, 2].map(|a| w * q[NU] * offset[a]),
+                });
+            }
+            buf.q.push(q);
+        }
+    }
+
+    /// Particle position relative to the centre of volume `vol`, in the volume's
+    /// coordinates (x, y, z or r, φ, z), taking the periodic image nearest the volume.
+    fn centroid_offset(&self, row: usize, vol: usize) -> Vector {
+        let snap = self.snap;
+        let x = snap.particles.position[row];
+        let c = self.centres[vol];
+        match self.config.coordinates {
+            Coordinates::Cartesian => self.imager.image(&(x - c)),
+            Coordinates::Cylindrical { center } => {
+                let (dx, dy) = (x.x - center[0], x.y - center[1]);
+                let r = dx.hypot(dy);
+                let mut dphi = dy.atan2(dx) - c.y;
+                dphi -= (dphi / (2.0 * PI)).round() * 2.0 * PI;
+                let mut dz = snap
+                    .sim_box
+                    .minimum_image(&Vector::new(0.0, 0.0, x.z - c.z))
+                    .z;
+                if self.config.dimension == Dimension::Two {
+                    dz = 0.0;
+                }
+                Vector::new(r - c.x, dphi, dz)
+            }
+        }
     }
 }
 

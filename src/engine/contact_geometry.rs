@@ -23,16 +23,25 @@ pub struct ContactSide {
 /// Row of a wall contact's missing partner.
 pub const NO_ROW: u32 = u32::MAX;
 
-/// One contact resolved once for both of its sides: the particle rows and what
-/// [`ContactPair::side`] needs to give either side without recomputing anything shared.
-/// The second side's vectors are the first side's negated (exact), so both sides come
-/// out bit for bit as if each had been computed on its own.
+/// Which side of a resolved contact a particle sees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// The first particle of a particle–particle contact.
+    First,
+    /// The partner particle of a particle–particle contact.
+    Second,
+    /// The only particle of a wall contact.
+    Wall,
+}
+
+/// One contact resolved once for both of its sides: what [`ContactPair::side`] needs to
+/// give either side without recomputing anything shared. The second side's vectors are
+/// the first side's negated (exact), so both sides come out bit for bit as if each had
+/// been computed on its own. The particle rows are kept apart ([`ContactData::resolve`]
+/// returns them beside the pair), so that listing each particle's contacts reads 8 bytes
+/// per contact instead of striding through these 128.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactPair {
-    /// Row of the first particle.
-    pub row1: u32,
-    /// Row of the partner particle, [`NO_ROW`] for a wall.
-    pub row2: u32,
     /// Normal from the first particle.
     n1: Vector,
     /// Force on the first particle.
@@ -46,42 +55,32 @@ pub struct ContactPair {
 }
 
 impl ContactPair {
-    /// Whether the partner is a wall (then there is no second side).
+    /// The contact seen from `side` (a wall contact has only [`Side::Wall`], a
+    /// particle–particle contact [`Side::First`] and [`Side::Second`]).
     #[inline]
-    pub fn is_wall(&self) -> bool {
-        self.row2 == NO_ROW
-    }
-
-    /// The contact seen from its first particle (`second == false`) or its partner
-    /// particle (`second == true`; only for particle–particle contacts).
-    #[inline]
-    pub fn side(&self, second: bool) -> ContactSide {
-        if self.is_wall() {
-            debug_assert!(!second, "a wall contact has one particle");
-            return ContactSide {
+    pub fn side(&self, side: Side) -> ContactSide {
+        match side {
+            Side::Wall => ContactSide {
                 n: self.n1,
                 l: self.l1,
                 f: self.f1,
                 delta: self.delta,
                 xi: self.xi1,
-            };
-        }
-        if second {
-            ContactSide {
+            },
+            Side::Second => ContactSide {
                 n: -self.n1,
                 l: self.l2,
                 f: -self.f1,
                 delta: self.delta,
                 xi: self.xi1 * -1.0,
-            }
-        } else {
-            ContactSide {
+            },
+            Side::First => ContactSide {
                 n: self.n1,
                 l: self.l1,
                 f: self.f1,
                 delta: self.delta,
                 xi: self.xi1 * 1.0,
-            }
+            },
         }
     }
 }
@@ -105,9 +104,10 @@ impl ContactData<'_> {
         self.radii.map_or(self.default_radius, |r| r[row])
     }
 
-    /// Contact `i` of `list`, both sides.
+    /// Contact `i` of `list`, both sides, and the rows of its particles (the second
+    /// [`NO_ROW`] for a wall).
     #[inline]
-    pub fn resolve(&self, list: &Contacts, i: usize) -> ContactPair {
+    pub fn resolve(&self, list: &Contacts, i: usize) -> (ContactPair, [u32; 2]) {
         let row1 = self.index.get(list.id1[i]).expect("validated contact id");
         let x1 = self.positions[row1];
         let a1 = self.radius(row1);
@@ -137,16 +137,15 @@ impl ContactData<'_> {
                         None => (d12 * (a1 / (a1 + a2)), -d12 * (a2 / (a1 + a2))),
                     },
                 };
-                ContactPair {
-                    row1: row1 as u32,
-                    row2: row2 as u32,
+                let pair = ContactPair {
                     n1,
                     f1,
                     delta,
                     xi1: self.xi1(list, i, &f1, &n1),
                     l1,
                     l2,
-                }
+                };
+                (pair, [row1 as u32, row2 as u32])
             }
             Partner::Wall(_) => {
                 let (n, l_contact, delta) = match list.contact_point.get() {
@@ -175,16 +174,15 @@ impl ContactData<'_> {
                     Branch::Radius => n * a1,
                     Branch::Contact => l_contact,
                 };
-                ContactPair {
-                    row1: row1 as u32,
-                    row2: NO_ROW,
+                let pair = ContactPair {
                     n1: n,
                     f1,
                     delta,
                     xi1: self.xi1(list, i, &f1, &n),
                     l1: l,
                     l2: NAN3,
-                }
+                };
+                (pair, [row1 as u32, NO_ROW])
             }
         }
     }
