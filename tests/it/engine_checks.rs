@@ -494,3 +494,62 @@ fn ring_gradients_use_the_v_phi_over_r_forms_with_the_centroid_radius() {
         );
     }
 }
+
+/// The engine computes particles in parallel work chunks and sums them chunk after chunk:
+/// every volume's ν must be the serial sum Σ_p w_p V^p in particle order, to the bit, for
+/// a snapshot of several such chunks and a partial one, on one thread and on three.
+#[test]
+fn volume_sums_run_in_particle_order_across_every_work_chunk() {
+    let n = 7_001;
+    let mut s = Snapshot {
+        dimension: Dimension::Three,
+        sim_box: SimBox::orthogonal(Vector::zeros(), Vector::new(1.0, 1.0, 1.0), [false; 3]),
+        ..Snapshot::default()
+    };
+    let mut seed = 12_345u64;
+    let mut uniform = || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as Real / (1u64 << 53) as Real
+    };
+    s.particles.radius.start();
+    s.particles.mass.start();
+    for id in 0..n {
+        let a = 0.01 + 0.03 * uniform();
+        let x = Vector::new(uniform(), uniform(), uniform()).map(|c| a + (1.0 - 2.0 * a) * c);
+        s.particles.id.push(id as u64 + 1);
+        s.particles.position.push(x);
+        s.particles.radius.push(a);
+        s.particles.mass.push(1.0 + uniform());
+    }
+    let spec = GeometrySpec::cartesian(Some("5,4,3"), None).unwrap();
+    let cfg = AverageConfig::new(Dimension::Three);
+    let volumes = spec.build(&s.sim_box, s.dimension).unwrap();
+    let mut want = vec![0.0; volumes.len()];
+    let mut scratch = Vec::new();
+    for (x, &a) in s
+        .particles
+        .position
+        .iter()
+        .zip(s.particles.radius.get().unwrap())
+    {
+        let vp = 4.0 / 3.0 * PI * a * a * a;
+        volumes.weights(x, a, Dimension::Three, cfg.weight, &mut scratch);
+        for &(v, w) in &scratch {
+            want[v as usize] += w * vp;
+        }
+    }
+    for threads in [1, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let t = pool.install(|| average(&s, spec.clone(), cfg.clone()));
+        let nu = t.column("nu").unwrap();
+        for (v, sum) in want.iter().enumerate() {
+            let expect = sum / (volumes.measure(v) * cfg.depth());
+            assert_eq!(t.rows[v][nu], expect, "volume {v}, {threads} threads");
+        }
+    }
+}
