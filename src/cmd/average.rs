@@ -62,16 +62,27 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         geometry: spec.to_json(),
     };
     let write = || -> Result<()> {
-        // The outputs are independent: formatted side by side, fields.json included, but
-        // fields.json is put in place (renamed from its temporary name) last, so that it
-        // marks a complete output.
-        let (csv, (vtk, (plotted, json))) = rayon::join(
-            || csv_writer::write_csv(&table, &args.out.join("fields.csv")),
+        // The outputs are independent: formatted side by side, fields.json included, each
+        // synced on a thread of its own, then renamed into place, fields.json last, so
+        // that it marks a complete output. fields.json, the largest, is formatted first:
+        // on one thread its sync then overlaps the formatting of the others.
+        let (json, (csv, (vtk, plotted))) = rayon::join(
+            || {
+                let path = args.out.join("fields.json");
+                json_writer::write_json_unplaced(&table, &prov, &path)
+            },
             || {
                 rayon::join(
-                    || vtk_writer::write_vtk_with(&table, Some(volumes.as_ref()), &args.out),
+                    || csv_writer::write_csv_unplaced(&table, &args.out.join("fields.csv")),
                     || {
                         rayon::join(
+                            || {
+                                vtk_writer::write_vtk_unplaced(
+                                    &table,
+                                    Some(volumes.as_ref()),
+                                    &args.out,
+                                )
+                            },
                             || {
                                 if args.plots {
                                     plots::write_plots(&table, &args.out.join("plots")).map(|_| ())
@@ -79,19 +90,18 @@ pub fn run(args: &AverageArgs) -> Result<()> {
                                     Ok(())
                                 }
                             },
-                            || {
-                                let path = args.out.join("fields.json");
-                                json_writer::write_json_unplaced(&table, &prov, &path)
-                            },
                         )
                     },
                 )
             },
         );
-        csv?;
-        vtk?;
+        // The first error in the order csv, vtk, plots, json.
+        let (csv, vtk) = (csv?, vtk?.1);
         plotted?;
-        json?.commit()?;
+        let json = json?;
+        csv.commit()?;
+        vtk.commit()?;
+        json.commit()?;
         Ok(())
     };
     let written = match &pool {

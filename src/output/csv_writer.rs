@@ -1,6 +1,6 @@
 //! `fields.csv`: a header of column names, one row per volume, `NaN` where undefined.
 
-use super::atomic_file::AtomicFile;
+use super::atomic_file::{AtomicFile, Closing};
 use super::display_f64::write_display;
 use super::error::OutputError;
 use super::parallel_rows::write_rows;
@@ -13,6 +13,12 @@ use std::path::Path;
 /// quoting, so they are formatted straight into per-chunk buffers on all threads of the
 /// current rayon pool.
 pub fn write_csv(table: &FieldTable, path: &Path) -> Result<(), OutputError> {
+    write_csv_unplaced(table, path)?.commit()
+}
+
+/// Writes the whole of `path`'s CSV (see [`write_csv`]) under its temporary name and
+/// returns it being synced, to be put in place by [`Closing::commit`].
+pub fn write_csv_unplaced(table: &FieldTable, path: &Path) -> Result<Closing, OutputError> {
     let mut header = csv::Writer::from_writer(Vec::new());
     header
         .write_record(table.columns.iter().map(|c| c.name.as_str()))
@@ -25,7 +31,7 @@ pub fn write_csv(table: &FieldTable, path: &Path) -> Result<(), OutputError> {
     let w = file.writer();
     w.write_all(&header).map_err(io)?;
     write_rows(w, &table.rows, |_, row, out| write_row(row, out)).map_err(io)?;
-    file.commit()
+    Ok(file.close_in_background())
 }
 
 /// Appends one row: each value as `{}` prints it (the shortest text that reads back to

@@ -1,6 +1,6 @@
 //! `fields.json`: provenance, units of every column, warnings and the rows (NaN → null).
 
-use super::atomic_file::AtomicFile;
+use super::atomic_file::{AtomicFile, Closing};
 use super::error::OutputError;
 use super::parallel_rows::write_rows;
 use crate::engine::FieldTable;
@@ -74,14 +74,14 @@ pub fn write_json(table: &FieldTable, prov: &Provenance, path: &Path) -> Result<
 }
 
 /// Writes the whole of `path`'s JSON (see [`write_json`]) under its temporary name and
-/// returns the file, to be put in place by [`AtomicFile::commit`] once every other output
+/// returns it being synced, to be put in place by [`Closing::commit`] once every other output
 /// is: `average` formats fields.json alongside the others but renames it last, so that
 /// its presence still marks a complete output.
 pub fn write_json_unplaced(
     table: &FieldTable,
     prov: &Provenance,
     path: &Path,
-) -> Result<AtomicFile, OutputError> {
+) -> Result<Closing, OutputError> {
     let head = serde_json::to_string_pretty(&head_json(table, prov))
         .map_err(|e| OutputError::format(path, e.to_string()))?;
     // The head is an object: drop its closing brace and go on with "rows".
@@ -121,7 +121,7 @@ pub fn write_json_unplaced(
         })
         .map_err(io)?;
     }
-    Ok(file)
+    Ok(file.close_in_background())
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 //! cells; the parallelepiped cells of a triclinic grid as hexahedra, or quads in 2D), every
 //! CSV column as cell data, for ParaView.
 
-use super::atomic_file::AtomicFile;
+use super::atomic_file::{AtomicFile, Closing};
 use super::error::OutputError;
 use crate::engine::{Coordinates, FieldTable};
 use crate::volumes::Volumes;
@@ -38,6 +38,18 @@ pub fn write_vtk_with(
     volumes: Option<&dyn Volumes>,
     dir: &Path,
 ) -> Result<PathBuf, OutputError> {
+    let (path, file) = write_vtk_unplaced(table, volumes, dir)?;
+    file.commit()?;
+    Ok(path)
+}
+
+/// Writes the whole VTK file of [`write_vtk_with`] under its temporary name; returns its
+/// path and the file being synced, to be put in place by [`Closing::commit`].
+pub fn write_vtk_unplaced(
+    table: &FieldTable,
+    volumes: Option<&dyn Volumes>,
+    dir: &Path,
+) -> Result<(PathBuf, Closing), OutputError> {
     let corners = volumes.and_then(|v| all_corners(table, v));
     let (name, data) = match (table.meta.config.coordinates, corners) {
         (Coordinates::Cylindrical { center }, _) => ("fields.vtu", rings(table, center, volumes)),
@@ -48,8 +60,7 @@ pub fn write_vtk_with(
     let grid = data.map_err(|m| OutputError::format(&path, m))?;
     let mut file = AtomicFile::create(&path)?;
     write_xml(file.writer(), table, &grid).map_err(|e| OutputError::io(&path, e))?;
-    file.commit()?;
-    Ok(path)
+    Ok((path, file.close_in_background()))
 }
 
 /// The geometry of a VTK file; its cell data are the table's columns.
