@@ -48,8 +48,11 @@ struct Share {
 }
 
 /// Per-chunk results, reused from wave to wave: Q^p V^p of every particle of the chunk,
-/// its shares in particle order, and scratch.
+/// its shares in particle order, and scratch. Neighbouring buffers are filled by
+/// different threads, each pushing onto its vectors: aligned to 128 bytes, no two share
+/// a cache line (or the pair of lines the prefetcher fetches together).
 #[derive(Debug, Default)]
+#[repr(align(128))]
 struct ChunkBuf {
     q: Vec<[Real; PARTICLE_WIDTH]>,
     weights: Vec<Share>,
