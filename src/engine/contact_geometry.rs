@@ -41,6 +41,7 @@ pub enum Side {
 /// returns them beside the pair), so that listing each particle's contacts reads 8 bytes
 /// per contact instead of striding through these 128.
 #[derive(Debug, Clone, Copy)]
+#[repr(C)]
 pub struct ContactPair {
     /// Normal from the first particle.
     n1: Vector,
@@ -55,6 +56,16 @@ pub struct ContactPair {
 }
 
 impl ContactPair {
+    /// Loads one number of each cache line the pair may span, so that a later
+    /// [`ContactPair::side`] finds it in cache. The pair is 128 bytes (`repr(C)`) at
+    /// some 8-byte offset into a 64-byte line: the numbers at bytes 0, 56 and 120 lie in
+    /// every line it can touch. A load, not a hint: the values go to `black_box`, so the
+    /// compiler cannot drop it.
+    #[inline]
+    pub fn touch(&self) {
+        std::hint::black_box((self.n1.x, self.xi1.x, self.l2.z));
+    }
+
     /// The contact seen from `side` (a wall contact has only [`Side::Wall`], a
     /// particle–particle contact [`Side::First`] and [`Side::Second`]).
     #[inline]
@@ -199,6 +210,34 @@ impl ContactData<'_> {
         match list.history.get() {
             Some(h) => h[i],
             None => NAN3,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    /// `touch` reads the numbers at bytes 0, 56 and 120 of a pair: one in each 64-byte
+    /// line it can span only while the layout is this one.
+    #[test]
+    fn touch_reads_a_number_in_every_cache_line_of_a_pair() {
+        assert_eq!(size_of::<ContactPair>(), 128);
+        assert_eq!(offset_of!(ContactPair, n1), 0);
+        assert_eq!(offset_of!(ContactPair, xi1), 56);
+        assert_eq!(offset_of!(ContactPair, l2) + 16, 120);
+        // Every 64-byte line the pair can start in (at any multiple of 8 bytes).
+        for start in (0..64).step_by(8) {
+            let lines = (start..start + 128)
+                .map(|b| b / 64)
+                .collect::<std::collections::BTreeSet<_>>();
+            for line in lines {
+                assert!(
+                    [0, 56, 120].iter().any(|r| (start + r) / 64 == line),
+                    "pair at {start}: line {line} not read"
+                );
+            }
         }
     }
 }
