@@ -34,6 +34,7 @@ pub mod scene;
 pub mod setup;
 pub mod simulation;
 pub mod stepper;
+pub mod team;
 pub mod timestep;
 
 pub use error::SimError;

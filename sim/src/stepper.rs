@@ -15,9 +15,11 @@
 //! count gives bit-identical results.
 
 use crate::contact_law::{ContactInput, ContactLaw, ContactOutput};
+use crate::team::{Patience, PoisonOnPanic, SpinBarrier};
 use granavg_model::math::{Arith, Dim};
 use granavg_model::{Real, Vector};
 use rayon::prelude::*;
+use std::sync::{Mutex, RwLock};
 
 /// Particles per block, the parallel work unit (fixed, so that nothing depends on the pool;
 /// small enough that two threads balance, large enough that most pairs stay in one block).
@@ -221,6 +223,39 @@ pub struct Stepper<D: Dim, L: ContactLaw<D>> {
     old: Vec<(u32, u32, D::Vect)>,
     /// Wall-clock seconds spent per phase: integrate, rebuild, pairs, gather.
     pub phase_seconds: [f64; 4],
+    /// Per block, the seconds of a step the thread teams measured (balances the next
+    /// team's runs of blocks; empty until a team ran).
+    block_cost: Vec<[f64; 2]>,
+}
+
+/// What the integration pass of one step reads besides a block's own state (a macro, not
+/// a method, so that the borrows stay per field).
+macro_rules! gather_ctx {
+    ($s:expr, $fused:expr, $record:expr) => {
+        GatherCtx::<D, L> {
+            law: $s.law,
+            dt: $s.dt,
+            t: $s.time(),
+            t_next: ($s.step + 1) as Real * $s.dt,
+            nw: $s.walls.len(),
+            xadj_start: &$s.xadj_start,
+            xadj: &$s.xadj,
+            r: &$s.radius,
+            mass: &$s.mass,
+            body: &$s.body,
+            dtfm: &$s.dtfm,
+            dtirot: &$s.dtirot,
+            x_ref: &$s.x_ref,
+            x0: &$s.x0,
+            bodies: &$s.bodies,
+            walls: &$s.walls,
+            rings: &$s.rings,
+            gravity: $s.gravity,
+            contacts: L::CONTACTS && !$s.blocks.is_empty(),
+            fused: $fused,
+            record: $record,
+        }
+    };
 }
 
 #[derive(Default)]
@@ -343,6 +378,7 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             cells: CellGrid::default(),
             old: Vec::new(),
             phase_seconds: [0.0; 4],
+            block_cost: Vec::new(),
         };
         s.place_glued(0.0);
         s.rebuild();
@@ -389,7 +425,8 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         let clock = std::time::Instant::now();
         let mut max_disp = self.initial_integrate();
         self.phase_seconds[0] += clock.elapsed().as_secs_f64();
-        for k in 0..n {
+        let mut k = 0;
+        while k < n {
             let clock = std::time::Instant::now();
             self.step += 1;
             // The pair forces of the last step are kept for snapshots.
@@ -400,6 +437,19 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
                 self.rebuild();
             }
             let t_reb = clock.elapsed().as_secs_f64();
+            self.phase_seconds[1] += t_reb;
+            let threads = self.team_size();
+            if threads > 1 {
+                // Every step up to the next list build on a team of threads.
+                let (done, disp) = if self.any_periodic() {
+                    self.team_steps::<true>(threads, n - k)
+                } else {
+                    self.team_steps::<false>(threads, n - k)
+                };
+                k += done;
+                max_disp = disp;
+                continue;
+            }
             if self.any_periodic() {
                 self.pair_pass::<true>(record);
             } else {
@@ -408,29 +458,300 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             let t_pair = clock.elapsed().as_secs_f64();
             max_disp = self.gather_pass(k + 1 < n, record);
             let t_end = clock.elapsed().as_secs_f64();
-            self.phase_seconds[1] += t_reb;
             self.phase_seconds[2] += t_pair - t_reb;
             self.phase_seconds[3] += t_end - t_pair;
+            k += 1;
         }
+    }
+
+    /// Threads for the steps between two list builds: the rayon pool's, at most one per
+    /// block; 1 runs the passes on rayon as before (no team, no barrier).
+    fn team_size(&self) -> usize {
+        if !L::CONTACTS || self.blocks.len() < 2 {
+            return 1;
+        }
+        rayon::current_num_threads().min(self.blocks.len())
+    }
+
+    /// Which thread computes each block, for `threads` threads: of about equal cost in
+    /// each of the two phases (the seconds the last teams measured, or before any team
+    /// ran, the pairs and a third of a pair per particle). Which thread computes a block
+    /// changes no bits.
+    fn assign_blocks(&self, threads: usize) -> Vec<usize> {
+        let n = self.n();
+        let nb = self.blocks.len();
+        let measured =
+            self.block_cost.len() == nb && self.block_cost.iter().all(|c| c[0] > 0.0 && c[1] > 0.0);
+        let cost: Vec<[f64; 2]> = if measured {
+            self.block_cost.clone()
+        } else {
+            self.blocks
+                .iter()
+                .enumerate()
+                .map(|(b, blk)| {
+                    let particles = ((b + 1) * BLOCK).min(n) - b * BLOCK;
+                    [blk.pairs.len() as f64, particles as f64 / 3.0]
+                })
+                .collect()
+        };
+        if threads == 2 && nb <= 14 {
+            // Every split (block 0 on thread 0): the step waits for the slower thread at
+            // both barriers.
+            let mut best = (f64::INFINITY, 0u32);
+            for mask in 0..(1u32 << (nb - 1)) {
+                let mut sum = [[0.0f64; 2]; 2];
+                for (b, c) in cost.iter().enumerate() {
+                    let t = if b == 0 {
+                        0
+                    } else {
+                        ((mask >> (b - 1)) & 1) as usize
+                    };
+                    sum[t][0] += c[0];
+                    sum[t][1] += c[1];
+                }
+                if mask == 0 {
+                    continue;
+                }
+                let span = sum[0][0].max(sum[1][0]) + sum[0][1].max(sum[1][1]);
+                if span < best.0 {
+                    best = (span, mask);
+                }
+            }
+            return (0..nb)
+                .map(|b| {
+                    if b == 0 {
+                        0
+                    } else {
+                        ((best.1 >> (b - 1)) & 1) as usize
+                    }
+                })
+                .collect();
+        }
+        // Largest first, each to the least loaded thread.
+        let mut order: Vec<usize> = (0..nb).collect();
+        order.sort_by(|&a, &b| (cost[b][0] + cost[b][1]).total_cmp(&(cost[a][0] + cost[a][1])));
+        let mut load = vec![0.0f64; threads];
+        let mut owner = vec![0usize; nb];
+        for (k, &b) in order.iter().enumerate() {
+            // The first `threads` blocks go one to each thread, so that none is idle.
+            let t = if k < threads {
+                k
+            } else {
+                (0..threads)
+                    .min_by(|&x, &y| load[x].total_cmp(&load[y]))
+                    .unwrap_or(0)
+            };
+            owner[b] = t;
+            load[t] += cost[b][0] + cost[b][1];
+        }
+        owner
+    }
+
+    /// Runs steps from `self.step` (its list already built) on a team of `threads`
+    /// threads until `left` steps are done or the list must be rebuilt before the next
+    /// one; returns the steps done and the largest squared displacement since the list
+    /// build. `self.step` is left at the last step done.
+    ///
+    /// Each thread owns a set of blocks (`assign_blocks`) for the whole run and meets the
+    /// others at a [`SpinBarrier`] twice per step: after the pairs (their slots are read
+    /// by later blocks) and after the integration (the new positions are read by other
+    /// blocks' pairs). Each thread works on a full-length copy of x, v, ω, integrates its
+    /// own blocks' particles in it, and before each pair phase copies in the particles of
+    /// other threads its pairs reach (`imports`), which their owners publish after each
+    /// integration (`exports`). Shared state crosses threads only through `RwLock`s,
+    /// uncontended because the barrier separates the phases.
+    fn team_steps<const P: bool>(&mut self, threads: usize, left: u64) -> (u64, Real) {
+        let n = self.n();
+        let nb = self.blocks.len();
+        let block_owner = self.assign_blocks(threads);
+        let mut owned: Vec<Vec<usize>> = vec![Vec::new(); threads];
+        let mut block_slot = vec![0usize; nb];
+        for (b, &t) in block_owner.iter().enumerate() {
+            block_slot[b] = owned[t].len();
+            owned[t].push(b);
+        }
+        let owner_of = |j: u32| block_owner[j as usize / BLOCK];
+        // Which particles of other threads each thread's pairs read, and who publishes them.
+        let mut exports: Vec<Vec<u32>> = vec![Vec::new(); threads];
+        let mut needs: Vec<Vec<u32>> = Vec::with_capacity(threads);
+        for (t, mine) in owned.iter().enumerate() {
+            let mut need: Vec<u32> = mine
+                .iter()
+                .flat_map(|&b| self.blocks[b].pairs.iter().map(|p| p.j))
+                .filter(|&j| owner_of(j) != t)
+                .collect();
+            need.sort_unstable();
+            need.dedup();
+            for &j in &need {
+                exports[owner_of(j)].push(j);
+            }
+            needs.push(need);
+        }
+        for e in &mut exports {
+            e.sort_unstable();
+            e.dedup();
+        }
+        // Per thread: (owner, index in the owner's exports, particle).
+        let imports: Vec<Vec<(u32, u32, u32)>> = needs
+            .iter()
+            .map(|need| {
+                need.iter()
+                    .map(|&j| {
+                        let u = owner_of(j);
+                        let k = exports[u].partition_point(|&e| e < j);
+                        (u as u32, k as u32, j)
+                    })
+                    .collect()
+            })
+            .collect();
+        let published: Vec<RwLock<Vec<Kin<D>>>> = exports
+            .iter()
+            .map(|e| {
+                let (x, v, w) = (&self.x, &self.v, &self.w);
+                RwLock::new(
+                    e.iter()
+                        .map(|&j| (x[j as usize], v[j as usize], w[j as usize]))
+                        .collect(),
+                )
+            })
+            .collect();
+        // Thread 0 works on the stepper's own arrays, the others on copies.
+        let mut copies: Vec<Kins<D>> = (1..threads)
+            .map(|_| (self.x.clone(), self.v.clone(), self.w.clone()))
+            .collect();
+        let nw = self.walls.len();
+        let first = self.step;
+        let base = gather_ctx!(self, true, false);
+        let skin = self.skin;
+        let t_ref = self.ref_step as Real * self.dt;
+        let law = self.law;
+        let radius = &self.radius;
+        // Per block: its pairs, f, τ and wall state, handed to its owner.
+        let wall_chunk = BLOCK * nw.max(1);
+        let mut wo: Vec<&mut [PairOut<D>]> = self.wall_out.chunks_mut(wall_chunk).collect();
+        let mut wh: Vec<&mut [D::Vect]> = if L::HISTORY {
+            self.wall_hist.chunks_mut(wall_chunk).collect()
+        } else {
+            Vec::new()
+        };
+        wo.resize_with(nb, || &mut []);
+        wh.resize_with(nb, || &mut []);
+        let mut blocks_of: Vec<Vec<&mut PairBlock<D>>> = (0..threads).map(|_| Vec::new()).collect();
+        let mut own_of: Vec<Vec<OwnBlock<'_, D>>> = (0..threads).map(|_| Vec::new()).collect();
+        for (b, ((((blk, f), tq), wo), wh)) in self
+            .blocks
+            .iter_mut()
+            .zip(self.f.chunks_mut(BLOCK))
+            .zip(self.tq.chunks_mut(BLOCK))
+            .zip(wo)
+            .zip(wh)
+            .enumerate()
+        {
+            let t = block_owner[b];
+            blocks_of[t].push(blk);
+            own_of[t].push(OwnBlock {
+                c: b,
+                f,
+                tq,
+                wo,
+                wh,
+            });
+        }
+        let blocks: Vec<RwLock<Vec<&mut PairBlock<D>>>> =
+            blocks_of.into_iter().map(RwLock::new).collect();
+        let barrier = SpinBarrier::new(threads, Patience::default());
+        let shared = Team {
+            block_owner: &block_owner,
+            block_slot: &block_slot,
+            blocks: &blocks,
+            published: &published,
+            exports: &exports,
+            imports: &imports,
+            barrier: &barrier,
+            base,
+            law,
+            radius,
+            skin,
+            t_ref,
+            first,
+            left,
+        };
+        let mut members: Vec<Mutex<Option<Member<'_, D>>>> = Vec::with_capacity(threads);
+        let mut own = Some((&mut self.x[..], &mut self.v[..], &mut self.w[..]));
+        let mut copy_iter = copies.iter_mut();
+        for blocks in own_of {
+            let (x, v, w) = match own.take() {
+                Some(o) => o,
+                None => match copy_iter.next() {
+                    Some((x, v, w)) => (&mut x[..], &mut v[..], &mut w[..]),
+                    None => break,
+                },
+            };
+            members.push(Mutex::new(Some(Member { x, v, w, blocks })));
+        }
+        let shared = &shared;
+        let members = &members;
+        // The pool's threads are the team: they are already running, and each wakes once
+        // per run of steps instead of twice per step.
+        let results: Vec<Option<Ran>> = rayon::broadcast(|ctx| {
+            let t = ctx.index();
+            let m = members
+                .get(t)?
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .take()?;
+            Some(shared.member::<P>(t, m))
+        });
+        drop(blocks);
+        // The blocks integrated on copies go back into the stepper's arrays.
+        for (t, (x, v, w)) in copies.iter().enumerate() {
+            for &c in &owned[t + 1] {
+                let (lo, hi) = (c * BLOCK, ((c + 1) * BLOCK).min(n));
+                self.x[lo..hi].copy_from_slice(&x[lo..hi]);
+                self.v[lo..hi].copy_from_slice(&v[lo..hi]);
+                self.w[lo..hi].copy_from_slice(&w[lo..hi]);
+            }
+        }
+        // Measured block costs make the next assignment.
+        if self.block_cost.len() != nb {
+            self.block_cost.clear();
+            self.block_cost.resize(nb, [0.0; 2]);
+        }
+        let mut lead = None;
+        for (t, r) in results.into_iter().flatten().enumerate() {
+            for (&c, cost) in owned[t].iter().zip(&r.block_seconds) {
+                let old = &mut self.block_cost[c];
+                for k in 0..2 {
+                    if cost[k].is_finite() {
+                        old[k] = if old[k] > 0.0 {
+                            0.5 * (old[k] + cost[k])
+                        } else {
+                            cost[k]
+                        };
+                    }
+                }
+            }
+            if t == 0 {
+                lead = Some(r);
+            }
+        }
+        let Some(lead) = lead else {
+            unreachable!("thread 0 of the pool runs the first member");
+        };
+        self.step = first + lead.steps - 1;
+        self.phase_seconds[2] += lead.pairs_seconds;
+        self.phase_seconds[3] += lead.gather_seconds;
+        (lead.steps, lead.max_disp)
     }
 
     /// How far the walls' surfaces have moved since the last list build.
     fn wall_travel(&self) -> Real {
-        let (t, t_ref) = (self.time(), self.ref_step as Real * self.dt);
-        let mut worst: Real = 0.0;
-        for w in &self.walls {
-            let d = match *w {
-                WallGeom::Cylinder { ring: Some(k), .. } => {
-                    (self.rings[k].at(t).0 - self.rings[k].at(t_ref).0).abs()
-                }
-                WallGeom::Cylinder { ring: None, .. } => 0.0,
-                WallGeom::Plane {
-                    normal, velocity, ..
-                } => velocity.dot(&normal).abs() * (t - t_ref),
-            };
-            worst = worst.max(d);
-        }
-        worst
+        wall_travel(
+            &self.walls,
+            &self.rings,
+            self.time(),
+            self.ref_step as Real * self.dt,
+        )
     }
 
     /// Half kick and drift of the free particles, glued ones moved to the next step's
@@ -970,74 +1291,7 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             .zip(self.tq.par_chunks_mut(BLOCK))
             .enumerate()
             .for_each(|(b, ((blk, f), tq))| {
-                let i0 = b * BLOCK;
-                f.fill(Arith::zero());
-                tq.fill(Arith::zero());
-                let PairBlock {
-                    pairs,
-                    shift,
-                    hist,
-                    pout,
-                    xout,
-                    ..
-                } = blk;
-                let mut no_hist = <D::Vect as Arith>::zero();
-                for (k, p) in pairs.iter().enumerate() {
-                    let i = p.i as usize;
-                    let j = p.j as usize;
-                    let mut del = x[i] - x[j];
-                    if P {
-                        del += shift[k];
-                    }
-                    let rsq = del.norm_sq();
-                    if rsq >= p.radsum * p.radsum {
-                        if L::HISTORY {
-                            hist[k] = Arith::zero();
-                        }
-                        if p.slot != INTERNAL {
-                            xout[p.slot as usize] = (Arith::zero(), Arith::zero());
-                        }
-                        if record {
-                            pout[k] = PairOut::zero();
-                        }
-                        continue;
-                    }
-                    let rr = rsq.sqrt();
-                    let en = del * (1.0 / rr);
-                    let reff = if L::NEEDS_REFF {
-                        r[i] * r[j] / p.radsum
-                    } else {
-                        0.0
-                    };
-                    let c = ContactInput::<D> {
-                        en,
-                        delta: p.radsum - rr,
-                        vr: v[i] - v[j],
-                        wi: if L::ROTATION { w[i] } else { Arith::zero() },
-                        wj: if L::ROTATION { w[j] } else { Arith::zero() },
-                        ri: r[i],
-                        rj: r[j],
-                        meff: p.meff,
-                        reff,
-                    };
-                    let xi = if L::HISTORY {
-                        &mut hist[k]
-                    } else {
-                        &mut no_hist
-                    };
-                    let o: PairOut<D> = law.eval(&c, xi, dt).into();
-                    f[i - i0] += o.force;
-                    tq[i - i0] += o.torque_i;
-                    if p.slot == INTERNAL {
-                        f[j - i0] -= o.force;
-                        tq[j - i0] += o.torque_j;
-                    } else {
-                        xout[p.slot as usize] = (o.force, o.torque_j);
-                    }
-                    if record {
-                        pout[k] = o;
-                    }
-                }
+                pair_block::<D, L, P>(&law, dt, x, v, w, r, blk, f, tq, b * BLOCK, record);
             });
     }
 
@@ -1046,25 +1300,9 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
     /// and drift (and glued particles moved to the next step's time), returning the
     /// largest squared displacement since the last list build (0 when not fused).
     fn gather_pass(&mut self, fused: bool, record: bool) -> Real {
-        let law = self.law;
-        let dt = self.dt;
-        let t = self.time();
-        let t_next = (self.step + 1) as Real * self.dt;
-        let nw = self.walls.len();
-        let (xadj_start, xadj, blocks) = (&self.xadj_start, &self.xadj, &self.blocks);
-        let (r, mass, body, dtfm, dtirot) = (
-            &self.radius,
-            &self.mass,
-            &self.body,
-            &self.dtfm,
-            &self.dtirot,
-        );
-        let (x_ref, x0, bodies) = (&self.x_ref, &self.x0, &self.bodies);
-        let walls = &self.walls;
-        let rings = &self.rings;
-        let gravity = self.gravity;
-        let contacts = L::CONTACTS && !blocks.is_empty();
-        let rot = L::ROTATION;
+        let ctx = gather_ctx!(self, fused, record);
+        let blocks = &self.blocks;
+        let nw = ctx.nw;
         let mut wall_hist_dummy: Vec<D::Vect> = Vec::new();
         let wall_hist: &mut Vec<D::Vect> = if L::HISTORY {
             &mut self.wall_hist
@@ -1083,6 +1321,7 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         let nchunks = self.f.len().div_ceil(BLOCK);
         wo_chunks.resize_with(nchunks, || &mut []);
         wh_chunks.resize_with(nchunks, || &mut []);
+        let ctx = &ctx;
         (
             self.f.par_chunks_mut(BLOCK),
             self.tq.par_chunks_mut(BLOCK),
@@ -1095,86 +1334,24 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             .into_par_iter()
             .enumerate()
             .map(|(c, (f, tq, x, v, w, wo, wh))| {
-                let i0 = c * BLOCK;
-                if contacts {
-                    for m in 0..f.len() {
-                        let i = i0 + m;
-                        let mine = &xadj[xadj_start[i] as usize..xadj_start[i + 1] as usize];
-                        for &(b, s) in mine {
-                            let (fo, to) = blocks[b as usize].xout[s as usize];
-                            f[m] -= fo;
-                            tq[m] += to;
-                        }
-                    }
-                    for &(i, k) in &blocks[c].walls {
-                        let m = i as usize - i0;
-                        let k = k as usize;
-                        let slot = m * nw + k;
-                        let mut dummy = <D::Vect as Arith>::zero();
-                        let xi = if L::HISTORY {
-                            &mut wh[slot]
-                        } else {
-                            &mut dummy
-                        };
-                        let out = wall_contact::<D, L>(
-                            &law,
-                            &walls[k],
-                            rings,
-                            t,
-                            dt,
-                            x[m],
-                            v[m],
-                            w[m],
-                            r[i0 + m],
-                            mass[i0 + m],
-                            xi,
-                        );
-                        f[m] += out.force;
-                        tq[m] += out.torque_i;
-                        if record {
-                            wo[slot] = out;
-                        }
-                    }
-                } else {
-                    f.fill(Arith::zero());
-                    tq.fill(Arith::zero());
-                }
-                if let Some(g) = gravity {
-                    for m in 0..f.len() {
-                        if body[i0 + m] == FREE {
-                            f[m] += g * mass[i0 + m];
-                        }
-                    }
-                }
-                let mut worst: Real = 0.0;
-                for m in 0..f.len() {
-                    let i = i0 + m;
-                    if body[i] == FREE {
-                        // final_integrate of this step
-                        v[m] += f[m] * dtfm[i];
-                        if rot {
-                            w[m] += tq[m] * dtirot[i];
-                        }
-                        if fused {
-                            // initial_integrate of the next
-                            v[m] += f[m] * dtfm[i];
-                            x[m] += v[m] * dt;
-                            if rot {
-                                w[m] += tq[m] * dtirot[i];
-                            }
-                        }
-                    } else if fused {
-                        let (xg, vg, wg) =
-                            glued_state::<D>(&bodies[body[i] as usize], rings, &x0[i], t_next);
-                        x[m] = xg;
-                        v[m] = vg;
-                        w[m] = wg;
-                    }
-                    if fused {
-                        worst = worst.max((x[m] - x_ref[i]).norm_sq());
-                    }
-                }
-                worst
+                let wall_list: &[(u32, u32)] = match blocks.get(c) {
+                    Some(b) => &b.walls,
+                    None => &[],
+                };
+                ctx.block(
+                    c,
+                    |b| &blocks[b].xout[..],
+                    wall_list,
+                    BlockState {
+                        f,
+                        tq,
+                        x,
+                        v,
+                        w,
+                        wo,
+                        wh,
+                    },
+                )
             })
             .reduce(|| 0.0, Real::max)
     }
@@ -1186,6 +1363,461 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
     pub(crate) fn set_x_ref(&mut self, x: Vec<D::Vect>) {
         self.x_ref = x;
     }
+}
+
+/// x, v, ω of one particle.
+type Kin<D> = (<D as Dim>::Vect, <D as Dim>::Vect, <D as Dim>::AngVect);
+/// x, v, ω of every particle.
+type Kins<D> = (
+    Vec<<D as Dim>::Vect>,
+    Vec<<D as Dim>::Vect>,
+    Vec<<D as Dim>::AngVect>,
+);
+
+/// One block as its owner in a team holds it: its particles' f, τ and wall state.
+struct OwnBlock<'a, D: Dim> {
+    c: usize,
+    f: &'a mut [D::Vect],
+    tq: &'a mut [D::AngVect],
+    wo: &'a mut [PairOut<D>],
+    wh: &'a mut [D::Vect],
+}
+
+/// What one thread of a team owns for a run of steps: x, v, ω (full length; it integrates
+/// its own blocks' particles, the rest is what its pairs read) and its blocks.
+struct Member<'a, D: Dim> {
+    x: &'a mut [D::Vect],
+    v: &'a mut [D::Vect],
+    w: &'a mut [D::AngVect],
+    blocks: Vec<OwnBlock<'a, D>>,
+}
+
+/// What a team member reports: steps done, the largest squared displacement after the
+/// last one, and (thread 0's are the stepper's profile) its seconds per phase.
+#[derive(Debug, Clone)]
+struct Ran {
+    steps: u64,
+    max_disp: Real,
+    pairs_seconds: f64,
+    gather_seconds: f64,
+    /// Per own block, the fastest sampled step of its pairs and of its integration.
+    block_seconds: Vec<[f64; 2]>,
+}
+
+/// Steps between two samples of the blocks' costs.
+const COST_SAMPLE: u64 = 4;
+
+/// What the members of a team share (see `Stepper::team_steps`).
+struct Team<'a, 'b, D: Dim, L: ContactLaw<D>> {
+    block_owner: &'a [usize],
+    /// A block's index among its owner's blocks.
+    block_slot: &'a [usize],
+    /// Per thread, its blocks' pair lists.
+    blocks: &'a [RwLock<Vec<&'b mut PairBlock<D>>>],
+    published: &'a [RwLock<Vec<Kin<D>>>],
+    exports: &'a [Vec<u32>],
+    imports: &'a [Vec<(u32, u32, u32)>],
+    barrier: &'a SpinBarrier,
+    base: GatherCtx<'a, D, L>,
+    law: L,
+    radius: &'a [Real],
+    skin: Real,
+    t_ref: Real,
+    first: u64,
+    left: u64,
+}
+
+impl<D: Dim, L: ContactLaw<D>> Team<'_, '_, D, L> {
+    /// Thread `t`'s share of every step (the same steps on every thread: each takes the
+    /// rebuild decision from the same reduced displacement).
+    fn member<const P: bool>(&self, t: usize, m: Member<'_, D>) -> Ran {
+        let _poison = PoisonOnPanic(self.barrier);
+        let Member {
+            x,
+            v,
+            w,
+            blocks: mut mine,
+        } = m;
+        let n = x.len();
+        let dt = self.base.dt;
+        let (mut pairs_seconds, mut gather_seconds) = (0.0, 0.0);
+        let mut step = self.first;
+        let mut k = 0;
+        // The fastest sample of each: a thread that lost its core for a while measures
+        // the machine, not the block.
+        let mut block_seconds = vec![[f64::INFINITY; 2]; mine.len()];
+        loop {
+            let clock = std::time::Instant::now();
+            let record = k + 1 == self.left;
+            let sample = k % COST_SAMPLE == 0;
+            // The particles of other threads this thread's pairs read, as their owners
+            // left them.
+            {
+                let guards: Vec<_> = self
+                    .published
+                    .iter()
+                    .map(|p| p.read().unwrap_or_else(|e| e.into_inner()))
+                    .collect();
+                for &(u, e, j) in &self.imports[t] {
+                    let (xj, vj, wj) = guards[u as usize][e as usize];
+                    let j = j as usize;
+                    x[j] = xj;
+                    v[j] = vj;
+                    w[j] = wj;
+                }
+            }
+            {
+                let mut pairs = self.blocks[t].write().unwrap_or_else(|e| e.into_inner());
+                for ((ob, blk), cost) in mine
+                    .iter_mut()
+                    .zip(pairs.iter_mut())
+                    .zip(&mut block_seconds)
+                {
+                    let start = sample.then(std::time::Instant::now);
+                    pair_block::<D, L, P>(
+                        &self.law,
+                        dt,
+                        x,
+                        v,
+                        w,
+                        self.radius,
+                        blk,
+                        ob.f,
+                        ob.tq,
+                        ob.c * BLOCK,
+                        record,
+                    );
+                    if let Some(start) = start {
+                        cost[0] = cost[0].min(start.elapsed().as_secs_f64());
+                    }
+                }
+            }
+            self.barrier.wait();
+            let mid = clock.elapsed().as_secs_f64();
+            let ctx = GatherCtx {
+                t: step as Real * dt,
+                t_next: (step + 1) as Real * dt,
+                fused: !record,
+                record,
+                ..self.base
+            };
+            let mut worst: Real = 0.0;
+            {
+                let guards: Vec<_> = self
+                    .blocks
+                    .iter()
+                    .map(|b| b.read().unwrap_or_else(|e| e.into_inner()))
+                    .collect();
+                let xout = |b: usize| &guards[self.block_owner[b]][self.block_slot[b]].xout[..];
+                for ((ob, blk), cost) in mine
+                    .iter_mut()
+                    .zip(guards[t].iter())
+                    .zip(&mut block_seconds)
+                {
+                    let (lo, hi) = (ob.c * BLOCK, ((ob.c + 1) * BLOCK).min(n));
+                    let start = sample.then(std::time::Instant::now);
+                    let st = BlockState {
+                        f: ob.f,
+                        tq: ob.tq,
+                        x: &mut x[lo..hi],
+                        v: &mut v[lo..hi],
+                        w: &mut w[lo..hi],
+                        wo: ob.wo,
+                        wh: ob.wh,
+                    };
+                    let d = ctx.block(ob.c, xout, &blk.walls, st);
+                    worst = worst.max(d);
+                    if let Some(start) = start {
+                        cost[1] = cost[1].min(start.elapsed().as_secs_f64());
+                    }
+                }
+            }
+            {
+                let mut out = self.published[t].write().unwrap_or_else(|e| e.into_inner());
+                for (o, &j) in out.iter_mut().zip(&self.exports[t]) {
+                    let j = j as usize;
+                    *o = (x[j], v[j], w[j]);
+                }
+            }
+            let max_disp = self.barrier.wait_max(t, worst);
+            pairs_seconds += mid;
+            gather_seconds += clock.elapsed().as_secs_f64() - mid;
+            k += 1;
+            let next = (step + 1) as Real * dt;
+            if k == self.left
+                || max_disp > 0.25 * self.skin * self.skin
+                || wall_travel(self.base.walls, self.base.rings, next, self.t_ref) > 0.5 * self.skin
+            {
+                return Ran {
+                    steps: k,
+                    max_disp,
+                    pairs_seconds,
+                    gather_seconds,
+                    block_seconds,
+                };
+            }
+            step += 1;
+        }
+    }
+}
+
+/// One block's particles' state in the integration pass (the block's own chunks).
+struct BlockState<'s, D: Dim> {
+    f: &'s mut [D::Vect],
+    tq: &'s mut [D::AngVect],
+    x: &'s mut [D::Vect],
+    v: &'s mut [D::Vect],
+    w: &'s mut [D::AngVect],
+    /// Per particle and wall; empty without walls.
+    wo: &'s mut [PairOut<D>],
+    /// Per particle and wall; empty without walls or history.
+    wh: &'s mut [D::Vect],
+}
+
+/// What the integration pass of one step reads that no block owns.
+#[derive(Clone, Copy)]
+struct GatherCtx<'a, D: Dim, L: ContactLaw<D>> {
+    law: L,
+    dt: Real,
+    t: Real,
+    t_next: Real,
+    nw: usize,
+    xadj_start: &'a [u32],
+    xadj: &'a [(u32, u32)],
+    r: &'a [Real],
+    mass: &'a [Real],
+    body: &'a [u32],
+    dtfm: &'a [Real],
+    dtirot: &'a [Real],
+    x_ref: &'a [D::Vect],
+    x0: &'a [Vector],
+    bodies: &'a [BodyMotion],
+    walls: &'a [WallGeom],
+    rings: &'a [RingMotion],
+    gravity: Option<D::Vect>,
+    contacts: bool,
+    fused: bool,
+    record: bool,
+}
+
+impl<D: Dim, L: ContactLaw<D>> GatherCtx<'_, D, L> {
+    /// Block `c`: adds its particles' slots from earlier blocks (`xout(b)`: block b's
+    /// slots) in list order, then walls and gravity, then the final half kick; when fused,
+    /// also the next step's half kick and drift (and glued particles moved to the next
+    /// step's time), returning the largest squared displacement since the last list build
+    /// (0 when not fused).
+    #[inline(always)]
+    fn block<'x>(
+        &self,
+        c: usize,
+        xout: impl Fn(usize) -> &'x [(D::Vect, D::AngVect)],
+        wall_list: &[(u32, u32)],
+        st: BlockState<'_, D>,
+    ) -> Real
+    where
+        D: 'x,
+    {
+        let BlockState {
+            f,
+            tq,
+            x,
+            v,
+            w,
+            wo,
+            wh,
+        } = st;
+        let (law, dt, t, t_next, nw) = (self.law, self.dt, self.t, self.t_next, self.nw);
+        let (xadj_start, xadj) = (self.xadj_start, self.xadj);
+        let (r, mass, body, dtfm, dtirot) = (self.r, self.mass, self.body, self.dtfm, self.dtirot);
+        let (x_ref, x0, bodies, walls, rings) =
+            (self.x_ref, self.x0, self.bodies, self.walls, self.rings);
+        let (fused, record, rot) = (self.fused, self.record, L::ROTATION);
+        let i0 = c * BLOCK;
+        if self.contacts {
+            for m in 0..f.len() {
+                let i = i0 + m;
+                let mine = &xadj[xadj_start[i] as usize..xadj_start[i + 1] as usize];
+                for &(b, s) in mine {
+                    let (fo, to) = xout(b as usize)[s as usize];
+                    f[m] -= fo;
+                    tq[m] += to;
+                }
+            }
+            for &(i, k) in wall_list {
+                let m = i as usize - i0;
+                let k = k as usize;
+                let slot = m * nw + k;
+                let mut dummy = <D::Vect as Arith>::zero();
+                let xi = if L::HISTORY {
+                    &mut wh[slot]
+                } else {
+                    &mut dummy
+                };
+                let out = wall_contact::<D, L>(
+                    &law,
+                    &walls[k],
+                    rings,
+                    t,
+                    dt,
+                    x[m],
+                    v[m],
+                    w[m],
+                    r[i0 + m],
+                    mass[i0 + m],
+                    xi,
+                );
+                f[m] += out.force;
+                tq[m] += out.torque_i;
+                if record {
+                    wo[slot] = out;
+                }
+            }
+        } else {
+            f.fill(Arith::zero());
+            tq.fill(Arith::zero());
+        }
+        if let Some(g) = self.gravity {
+            for m in 0..f.len() {
+                if body[i0 + m] == FREE {
+                    f[m] += g * mass[i0 + m];
+                }
+            }
+        }
+        let mut worst: Real = 0.0;
+        for m in 0..f.len() {
+            let i = i0 + m;
+            if body[i] == FREE {
+                // final_integrate of this step
+                v[m] += f[m] * dtfm[i];
+                if rot {
+                    w[m] += tq[m] * dtirot[i];
+                }
+                if fused {
+                    // initial_integrate of the next
+                    v[m] += f[m] * dtfm[i];
+                    x[m] += v[m] * dt;
+                    if rot {
+                        w[m] += tq[m] * dtirot[i];
+                    }
+                }
+            } else if fused {
+                let (xg, vg, wg) =
+                    glued_state::<D>(&bodies[body[i] as usize], rings, &x0[i], t_next);
+                x[m] = xg;
+                v[m] = vg;
+                w[m] = wg;
+            }
+            if fused {
+                worst = worst.max((x[m] - x_ref[i]).norm_sq());
+            }
+        }
+        worst
+    }
+}
+
+/// One block's pairs (the block starts at particle `i0`; `f`, `tq` are its particles'):
+/// forces summed into its own particles in list order, the shares of particles in later
+/// blocks left in slots. With `record`, every pair's result is kept for snapshots.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn pair_block<D: Dim, L: ContactLaw<D>, const P: bool>(
+    law: &L,
+    dt: Real,
+    x: &[D::Vect],
+    v: &[D::Vect],
+    w: &[D::AngVect],
+    r: &[Real],
+    blk: &mut PairBlock<D>,
+    f: &mut [D::Vect],
+    tq: &mut [D::AngVect],
+    i0: usize,
+    record: bool,
+) {
+    f.fill(Arith::zero());
+    tq.fill(Arith::zero());
+    let PairBlock {
+        pairs,
+        shift,
+        hist,
+        pout,
+        xout,
+        ..
+    } = blk;
+    let mut no_hist = <D::Vect as Arith>::zero();
+    for (k, p) in pairs.iter().enumerate() {
+        let i = p.i as usize;
+        let j = p.j as usize;
+        let mut del = x[i] - x[j];
+        if P {
+            del += shift[k];
+        }
+        let rsq = del.norm_sq();
+        if rsq >= p.radsum * p.radsum {
+            if L::HISTORY {
+                hist[k] = Arith::zero();
+            }
+            if p.slot != INTERNAL {
+                xout[p.slot as usize] = (Arith::zero(), Arith::zero());
+            }
+            if record {
+                pout[k] = PairOut::zero();
+            }
+            continue;
+        }
+        let rr = rsq.sqrt();
+        let en = del * (1.0 / rr);
+        let reff = if L::NEEDS_REFF {
+            r[i] * r[j] / p.radsum
+        } else {
+            0.0
+        };
+        let c = ContactInput::<D> {
+            en,
+            delta: p.radsum - rr,
+            vr: v[i] - v[j],
+            wi: if L::ROTATION { w[i] } else { Arith::zero() },
+            wj: if L::ROTATION { w[j] } else { Arith::zero() },
+            ri: r[i],
+            rj: r[j],
+            meff: p.meff,
+            reff,
+        };
+        let xi = if L::HISTORY {
+            &mut hist[k]
+        } else {
+            &mut no_hist
+        };
+        let o: PairOut<D> = law.eval(&c, xi, dt).into();
+        f[i - i0] += o.force;
+        tq[i - i0] += o.torque_i;
+        if p.slot == INTERNAL {
+            f[j - i0] -= o.force;
+            tq[j - i0] += o.torque_j;
+        } else {
+            xout[p.slot as usize] = (o.force, o.torque_j);
+        }
+        if record {
+            pout[k] = o;
+        }
+    }
+}
+
+/// How far the walls' surfaces have moved between times `t_ref` and `t`.
+fn wall_travel(walls: &[WallGeom], rings: &[RingMotion], t: Real, t_ref: Real) -> Real {
+    let mut worst: Real = 0.0;
+    for w in walls {
+        let d = match *w {
+            WallGeom::Cylinder { ring: Some(k), .. } => {
+                (rings[k].at(t).0 - rings[k].at(t_ref).0).abs()
+            }
+            WallGeom::Cylinder { ring: None, .. } => 0.0,
+            WallGeom::Plane {
+                normal, velocity, ..
+            } => velocity.dot(&normal).abs() * (t - t_ref),
+        };
+        worst = worst.max(d);
+    }
+    worst
 }
 
 /// Position, velocity and spin of a glued particle at time t.

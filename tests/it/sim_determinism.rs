@@ -111,3 +111,104 @@ fn the_bench_packing_is_identical_for_every_thread_count_and_across_a_restart() 
     });
     assert_bits_equal(&one, &resumed);
 }
+
+/// A sheared periodic FCC packing in 3D with friction, rotation and a plane wall: 2048
+/// spheres, 8 blocks, image shifts on the pairs (the periodic kernel) and slots reaching
+/// across the runs of up to four threads of the stepper's team.
+fn sheared_fcc(threads: usize) -> Snapshot {
+    let a = 5e-3;
+    let s = (2.0 * a - 1e-4) * 2f64.sqrt();
+    let l = 8.0 * s;
+    let text = format!(
+        r#"[scene]
+name = "sheared-fcc"
+description = "test"
+dimension = 3
+t_end = 1.0
+
+[output]
+every = 1.0
+
+[domain]
+lo = [0.0, 0.0, 0.0]
+hi = [{l:?}, {l:?}, {l:?}]
+periodic = [true, true, false]
+
+[[species]]
+name = "sphere"
+radius = {a:?}
+density = 1000.0
+
+[[particles.lattice]]
+kind = "fcc"
+spacing = {s:?}
+cells = [8, 8, 8]
+origin = [{o:?}, {o:?}, {o:?}]
+species = "sphere"
+velocity_gradient = [[0.0, 0.0, 3.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+spin = [0.0, 5.0, 0.0]
+
+[normal]
+k_n = 1.0e4
+gamma_n = 50.0
+
+[tangential]
+k_t = 5.0e3
+gamma_t = 20.0
+mu = 0.5
+
+[rotation]
+
+[[walls.plane]]
+name = "floor"
+point = [0.0, 0.0, {floor:?}]
+normal = [0.0, 0.0, 1.0]
+"#,
+        o = 0.25 * s,
+        floor = 0.25 * s - a + 2e-4,
+    );
+    let scene = granavg_sim::scene::Scene::from_toml(&text, "sheared-fcc").unwrap();
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| {
+            let mut sim = Simulation::new(&scene).unwrap();
+            // Uneven blocks of steps: a team ends at list builds and at the end of each.
+            for n in [1, 150, 7, 250] {
+                sim.advance(n);
+            }
+            assert!(sim.rebuilds() > 3, "{} list builds", sim.rebuilds());
+            let mut s = Snapshot::default();
+            sim.snapshot(&mut s);
+            s
+        })
+}
+
+#[test]
+fn a_periodic_3d_packing_is_identical_on_teams_of_every_size() {
+    let one = sheared_fcc(1);
+    assert!(one.contacts.len() > 2000, "{} contacts", one.contacts.len());
+    assert!(!one.walls.is_empty(), "no wall contacts");
+    for threads in [2, 3, 4] {
+        assert_bits_equal(&one, &sheared_fcc(threads));
+    }
+}
+
+#[test]
+fn the_bench_packing_is_identical_on_a_team_of_three() {
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut sim = Simulation::new(&builtin::scene("couette-bench").unwrap()).unwrap();
+                sim.advance(300);
+                let mut s = Snapshot::default();
+                sim.snapshot(&mut s);
+                s
+            })
+    };
+    assert_bits_equal(&run(1), &run(3));
+}
