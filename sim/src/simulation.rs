@@ -42,6 +42,7 @@ trait Engine: Send {
     fn balance(&self, k_n: Real, k_t: Real) -> Balance;
     fn phase_seconds(&self) -> [f64; 4];
     fn pair_count(&self) -> usize;
+    fn set_team_patience(&mut self, spin: std::time::Duration, yield_for: std::time::Duration);
 }
 
 /// A scene being simulated.
@@ -520,6 +521,13 @@ impl Simulation {
     pub fn pair_count(&self) -> usize {
         self.engine.pair_count()
     }
+    /// How long the threads of the stepper's team spin, then yield, at their barrier
+    /// before they sleep (tests: no patience makes the team hand over to the rayon passes
+    /// and back; the bits do not change).
+    #[doc(hidden)]
+    pub fn set_team_patience(&mut self, spin: std::time::Duration, yield_for: std::time::Duration) {
+        self.engine.set_team_patience(spin, yield_for)
+    }
     /// Advances n steps.
     pub fn advance(&mut self, n: u64) {
         self.engine.advance(n)
@@ -819,6 +827,9 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
     }
     fn pair_count(&self) -> usize {
         Stepper::pair_count(self)
+    }
+    fn set_team_patience(&mut self, spin: std::time::Duration, yield_for: std::time::Duration) {
+        self.team_patience = crate::team::Patience { spin, yield_for };
     }
 
     fn fill(&self, s: &mut Snapshot, kinds: &[u32]) {

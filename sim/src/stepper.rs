@@ -226,6 +226,12 @@ pub struct Stepper<D: Dim, L: ContactLaw<D>> {
     /// Per block, the seconds of a step the thread teams measured (balances the next
     /// team's runs of blocks; empty until a team ran).
     block_cost: Vec<[f64; 2]>,
+    /// How long the team's barrier spins and yields before it sleeps.
+    pub(crate) team_patience: Patience,
+    /// List builds to go on the rayon passes after a team whose threads often lacked a
+    /// core (their barrier outlasted its spin): on an overloaded machine rayon's threads
+    /// take over each other's blocks, a team's cannot.
+    team_backoff: u32,
 }
 
 /// What the integration pass of one step reads besides a block's own state (a macro, not
@@ -379,6 +385,8 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             old: Vec::new(),
             phase_seconds: [0.0; 4],
             block_cost: Vec::new(),
+            team_patience: Patience::default(),
+            team_backoff: 0,
         };
         s.place_glued(0.0);
         s.rebuild();
@@ -435,11 +443,12 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
                 && (max_disp > 0.25 * self.skin * self.skin || self.wall_travel() > 0.5 * self.skin)
             {
                 self.rebuild();
+                self.team_backoff = self.team_backoff.saturating_sub(1);
             }
             let t_reb = clock.elapsed().as_secs_f64();
             self.phase_seconds[1] += t_reb;
             let threads = self.team_size();
-            if threads > 1 {
+            if threads > 1 && self.team_backoff == 0 {
                 // Every step up to the next list build on a team of threads.
                 let (done, disp) = if self.any_periodic() {
                     self.team_steps::<true>(threads, n - k)
@@ -659,7 +668,7 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
         }
         let blocks: Vec<RwLock<Vec<&mut PairBlock<D>>>> =
             blocks_of.into_iter().map(RwLock::new).collect();
-        let barrier = SpinBarrier::new(threads, Patience::default());
+        let barrier = SpinBarrier::new(threads, self.team_patience);
         let shared = Team {
             block_owner: &block_owner,
             block_slot: &block_slot,
@@ -703,6 +712,10 @@ impl<D: Dim, L: ContactLaw<D>> Stepper<D, L> {
             Some(shared.member::<P>(t, m))
         });
         drop(blocks);
+        // More than one slow wait in eight steps: the machine is short of cores.
+        if barrier.slow_waits() as u64 * TEAM_SLOW_STEPS > results_steps(&results) {
+            self.team_backoff = TEAM_BACKOFF;
+        }
         // The blocks integrated on copies go back into the stepper's arrays.
         for (t, (x, v, w)) in copies.iter().enumerate() {
             for &c in &owned[t + 1] {
@@ -1402,6 +1415,21 @@ struct Ran {
     gather_seconds: f64,
     /// Per own block, the fastest sampled step of its pairs and of its integration.
     block_seconds: Vec<[f64; 2]>,
+}
+
+/// A team that waits longer than its spin more than once per this many steps hands the
+/// next [`TEAM_BACKOFF`] list builds to the rayon passes.
+const TEAM_SLOW_STEPS: u64 = 8;
+const TEAM_BACKOFF: u32 = 8;
+
+/// Steps the team ran (the same on every member).
+fn results_steps(results: &[Option<Ran>]) -> u64 {
+    results
+        .iter()
+        .flatten()
+        .map(|r| r.steps)
+        .next()
+        .unwrap_or(0)
 }
 
 /// Steps between two samples of the blocks' costs.

@@ -41,6 +41,8 @@ pub struct SpinBarrier {
     values: Vec<AtomicU64>,
     poisoned: AtomicBool,
     patience: Patience,
+    /// Waits that outlasted the spin (a member was late by more than `patience.spin`).
+    slow: AtomicUsize,
 }
 
 impl SpinBarrier {
@@ -56,6 +58,7 @@ impl SpinBarrier {
             values: (0..members).map(|_| AtomicU64::new(0)).collect(),
             poisoned: AtomicBool::new(false),
             patience,
+            slow: AtomicUsize::new(0),
         }
     }
 
@@ -107,6 +110,7 @@ impl SpinBarrier {
             }
             std::hint::spin_loop();
         }
+        self.slow.fetch_add(1, Ordering::Relaxed);
         loop {
             if released() {
                 return;
@@ -126,6 +130,11 @@ impl SpinBarrier {
         self.sleepers.fetch_sub(1, Ordering::SeqCst);
         drop(g);
         self.check_poison();
+    }
+
+    /// Waits so far that outlasted the spin: the team's threads did not all have a core.
+    pub fn slow_waits(&self) -> usize {
+        self.slow.load(Ordering::Relaxed)
     }
 
     /// Marks the team as broken (a member panicked) and wakes everyone, who then panic in

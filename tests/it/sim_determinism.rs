@@ -212,3 +212,30 @@ fn the_bench_packing_is_identical_on_a_team_of_three() {
     };
     assert_bits_equal(&run(1), &run(3));
 }
+
+#[test]
+fn a_team_that_hands_over_to_the_rayon_passes_and_back_keeps_the_bits() {
+    // No patience: every wait for a late member counts as slow, so teams alternate with
+    // runs of rayon passes (`team_backoff`) across the 10+ list builds.
+    let run = |threads: usize, impatient: bool| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut sim = Simulation::new(&builtin::scene("couette-bench").unwrap()).unwrap();
+                if impatient {
+                    sim.set_team_patience(std::time::Duration::ZERO, std::time::Duration::ZERO);
+                }
+                for _ in 0..4 {
+                    sim.advance(200);
+                }
+                let mut s = Snapshot::default();
+                sim.snapshot(&mut s);
+                s
+            })
+    };
+    let one = run(1, false);
+    assert_bits_equal(&one, &run(2, true));
+    assert_bits_equal(&one, &run(3, true));
+}
