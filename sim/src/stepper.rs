@@ -223,8 +223,8 @@ pub struct Stepper<D: Dim, L: ContactLaw<D>> {
     old: Vec<(u32, u32, D::Vect)>,
     /// Wall-clock seconds spent per phase: integrate, rebuild, pairs, gather.
     pub phase_seconds: [f64; 4],
-    /// Per block, the seconds of a step the thread teams measured (balances the next
-    /// team's runs of blocks; empty until a team ran).
+    /// Per block, the seconds of its pairs and of its integration in a step, as the thread
+    /// teams measured them (the next team's assignment of blocks; empty until a team ran).
     block_cost: Vec<[f64; 2]>,
     /// How long the team's barrier spins and yields before it sleeps.
     pub(crate) team_patience: Patience,
