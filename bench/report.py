@@ -34,6 +34,18 @@ def load(res, section):
     return meta, rows
 
 
+def section_head(res, section, title, lines):
+    """The heading of `section`, and its results; where there are none, says so under it
+    and returns (None, [])."""
+    meta, rows = load(res, section)
+    lines.append(f"## {title}")
+    lines.append("")
+    if meta is None:
+        lines.append(f"Not measured yet (`bench/compare.sh {section}`).")
+        lines.append("")
+    return meta, rows
+
+
 def fmt(x, digits=3):
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "n/a"
@@ -96,12 +108,8 @@ def by_tool(rows):
 
 
 def avg_section(res, data_dir, lines):
-    meta, rows = load(res, "avg")
-    lines.append("## Averaging, end to end")
-    lines.append("")
+    meta, rows = section_head(res, "avg", "Averaging, end to end", lines)
     if meta is None:
-        lines.append("Not measured yet (`bench/compare.sh avg`).")
-        lines.append("")
         return
     nbytes = meta["bytes"]
     pressure, ncont = liggghts_pressure(data_dir)
@@ -219,12 +227,8 @@ def avg_section(res, data_dir, lines):
 
 
 def sim_section(res, lines):
-    meta, rows = load(res, "sim")
-    lines.append("## Simulator: couette-bench against LIGGGHTS")
-    lines.append("")
+    meta, rows = section_head(res, "sim", "Simulator: couette-bench against LIGGGHTS", lines)
     if meta is None:
-        lines.append("Not measured yet (`bench/compare.sh sim`).")
-        lines.append("")
         return
     steps = meta["steps"]
     lines.append(f"Measured {meta['date']}, `{meta['commit']}`; load: `{meta['uptime']}`.")
@@ -315,12 +319,8 @@ SERIES = (("particles", "tiling factor (27k particles and 86k contacts each)"),
 
 
 def scaling_section(res, docs, lines):
-    meta, rows = load(res, "scaling")
-    lines.append("## Scaling")
-    lines.append("")
+    meta, rows = section_head(res, "scaling", "Scaling", lines)
     if meta is None:
-        lines.append("Not measured yet (`bench/compare.sh scaling`).")
-        lines.append("")
         return
     lines.append(f"Measured {meta['date']}, `{meta['commit']}`; load: `{meta['uptime']}`. "
                  f"Inputs cut from the big snapshot by `bench/scale_inputs.py`: the periodic box tiled "
@@ -444,12 +444,8 @@ def plot(pts, path):
 
 
 def stream_section(res, lines):
-    meta, rows = load(res, "stream")
-    lines.append("## Averaging a series (streaming)")
-    lines.append("")
+    meta, rows = section_head(res, "stream", "Averaging a series (streaming)", lines)
     if meta is None:
-        lines.append("Not measured yet (`bench/compare.sh stream`).")
-        lines.append("")
         return
     nbytes = meta["bytes"]
     lines.append(f"Measured {meta['date']}, `{meta['commit']}`; load: `{meta['uptime']}`.")
