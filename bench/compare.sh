@@ -55,6 +55,23 @@ sim_state() {
   local probe; probe=$("$GRANAVG" simulate couette-bench --steps 10 --threads 1 --out "$data/sim-probe" --quiet 2>&1)
   if [ $? -eq 0 ] && echo "$probe" | grep -q "particle-steps/s"; then echo ok; else echo "$probe" | tail -1; fi
 }
+# `granavg average` of the bench work (every field, 10x10x10 cells, slices) at 2 threads and 1,
+# then GRANAVG_BASE (an earlier build, for a before/after ratio under the same load) at 2:
+#   granavg_runs SECTION BYTES OUT_PREFIX PARTICLE_FILES... -- CONTACT_FILES...
+granavg_runs() {
+  local section=$1 nbytes=$2 prefix=$3 ps=() cs runs r label bin t suffix
+  shift 3
+  while [ "$1" != -- ]; do ps+=("$1"); shift; done
+  shift
+  cs=("$@")
+  runs=("granavg --threads 2|$GRANAVG|2|t2" "granavg --threads 1|$GRANAVG|1|t1")
+  [ -n "${GRANAVG_BASE:-}" ] && runs+=("granavg before --threads 2|$GRANAVG_BASE|2|before")
+  for r in "${runs[@]}"; do
+    IFS='|' read -r label bin t suffix <<< "$r"
+    measure "$out" "$section" "$label" "$nbytes" -- "$bin" average "${ps[@]}" --contacts "${cs[@]}" \
+      --liggghts-keywords "$keywords" --bins 10,10,10 --weight slices --threads "$t" --quiet --out "$prefix-$suffix"
+  done
+}
 meta() { # section, extra json fields
   python3 - "$1" "$2" "$root" > "$res/$1.meta.json" <<'EOF'
 import json, subprocess, sys, os, datetime
@@ -83,13 +100,7 @@ for section in "${sections[@]}"; do
       measure "$out" avg pandas $bytes -- python3 "$root/bench/pandas_pipeline.py" --particles "$P" --contacts "$C" --bins 10,10,10
       [ $have_ovito = 1 ] && measure "$out" avg ovito $bytes -- python3 "$root/bench/ovito_pipeline.py" --particles "$P" --contacts "$C" --bins 10,10,10
       if [ "$state" = ok ]; then
-        for t in 2 1; do
-          measure "$out" avg "granavg --threads $t" $bytes -- "$GRANAVG" average "$P" --contacts "$C" \
-            --liggghts-keywords "$keywords" --bins 10,10,10 --weight slices --threads $t --quiet --out "$data/out-avg-t$t"
-        done
-        # An earlier build, for a before/after ratio measured under the same load
-        [ -n "${GRANAVG_BASE:-}" ] && measure "$out" avg "granavg before --threads 2" $bytes -- "$GRANAVG_BASE" average "$P" --contacts "$C" \
-            --liggghts-keywords "$keywords" --bins 10,10,10 --weight slices --threads 2 --quiet --out "$data/out-avg-before"
+        granavg_runs avg $bytes "$data/out-avg" "$P" -- "$C"
       fi
     done
     ;;
@@ -165,12 +176,7 @@ for section in "${sections[@]}"; do
       echo " round $r"
       measure "$out" stream cat $b -- sh -c "cat $sd/particles.* $sd/contacts.* > /dev/null"
       if [ "$state" = ok ]; then
-        for t in 2 1; do
-          measure "$out" stream "granavg --threads $t" $b -- "$GRANAVG" average "${ps[@]}" --contacts "${cs[@]}" \
-            --liggghts-keywords "$keywords" --bins 10,10,10 --weight slices --threads $t --quiet --out "$data/out-stream-t$t"
-        done
-        [ -n "${GRANAVG_BASE:-}" ] && measure "$out" stream "granavg before --threads 2" $b -- "$GRANAVG_BASE" average "${ps[@]}" --contacts "${cs[@]}" \
-            --liggghts-keywords "$keywords" --bins 10,10,10 --weight slices --threads 2 --quiet --out "$data/out-stream-before"
+        granavg_runs stream $b "$data/out-stream" "${ps[@]}" -- "${cs[@]}"
       fi
     done
     if cmp -s "$data/out-stream-t1/fields.csv" "$data/out-stream-t2/fields.csv"; then same=true; else same=false; fi
