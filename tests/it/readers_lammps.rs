@@ -109,6 +109,20 @@ fn check_against_engine(
     k
 }
 
+/// `dump.particles` + `dump.contacts` of fixture `dir` read with `opts`: every snapshot the
+/// engine logged, each with the engine's pressure tensor.
+fn check_every_snapshot(dir: &str, opts: &ReadOptions) {
+    let d = fixture(dir);
+    let all = expected(dir)["snapshots"].as_array().unwrap().len();
+    let n = check_against_engine(
+        dir,
+        &[d.join("dump.particles")],
+        &[d.join("dump.contacts")],
+        opts,
+    );
+    assert_eq!(n, all);
+}
+
 #[test]
 fn lammps_pair_local_via_input_script_gives_the_engines_pressure() {
     for dir in ["lammps/periodic3d", "lammps/triclinic"] {
@@ -184,16 +198,10 @@ fn liggghts_pair_gran_local_by_keywords_script_or_inference() {
         ..Default::default()
     };
     let inferred = ReadOptions::default();
-    let all = expected(dir)["snapshots"].as_array().unwrap().len();
     for opts in [&kw, &script, &inferred] {
-        let n = check_against_engine(
-            dir,
-            &[d.join("dump.particles")],
-            &[d.join("dump.contacts")],
-            opts,
-        );
-        assert_eq!(n, all);
+        check_every_snapshot(dir, opts);
     }
+    let all = expected(dir)["snapshots"].as_array().unwrap().len();
     // gzip and one-file-per-snapshot variants hold the same snapshots; the multi-file names
     // sort `1000` before `200` as text, so this also checks the TIMESTEP order.
     let n = check_against_engine(
@@ -533,15 +541,8 @@ fn contact_fields_nobody_uses_are_skipped_and_the_rest_read_as_before() {
         ..Default::default()
     };
     // Still LIGGGHTS' own pressure tensor, by keywords and by inference.
-    let all = expected(dir)["snapshots"].as_array().unwrap().len();
     for opts in [&kw(wanted), &inferred] {
-        let n = check_against_engine(
-            dir,
-            &[d.join("dump.particles")],
-            &[d.join("dump.contacts")],
-            opts,
-        );
-        assert_eq!(n, all);
+        check_every_snapshot(dir, opts);
     }
     let read = |opts: &ReadOptions, contacts: &Path| {
         read_all(&mut stream(
