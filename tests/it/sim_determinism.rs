@@ -1,21 +1,36 @@
 //! Bit-identical results for every thread count, on repeated runs, and across a restart.
 
 use granavg_model::Snapshot;
+use granavg_sim::scene::Scene;
 use granavg_sim::{builtin, Simulation};
 
-fn run(threads: usize, steps: u64) -> Snapshot {
-    let pool = rayon::ThreadPoolBuilder::new()
+/// `scene` on a pool of `threads`: `prepare` applied to the new simulation, then one
+/// `advance` per entry of `steps`; the last snapshot and the number of list builds.
+fn on_pool(
+    threads: usize,
+    scene: &Scene,
+    prepare: impl FnOnce(&mut Simulation) + Send,
+    steps: &[u64],
+) -> (Snapshot, u64) {
+    rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .unwrap();
-    pool.install(|| {
-        let scene = builtin::scene("couette-quick").unwrap();
-        let mut sim = Simulation::new(&scene).unwrap();
-        sim.advance(steps);
-        let mut s = Snapshot::default();
-        sim.snapshot(&mut s);
-        s
-    })
+        .unwrap()
+        .install(|| {
+            let mut sim = Simulation::new(scene).unwrap();
+            prepare(&mut sim);
+            for &n in steps {
+                sim.advance(n);
+            }
+            let mut s = Snapshot::default();
+            sim.snapshot(&mut s);
+            (s, sim.rebuilds())
+        })
+}
+
+fn run(threads: usize, steps: u64) -> Snapshot {
+    let scene = builtin::scene("couette-quick").unwrap();
+    on_pool(threads, &scene, |_| {}, &[steps]).0
 }
 
 fn assert_bits_equal(a: &Snapshot, b: &Snapshot) {
@@ -167,22 +182,11 @@ normal = [0.0, 0.0, 1.0]
         o = 0.25 * s,
         floor = 0.25 * s - a + 2e-4,
     );
-    let scene = granavg_sim::scene::Scene::from_toml(&text, "sheared-fcc").unwrap();
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(|| {
-            let mut sim = Simulation::new(&scene).unwrap();
-            // Uneven blocks of steps: a team ends at list builds and at the end of each.
-            for n in [1, 150, 7, 250] {
-                sim.advance(n);
-            }
-            assert!(sim.rebuilds() > 3, "{} list builds", sim.rebuilds());
-            let mut s = Snapshot::default();
-            sim.snapshot(&mut s);
-            s
-        })
+    let scene = Scene::from_toml(&text, "sheared-fcc").unwrap();
+    // Uneven blocks of steps: a team ends at list builds and at the end of each.
+    let (s, rebuilds) = on_pool(threads, &scene, |_| {}, &[1, 150, 7, 250]);
+    assert!(rebuilds > 3, "{rebuilds} list builds");
+    s
 }
 
 #[test]
@@ -197,19 +201,8 @@ fn a_periodic_3d_packing_is_identical_on_teams_of_every_size() {
 
 #[test]
 fn the_bench_packing_is_identical_on_a_team_of_three() {
-    let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let mut sim = Simulation::new(&builtin::scene("couette-bench").unwrap()).unwrap();
-                sim.advance(300);
-                let mut s = Snapshot::default();
-                sim.snapshot(&mut s);
-                s
-            })
-    };
+    let scene = builtin::scene("couette-bench").unwrap();
+    let run = |threads: usize| on_pool(threads, &scene, |_| {}, &[300]).0;
     assert_bits_equal(&run(1), &run(3));
 }
 
@@ -217,23 +210,14 @@ fn the_bench_packing_is_identical_on_a_team_of_three() {
 fn a_team_that_hands_over_to_the_rayon_passes_and_back_keeps_the_bits() {
     // No patience: every wait for a late member counts as slow, so teams alternate with
     // runs of rayon passes (`team_backoff`) across the 10+ list builds.
+    let scene = builtin::scene("couette-bench").unwrap();
     let run = |threads: usize, impatient: bool| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let mut sim = Simulation::new(&builtin::scene("couette-bench").unwrap()).unwrap();
-                if impatient {
-                    sim.set_team_patience(std::time::Duration::ZERO, std::time::Duration::ZERO);
-                }
-                for _ in 0..4 {
-                    sim.advance(200);
-                }
-                let mut s = Snapshot::default();
-                sim.snapshot(&mut s);
-                s
-            })
+        let prepare = |sim: &mut Simulation| {
+            if impatient {
+                sim.set_team_patience(std::time::Duration::ZERO, std::time::Duration::ZERO);
+            }
+        };
+        on_pool(threads, &scene, prepare, &[200; 4]).0
     };
     let one = run(1, false);
     assert_bits_equal(&one, &run(2, true));
