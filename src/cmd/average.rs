@@ -5,7 +5,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use granavg::engine::{AverageConfig, Averager, Branch, Coordinates, FieldTable};
 use granavg::model::{Boundary, Dimension, SimBox, Snapshot};
 use granavg::output::json_writer::{InputInfo, Provenance};
-use granavg::output::{csv_writer, json_writer, plots, vtk_writer};
+use granavg::output::{csv_writer, json_writer, plots, vtk_writer, StaleOutputs};
 use granavg::volumes::{GeometrySpec, Volumes, WeightScheme};
 use granavg_readers::{ContactField, ContactFields, FileSet, Kind, ReadOptions, SnapshotStream};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -74,13 +74,8 @@ pub fn run(args: &AverageArgs) -> Result<()> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
-    for name in OUTPUTS {
-        let p = args.out.join(name);
-        if p.exists() {
-            std::fs::remove_file(&p)
-                .with_context(|| format!("{}: cannot replace it", p.display()))?;
-        }
-    }
+    let stale = StaleOutputs::clear(&args.out, &OUTPUTS)
+        .map_err(|(p, e)| anyhow!("{}: cannot replace it: {e}", p.display()))?;
 
     let pool = match args.threads {
         Some(0) => bail!("--threads 0: expected a positive integer"),
@@ -147,6 +142,7 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         None => write(),
     };
     phases.outputs = writing.elapsed();
+    stale.finish();
     if let Err(e) = written {
         // A failed run leaves none of the outputs, not even those written before the failure.
         for name in OUTPUTS {

@@ -10,7 +10,9 @@ pub mod figure;
 pub mod json_writer;
 mod parallel_rows;
 pub mod plots;
+pub mod stale_outputs;
 pub mod vtk_writer;
 
 pub use atomic_file::AtomicFile;
 pub use error::OutputError;
+pub use stale_outputs::StaleOutputs;

@@ -406,6 +406,37 @@ fn a_failed_run_leaves_no_complete_looking_output() {
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("dump.bad"), "{err}");
     assert!(!out.join("fields.json").exists() && !out.join("fields.csv").exists());
+    // The earlier fields.json was moved aside and deleted, not left under a hidden name.
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["dump.bad"]);
+}
+
+#[test]
+fn a_folder_in_the_way_of_an_output_is_one_error_before_any_work() {
+    let out = tempdir("engine_cli_folder_in_the_way");
+    std::fs::create_dir_all(out.join("fields.vtr")).unwrap();
+    std::fs::write(out.join("fields.csv"), "old").unwrap();
+    let o = run(&[
+        "average",
+        "no-such-dump",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("fields.vtr: cannot replace it"), "{err}");
+    // The earlier fields.csv, moved aside before the folder was met, is gone all the same.
+    let mut left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["fields.vtr"]);
 }
 
 #[test]
