@@ -2,6 +2,7 @@
 
 mod cli;
 mod cmd;
+mod signals;
 
 use anyhow::Result;
 use clap::Parser;

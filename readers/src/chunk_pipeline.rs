@@ -12,8 +12,10 @@
 use crate::error::ReadError;
 use crate::lammps::text::RowError;
 use crate::source::LineReader;
+use memmap2::Mmap;
+use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 /// About this many bytes of text per chunk: small enough to stay in a core's cache between
 /// the read and the parse, large enough that spawning a task costs nothing next to it.
@@ -69,6 +71,17 @@ struct Pending {
     buf: Vec<u8>,
     lines: usize,
     pooled: bool,
+    /// The chunk's bytes in a mapped file (`buf` is then unused and empty).
+    mapped: Option<(Arc<Mmap>, Range<usize>)>,
+}
+
+impl Pending {
+    fn text(&self) -> &[u8] {
+        match &self.mapped {
+            Some((m, r)) => &m[r.clone()],
+            None => &self.buf,
+        }
+    }
 }
 
 impl ChunkPipeline {
@@ -124,6 +137,22 @@ impl ChunkPipeline {
                                 (CHUNK_BYTES * rows_done / bytes_read.max(1)).max(16)
                             };
                             let k = per.min(want - rows_done);
+                            if let Some((map, range, got)) = lines.take_mapped_lines(k as u64) {
+                                // A mapped file: the chunk is parsed where it lies, so no
+                                // buffer is taken and the reader never waits for one.
+                                let got = got as usize;
+                                if got < k {
+                                    eof = true;
+                                }
+                                bytes_read += range.len();
+                                pending = Some(Pending {
+                                    buf: Vec::new(),
+                                    lines: got,
+                                    pooled: true,
+                                    mapped: Some((map, range)),
+                                });
+                                continue;
+                            }
                             let recycled = free_ref.lock().ok().and_then(|mut f| f.pop());
                             let (mut buf, pooled) = match recycled {
                                 Some(b) => (b, true),
@@ -145,6 +174,7 @@ impl ChunkPipeline {
                                         buf,
                                         lines: got,
                                         pooled,
+                                        mapped: None,
                                     }
                                 }
                                 Err(e) => {
@@ -180,7 +210,9 @@ impl ChunkPipeline {
                             }
                         }
                     };
-                    if chunk.pooled {
+                    if chunk.mapped.is_some() {
+                        s.spawn(move |_| job(chunk.text(), &mut part));
+                    } else if chunk.pooled {
                         s.spawn(move |_| {
                             job(&chunk.buf, &mut part);
                             if let Ok(mut f) = free_ref.lock() {
@@ -220,6 +252,9 @@ impl ChunkPipeline {
 }
 
 fn give_back(chunk: Pending, free: &Mutex<Vec<Vec<u8>>>, own: &mut Vec<u8>) {
+    if chunk.mapped.is_some() {
+        return;
+    }
     if chunk.pooled {
         if let Ok(mut f) = free.lock() {
             f.push(chunk.buf);
@@ -304,11 +339,43 @@ mod tests {
         min_row_bytes: usize,
         threads: usize,
     ) -> (Vec<u64>, Outcome, LineReader) {
+        read_from(
+            Source::from_bytes("t", bytes),
+            count,
+            min_row_bytes,
+            threads,
+        )
+    }
+
+    /// As [`read`], from a file mapped into memory.
+    fn read_mapped(
+        bytes: &[u8],
+        count: u64,
+        min_row_bytes: usize,
+        threads: usize,
+    ) -> (Vec<u64>, Outcome, LineReader) {
+        use std::sync::atomic::AtomicU32;
+        static N: AtomicU32 = AtomicU32::new(0);
+        let k = N.fetch_add(1, Ordering::Relaxed);
+        let path = std::env::temp_dir().join(format!("granavg-pipe-{}-{k}", std::process::id()));
+        std::fs::write(&path, bytes).unwrap();
+        let source = Source::open_mapped(&path, 0).unwrap();
+        // The map holds the pages: the name can go at once.
+        std::fs::remove_file(&path).unwrap();
+        read_from(source, count, min_row_bytes, threads)
+    }
+
+    fn read_from(
+        source: Source,
+        count: u64,
+        min_row_bytes: usize,
+        threads: usize,
+    ) -> (Vec<u64>, Outcome, LineReader) {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
-        let mut lines = LineReader::new(Source::from_bytes("t", bytes));
+        let mut lines = LineReader::new(source);
         let mut pipe = ChunkPipeline::default();
         let mut v = Vec::new();
         let out = pool
@@ -333,6 +400,11 @@ mod tests {
                 assert!(out.error.is_none());
                 assert_eq!(v, want, "threads {threads}, min_row_bytes {min}");
             }
+            for min in [2, 9] {
+                let (v, out, _) = read_mapped(&t, n as u64, min, threads);
+                assert_eq!((out.lines, out.error.is_none()), (n as u64, true));
+                assert_eq!(v, want, "mapped, threads {threads}, min_row_bytes {min}");
+            }
         }
     }
 
@@ -350,8 +422,20 @@ mod tests {
     fn a_short_file_gives_the_lines_it_has() {
         let mut t = text(2500);
         t.pop(); // the last line lacks its newline
+        let (v, out, _) = read_mapped(&t, 4000, 2, 2);
+        assert_eq!((out.lines, v.len(), v[2499]), (2500, 2500, 2499 * 7 + 3));
         let (v, out, _) = read(t, 4000, 2, 2);
         assert_eq!((out.lines, v.len(), v[2499]), (2500, 2500, 2499 * 7 + 3));
+    }
+
+    #[test]
+    fn a_mapped_file_leaves_what_follows_the_rows_to_the_next_read() {
+        let mut t = text(5000);
+        t.extend_from_slice(b"ITEM: TIMESTEP\n");
+        let (v, out, mut lines) = read_mapped(&t, 5000, 2, 2);
+        assert_eq!((out.lines, v.len(), v[4999]), (5000, 5000, 4999 * 7 + 3));
+        assert_eq!(lines.next_line().unwrap(), Some(&b"ITEM: TIMESTEP"[..]));
+        assert_eq!(lines.line(), 5001);
     }
 
     #[test]
@@ -366,11 +450,15 @@ mod tests {
             t[starts[row]] = b'x';
         }
         for threads in [1, 2, 4] {
-            let (_, out, _) = read(t.clone(), n as u64, 2, threads);
-            assert_eq!(out.lines, n as u64);
-            let (row, e) = out.error.expect("an error");
-            assert_eq!(row, 120_000, "threads {threads}");
-            assert!(matches!(e, RowError::Bad { col: 0, .. }));
+            for (out, how) in [
+                (read(t.clone(), n as u64, 2, threads).1, "read"),
+                (read_mapped(&t, n as u64, 2, threads).1, "mapped"),
+            ] {
+                assert_eq!(out.lines, n as u64);
+                let (row, e) = out.error.expect("an error");
+                assert_eq!(row, 120_000, "{how}, threads {threads}");
+                assert!(matches!(e, RowError::Bad { col: 0, .. }));
+            }
         }
     }
 

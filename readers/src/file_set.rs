@@ -209,7 +209,7 @@ impl ParticleReader for MultiParticles {
                 return Ok(false);
             };
             self.next_file += 1;
-            let source = Source::open(path)?;
+            let source = open_source(path, &self.opts)?;
             let source = match &mut self.current {
                 Some(r) => r.recycle(source),
                 None => Some(source),
@@ -259,7 +259,7 @@ impl ContactReader for MultiContacts {
                 return Ok(false);
             };
             self.next_file += 1;
-            let source = Source::open(path)?;
+            let source = open_source(path, &self.opts)?;
             let source = match &mut self.current {
                 Some(r) => r.recycle(source, self.wall),
                 None => Some(source),
@@ -351,5 +351,13 @@ mod tests {
                 PathBuf::from("a.1000")
             ]
         );
+    }
+}
+
+/// Opens one file of a set, mapped where the caller allows it.
+fn open_source(path: &Path, opts: &ReadOptions) -> Result<Source, ReadError> {
+    match opts.map_files_from {
+        Some(min) => Source::open_mapped(path, min),
+        None => Source::open(path),
     }
 }

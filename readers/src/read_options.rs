@@ -22,6 +22,10 @@ pub struct ReadOptions {
     pub dimension: Option<Dimension>,
     /// The contact fields the caller uses; text readers skip the columns of the others.
     pub contact_fields: ContactFields,
+    /// Map plain files of at least this many bytes into memory instead of reading them
+    /// ([`crate::Source::open_mapped`]; the caller then has to expect SIGBUS where another
+    /// program truncates an input). `None`: every file is read.
+    pub map_files_from: Option<u64>,
 }
 
 impl ReadOptions {

@@ -2,9 +2,11 @@
 
 use crate::error::{ErrorKind, ReadError};
 use flate2::read::MultiGzDecoder;
+use memmap2::Mmap;
 use std::fs::File;
 use std::io::{self, Read};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// A readable stream of a file's content, decompressed where the file is gzip.
 ///
@@ -16,24 +18,77 @@ pub struct Source {
     /// Bytes the stream will yield, where known (plain files and bytes): lets readers size
     /// their buffers once instead of growing them.
     len: Option<u64>,
+    /// The whole file, mapped (see [`Source::open_mapped`]); `inner` then reads the same bytes.
+    map: Option<Arc<Mmap>>,
 }
 
 const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
 
+/// Files shorter than this are read, not mapped: mapping and unmapping cost more than
+/// copying a few pages.
+pub const MAP_MIN_BYTES: u64 = 1 << 20;
+
+/// The bytes of a mapped file as a stream's buffer.
+struct MapBytes(Arc<Mmap>);
+
+impl AsRef<[u8]> for MapBytes {
+    fn as_ref(&self) -> &[u8] {
+        &self.0
+    }
+}
+
 impl Source {
     /// Opens `path`.
     pub fn open(path: impl AsRef<Path>) -> Result<Source, ReadError> {
-        let path = path.as_ref().to_path_buf();
+        Source::open_with(path.as_ref(), None)
+    }
+
+    /// Opens `path`, mapping it into memory where it is a plain (not gzip), nonempty regular
+    /// file of at least `min_bytes` (`average` maps from [`MAP_MIN_BYTES`]). Readers then parse the file's pages in place: no copy out
+    /// of the page cache and no buffers of their own for the rows (the copy and the first
+    /// touch of fresh buffers were a tenth of `average`'s time on one snapshot).
+    ///
+    /// A file that another program truncates while it is mapped makes the process receive
+    /// SIGBUS where it reads past the new end; the `granavg` binary turns that signal into
+    /// one error line. A file that grows (an engine appending snapshots) is read as it was
+    /// when opened.
+    pub fn open_mapped(path: impl AsRef<Path>, min_bytes: u64) -> Result<Source, ReadError> {
+        Source::open_with(path.as_ref(), Some(min_bytes))
+    }
+
+    fn open_with(path: &Path, map_from: Option<u64>) -> Result<Source, ReadError> {
+        let path = path.to_path_buf();
         let mut file = File::open(&path).map_err(|e| ReadError::io(&path, &e))?;
         let mut magic = [0u8; 2];
         let n = read_full(&mut file, &mut magic).map_err(|e| ReadError::io(&path, &e))?;
-        let prefix = io::Cursor::new(magic[..n].to_vec());
         let gzip = n == 2 && magic == GZIP_MAGIC;
+        let meta = file.metadata().ok();
         let len = if gzip {
             None
         } else {
-            file.metadata().ok().map(|m| m.len())
+            meta.as_ref().map(|m| m.len())
         };
+        let mappable = !gzip
+            && map_from.is_some_and(|min| {
+                meta.is_some_and(|m| m.is_file() && m.len() > 0 && m.len() >= min)
+            });
+        if mappable {
+            // SAFETY: the map is only ever read. Its bytes change under us only where another
+            // program writes the file while we read it, which gives wrong tokens (reported as
+            // bad rows, as a read() racing with the writer would), or truncates it, which
+            // raises SIGBUS (see above); no reference into the map outlives it (readers hold
+            // it by `Arc`).
+            if let Ok(m) = unsafe { Mmap::map(&file) } {
+                let m = Arc::new(m);
+                return Ok(Source {
+                    path,
+                    inner: Box::new(io::Cursor::new(MapBytes(m.clone()))),
+                    len,
+                    map: Some(m),
+                });
+            }
+        }
+        let prefix = io::Cursor::new(magic[..n].to_vec());
         let chained = prefix.chain(file);
         let inner: Box<dyn Read + Send> = if gzip {
             Box::new(MultiGzDecoder::new(io::BufReader::with_capacity(
@@ -43,7 +98,12 @@ impl Source {
         } else {
             Box::new(chained)
         };
-        Ok(Source { path, inner, len })
+        Ok(Source {
+            path,
+            inner,
+            len,
+            map: None,
+        })
     }
 
     /// A source over bytes in memory (gzip recognised as for files), named `path` in errors.
@@ -55,6 +115,7 @@ impl Source {
             path: path.into(),
             inner: Box::new(MultiGzDecoder::new(io::Cursor::new(bytes))),
             len: None,
+            map: None,
         }
     }
 
@@ -65,6 +126,7 @@ impl Source {
             path: path.into(),
             inner: Box::new(io::Cursor::new(text)),
             len,
+            map: None,
         }
     }
 
@@ -123,11 +185,30 @@ pub struct LineReader {
     inner: Box<dyn Read + Send>,
     /// Bytes of the stream not yet read into `buf`, where known.
     unread: Option<u64>,
-    buf: Vec<u8>,
+    buf: Buffer,
+    /// The read buffer, kept while `buf` is a mapped file.
+    spare: Vec<u8>,
     start: usize,
     end: usize,
     eof: bool,
     line: u64,
+}
+
+/// Where a [`LineReader`]'s lines are: a buffer it reads into, or a whole mapped file (then
+/// `start..end` is the part not handed out yet and nothing is ever read).
+enum Buffer {
+    Read(Vec<u8>),
+    Mapped(Arc<Mmap>),
+}
+
+impl std::ops::Deref for Buffer {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        match self {
+            Buffer::Read(v) => v,
+            Buffer::Mapped(m) => m,
+        }
+    }
 }
 
 /// Block size for reads; lines longer than this grow the buffer up to [`MAX_LINE`].
@@ -138,23 +219,25 @@ pub const MAX_LINE: usize = 64 << 20;
 impl LineReader {
     /// Reads lines of `source`.
     pub fn new(source: Source) -> LineReader {
-        let unread = source.len_hint();
-        let (path, inner) = source.into_parts();
-        LineReader {
-            path,
-            inner,
-            unread,
-            buf: vec![0u8; BLOCK],
+        let mut r = LineReader {
+            path: PathBuf::new(),
+            inner: Box::new(io::empty()),
+            unread: None,
+            buf: Buffer::Read(Vec::new()),
+            spare: Vec::new(),
             start: 0,
             end: 0,
             eof: false,
             line: 0,
-        }
+        };
+        r.restart(source);
+        r
     }
 
     /// Starts over on `source`, as [`LineReader::new`] would, keeping the buffer.
-    pub fn restart(&mut self, source: Source) {
+    pub fn restart(&mut self, mut source: Source) {
         self.unread = source.len_hint();
+        let map = source.map.take();
         let (path, inner) = source.into_parts();
         self.path = path;
         self.inner = inner;
@@ -162,6 +245,57 @@ impl LineReader {
         self.end = 0;
         self.eof = false;
         self.line = 0;
+        let held = std::mem::replace(&mut self.buf, Buffer::Read(Vec::new()));
+        if let Buffer::Read(v) = held {
+            self.spare = v;
+        }
+        self.buf = match map {
+            Some(m) => {
+                self.end = m.len();
+                self.eof = true;
+                self.unread = Some(0);
+                Buffer::Mapped(m)
+            }
+            None => {
+                let mut v = std::mem::take(&mut self.spare);
+                if v.is_empty() {
+                    v = vec![0u8; BLOCK];
+                }
+                Buffer::Read(v)
+            }
+        };
+    }
+
+    /// Up to `n` whole lines at once, in place in the mapped file: the map, their byte range
+    /// (the last line of the file may lack its newline) and how many lines there are (fewer
+    /// than `n` only at the end of the file). `None` where the file is read, not mapped.
+    pub fn take_mapped_lines(
+        &mut self,
+        n: u64,
+    ) -> Option<(Arc<Mmap>, std::ops::Range<usize>, u64)> {
+        let Buffer::Mapped(m) = &self.buf else {
+            return None;
+        };
+        let avail = &m[self.start..self.end];
+        let mut got = 0u64;
+        let mut take = 0;
+        if n > 0 {
+            for k in memchr::memchr_iter(b'\n', avail) {
+                got += 1;
+                take = k + 1;
+                if got == n {
+                    break;
+                }
+            }
+            if got < n && take < avail.len() {
+                got += 1;
+                take = avail.len();
+            }
+        }
+        let range = self.start..self.start + take;
+        self.start += take;
+        self.line += got;
+        Some((m.clone(), range, got))
     }
 
     /// The file's path.
@@ -201,26 +335,30 @@ impl LineReader {
 
     /// Refills the buffer keeping `buf[start..end]`; returns the number of new bytes.
     fn fill(&mut self) -> Result<usize, ReadError> {
+        let Buffer::Read(buf) = &mut self.buf else {
+            return Ok(0);
+        };
         if self.eof {
             return Ok(0);
         }
         if self.start > 0 {
-            self.buf.copy_within(self.start..self.end, 0);
+            buf.copy_within(self.start..self.end, 0);
             self.end -= self.start;
             self.start = 0;
         }
-        if self.end == self.buf.len() {
-            if self.buf.len() >= MAX_LINE {
-                return Err(self.error_at(
+        if self.end == buf.len() {
+            if buf.len() >= MAX_LINE {
+                return Err(ReadError::at_line(
+                    &self.path,
                     self.line + 1,
                     format!("line longer than {} MiB: not a text dump", MAX_LINE >> 20),
                 ));
             }
-            let n = (self.buf.len() * 2).min(MAX_LINE);
-            self.buf.resize(n, 0);
+            let n = (buf.len() * 2).min(MAX_LINE);
+            buf.resize(n, 0);
         }
         loop {
-            match self.inner.read(&mut self.buf[self.end..]) {
+            match self.inner.read(&mut buf[self.end..]) {
                 Ok(0) => {
                     self.eof = true;
                     return Ok(0);
@@ -369,7 +507,9 @@ impl LineReader {
             if got == n {
                 // At most one block follows the n-th line, and the buffer holds a block.
                 let rest = out.len() - line_start;
-                self.buf[..rest].copy_from_slice(&out[line_start..]);
+                if let Buffer::Read(buf) = &mut self.buf {
+                    buf[..rest].copy_from_slice(&out[line_start..]);
+                }
                 self.start = 0;
                 self.end = rest;
                 out.truncate(line_start);
@@ -493,6 +633,61 @@ mod tests {
         assert!(out.ends_with(b"tail without newline\n"));
         assert_eq!(r.line(), 40_001);
         assert_eq!(r.next_line().unwrap(), None);
+    }
+
+    /// A mapped file hands out the same lines, line numbers and bulk blocks as the same
+    /// bytes read through the buffer, and a reader moves between mapped and read files.
+    #[test]
+    fn mapped_files_give_the_lines_of_read_files() {
+        let dir = std::env::temp_dir().join(format!("granavg-map-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut text = Vec::new();
+        for i in 0..40_000 {
+            text.extend(format!("{i} {}\r\n", "z".repeat(i % 53)).bytes());
+        }
+        text.extend(b"last line without newline");
+        let path = dir.join("lines.txt");
+        std::fs::write(&path, &text).unwrap();
+        let small = dir.join("small.txt");
+        std::fs::write(&small, b"one\ntwo\n").unwrap();
+        assert!(Source::open_mapped(&path, 0).unwrap().map.is_some());
+        assert!(Source::open_mapped(&path, text.len() as u64 + 1)
+            .unwrap()
+            .map
+            .is_none());
+        assert!(Source::open(&path).unwrap().map.is_none());
+
+        let mut read = reader(&text);
+        let mut mapped = LineReader::new(Source::open_mapped(&path, 0).unwrap());
+        assert_eq!(mapped.remaining_bytes(), Some(text.len() as u64));
+        for _ in 0..1000 {
+            assert_eq!(mapped.next_line().unwrap(), read.next_line().unwrap());
+        }
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        assert_eq!(mapped.read_lines_into(5000, &mut a).unwrap(), 5000);
+        assert_eq!(read.read_lines_into(5000, &mut b).unwrap(), 5000);
+        assert_eq!((a, mapped.line()), (b, read.line()));
+        // In place: 30 000 lines, then the rest, the last one without its newline.
+        let (map, r, got) = mapped.take_mapped_lines(30_000).unwrap();
+        let mut want = Vec::new();
+        assert_eq!(read.read_lines_into(30_000, &mut want).unwrap(), got);
+        assert_eq!(&map[r], &want[..]);
+        let (map, r, got) = mapped.take_mapped_lines(10_000).unwrap();
+        assert_eq!(got, 4001);
+        assert!(map[r.clone()].starts_with(b"36000 "));
+        assert_eq!(&map[r.clone()], &text[r.start..]);
+        assert!(map[r].ends_with(b"zz\r\nlast line without newline"));
+        assert_eq!(mapped.line(), 40_001);
+        assert_eq!(mapped.next_line().unwrap(), None);
+        assert!(read.take_mapped_lines(1).is_none());
+
+        // Mapped, then read, then mapped again.
+        mapped.restart(Source::open(&small).unwrap());
+        assert_eq!(mapped.next_line().unwrap(), Some(&b"one"[..]));
+        mapped.restart(Source::open_mapped(&small, 0).unwrap());
+        let (map, r, got) = mapped.take_mapped_lines(5).unwrap();
+        assert_eq!((&map[r], got), (&b"one\ntwo\n"[..], 2));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -38,5 +38,6 @@ pub fn read_options(args: &InputArgs) -> Result<ReadOptions> {
         periodic,
         dimension: None,
         contact_fields: ContactFields::ALL,
+        map_files_from: None,
     })
 }

@@ -135,3 +135,79 @@ fn granavg_profile_prints_the_phases_of_a_run() {
     );
     assert!(secs("add_snapshot ") <= together + 1e-4, "{line}");
 }
+
+/// An input that another program truncates while `average` has it mapped into memory
+/// (a simulation started again into the same dump, say) ends the run with one error line
+/// and status 1, never with "Bus error". Where the truncation comes first, the short file is
+/// the error; where it comes after the file was read, the run succeeds. Which of the three
+/// happens depends on timing, so the truncation is tried at several moments; every one must
+/// end in a status, not a signal.
+#[test]
+fn an_input_truncated_while_mapped_is_one_error_line_not_a_signal() {
+    use std::io::Write;
+    let dir = crate::support::tempdir("cli_truncated_while_mapped");
+    let rows = 400_000;
+    let mut text = Vec::with_capacity(rows * 100);
+    write!(
+        text,
+        "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n{rows}\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z vx vy vz radius mass\n"
+    )
+    .unwrap();
+    for i in 0..rows {
+        let f = (i as f64 + 0.5) / rows as f64;
+        writeln!(
+            text,
+            "{} 1 {f:.17} {:.17} {:.17} 0 0 0 0.0001 1e-9",
+            i + 1,
+            (f * 7.0).fract(),
+            (f * 13.0).fract()
+        )
+        .unwrap();
+    }
+    let mut seen = Vec::new();
+    for delay_ms in [0u64, 5, 15, 30, 60, 120] {
+        let path = dir.join("dump.particles");
+        std::fs::write(&path, &text).unwrap();
+        let child = crate::support::granavg()
+            .args([
+                "average",
+                path.to_str().unwrap(),
+                "--threads",
+                "1",
+                "--quiet",
+                "--out",
+            ])
+            .arg(dir.join("out"))
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .unwrap()
+            .set_len(1 << 20)
+            .unwrap();
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        let code = o.status.code();
+        assert!(
+            code.is_some(),
+            "after {delay_ms} ms: ended by a signal ({:?}): {err}",
+            o.status
+        );
+        if code == Some(1) {
+            assert_eq!(err.lines().count(), 1, "after {delay_ms} ms: {err}");
+            let mapped = err.contains("truncated while it was being read");
+            assert!(
+                mapped || err.contains("dump.particles"),
+                "after {delay_ms} ms: {err}"
+            );
+            seen.push(if mapped { "sigbus" } else { "short file" });
+        } else {
+            assert_eq!(code, Some(0), "after {delay_ms} ms: {err}");
+            seen.push("read before");
+        }
+    }
+    eprintln!("truncation outcomes by delay: {seen:?}");
+}

@@ -612,3 +612,95 @@ fn contact_fields_nobody_uses_are_skipped_and_the_rest_read_as_before() {
     let e = read(&kw(wanted), &edit(6, None)).unwrap_err();
     assert!(e.contains(":10:") && e.contains("35"), "{e}");
 }
+
+/// Files mapped into memory (as `average` maps files of 1 MiB and more; here every file, as
+/// no fixture is that large) read as the same snapshots, to the bit, as files read into
+/// buffers: LIGGGHTS' and LAMMPS' own pressure tensors, one file per snapshot (the reader
+/// moves from one mapped file to the next), and the same first bad row.
+#[test]
+fn mapped_files_read_the_same_snapshots_and_errors_as_read_files() {
+    let mapped = |o: &ReadOptions| ReadOptions {
+        map_files_from: Some(0),
+        ..o.clone()
+    };
+    let liggghts = ReadOptions {
+        liggghts_keywords: Some("pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint".into()),
+        ..Default::default()
+    };
+    let d = fixture("liggghts/periodic3d");
+    let mut cases = vec![(
+        "liggghts/periodic3d",
+        d.join("dump.particles"),
+        d.join("dump.contacts"),
+        liggghts.clone(),
+    )];
+    for dir in ["lammps/periodic3d", "lammps/triclinic"] {
+        let d = fixture(dir);
+        let script = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| p.file_name().unwrap().to_string_lossy().starts_with("in."))
+            .unwrap();
+        let opts = ReadOptions {
+            input_script: Some(InputScript::read(&script).unwrap()),
+            ..Default::default()
+        };
+        cases.push((dir, d.join("dump.particles"), d.join("dump.contacts"), opts));
+    }
+    for (dir, p, c, opts) in &cases {
+        check_every_snapshot(dir, &mapped(opts));
+        let read = |o: &ReadOptions| {
+            read_all(&mut stream(
+                std::slice::from_ref(p),
+                std::slice::from_ref(c),
+                &[],
+                o,
+            ))
+        };
+        assert_eq!(read(&mapped(opts)).unwrap(), read(opts).unwrap(), "{dir}");
+    }
+    let multi = d.join("multi");
+    let all = expected("liggghts/periodic3d")["snapshots"]
+        .as_array()
+        .unwrap()
+        .len();
+    let n = check_against_engine(
+        "liggghts/periodic3d",
+        &[multi.join("particles.200"), multi.join("particles.1000")],
+        &[multi.join("contacts.200"), multi.join("contacts.1000")],
+        &mapped(&liggghts),
+    );
+    assert!(n >= 2 && n <= all);
+
+    // A bad token deep in the second snapshot's contacts, and a file whose last line has no
+    // newline: the same error, naming the same line, whether mapped or read.
+    let tmp = crate::support::tempdir("mapped_bad_rows");
+    let text = std::fs::read_to_string(d.join("dump.contacts")).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    let second = lines
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.starts_with("ITEM: ENTRIES"))
+        .nth(1)
+        .unwrap()
+        .0;
+    let bad_line = second + 40;
+    let bad = lines[bad_line].replacen(' ', " 0.1.2 ", 1);
+    lines[bad_line] = &bad;
+    let bad_file = tmp.join("dump.contacts");
+    std::fs::write(&bad_file, lines.join("\n")).unwrap();
+    let first_error = |o: &ReadOptions| {
+        read_all(&mut stream(
+            &[d.join("dump.particles")],
+            std::slice::from_ref(&bad_file),
+            &[],
+            o,
+        ))
+        .unwrap_err()
+        .to_string()
+    };
+    let e = first_error(&mapped(&liggghts));
+    assert_eq!(e, first_error(&liggghts));
+    assert!(e.contains(&format!(":{}:", bad_line + 1)), "{e}");
+    assert!(e.contains("0.1.2"), "{e}");
+}
