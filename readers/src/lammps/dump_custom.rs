@@ -2,8 +2,8 @@
 
 use super::dump_header::{read_header, DumpHeader, DumpKind};
 use super::text::{
-    float_at, int_at, skip_space, take_front, take_front_mut, token_end, token_start, uint_at,
-    RowError,
+    float_at, int_at, next_token, skip_space, take_front, take_front_mut, token_end, token_start,
+    uint_at, RowError,
 };
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
 use crate::error::{ErrorKind, ReadError};
@@ -328,69 +328,83 @@ fn set(v: &mut Option<&mut [Vector]>, i: usize, k: usize, x: f64) {
 
 /// Parses the rows of one chunk; on error returns the 0-based row within the chunk.
 fn parse_chunk(text: &[u8], targets: &[Target], rows: &mut Rows) -> Result<(), (usize, RowError)> {
-    let ncol = targets.len();
     for (i, line) in super::text::lines(text).enumerate() {
         if i == rows.id.len() {
             break;
         }
-        let mut p = 0;
-        for (j, &t) in targets.iter().enumerate() {
-            p = token_start(line, p, j, ncol).map_err(|e| (i, e))?;
-            let r = match t {
-                Target::Ignore => Ok(token_end(line, p)),
-                Target::Id => uint_at(line, p, j).map(|(v, e)| {
-                    rows.id[i] = v;
-                    e
-                }),
-                Target::Type => uint_at(line, p, j).and_then(|(v, e)| {
-                    let v = u32::try_from(v).map_err(|_| RowError::Bad {
-                        col: j,
-                        token: v.to_string(),
-                        integer: true,
-                    })?;
-                    if let Some(s) = &mut rows.kind {
-                        s[i] = v;
-                    }
-                    Ok(e)
-                }),
-                Target::Image(k) => int_at(line, p, j).map(|(v, e)| {
-                    if let Some(s) = &mut rows.image {
-                        s[i][k] = v;
-                    }
-                    e
-                }),
-                _ => float_at(line, p, j).map(|(v, e)| {
-                    match t {
-                        Target::Pos(k) => rows.pos[i][k] = v,
-                        Target::Vel(k) => set(&mut rows.vel, i, k, v),
-                        Target::Omega(k) => set(&mut rows.omega, i, k, v),
-                        Target::Force(k) => set(&mut rows.force, i, k, v),
-                        Target::Torque(k) => set(&mut rows.torque, i, k, v),
-                        Target::Radius => {
-                            if let Some(s) = &mut rows.radius {
-                                s[i] = v;
-                            }
+        parse_row(line, i, targets, rows).map_err(|e| (i, e))?;
+    }
+    Ok(())
+}
+
+/// Parses `line` into row `i`.
+#[inline(always)]
+fn parse_row(line: &[u8], i: usize, targets: &[Target], rows: &mut Rows) -> Result<(), RowError> {
+    let ncol = targets.len();
+    let mut p = 0;
+    for (j, &t) in targets.iter().enumerate() {
+        p = if j == 0 {
+            token_start(line, p, j, ncol)?
+        } else {
+            next_token(line, p, j, ncol)?
+        };
+        p = match t {
+            Target::Ignore => token_end(line, p),
+            Target::Id => {
+                let (v, e) = uint_at(line, p, j)?;
+                rows.id[i] = v;
+                e
+            }
+            Target::Type => {
+                let (v, e) = uint_at(line, p, j)?;
+                let v = u32::try_from(v).map_err(|_| RowError::Bad {
+                    col: j,
+                    token: v.to_string(),
+                    integer: true,
+                })?;
+                if let Some(s) = &mut rows.kind {
+                    s[i] = v;
+                }
+                e
+            }
+            Target::Image(k) => {
+                let (v, e) = int_at(line, p, j)?;
+                if let Some(s) = &mut rows.image {
+                    s[i][k] = v;
+                }
+                e
+            }
+            _ => {
+                let (v, e) = float_at(line, p, j)?;
+                match t {
+                    Target::Pos(k) => rows.pos[i][k] = v,
+                    Target::Vel(k) => set(&mut rows.vel, i, k, v),
+                    Target::Omega(k) => set(&mut rows.omega, i, k, v),
+                    Target::Force(k) => set(&mut rows.force, i, k, v),
+                    Target::Torque(k) => set(&mut rows.torque, i, k, v),
+                    Target::Radius => {
+                        if let Some(s) = &mut rows.radius {
+                            s[i] = v;
                         }
-                        Target::Diameter => {
-                            if let Some(s) = &mut rows.radius {
-                                s[i] = 0.5 * v;
-                            }
-                        }
-                        Target::Mass => {
-                            if let Some(s) = &mut rows.mass {
-                                s[i] = v;
-                            }
-                        }
-                        _ => {}
                     }
-                    e
-                }),
-            };
-            p = r.map_err(|e| (i, e))?;
-        }
-        if skip_space(line, p) < line.len() {
-            return Err((i, RowError::Long { expected: ncol }));
-        }
+                    Target::Diameter => {
+                        if let Some(s) = &mut rows.radius {
+                            s[i] = 0.5 * v;
+                        }
+                    }
+                    Target::Mass => {
+                        if let Some(s) = &mut rows.mass {
+                            s[i] = v;
+                        }
+                    }
+                    _ => {}
+                }
+                e
+            }
+        };
+    }
+    if skip_space(line, p) < line.len() {
+        return Err(RowError::Long { expected: ncol });
     }
     Ok(())
 }

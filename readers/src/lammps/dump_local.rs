@@ -4,7 +4,8 @@
 use super::dump_custom::row_message;
 use super::dump_header::{read_header, DumpHeader, DumpKind};
 use super::text::{
-    float_at, skip_space, take_front, take_front_mut, token_end, token_start, uint_at, RowError,
+    float_at, next_token, skip_space, take_front, take_front_mut, token_end, token_start, uint_at,
+    RowError,
 };
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
 use crate::contact_layout::{ContactField, ContactFields, ContactLayout, LIGGGHTS_KEYWORDS};
@@ -170,56 +171,77 @@ fn parse_chunk(
     wall: bool,
     rows: &mut Rows,
 ) -> Result<(), (usize, RowError)> {
-    let ncol = targets.len();
     for (i, line) in super::text::lines(text).enumerate() {
         if i == rows.id1.len() {
             break;
         }
-        let mut p = 0;
-        for (j, &t) in targets.iter().enumerate() {
-            p = token_start(line, p, j, ncol).map_err(|e| (i, e))?;
-            let r = match t {
-                Target::Ignore => Ok(token_end(line, p)),
-                Target::Id1 => uint_at(line, p, j).map(|(v, e)| {
-                    rows.id1[i] = v;
-                    e
-                }),
-                Target::Id2 => uint_at(line, p, j).and_then(|(v, e)| {
-                    rows.partner[i] = if wall {
-                        Partner::Wall(u32::try_from(v).map_err(|_| RowError::Bad {
-                            col: j,
-                            token: v.to_string(),
-                            integer: true,
-                        })?)
-                    } else {
-                        Partner::Particle(v)
-                    };
-                    Ok(e)
-                }),
-                Target::Periodic => float_at(line, p, j).map(|(v, e)| {
-                    if let Some(s) = &mut rows.periodic {
-                        s[i] = v != 0.0;
-                    }
-                    e
-                }),
-                Target::Vec(f, k) => float_at(line, p, j).map(|(v, e)| {
-                    if let Some(s) = &mut rows.vecs[f] {
-                        s[i][k] = v;
-                    }
-                    e
-                }),
-                Target::Scalar(f) => float_at(line, p, j).map(|(v, e)| {
-                    if let Some(s) = &mut rows.scalars[f] {
-                        s[i] = v;
-                    }
-                    e
-                }),
-            };
-            p = r.map_err(|e| (i, e))?;
-        }
-        if skip_space(line, p) < line.len() {
-            return Err((i, RowError::Long { expected: ncol }));
-        }
+        parse_row(line, i, targets, wall, rows).map_err(|e| (i, e))?;
+    }
+    Ok(())
+}
+
+/// Parses `line` into row `i`.
+#[inline(always)]
+fn parse_row(
+    line: &[u8],
+    i: usize,
+    targets: &[Target],
+    wall: bool,
+    rows: &mut Rows,
+) -> Result<(), RowError> {
+    let ncol = targets.len();
+    let mut p = 0;
+    for (j, &t) in targets.iter().enumerate() {
+        p = if j == 0 {
+            token_start(line, p, j, ncol)?
+        } else {
+            next_token(line, p, j, ncol)?
+        };
+        p = match t {
+            Target::Ignore => token_end(line, p),
+            Target::Id1 => {
+                let (v, e) = uint_at(line, p, j)?;
+                rows.id1[i] = v;
+                e
+            }
+            Target::Id2 => {
+                let (v, e) = uint_at(line, p, j)?;
+                rows.partner[i] = if wall {
+                    Partner::Wall(u32::try_from(v).map_err(|_| RowError::Bad {
+                        col: j,
+                        token: v.to_string(),
+                        integer: true,
+                    })?)
+                } else {
+                    Partner::Particle(v)
+                };
+                e
+            }
+            Target::Periodic => {
+                let (v, e) = float_at(line, p, j)?;
+                if let Some(s) = &mut rows.periodic {
+                    s[i] = v != 0.0;
+                }
+                e
+            }
+            Target::Vec(f, k) => {
+                let (v, e) = float_at(line, p, j)?;
+                if let Some(s) = &mut rows.vecs[f] {
+                    s[i][k] = v;
+                }
+                e
+            }
+            Target::Scalar(f) => {
+                let (v, e) = float_at(line, p, j)?;
+                if let Some(s) = &mut rows.scalars[f] {
+                    s[i] = v;
+                }
+                e
+            }
+        };
+    }
+    if skip_space(line, p) < line.len() {
+        return Err(RowError::Long { expected: ncol });
     }
     Ok(())
 }

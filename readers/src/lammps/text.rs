@@ -52,6 +52,23 @@ pub fn token_start(line: &[u8], p: usize, j: usize, ncol: usize) -> Result<usize
     Ok(p)
 }
 
+/// [`token_start`] for a column `j` ≥ 1, where `p` is the end of the token before. Engines
+/// write one blank between tokens: that case needs no loop (a byte above b' ' is no
+/// blank), and the others go out of line, so that the row loop keeps its registers.
+#[inline(always)]
+pub fn next_token(line: &[u8], p: usize, j: usize, ncol: usize) -> Result<usize, RowError> {
+    match line.get(p..p + 2) {
+        Some(&[b' ', c]) if c > b' ' => Ok(p + 1),
+        _ => token_start_slowly(line, p, j, ncol),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn token_start_slowly(line: &[u8], p: usize, j: usize, ncol: usize) -> Result<usize, RowError> {
+    token_start(line, p, j, ncol)
+}
+
 /// End of the token starting at `p`, eight bytes at a time (skipped columns are a third of
 /// LIGGGHTS' contact rows).
 #[inline]
@@ -111,14 +128,27 @@ const POW5: [u64; 28] = {
     t
 };
 
-/// For k ≥ 1: the bit length b of 5^k and ⌊2^(63 + b) / 5^k⌋ + 1, a 64-bit reciprocal of 5^k
-/// that errs high by less than one unit.
-const RECIP5: [(u32, u64); 28] = {
-    let mut t = [(0u32, 0u64); 28];
+/// For k ≥ 1: ⌊2^(63 + b) / 5^k⌋ + 1, where b is the bit length of 5^k, a 64-bit
+/// reciprocal of 5^k that errs high by less than one unit.
+const RECIP5: [u64; 28] = {
+    let mut t = [0u64; 28];
     let mut k = 1;
     while k < 28 {
         let bits = 64 - POW5[k].leading_zeros();
-        t[k] = (bits, ((1u128 << (63 + bits)) / POW5[k] as u128) as u64 + 1);
+        t[k] = ((1u128 << (63 + bits)) / POW5[k] as u128) as u64 + 1;
+        k += 1;
+    }
+    t
+};
+
+/// For k ≥ 1: 1086 − b − k (b as in [`RECIP5`]), the biased exponent field, less one, of
+/// w/10^k for a w with its top bit set and a product of 128 bits in [`by_reciprocal`].
+const RECIP5_EXP: [u64; 28] = {
+    let mut t = [0u64; 28];
+    let mut k = 1;
+    while k < 28 {
+        let bits = 64 - POW5[k].leading_zeros();
+        t[k] = 1086 - bits as u64 - k as u64;
         k += 1;
     }
     t
@@ -126,9 +156,15 @@ const RECIP5: [(u32, u64); 28] = {
 
 /// The value of eight ASCII digits (first digit in the lowest byte), by pairwise
 /// multiply-adds in one register.
-#[inline]
+#[cfg(test)]
 fn parse_eight(v: u64) -> u64 {
-    let v = v - 0x3030_3030_3030_3030;
+    eight_values(v - 0x3030_3030_3030_3030)
+}
+
+/// The value of eight digit values 0..=9 in the bytes of `v` (first digit in the lowest
+/// byte).
+#[inline(always)]
+fn eight_values(v: u64) -> u64 {
     let v = (v * 10) + (v >> 8);
     let lo = (v & 0x0000_00FF_0000_00FF).wrapping_mul(100 + (1_000_000 << 32));
     let hi = ((v >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32));
@@ -147,14 +183,15 @@ const POW10_U64: [u64; 20] = {
 };
 
 /// How many of the eight bytes of `v` are ASCII digits before the first that is not (the
-/// lowest byte first). A carry out of a byte ≥ 0xFA, itself no digit, only reaches later
-/// bytes, so the count is exact.
+/// lowest byte first), and the bytes' digit values (`v` minus `'0'` in each byte; exact in the
+/// digit bytes, which no borrow leaves). With x the values, a byte is no digit where x or
+/// x + 0x76 has its top bit set; a borrow or carry into a byte comes only out of a lower byte
+/// that is flagged itself, so the count is exact.
 #[inline(always)]
-fn digit_run(v: u64) -> usize {
-    let hi = (v & 0xF0F0_F0F0_F0F0_F0F0) ^ 0x3030_3030_3030_3030;
-    let lo =
-        (v.wrapping_add(0x0606_0606_0606_0606) & 0xF0F0_F0F0_F0F0_F0F0) ^ 0x3030_3030_3030_3030;
-    ((hi | lo).trailing_zeros() / 8) as usize
+fn digit_run(v: u64) -> (usize, u64) {
+    let x = v.wrapping_sub(0x3030_3030_3030_3030);
+    let flags = (x | x.wrapping_add(0x7676_7676_7676_7676)) & 0x8080_8080_8080_8080;
+    ((flags.trailing_zeros() / 8) as usize, x)
 }
 
 /// What one eight-byte step of [`digits`] found.
@@ -172,28 +209,25 @@ enum Step {
 /// Up to eight digits at `q` appended to `m`, with no branch per digit.
 #[inline(always)]
 fn step(line: &[u8], q: usize, m: &mut u64) -> Step {
-    if q + 8 > line.len() {
+    let Some(eight) = line.get(q..q + 8) else {
         return Step::Short(q);
-    }
-    let mut eight = [0u8; 8];
-    eight.copy_from_slice(&line[q..q + 8]);
-    let v = u64::from_le_bytes(eight);
-    let n = digit_run(v);
-    if *m >= POW10_U64[19 - n] {
+    };
+    let v = u64::from_le_bytes(eight.try_into().unwrap_or_default());
+    let (n, values) = digit_run(v);
+    // Below 10^11 eight more digits fit; only the last steps of long mantissas need the
+    // exact bound.
+    if *m >= 100_000_000_000 && *m >= POW10_U64[19 - n] {
         return Step::Overflow;
     }
-    // The n digits moved to the last places of eight, with '0's before them (n = 0 adds 0).
-    let sh = (8 * (8 - n) as u32).min(63);
-    let padded = if n == 0 {
-        0x3030_3030_3030_3030
-    } else {
-        (v << sh) | (0x3030_3030_3030_3030 & !(u64::MAX << sh))
-    };
-    *m = *m * POW10_U64[n] + parse_eight(padded);
-    if n < 8 {
-        Step::Done(q + n)
-    } else {
+    if n == 8 {
+        *m = *m * 100_000_000 + eight_values(values);
         Step::More(q + 8)
+    } else {
+        // The values of the n digits moved to the last places of eight, zeros before them;
+        // n = 0 shifts all out.
+        let top = values.checked_shl(8 * (8 - n) as u32).unwrap_or(0);
+        *m = *m * POW10_U64[n] + eight_values(top);
+        Step::Done(q + n)
     }
 }
 
@@ -287,29 +321,26 @@ fn round_bits(w: u128, e2: i32, sticky: bool) -> Option<f64> {
 #[inline(always)]
 fn by_reciprocal(w: u64, k: usize) -> Option<f64> {
     let s = w.leading_zeros();
-    let (bits, r) = RECIP5[k];
-    let hi = (((w << s) as u128 * r as u128) >> 64) as u64;
-    // Bits of the product below the kept 53: t = 74 or 75, of which sh lie in `hi`.
-    let top = hi.leading_zeros();
-    let t = 75 - top;
-    let sh = 11 - top;
-    let mut m = hi >> sh;
-    // The low t bits are below/above half by more than 2^64 where these bits of `hi` say so:
-    // low ≥ half + 2^64 ⟺ rest > half_hi; 2^64 ≤ low < half ⟺ 0 < rest < half_hi.
-    let rest = hi & ((1u64 << sh) - 1);
-    let half_hi = 1u64 << (sh - 1);
-    if rest == 0 || rest == half_hi {
+    let hi = (((w << s) as u128 * RECIP5[k] as u128) >> 64) as u64;
+    // The product has 128 bits (top = 0) or 127 (top = 1): shifted to 128, the 53 kept bits
+    // are the top ones of `hi` and the 11 below them the rest (for 127 bits, 10 and a 0,
+    // which halves and doubles alike).
+    let top = (hi >> 63) ^ 1;
+    let hi = hi << top;
+    // The low bits are below/above half by more than 2^64 where the rest says so:
+    // low ≥ half + 2^64 ⟺ rest > half; 2^64 ≤ low < half ⟺ 0 < rest < half. The rest
+    // 0 or half are those with no bit below half's.
+    let rest = hi & 0x7FF;
+    if rest & 0x3FF == 0 {
         return None;
     }
     // Up or down at random from value to value: no branch to mispredict.
-    m += (rest > half_hi) as u64;
-    let e2 = t as i32 - (63 + bits + k as u32 + s) as i32;
+    let m = (hi >> 11) + (rest > 0x400) as u64;
     // m is in [2^52, 2^53]: the double's bits are the exponent field plus m without its
-    // leading bit; m = 2^53 (rounded up past 53 bits) carries into the exponent by itself.
-    let biased = e2 + 52 + 1023;
-    (1..=2045)
-        .contains(&biased)
-        .then(|| f64::from_bits(((biased as u64) << 52) + m - (1 << 52)))
+    // leading bit (so the field less one, plus m); m = 2^53 (rounded up past 53 bits)
+    // carries into the exponent by itself. w/10^k lies in [1e-27, 2^64): always normal.
+    let field = RECIP5_EXP[k] - top - s as u64;
+    Some(f64::from_bits((field << 52) + m))
 }
 
 /// w·10^q correctly rounded, for |q| ≤ 27 and w ≠ 0, in integer arithmetic: w·5^q is exact in
@@ -394,6 +425,13 @@ fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
         };
         let start = q;
         let mut x: i32 = 0;
+        // `%g` writes two exponent digits (three from 1e100): no loop for two.
+        if let Some(&[a, b, c]) = line.get(q..q + 3) {
+            if a.is_ascii_digit() && b.is_ascii_digit() && !c.is_ascii_digit() {
+                x = (a - b'0') as i32 * 10 + (b - b'0') as i32;
+                q += 2;
+            }
+        }
         while q < len {
             let d = line[q].wrapping_sub(b'0');
             if d > 9 {
@@ -459,6 +497,14 @@ pub fn float_at(line: &[u8], p: usize, col: usize) -> Result<(f64, usize), RowEr
 /// written by `%g` is accepted where it is exact).
 #[inline]
 pub fn uint_at(line: &[u8], p: usize, col: usize) -> Result<(u64, usize), RowError> {
+    // Ids, types and flags of up to seven digits followed by a blank: eight bytes at once.
+    if let Some(eight) = line.get(p..p + 8) {
+        let v = u64::from_le_bytes(eight.try_into().unwrap_or_default());
+        let (n, values) = digit_run(v);
+        if (1..8).contains(&n) && is_space(eight[n]) {
+            return Ok((eight_values(values << (8 * (8 - n))), p + n));
+        }
+    }
     let mut v: u64 = 0;
     let mut q = p;
     while q < line.len() && line[q].is_ascii_digit() {
@@ -739,6 +785,78 @@ mod tests {
         }
     }
 
+    /// The reciprocal path against the exact division wherever it decides, for random and
+    /// edge mantissas at every k; and it decides nearly always.
+    #[test]
+    fn reciprocal_matches_exact_division() {
+        let mut st = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            st ^= st << 13;
+            st ^= st >> 7;
+            st ^= st << 17;
+            st
+        };
+        let mut undecided = 0;
+        let mut total = 0;
+        for k in 1..=MAX_EXACT as usize {
+            let mut ws = vec![
+                1,
+                2,
+                3,
+                5,
+                9,
+                u64::MAX,
+                u64::MAX - 1,
+                1 << 63,
+                (1 << 63) - 1,
+            ];
+            ws.extend(POW10_U64);
+            ws.extend(POW5);
+            ws.extend(POW5.iter().map(|p| p.wrapping_mul(1 << 10)));
+            for _ in 0..200_000 {
+                let r = rnd();
+                // every bit length
+                ws.push(r >> (rnd() % 64));
+            }
+            for w in ws.into_iter().filter(|&w| w != 0) {
+                total += 1;
+                let exact = scaled_exactly(w, -(k as i32)).expect("normal");
+                if total % 64 == 0 {
+                    let std: f64 = format!("{w}e-{k}").parse().unwrap();
+                    assert_eq!(exact.to_bits(), std.to_bits(), "{w}e-{k}");
+                }
+                match by_reciprocal(w, k) {
+                    Some(v) => assert_eq!(v.to_bits(), exact.to_bits(), "{w} / 10^{k}"),
+                    None => undecided += 1,
+                }
+            }
+        }
+        assert!(undecided * 100 < total, "{undecided} of {total} undecided");
+    }
+
+    /// The digit count and values of every eight-byte word over bytes that are digits,
+    /// near digits or blanks, against a byte loop.
+    #[test]
+    fn digit_run_matches_byte_loop() {
+        let alphabet = [
+            b'0', b'5', b'9', b'/', b':', b' ', b'.', b'e', 0x00, 0x7F, 0x80, 0xB9, 0xC9, 0xFA,
+            0xFF, b'-',
+        ];
+        let mut st = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..1_000_000 {
+            st ^= st << 13;
+            st ^= st >> 7;
+            st ^= st << 17;
+            let bytes: [u8; 8] = std::array::from_fn(|i| alphabet[(st >> (4 * i)) as usize & 15]);
+            let (n, values) = digit_run(u64::from_le_bytes(bytes));
+            let want = bytes.iter().take_while(|b| b.is_ascii_digit()).count();
+            assert_eq!(n, want, "{bytes:?}");
+            for (i, b) in bytes.iter().enumerate().take(n) {
+                assert_eq!((values >> (8 * i)) as u8, b - b'0', "{bytes:?}");
+            }
+        }
+    }
+
     #[test]
     fn token_end_finds_the_first_blank() {
         // Every position of every blank, in tokens shorter and longer than eight bytes,
@@ -772,24 +890,25 @@ mod tests {
     #[test]
     fn eight_digits_at_once() {
         let v = u64::from_le_bytes(*b"12345678");
-        assert_eq!(digit_run(v), 8);
+        assert_eq!(digit_run(v).0, 8);
         assert_eq!(parse_eight(v), 12_345_678);
         assert_eq!(parse_eight(u64::from_le_bytes(*b"00299849")), 299_849);
-        assert_eq!(digit_run(u64::from_le_bytes(*b"1234e678")), 4);
-        assert_eq!(digit_run(u64::from_le_bytes(*b"1234 678")), 4);
-        assert_eq!(digit_run(u64::from_le_bytes(*b" 1234567")), 0);
-        assert_eq!(digit_run(u64::from_le_bytes(*b"9/:01234")), 1);
+        assert_eq!(digit_run(u64::from_le_bytes(*b"1234e678")).0, 4);
+        assert_eq!(digit_run(u64::from_le_bytes(*b"1234 678")).0, 4);
+        assert_eq!(digit_run(u64::from_le_bytes(*b" 1234567")).0, 0);
+        assert_eq!(digit_run(u64::from_le_bytes(*b"9/:01234")).0, 1);
         // A byte >= 0xFA carries into the next byte: only bytes after a non-digit.
         assert_eq!(
             digit_run(u64::from_le_bytes([
                 b'7', 0xFF, b'0', 0xFA, b'1', b'2', b'3', b'4'
-            ])),
+            ]))
+            .0,
             1
         );
         for b in 0..=255u8 {
             let v = u64::from_le_bytes([b, b'5', b'5', b'5', b'5', b'5', b'5', b'5']);
             assert_eq!(
-                digit_run(v),
+                digit_run(v).0,
                 if b.is_ascii_digit() { 8 } else { 0 },
                 "byte {b}"
             );
