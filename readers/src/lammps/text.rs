@@ -74,9 +74,19 @@ fn token_start_slowly(line: &[u8], p: usize, j: usize, ncol: usize) -> Result<us
 #[inline]
 pub fn token_end(line: &[u8], mut p: usize) -> usize {
     while let Some(eight) = line.get(p..p + 8) {
-        let m = blank_bytes(u64::from_le_bytes(eight.try_into().unwrap_or_default()));
+        let v = u64::from_le_bytes(eight.try_into().unwrap_or_default());
+        let m = low_bytes(v);
         if m != 0 {
-            return p + (m.trailing_zeros() / 8) as usize;
+            // The first byte ≤ b' ' is mostly the blank; where it is another control byte,
+            // the exact test takes over from there.
+            let at = p + (m.trailing_zeros() / 8) as usize;
+            if is_space(line[at]) {
+                return at;
+            }
+            let m = blank_bytes(v);
+            if m != 0 {
+                return p + (m.trailing_zeros() / 8) as usize;
+            }
         }
         p += 8;
     }
@@ -84,6 +94,15 @@ pub fn token_end(line: &[u8], mut p: usize) -> usize {
         p += 1;
     }
     p
+}
+
+/// The top bit of each byte of `v` that is at most b' ' (blanks among them: tokens have
+/// none, so this one test finds a token's end); bytes above the lowest such byte may be
+/// flagged wrongly (a borrow), so only the lowest flag counts.
+#[inline(always)]
+fn low_bytes(v: u64) -> u64 {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    v.wrapping_sub(ONES * 0x21) & !v & (ONES << 7)
 }
 
 /// The top bit of each byte of `v` that [`is_space`]; bytes above the lowest such byte may
@@ -497,14 +516,20 @@ pub fn float_at(line: &[u8], p: usize, col: usize) -> Result<(f64, usize), RowEr
 /// written by `%g` is accepted where it is exact).
 #[inline]
 pub fn uint_at(line: &[u8], p: usize, col: usize) -> Result<(u64, usize), RowError> {
-    // Ids, types and flags of up to seven digits followed by a blank: eight bytes at once.
-    if let Some(eight) = line.get(p..p + 8) {
-        let v = u64::from_le_bytes(eight.try_into().unwrap_or_default());
-        let (n, values) = digit_run(v);
+    // Ids, types and flags of up to seven digits followed by a blank: eight bytes at once,
+    // in line; the rest out of line.
+    if let Some(eight) = line.get(p..).and_then(<[u8]>::first_chunk::<8>) {
+        let (n, values) = digit_run(u64::from_le_bytes(*eight));
         if (1..8).contains(&n) && is_space(eight[n]) {
             return Ok((eight_values(values << (8 * (8 - n))), p + n));
         }
     }
+    uint_at_slowly(line, p, col)
+}
+
+/// [`uint_at`] for the other integer tokens.
+#[inline(never)]
+fn uint_at_slowly(line: &[u8], p: usize, col: usize) -> Result<(u64, usize), RowError> {
     let mut v: u64 = 0;
     let mut q = p;
     while q < line.len() && line[q].is_ascii_digit() {
@@ -636,8 +661,8 @@ mod tests {
         /// 21 digits, with or without a point, fractions of 0 to 25 digits, leading zeros,
         /// exponents) against `str::parse`, bit for bit, also when the token ends the line.
         #[test]
-        fn digit_steps_match_std_parse(t in "[-+]?[0-9]{0,21}(\\.[0-9]{0,25})?([eE][-+]?[0-9]{1,3})?", tail in 0u8..3) {
-            let text = match tail { 0 => t.clone(), 1 => format!("{t} 1.5"), _ => format!("{t}\t") };
+        fn digit_steps_match_std_parse(t in "[-+]?[0-9]{0,21}(\\.[0-9]{0,25})?([eE][-+]?[0-9]{1,3})?", tail in 0u8..4) {
+            let text = match tail { 0 => t.clone(), 1 => format!("{t} 1.5"), 2 => format!("{t}\t"), _ => format!("{t}\r") };
             let want: Option<f64> = t.parse().ok().filter(|v: &f64| v.is_finite());
             let got = float_at(text.as_bytes(), 0, 0).ok();
             proptest::prop_assert_eq!(got.map(|r| r.0.to_bits()), want.map(f64::to_bits), "{}", text);
@@ -718,6 +743,26 @@ mod tests {
             "-4.72211",
             "1.0472e-05",
             "0.1000000000000000055511151231257827",
+            // `%.17g` as LIGGGHTS writes it, and its neighbours in digit count and exponent.
+            "0.00070378952959103229",
+            "-0.00070378952959103229",
+            "7.6977990660540788e-06",
+            "-2.6254695756437733e-05",
+            "-8.8854693918889106e-100",
+            "1.0000000000000000e-05",
+            "0e-05",
+            "-0e+00",
+            "1e-0005",
+            "1e-005",
+            "9999999999999999999",
+            "99999999999999999999",
+            "0.9999999999999999999",
+            "0.99999999999999999999",
+            "4.9406564584124654e-324",
+            "2.2250738585072009e-308",
+            "1.7976931348623157e+308",
+            "1e22",
+            "-1e23",
             "1e",
             "1e+",
             "-",
@@ -855,6 +900,45 @@ mod tests {
                 assert_eq!((values >> (8 * i)) as u8, b - b'0', "{bytes:?}");
             }
         }
+    }
+
+    /// The eight-byte integer path against the digit loop: every length of digits around
+    /// seven, followed by every kind of byte, with and without bytes after them.
+    #[test]
+    fn uint_fast_path_matches_digit_loop() {
+        for len in 0..=12 {
+            for after in [
+                &b""[..],
+                b" ",
+                b"\t",
+                b"\r",
+                b" 12345678",
+                b"x",
+                b".5 ",
+                b"e+06 ",
+                b"\x0c ",
+                b"\n",
+                b"12345678901234567890",
+            ] {
+                for lead in ["", "0", "00000000"] {
+                    let digits: String = lead
+                        .chars()
+                        .chain("98765432109876".chars())
+                        .take(len)
+                        .collect();
+                    let t = [digits.as_bytes(), after].concat();
+                    assert_eq!(uint_at(&t, 0, 3), uint_at_slowly(&t, 0, 3), "{t:?}");
+                    let shifted = [b"7 ".as_slice(), &t].concat();
+                    assert_eq!(
+                        uint_at(&shifted, 2, 3),
+                        uint_at_slowly(&shifted, 2, 3),
+                        "{t:?}"
+                    );
+                }
+            }
+        }
+        assert_eq!(uint_at(b"1234567 x", 0, 0), Ok((1_234_567, 7)));
+        assert_eq!(uint_at(b"0000001\t", 0, 0), Ok((1, 7)));
     }
 
     #[test]
