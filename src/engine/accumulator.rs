@@ -88,6 +88,40 @@ impl Accumulator {
         }
     }
 
+    /// [`Accumulator::add`] of the numbers in `values`, taking their storage where the
+    /// snapshot completes a block on its own (the first `max_blocks` snapshots, and every
+    /// one of a run that short): the block is then formed in place, with the operations
+    /// `add` performs on a zero sum and compensation, so that it holds the same bits
+    /// without touching (on a fresh accumulator: faulting in) the running sums nor
+    /// copying into a new block. `values` comes back empty or as a spare block vector,
+    /// to be refilled by the caller.
+    pub fn add_vec(&mut self, values: &mut Vec<f64>) {
+        assert_eq!(values.len(), self.width, "accumulator width");
+        if !(self.block_len == 1 && self.current_len == 0) {
+            self.add(values);
+            return;
+        }
+        // `current` and `compensation` are zero here (as `add` leaves them after a block).
+        // The zero is opaque to the compiler: knowing it, it could fold the sums into
+        // forms that keep other NaN signs than `add`'s (fields.vtr writes NaN bits).
+        let zero = std::hint::black_box(0.0f64);
+        for x in values.iter_mut() {
+            let (s, mut c) = (zero, zero);
+            let t = s + *x;
+            if s.abs() >= x.abs() {
+                c += (s - t) + *x;
+            } else {
+                c += (*x - t) + s;
+            }
+            *x = t + c;
+        }
+        let spare = self.spare.pop().unwrap_or_default();
+        self.blocks.push(std::mem::replace(values, spare));
+        if self.blocks.len() == self.max_blocks {
+            self.merge_pairs();
+        }
+    }
+
     fn merge_pairs(&mut self) {
         let old = std::mem::take(&mut self.blocks);
         let mut it = old.into_iter();
@@ -194,6 +228,50 @@ mod tests {
             "{}",
             m[1]
         );
+    }
+
+    /// `add_vec` must leave the bits `add` leaves, signed zeros, infinities and NaNs
+    /// included, whether it forms a block in place or falls back to `add`.
+    #[test]
+    fn add_vec_gives_the_bits_of_add() {
+        let specials = [
+            0.0,
+            -0.0,
+            1e308,
+            -1e-310,
+            0.1,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        let width = specials.len() + 3;
+        let mut by_add = Accumulator::new(width, 4);
+        let mut by_vec = Accumulator::new(width, 4);
+        let mut values = Vec::new();
+        for k in 0..13u32 {
+            let row: Vec<f64> = (0..width)
+                .map(|i| {
+                    specials
+                        .get((i + k as usize) % width)
+                        .copied()
+                        .unwrap_or(k as f64 * 0.3)
+                })
+                .collect();
+            by_add.add(&row);
+            values.clear();
+            values.extend_from_slice(&row);
+            by_vec.add_vec(&mut values);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(by_add.count(), by_vec.count());
+            assert_eq!(bits(&by_add.mean()), bits(&by_vec.mean()), "mean after {k}");
+            let (a, b) = (by_add.block_means(), by_vec.block_means());
+            assert_eq!(a.len(), b.len());
+            for (x, y) in a.iter().zip(&b) {
+                assert_eq!(bits(x), bits(y), "blocks after {k}");
+            }
+        }
+        assert_eq!(by_vec.block_len(), 4);
     }
 
     #[test]

@@ -33,12 +33,37 @@ const LOOK_AHEAD: usize = 4;
 /// Contacts per parallel work item of the contact pass (fixed, like [`CHUNK`]).
 const CONTACT_CHUNK: usize = 4096;
 
-/// One contact list entry of a particle: which resolved contact, which side.
+/// One contact list entry of a particle: which resolved contact (an index into them,
+/// particle contacts first, then wall contacts) and which side, packed into 4 bytes:
+/// the lists of a snapshot are written once and read once, and at 8 bytes they were
+/// 170 more pages to fault in on the bench snapshot.
 #[derive(Debug, Clone, Copy)]
-struct Entry {
-    side: Side,
-    /// Index into the resolved contacts (particle contacts first, then wall contacts).
-    pair: u32,
+struct Entry(u32);
+
+impl Entry {
+    /// Resolved contacts an entry can point to.
+    const MAX_PAIRS: usize = 1 << 30;
+
+    fn new(side: Side, pair: usize) -> Self {
+        let s = match side {
+            Side::First => 0,
+            Side::Second => 1,
+            Side::Wall => 2,
+        };
+        Entry((pair as u32) << 2 | s)
+    }
+
+    fn pair(self) -> usize {
+        (self.0 >> 2) as usize
+    }
+
+    fn side(self) -> Side {
+        match self.0 & 3 {
+            0 => Side::First,
+            1 => Side::Second,
+            _ => Side::Wall,
+        }
+    }
 }
 
 /// One particle's share of one volume: what the serial sum adds there.
@@ -86,7 +111,6 @@ pub struct Averager {
     pair_rows: Vec<[u32; 2]>,
     entry_start: Vec<u32>,
     entries: Vec<Entry>,
-    fill: Vec<u32>,
     /// The wave being summed and the wave being computed.
     waves: [Vec<ChunkBuf>; 2],
     /// Largest δ/a of the last snapshot, and its particle's id (the first in row order).
@@ -126,10 +150,9 @@ impl Averager {
             pair_rows: Vec::new(),
             entry_start: Vec::new(),
             entries: Vec::new(),
-            fill: Vec::new(),
             waves: [Vec::new(), Vec::new()],
             worst_overlap: (0.0, 0),
-            sums: vec![0.0; n * WIDTH],
+            sums: Vec::new(),
             warnings: Warnings::default(),
             in_window: 0,
             used: 0,
@@ -208,7 +231,7 @@ impl Averager {
         self.build_entries(snap);
         self.compute_and_accumulate(snap);
         self.note_overlaps(snap);
-        self.acc.add(&self.sums);
+        self.acc.add_vec(&mut self.sums);
         self.used += 1;
         if let Some(t) = time {
             self.first_time.get_or_insert(t);
@@ -333,45 +356,41 @@ impl Averager {
     /// and partner sides interleaved as they come; particle contacts before walls).
     fn build_entries(&mut self, snap: &Snapshot) {
         let n = snap.particles.len();
-        self.entry_start.clear();
-        self.entry_start.resize(n + 1, 0);
+        assert!(
+            self.pair_rows.len() <= Entry::MAX_PAIRS,
+            "more than 2^30 contacts in one snapshot"
+        );
+        // A counting sort in place: row r's count goes to slot r + 2, so that after the
+        // prefix sum slot r + 1 holds row r's start, serves as its cursor while filling,
+        // and ends at row r's end, which is row r + 1's start.
+        let start = &mut self.entry_start;
+        start.clear();
+        start.resize(n + 2, 0);
         for &[row1, row2] in &self.pair_rows {
-            self.entry_start[row1 as usize + 1] += 1;
+            start[row1 as usize + 2] += 1;
             if row2 != NO_ROW {
-                self.entry_start[row2 as usize + 1] += 1;
+                start[row2 as usize + 2] += 1;
             }
         }
-        for r in 0..n {
-            self.entry_start[r + 1] += self.entry_start[r];
+        for r in 2..n + 2 {
+            start[r] += start[r - 1];
         }
-        let total = self.entry_start[n] as usize;
+        let total = start[n + 1] as usize;
         self.entries.clear();
-        self.entries.resize(
-            total,
-            Entry {
-                side: Side::First,
-                pair: 0,
-            },
-        );
-        self.fill.clear();
-        self.fill.extend_from_slice(&self.entry_start[..n]);
+        self.entries.resize(total, Entry(0));
         for (k, &[row1, row2]) in self.pair_rows.iter().enumerate() {
             let wall = row2 == NO_ROW;
-            let slot = &mut self.fill[row1 as usize];
-            self.entries[*slot as usize] = Entry {
-                side: if wall { Side::Wall } else { Side::First },
-                pair: k as u32,
-            };
+            let slot = &mut start[row1 as usize + 1];
+            self.entries[*slot as usize] =
+                Entry::new(if wall { Side::Wall } else { Side::First }, k);
             *slot += 1;
             if !wall {
-                let slot = &mut self.fill[row2 as usize];
-                self.entries[*slot as usize] = Entry {
-                    side: Side::Second,
-                    pair: k as u32,
-                };
+                let slot = &mut start[row2 as usize + 1];
+                self.entries[*slot as usize] = Entry::new(Side::Second, k);
                 *slot += 1;
             }
         }
+        start.truncate(n + 1);
     }
 
     /// Σ_p w_p Q^p V^p per volume (Eq. (1)): every particle's Q^p V^p and weights in
@@ -381,7 +400,9 @@ impl Averager {
     /// a one-snapshot run used to fault in a fresh 14 MB table of every particle's Q,
     /// and the serial sum then read it back from memory.
     fn compute_and_accumulate(&mut self, snap: &Snapshot) {
-        self.sums.iter_mut().for_each(|s| *s = 0.0);
+        // Empty or a spare block after the last snapshot (see `Accumulator::add_vec`).
+        self.sums.clear();
+        self.sums.resize(self.acc.width(), 0.0);
         self.worst_overlap = (0.0, 0);
         let n = snap.particles.len();
         let nwaves = n.div_ceil(WAVE);
@@ -521,13 +542,13 @@ impl ParticleWork<'_> {
             if row + LOOK_AHEAD < n {
                 let at = row + LOOK_AHEAD;
                 for e in &self.entries[self.starts[at] as usize..self.starts[at + 1] as usize] {
-                    self.pairs[e.pair as usize].touch();
+                    self.pairs[e.pair()].touch();
                 }
             }
             let a = radius(row);
             let es = &self.entries[self.starts[row] as usize..self.starts[row + 1] as usize];
             let mut worst = 0.0;
-            let sides = es.iter().map(|e| self.pairs[e.pair as usize].side(e.side));
+            let sides = es.iter().map(|e| self.pairs[e.pair()].side(e.side()));
             let q = particle_q(self.snap, row, a, sides, config, self.volumes, &mut worst);
             if worst > buf.worst_overlap.0 {
                 buf.worst_overlap = (worst, p.id[row]);
