@@ -16,8 +16,10 @@ use std::f64::consts::PI;
 
 /// Particles per parallel work item. Fixed, so the work split does not depend on the
 /// number of threads (it would not matter for the result anyway: per-particle results
-/// are independent and merged serially in particle order). A chunk's Q rows are 137 kB.
-const CHUNK: usize = 256;
+/// are independent and merged serially in particle order). A chunk's Q rows are 69 kB:
+/// the two waves' buffers are 1.5 MB, and a one-snapshot run faults them in (at 256
+/// particles a chunk, 340 pages more of the ~2 µs each a fault costs here).
+const CHUNK: usize = 128;
 
 /// Chunks computed while the previous wave of chunks is summed.
 const WAVE_CHUNKS: usize = 8;
@@ -45,12 +47,7 @@ impl Entry {
     const MAX_PAIRS: usize = 1 << 30;
 
     fn new(side: Side, pair: usize) -> Self {
-        let s = match side {
-            Side::First => 0,
-            Side::Second => 1,
-            Side::Wall => 2,
-        };
-        Entry((pair as u32) << 2 | s)
+        Entry((pair as u32) << 2 | side as u32)
     }
 
     fn pair(self) -> usize {
@@ -58,10 +55,12 @@ impl Entry {
     }
 
     fn side(self) -> Side {
+        // The codes are the discriminants: the compiler maps one onto the other as is.
         match self.0 & 3 {
             0 => Side::First,
             1 => Side::Second,
-            _ => Side::Wall,
+            2 => Side::Wall,
+            _ => unreachable!("no side has code 3"),
         }
     }
 }
@@ -228,7 +227,6 @@ impl Averager {
         }
         self.periodic = snap.sim_box.periodic();
         self.resolve_contacts(snap);
-        self.build_entries(snap);
         self.compute_and_accumulate(snap);
         self.note_overlaps(snap);
         self.acc.add_vec(&mut self.sums);
@@ -321,11 +319,16 @@ impl Averager {
     }
 
     /// Resolves every contact once (rows, normal, branches, force, overlap, ξ of both
-    /// sides), in parallel; each contact's result depends on that contact alone.
+    /// sides), in parallel; each contact's result depends on that contact alone. The rows
+    /// come first, in a pass of their own: the serial listing of every particle's
+    /// contacts needs only them, and runs beside the parallel rest of the resolution
+    /// instead of after it (on the bench snapshot it took about 1 ms on one thread).
     fn resolve_contacts(&mut self, snap: &Snapshot) {
+        let n = snap.particles.len();
         if !snap.has_contacts {
             self.pairs.clear();
             self.pair_rows.clear();
+            build_entries(n, &self.pair_rows, &mut self.entry_start, &mut self.entries);
             return;
         }
         let p = &snap.particles;
@@ -339,58 +342,36 @@ impl Averager {
         };
         let (contacts, walls) = (&snap.contacts, &snap.walls);
         let nc = contacts.len();
+        let list = |k: usize| {
+            if k < nc {
+                (contacts, k)
+            } else {
+                (walls, k - nc)
+            }
+        };
         (0..nc + walls.len())
             .into_par_iter()
             .with_min_len(CONTACT_CHUNK)
             .map(|k| {
-                if k < nc {
-                    data.resolve(contacts, k)
-                } else {
-                    data.resolve(walls, k - nc)
-                }
+                let (l, i) = list(k);
+                data.rows(l, i)
             })
-            .unzip_into_vecs(&mut self.pairs, &mut self.pair_rows);
-    }
-
-    /// Lists, for every particle row, its contact entries (contact order, id1 sides
-    /// and partner sides interleaved as they come; particle contacts before walls).
-    fn build_entries(&mut self, snap: &Snapshot) {
-        let n = snap.particles.len();
-        assert!(
-            self.pair_rows.len() <= Entry::MAX_PAIRS,
-            "more than 2^30 contacts in one snapshot"
+            .collect_into_vec(&mut self.pair_rows);
+        let rows = &self.pair_rows;
+        let (starts, entries, pairs) = (&mut self.entry_start, &mut self.entries, &mut self.pairs);
+        rayon::join(
+            || build_entries(n, rows, starts, entries),
+            || {
+                rows.par_iter()
+                    .enumerate()
+                    .with_min_len(CONTACT_CHUNK)
+                    .map(|(k, &r)| {
+                        let (l, i) = list(k);
+                        data.resolve_at(l, i, r)
+                    })
+                    .collect_into_vec(pairs)
+            },
         );
-        // A counting sort in place: row r's count goes to slot r + 2, so that after the
-        // prefix sum slot r + 1 holds row r's start, serves as its cursor while filling,
-        // and ends at row r's end, which is row r + 1's start.
-        let start = &mut self.entry_start;
-        start.clear();
-        start.resize(n + 2, 0);
-        for &[row1, row2] in &self.pair_rows {
-            start[row1 as usize + 2] += 1;
-            if row2 != NO_ROW {
-                start[row2 as usize + 2] += 1;
-            }
-        }
-        for r in 2..n + 2 {
-            start[r] += start[r - 1];
-        }
-        let total = start[n + 1] as usize;
-        self.entries.clear();
-        self.entries.resize(total, Entry(0));
-        for (k, &[row1, row2]) in self.pair_rows.iter().enumerate() {
-            let wall = row2 == NO_ROW;
-            let slot = &mut start[row1 as usize + 1];
-            self.entries[*slot as usize] =
-                Entry::new(if wall { Side::Wall } else { Side::First }, k);
-            *slot += 1;
-            if !wall {
-                let slot = &mut start[row2 as usize + 1];
-                self.entries[*slot as usize] = Entry::new(Side::Second, k);
-                *slot += 1;
-            }
-        }
-        start.truncate(n + 1);
     }
 
     /// Σ_p w_p Q^p V^p per volume (Eq. (1)): every particle's Q^p V^p and weights in
@@ -492,6 +473,45 @@ impl Averager {
         table.warnings = warnings.into_vec();
         table
     }
+}
+
+/// Lists, for every particle row `0..n`, its contact entries (contact order, id1 sides
+/// and partner sides interleaved as they come; particle contacts before walls): row r's
+/// are `entries[start[r]..start[r + 1]]`.
+fn build_entries(n: usize, pair_rows: &[[u32; 2]], start: &mut Vec<u32>, entries: &mut Vec<Entry>) {
+    assert!(
+        pair_rows.len() <= Entry::MAX_PAIRS,
+        "more than 2^30 contacts in one snapshot"
+    );
+    // A counting sort in place: row r's count goes to slot r + 2, so that after the
+    // prefix sum slot r + 1 holds row r's start, serves as its cursor while filling,
+    // and ends at row r's end, which is row r + 1's start.
+    start.clear();
+    start.resize(n + 2, 0);
+    for &[row1, row2] in pair_rows {
+        start[row1 as usize + 2] += 1;
+        if row2 != NO_ROW {
+            start[row2 as usize + 2] += 1;
+        }
+    }
+    for r in 2..n + 2 {
+        start[r] += start[r - 1];
+    }
+    let total = start[n + 1] as usize;
+    entries.clear();
+    entries.resize(total, Entry(0));
+    for (k, &[row1, row2]) in pair_rows.iter().enumerate() {
+        let wall = row2 == NO_ROW;
+        let slot = &mut start[row1 as usize + 1];
+        entries[*slot as usize] = Entry::new(if wall { Side::Wall } else { Side::First }, k);
+        *slot += 1;
+        if !wall {
+            let slot = &mut start[row2 as usize + 1];
+            entries[*slot as usize] = Entry::new(Side::Second, k);
+            *slot += 1;
+        }
+    }
+    start.truncate(n + 1);
 }
 
 /// What the per-particle pass reads: the snapshot, its resolved contacts and the volumes.

@@ -23,25 +23,32 @@ pub struct ContactSide {
 /// Row of a wall contact's missing partner.
 pub const NO_ROW: u32 = u32::MAX;
 
-/// Which side of a resolved contact a particle sees.
+/// Which side of a resolved contact a particle sees (the discriminants are the codes the
+/// engine packs into its contact entries).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
 pub enum Side {
     /// The first particle of a particle–particle contact.
-    First,
+    First = 0,
     /// The partner particle of a particle–particle contact.
-    Second,
+    Second = 1,
     /// The only particle of a wall contact.
-    Wall,
+    Wall = 2,
 }
 
 /// One contact resolved once for both of its sides: what [`ContactPair::side`] needs to
 /// give either side without recomputing anything shared. The second side's vectors are
 /// the first side's negated (exact), so both sides come out bit for bit as if each had
-/// been computed on its own. The particle rows are kept apart ([`ContactData::resolve`]
-/// returns them beside the pair), so that listing each particle's contacts reads 8 bytes
+/// been computed on its own. The particle rows are kept apart ([`ContactData::rows`]
+/// gives them, before the pair), so that listing each particle's contacts reads 8 bytes
 /// per contact instead of striding through these 128.
+///
+/// Aligned to a cache line: the per-particle pass finds the partner sides of its contacts
+/// anywhere in the resolved contacts, and waits for each line it reads there; at the
+/// allocator's 16-byte alignment three pairs in four spanned three lines, now every pair
+/// spans two.
 #[derive(Debug, Clone, Copy)]
-#[repr(C)]
+#[repr(C, align(64))]
 pub struct ContactPair {
     /// Normal from the first particle.
     n1: Vector,
@@ -56,14 +63,13 @@ pub struct ContactPair {
 }
 
 impl ContactPair {
-    /// Loads one number of each cache line the pair may span, so that a later
-    /// [`ContactPair::side`] finds it in cache. The pair is 128 bytes (`repr(C)`) at
-    /// some 8-byte offset into a 64-byte line: the numbers at bytes 0, 56 and 120 lie in
-    /// every line it can touch. A load, not a hint: the values go to `black_box`, so the
-    /// compiler cannot drop it.
+    /// Loads one number of each cache line of the pair, so that a later
+    /// [`ContactPair::side`] finds it in cache. The pair is 128 bytes (`repr(C)`) on a
+    /// line boundary: the numbers at bytes 0 and 120 lie in its two lines. A load, not a
+    /// hint: the values go to `black_box`, so the compiler cannot drop it.
     #[inline]
     pub fn touch(&self) {
-        std::hint::black_box((self.n1.x, self.xi1.x, self.l2.z));
+        std::hint::black_box((self.n1.x, self.l2.z));
     }
 
     /// The contact seen from `side` (a wall contact has only [`Side::Wall`], a
@@ -115,17 +121,29 @@ impl ContactData<'_> {
         self.radii.map_or(self.default_radius, |r| r[row])
     }
 
-    /// Contact `i` of `list`, both sides, and the rows of its particles (the second
-    /// [`NO_ROW`] for a wall).
+    /// The rows of the particles of contact `i` of `list` (the second [`NO_ROW`] for a
+    /// wall).
     #[inline]
-    pub fn resolve(&self, list: &Contacts, i: usize) -> (ContactPair, [u32; 2]) {
+    pub fn rows(&self, list: &Contacts, i: usize) -> [u32; 2] {
         let row1 = self.index.get(list.id1[i]).expect("validated contact id");
+        let row2 = match list.partner[i] {
+            Partner::Particle(id2) => self.index.get(id2).expect("validated contact id") as u32,
+            Partner::Wall(_) => NO_ROW,
+        };
+        [row1 as u32, row2]
+    }
+
+    /// Contact `i` of `list`, both sides, its particles at `rows` (from
+    /// [`ContactData::rows`]).
+    #[inline]
+    pub fn resolve_at(&self, list: &Contacts, i: usize, rows: [u32; 2]) -> ContactPair {
+        let row1 = rows[0] as usize;
         let x1 = self.positions[row1];
         let a1 = self.radius(row1);
         let f1 = list.total_force(i).unwrap_or(NAN3);
         match list.partner[i] {
-            Partner::Particle(id2) => {
-                let row2 = self.index.get(id2).expect("validated contact id");
+            Partner::Particle(_) => {
+                let row2 = rows[1] as usize;
                 let x2 = self.positions[row2];
                 let a2 = self.radius(row2);
                 let d12 = match list.branch.get() {
@@ -148,15 +166,14 @@ impl ContactData<'_> {
                         None => (d12 * (a1 / (a1 + a2)), -d12 * (a2 / (a1 + a2))),
                     },
                 };
-                let pair = ContactPair {
+                ContactPair {
                     n1,
                     f1,
                     delta,
                     xi1: self.xi1(list, i, &f1, &n1),
                     l1,
                     l2,
-                };
-                (pair, [row1 as u32, row2 as u32])
+                }
             }
             Partner::Wall(_) => {
                 let (n, l_contact, delta) = match list.contact_point.get() {
@@ -185,15 +202,14 @@ impl ContactData<'_> {
                     Branch::Radius => n * a1,
                     Branch::Contact => l_contact,
                 };
-                let pair = ContactPair {
+                ContactPair {
                     n1: n,
                     f1,
                     delta,
                     xi1: self.xi1(list, i, &f1, &n),
                     l1: l,
                     l2: NAN3,
-                };
-                (pair, [row1 as u32, NO_ROW])
+                }
             }
         }
     }
@@ -217,27 +233,29 @@ impl ContactData<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::mem::{offset_of, size_of};
+    use std::mem::{align_of, offset_of, size_of};
 
-    /// `touch` reads the numbers at bytes 0, 56 and 120 of a pair: one in each 64-byte
-    /// line it can span only while the layout is this one.
+    /// `touch` reads the numbers at bytes 0 and 120 of a pair: one in each of its two
+    /// 64-byte lines only while the layout is this one.
     #[test]
     fn touch_reads_a_number_in_every_cache_line_of_a_pair() {
         assert_eq!(size_of::<ContactPair>(), 128);
+        assert_eq!(align_of::<ContactPair>(), 64);
         assert_eq!(offset_of!(ContactPair, n1), 0);
-        assert_eq!(offset_of!(ContactPair, xi1), 56);
         assert_eq!(offset_of!(ContactPair, l2) + 16, 120);
-        // Every 64-byte line the pair can start in (at any multiple of 8 bytes).
-        for start in (0..64).step_by(8) {
-            let lines = (start..start + 128)
-                .map(|b| b / 64)
-                .collect::<std::collections::BTreeSet<_>>();
-            for line in lines {
-                assert!(
-                    [0, 56, 120].iter().any(|r| (start + r) / 64 == line),
-                    "pair at {start}: line {line} not read"
-                );
-            }
+        let pairs = vec![
+            ContactPair {
+                n1: NAN3,
+                f1: NAN3,
+                delta: 0.0,
+                xi1: NAN3,
+                l1: NAN3,
+                l2: NAN3,
+            };
+            3
+        ];
+        for p in &pairs {
+            assert_eq!(std::ptr::from_ref(p) as usize % 64, 0);
         }
     }
 }
