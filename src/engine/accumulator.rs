@@ -139,8 +139,16 @@ impl Accumulator {
     pub fn mean(&self) -> Vec<f64> {
         let n = self.count();
         let mut total = pairwise_sum(&self.blocks, self.width);
-        for ((t, s), c) in total.iter_mut().zip(&self.current).zip(&self.compensation) {
-            *t += s + c;
+        if self.current_len == 0 {
+            // No partial block: the running sums are all +0, and were perhaps never
+            // touched (see `add_vec`); reading them would fault in their pages. Adding
+            // +0 + +0 is what reading them adds.
+            let zero = std::hint::black_box(0.0f64);
+            total.iter_mut().for_each(|t| *t += zero + zero);
+        } else {
+            for ((t, s), c) in total.iter_mut().zip(&self.current).zip(&self.compensation) {
+                *t += s + c;
+            }
         }
         let inv = 1.0 / n as f64;
         total.iter_mut().for_each(|t| {
@@ -157,6 +165,11 @@ impl Accumulator {
             .iter()
             .map(|b| b.iter().map(|x| x * inv).collect())
             .collect()
+    }
+
+    /// Complete blocks.
+    pub fn blocks(&self) -> usize {
+        self.blocks.len()
     }
 
     /// Snapshots per complete block.
@@ -272,6 +285,19 @@ mod tests {
             }
         }
         assert_eq!(by_vec.block_len(), 4);
+    }
+
+    /// With no partial block, `mean` adds +0 instead of reading the running sums: a
+    /// mean of −0 still comes out +0 (−0 + +0), as when they were read.
+    #[test]
+    fn mean_of_complete_blocks_by_hand() {
+        let mut acc = Accumulator::new(3, 4);
+        acc.add(&[-0.0, 0.1, 3.0]);
+        acc.add(&[-0.0, 0.2, 5.0]);
+        let m = acc.mean();
+        assert_eq!(m[0].to_bits(), 0.0f64.to_bits());
+        assert_eq!(m[1], (0.1 + 0.2) * 0.5);
+        assert_eq!(m[2], 4.0);
     }
 
     #[test]

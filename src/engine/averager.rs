@@ -465,7 +465,14 @@ impl Averager {
             periodic,
         };
         let mean = acc.mean();
-        let blocks = acc.block_means();
+        // FieldTable::build derives the blocks only where there are two or more (a
+        // standard error needs two); below that it needs only how many there are, and
+        // the means of a lone block would be a fresh 70 numbers per volume for nothing.
+        let blocks = if acc.blocks() >= 2 {
+            acc.block_means()
+        } else {
+            vec![Vec::new(); acc.blocks()]
+        };
         let mut table = FieldTable::build(&deriver, &mean, &blocks, &mut warnings);
         table.meta.snapshots_used = used;
         table.meta.block_len = acc.block_len();

@@ -333,7 +333,8 @@ fn stiffness(num: Real, den: Real, (l, _): &Eigen, d: usize) -> Real {
 pub const STIFFNESS_NOISE: Real = 1e-9;
 
 impl FieldTable {
-    /// The table from mean sums and block-mean sums (each volumes × `layout::WIDTH`).
+    /// The table from mean sums and block-mean sums (each volumes × `layout::WIDTH`;
+    /// with fewer than two blocks only their number is read).
     pub fn build(
         deriver: &Deriver,
         mean: &[Real],
