@@ -104,12 +104,7 @@ pub struct Averager {
     box_lengths: Option<Vector>,
     periodic: [bool; 3],
     index: IdIndex,
-    /// Every contact of the snapshot resolved once, particle contacts then walls.
-    pairs: Vec<ContactPair>,
-    /// The particle rows of each of `pairs` (the second [`NO_ROW`] for a wall).
-    pair_rows: Vec<[u32; 2]>,
-    entry_start: Vec<u32>,
-    entries: Vec<Entry>,
+    tables: ContactTables,
     /// The wave being summed and the wave being computed.
     waves: [Vec<ChunkBuf>; 2],
     /// Largest δ/a of the last snapshot, and its particle's id (the first in row order).
@@ -145,10 +140,7 @@ impl Averager {
             box_lengths: None,
             periodic: [false; 3],
             index: IdIndex::default(),
-            pairs: Vec::new(),
-            pair_rows: Vec::new(),
-            entry_start: Vec::new(),
-            entries: Vec::new(),
+            tables: ContactTables::default(),
             waves: [Vec::new(), Vec::new()],
             worst_overlap: (0.0, 0),
             sums: Vec::new(),
@@ -220,13 +212,24 @@ impl Averager {
                 timestep: snap.timestep,
                 source,
             })?;
-        self.check_radii(snap)?;
-        self.note_missing(snap);
+        // The checks scan every particle on one thread: beside the contact resolution
+        // (which reads no radius check's result, and is scratch where a check fails).
+        let Averager {
+            ref config,
+            ref index,
+            ref mut tables,
+            ref mut warnings,
+            ..
+        } = *self;
+        let (checked, ()) = rayon::join(
+            || Self::check_radii(config, snap).map(|()| Self::note_missing(config, warnings, snap)),
+            || tables.resolve(config, index, snap),
+        );
+        checked?;
         if self.box_lengths.is_none() {
             self.box_lengths = Some(snap.sim_box.lengths());
         }
         self.periodic = snap.sim_box.periodic();
-        self.resolve_contacts(snap);
         self.compute_and_accumulate(snap);
         self.note_overlaps(snap);
         self.acc.add_vec(&mut self.sums);
@@ -238,7 +241,7 @@ impl Averager {
         Ok(true)
     }
 
-    fn check_radii(&self, snap: &Snapshot) -> Result<(), EngineError> {
+    fn check_radii(config: &AverageConfig, snap: &Snapshot) -> Result<(), EngineError> {
         match snap.particles.radius.get() {
             Some(r) => {
                 for (row, &a) in r.iter().enumerate() {
@@ -252,7 +255,7 @@ impl Averager {
                 }
                 Ok(())
             }
-            None => match self.config.radius {
+            None => match config.radius {
                 Some(a) if a.is_finite() && a > 0.0 => Ok(()),
                 Some(a) => Err(EngineError::BadRadius {
                     timestep: snap.timestep,
@@ -267,10 +270,9 @@ impl Averager {
         }
     }
 
-    fn note_missing(&mut self, snap: &Snapshot) {
+    fn note_missing(config: &AverageConfig, w: &mut Warnings, snap: &Snapshot) {
         let t = snap.timestep;
         let p = &snap.particles;
-        let w = &mut self.warnings;
         if !p.velocity.is_present() && !p.is_empty() {
             w.once("velocity", || format!("snapshot at TIMESTEP {t} has no velocities: flux, v, mom, ekin, sigdyn, gradv, D, W, omega_c, omega_star are NaN"));
         }
@@ -280,7 +282,7 @@ impl Averager {
                 w.once("bad-mass", || format!("snapshot at TIMESTEP {t}: {bad} particle(s) with zero, negative or non-finite mass: rho, mom, ekin, sigdyn count them as such"));
             }
         }
-        if !p.mass.is_present() && self.config.density.is_none() && !p.is_empty() {
+        if !p.mass.is_present() && config.density.is_none() && !p.is_empty() {
             w.once("mass", || format!("snapshot at TIMESTEP {t} has no masses and no --density was given: rho, mom, ekin, sigdyn are NaN"));
         }
         if !p.omega.is_present() && !p.is_empty() {
@@ -297,7 +299,7 @@ impl Averager {
             if list.total_force(0).is_none() {
                 w.once(&format!("force-{name}"), || format!("{name} at TIMESTEP {t} carry no force (need force, or fn and ft): sigma, couple, stiffnesses are NaN"));
             }
-            if self.config.kt.is_none() && !list.history.is_present() {
+            if config.kt.is_none() && !list.history.is_present() {
                 w.once("xi", || format!("{name} at TIMESTEP {t} carry no tangential displacement (history) and no --kt was given: kappa and torque_resistance are NaN; eps uses Delta = delta n only"));
             }
             let has_walls = list.partner.iter().any(|p| matches!(p, Partner::Wall(_)));
@@ -316,62 +318,6 @@ impl Averager {
             let t = snap.timestep;
             self.warnings.once("overlap", || format!("snapshot at TIMESTEP {t}: a contact of particle id {id} overlaps by {ratio:.3} times its radius (overlap larger than the radius): check the radii and units; eps and kappa of its volumes are unreliable"));
         }
-    }
-
-    /// Resolves every contact once (rows, normal, branches, force, overlap, ξ of both
-    /// sides), in parallel; each contact's result depends on that contact alone. The rows
-    /// come first, in a pass of their own: the serial listing of every particle's
-    /// contacts needs only them, and runs beside the parallel rest of the resolution
-    /// instead of after it (on the bench snapshot it took about 1 ms on one thread).
-    fn resolve_contacts(&mut self, snap: &Snapshot) {
-        let n = snap.particles.len();
-        if !snap.has_contacts {
-            self.pairs.clear();
-            self.pair_rows.clear();
-            build_entries(n, &self.pair_rows, &mut self.entry_start, &mut self.entries);
-            return;
-        }
-        let p = &snap.particles;
-        let data = ContactData {
-            positions: &p.position,
-            radii: p.radius.get(),
-            default_radius: self.config.radius.unwrap_or(Real::NAN),
-            index: &self.index,
-            imager: Imager::new(&snap.sim_box),
-            config: &self.config,
-        };
-        let (contacts, walls) = (&snap.contacts, &snap.walls);
-        let nc = contacts.len();
-        let list = |k: usize| {
-            if k < nc {
-                (contacts, k)
-            } else {
-                (walls, k - nc)
-            }
-        };
-        (0..nc + walls.len())
-            .into_par_iter()
-            .with_min_len(CONTACT_CHUNK)
-            .map(|k| {
-                let (l, i) = list(k);
-                data.rows(l, i)
-            })
-            .collect_into_vec(&mut self.pair_rows);
-        let rows = &self.pair_rows;
-        let (starts, entries, pairs) = (&mut self.entry_start, &mut self.entries, &mut self.pairs);
-        rayon::join(
-            || build_entries(n, rows, starts, entries),
-            || {
-                rows.par_iter()
-                    .enumerate()
-                    .with_min_len(CONTACT_CHUNK)
-                    .map(|(k, &r)| {
-                        let (l, i) = list(k);
-                        data.resolve_at(l, i, r)
-                    })
-                    .collect_into_vec(pairs)
-            },
-        );
     }
 
     /// Σ_p w_p Q^p V^p per volume (Eq. (1)): every particle's Q^p V^p and weights in
@@ -399,9 +345,9 @@ impl Averager {
             volumes: self.volumes.as_ref(),
             centres: &self.centres,
             imager: Imager::new(&snap.sim_box),
-            pairs: &self.pairs,
-            entries: &self.entries,
-            starts: &self.entry_start,
+            pairs: &self.tables.pairs,
+            entries: &self.tables.entries,
+            starts: &self.tables.entry_start,
             any_periodic: snap.sim_box.periodic().iter().any(|&b| b),
         };
         let sums = &mut self.sums;
@@ -479,6 +425,77 @@ impl Averager {
         table.meta.time_window = first_time.zip(last_time).map(|(a, b)| [a, b]);
         table.warnings = warnings.into_vec();
         table
+    }
+}
+
+/// The contacts of the snapshot being averaged, resolved, and every particle's list of
+/// them; buffers reused from snapshot to snapshot.
+#[derive(Debug, Default)]
+struct ContactTables {
+    /// Every contact of the snapshot resolved once, particle contacts then walls.
+    pairs: Vec<ContactPair>,
+    /// The particle rows of each of `pairs` (the second [`NO_ROW`] for a wall).
+    pair_rows: Vec<[u32; 2]>,
+    /// Row r's entries are `entries[entry_start[r]..entry_start[r + 1]]`.
+    entry_start: Vec<u32>,
+    entries: Vec<Entry>,
+}
+
+impl ContactTables {
+    /// Resolves every contact once (rows, normal, branches, force, overlap, ξ of both
+    /// sides), in parallel; each contact's result depends on that contact alone. The rows
+    /// come first, in a pass of their own: the serial listing of every particle's
+    /// contacts needs only them, and runs beside the parallel rest of the resolution
+    /// instead of after it (on the bench snapshot it took about 1 ms on one thread).
+    fn resolve(&mut self, config: &AverageConfig, index: &IdIndex, snap: &Snapshot) {
+        let n = snap.particles.len();
+        if !snap.has_contacts {
+            self.pairs.clear();
+            self.pair_rows.clear();
+            build_entries(n, &self.pair_rows, &mut self.entry_start, &mut self.entries);
+            return;
+        }
+        let p = &snap.particles;
+        let data = ContactData {
+            positions: &p.position,
+            radii: p.radius.get(),
+            default_radius: config.radius.unwrap_or(Real::NAN),
+            index,
+            imager: Imager::new(&snap.sim_box),
+            config,
+        };
+        let (contacts, walls) = (&snap.contacts, &snap.walls);
+        let nc = contacts.len();
+        let list = |k: usize| {
+            if k < nc {
+                (contacts, k)
+            } else {
+                (walls, k - nc)
+            }
+        };
+        (0..nc + walls.len())
+            .into_par_iter()
+            .with_min_len(CONTACT_CHUNK)
+            .map(|k| {
+                let (l, i) = list(k);
+                data.rows(l, i)
+            })
+            .collect_into_vec(&mut self.pair_rows);
+        let rows = &self.pair_rows;
+        let (starts, entries, pairs) = (&mut self.entry_start, &mut self.entries, &mut self.pairs);
+        rayon::join(
+            || build_entries(n, rows, starts, entries),
+            || {
+                rows.par_iter()
+                    .enumerate()
+                    .with_min_len(CONTACT_CHUNK)
+                    .map(|(k, &r)| {
+                        let (l, i) = list(k);
+                        data.resolve_at(l, i, r)
+                    })
+                    .collect_into_vec(pairs)
+            },
+        );
     }
 }
 
