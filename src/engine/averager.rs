@@ -16,8 +16,10 @@ use std::f64::consts::PI;
 
 /// Particles per parallel work item. Fixed, so the work split does not depend on the
 /// number of threads (it would not matter for the result anyway: per-particle results
-/// are independent and merged serially in particle order). A chunk's Q rows are 137 kB.
-const CHUNK: usize = 256;
+/// are independent and merged serially in particle order). A chunk's Q rows are 69 kB:
+/// the two waves' buffers are 1.5 MB, and a one-snapshot run faults them in (at 256
+/// particles a chunk, 340 pages more of the ~2 µs each a fault costs here).
+const CHUNK: usize = 128;
 
 /// Chunks computed while the previous wave of chunks is summed.
 const WAVE_CHUNKS: usize = 8;
@@ -33,12 +35,34 @@ const LOOK_AHEAD: usize = 4;
 /// Contacts per parallel work item of the contact pass (fixed, like [`CHUNK`]).
 const CONTACT_CHUNK: usize = 4096;
 
-/// One contact list entry of a particle: which resolved contact, which side.
+/// One contact list entry of a particle: which resolved contact (an index into them,
+/// particle contacts first, then wall contacts) and which side, packed into 4 bytes:
+/// the lists of a snapshot are written once and read once, and at 8 bytes they were
+/// 170 more pages to fault in on the bench snapshot.
 #[derive(Debug, Clone, Copy)]
-struct Entry {
-    side: Side,
-    /// Index into the resolved contacts (particle contacts first, then wall contacts).
-    pair: u32,
+struct Entry(u32);
+
+impl Entry {
+    /// Resolved contacts an entry can point to.
+    const MAX_PAIRS: usize = 1 << 30;
+
+    fn new(side: Side, pair: usize) -> Self {
+        Entry((pair as u32) << 2 | side as u32)
+    }
+
+    fn pair(self) -> usize {
+        (self.0 >> 2) as usize
+    }
+
+    fn side(self) -> Side {
+        // The codes are the discriminants: the compiler maps one onto the other as is.
+        match self.0 & 3 {
+            0 => Side::First,
+            1 => Side::Second,
+            2 => Side::Wall,
+            _ => unreachable!("no side has code 3"),
+        }
+    }
 }
 
 /// One particle's share of one volume: what the serial sum adds there.
@@ -80,13 +104,7 @@ pub struct Averager {
     box_lengths: Option<Vector>,
     periodic: [bool; 3],
     index: IdIndex,
-    /// Every contact of the snapshot resolved once, particle contacts then walls.
-    pairs: Vec<ContactPair>,
-    /// The particle rows of each of `pairs` (the second [`NO_ROW`] for a wall).
-    pair_rows: Vec<[u32; 2]>,
-    entry_start: Vec<u32>,
-    entries: Vec<Entry>,
-    fill: Vec<u32>,
+    tables: ContactTables,
     /// The wave being summed and the wave being computed.
     waves: [Vec<ChunkBuf>; 2],
     /// Largest δ/a of the last snapshot, and its particle's id (the first in row order).
@@ -122,14 +140,10 @@ impl Averager {
             box_lengths: None,
             periodic: [false; 3],
             index: IdIndex::default(),
-            pairs: Vec::new(),
-            pair_rows: Vec::new(),
-            entry_start: Vec::new(),
-            entries: Vec::new(),
-            fill: Vec::new(),
+            tables: ContactTables::default(),
             waves: [Vec::new(), Vec::new()],
             worst_overlap: (0.0, 0),
-            sums: vec![0.0; n * WIDTH],
+            sums: Vec::new(),
             warnings: Warnings::default(),
             in_window: 0,
             used: 0,
@@ -198,17 +212,27 @@ impl Averager {
                 timestep: snap.timestep,
                 source,
             })?;
-        self.check_radii(snap)?;
-        self.note_missing(snap);
+        // The checks scan every particle on one thread: beside the contact resolution
+        // (which reads no radius check's result, and is scratch where a check fails).
+        let Averager {
+            ref config,
+            ref index,
+            ref mut tables,
+            ref mut warnings,
+            ..
+        } = *self;
+        let (checked, ()) = rayon::join(
+            || Self::check_radii(config, snap).map(|()| Self::note_missing(config, warnings, snap)),
+            || tables.resolve(config, index, snap),
+        );
+        checked?;
         if self.box_lengths.is_none() {
             self.box_lengths = Some(snap.sim_box.lengths());
         }
         self.periodic = snap.sim_box.periodic();
-        self.resolve_contacts(snap);
-        self.build_entries(snap);
         self.compute_and_accumulate(snap);
         self.note_overlaps(snap);
-        self.acc.add(&self.sums);
+        self.acc.add_vec(&mut self.sums);
         self.used += 1;
         if let Some(t) = time {
             self.first_time.get_or_insert(t);
@@ -217,7 +241,7 @@ impl Averager {
         Ok(true)
     }
 
-    fn check_radii(&self, snap: &Snapshot) -> Result<(), EngineError> {
+    fn check_radii(config: &AverageConfig, snap: &Snapshot) -> Result<(), EngineError> {
         match snap.particles.radius.get() {
             Some(r) => {
                 for (row, &a) in r.iter().enumerate() {
@@ -231,7 +255,7 @@ impl Averager {
                 }
                 Ok(())
             }
-            None => match self.config.radius {
+            None => match config.radius {
                 Some(a) if a.is_finite() && a > 0.0 => Ok(()),
                 Some(a) => Err(EngineError::BadRadius {
                     timestep: snap.timestep,
@@ -246,10 +270,9 @@ impl Averager {
         }
     }
 
-    fn note_missing(&mut self, snap: &Snapshot) {
+    fn note_missing(config: &AverageConfig, w: &mut Warnings, snap: &Snapshot) {
         let t = snap.timestep;
         let p = &snap.particles;
-        let w = &mut self.warnings;
         if !p.velocity.is_present() && !p.is_empty() {
             w.once("velocity", || format!("snapshot at TIMESTEP {t} has no velocities: flux, v, mom, ekin, sigdyn, gradv, D, W, omega_c, omega_star are NaN"));
         }
@@ -259,7 +282,7 @@ impl Averager {
                 w.once("bad-mass", || format!("snapshot at TIMESTEP {t}: {bad} particle(s) with zero, negative or non-finite mass: rho, mom, ekin, sigdyn count them as such"));
             }
         }
-        if !p.mass.is_present() && self.config.density.is_none() && !p.is_empty() {
+        if !p.mass.is_present() && config.density.is_none() && !p.is_empty() {
             w.once("mass", || format!("snapshot at TIMESTEP {t} has no masses and no --density was given: rho, mom, ekin, sigdyn are NaN"));
         }
         if !p.omega.is_present() && !p.is_empty() {
@@ -276,7 +299,7 @@ impl Averager {
             if list.total_force(0).is_none() {
                 w.once(&format!("force-{name}"), || format!("{name} at TIMESTEP {t} carry no force (need force, or fn and ft): sigma, couple, stiffnesses are NaN"));
             }
-            if self.config.kt.is_none() && !list.history.is_present() {
+            if config.kt.is_none() && !list.history.is_present() {
                 w.once("xi", || format!("{name} at TIMESTEP {t} carry no tangential displacement (history) and no --kt was given: kappa and torque_resistance are NaN; eps uses Delta = delta n only"));
             }
             let has_walls = list.partner.iter().any(|p| matches!(p, Partner::Wall(_)));
@@ -297,83 +320,6 @@ impl Averager {
         }
     }
 
-    /// Resolves every contact once (rows, normal, branches, force, overlap, ξ of both
-    /// sides), in parallel; each contact's result depends on that contact alone.
-    fn resolve_contacts(&mut self, snap: &Snapshot) {
-        if !snap.has_contacts {
-            self.pairs.clear();
-            self.pair_rows.clear();
-            return;
-        }
-        let p = &snap.particles;
-        let data = ContactData {
-            positions: &p.position,
-            radii: p.radius.get(),
-            default_radius: self.config.radius.unwrap_or(Real::NAN),
-            index: &self.index,
-            imager: Imager::new(&snap.sim_box),
-            config: &self.config,
-        };
-        let (contacts, walls) = (&snap.contacts, &snap.walls);
-        let nc = contacts.len();
-        (0..nc + walls.len())
-            .into_par_iter()
-            .with_min_len(CONTACT_CHUNK)
-            .map(|k| {
-                if k < nc {
-                    data.resolve(contacts, k)
-                } else {
-                    data.resolve(walls, k - nc)
-                }
-            })
-            .unzip_into_vecs(&mut self.pairs, &mut self.pair_rows);
-    }
-
-    /// Lists, for every particle row, its contact entries (contact order, id1 sides
-    /// and partner sides interleaved as they come; particle contacts before walls).
-    fn build_entries(&mut self, snap: &Snapshot) {
-        let n = snap.particles.len();
-        self.entry_start.clear();
-        self.entry_start.resize(n + 1, 0);
-        for &[row1, row2] in &self.pair_rows {
-            self.entry_start[row1 as usize + 1] += 1;
-            if row2 != NO_ROW {
-                self.entry_start[row2 as usize + 1] += 1;
-            }
-        }
-        for r in 0..n {
-            self.entry_start[r + 1] += self.entry_start[r];
-        }
-        let total = self.entry_start[n] as usize;
-        self.entries.clear();
-        self.entries.resize(
-            total,
-            Entry {
-                side: Side::First,
-                pair: 0,
-            },
-        );
-        self.fill.clear();
-        self.fill.extend_from_slice(&self.entry_start[..n]);
-        for (k, &[row1, row2]) in self.pair_rows.iter().enumerate() {
-            let wall = row2 == NO_ROW;
-            let slot = &mut self.fill[row1 as usize];
-            self.entries[*slot as usize] = Entry {
-                side: if wall { Side::Wall } else { Side::First },
-                pair: k as u32,
-            };
-            *slot += 1;
-            if !wall {
-                let slot = &mut self.fill[row2 as usize];
-                self.entries[*slot as usize] = Entry {
-                    side: Side::Second,
-                    pair: k as u32,
-                };
-                *slot += 1;
-            }
-        }
-    }
-
     /// Σ_p w_p Q^p V^p per volume (Eq. (1)): every particle's Q^p V^p and weights in
     /// parallel, a wave of chunks at a time, each wave summed serially in particle order
     /// (a fixed-order reduction, whatever the threads) while the next wave is computed.
@@ -381,7 +327,9 @@ impl Averager {
     /// a one-snapshot run used to fault in a fresh 14 MB table of every particle's Q,
     /// and the serial sum then read it back from memory.
     fn compute_and_accumulate(&mut self, snap: &Snapshot) {
-        self.sums.iter_mut().for_each(|s| *s = 0.0);
+        // Empty or a spare block after the last snapshot (see `Accumulator::add_vec`).
+        self.sums.clear();
+        self.sums.resize(self.acc.width(), 0.0);
         self.worst_overlap = (0.0, 0);
         let n = snap.particles.len();
         let nwaves = n.div_ceil(WAVE);
@@ -397,9 +345,9 @@ impl Averager {
             volumes: self.volumes.as_ref(),
             centres: &self.centres,
             imager: Imager::new(&snap.sim_box),
-            pairs: &self.pairs,
-            entries: &self.entries,
-            starts: &self.entry_start,
+            pairs: &self.tables.pairs,
+            entries: &self.tables.entries,
+            starts: &self.tables.entry_start,
             any_periodic: snap.sim_box.periodic().iter().any(|&b| b),
         };
         let sums = &mut self.sums;
@@ -463,7 +411,14 @@ impl Averager {
             periodic,
         };
         let mean = acc.mean();
-        let blocks = acc.block_means();
+        // FieldTable::build derives the blocks only where there are two or more (a
+        // standard error needs two); below that it needs only how many there are, and
+        // the means of a lone block would be a fresh 70 numbers per volume for nothing.
+        let blocks = if acc.blocks() >= 2 {
+            acc.block_means()
+        } else {
+            vec![Vec::new(); acc.blocks()]
+        };
         let mut table = FieldTable::build(&deriver, &mean, &blocks, &mut warnings);
         table.meta.snapshots_used = used;
         table.meta.block_len = acc.block_len();
@@ -471,6 +426,116 @@ impl Averager {
         table.warnings = warnings.into_vec();
         table
     }
+}
+
+/// The contacts of the snapshot being averaged, resolved, and every particle's list of
+/// them; buffers reused from snapshot to snapshot.
+#[derive(Debug, Default)]
+struct ContactTables {
+    /// Every contact of the snapshot resolved once, particle contacts then walls.
+    pairs: Vec<ContactPair>,
+    /// The particle rows of each of `pairs` (the second [`NO_ROW`] for a wall).
+    pair_rows: Vec<[u32; 2]>,
+    /// Row r's entries are `entries[entry_start[r]..entry_start[r + 1]]`.
+    entry_start: Vec<u32>,
+    entries: Vec<Entry>,
+}
+
+impl ContactTables {
+    /// Resolves every contact once (rows, normal, branches, force, overlap, ξ of both
+    /// sides), in parallel; each contact's result depends on that contact alone. The rows
+    /// come first, in a pass of their own: the serial listing of every particle's
+    /// contacts needs only them, and runs beside the parallel rest of the resolution
+    /// instead of after it (on the bench snapshot it took about 1 ms on one thread).
+    fn resolve(&mut self, config: &AverageConfig, index: &IdIndex, snap: &Snapshot) {
+        let n = snap.particles.len();
+        if !snap.has_contacts {
+            self.pairs.clear();
+            self.pair_rows.clear();
+            build_entries(n, &self.pair_rows, &mut self.entry_start, &mut self.entries);
+            return;
+        }
+        let p = &snap.particles;
+        let data = ContactData {
+            positions: &p.position,
+            radii: p.radius.get(),
+            default_radius: config.radius.unwrap_or(Real::NAN),
+            index,
+            imager: Imager::new(&snap.sim_box),
+            config,
+        };
+        let (contacts, walls) = (&snap.contacts, &snap.walls);
+        let nc = contacts.len();
+        let list = |k: usize| {
+            if k < nc {
+                (contacts, k)
+            } else {
+                (walls, k - nc)
+            }
+        };
+        (0..nc + walls.len())
+            .into_par_iter()
+            .with_min_len(CONTACT_CHUNK)
+            .map(|k| {
+                let (l, i) = list(k);
+                data.rows(l, i)
+            })
+            .collect_into_vec(&mut self.pair_rows);
+        let rows = &self.pair_rows;
+        let (starts, entries, pairs) = (&mut self.entry_start, &mut self.entries, &mut self.pairs);
+        rayon::join(
+            || build_entries(n, rows, starts, entries),
+            || {
+                rows.par_iter()
+                    .enumerate()
+                    .with_min_len(CONTACT_CHUNK)
+                    .map(|(k, &r)| {
+                        let (l, i) = list(k);
+                        data.resolve_at(l, i, r)
+                    })
+                    .collect_into_vec(pairs)
+            },
+        );
+    }
+}
+
+/// Lists, for every particle row `0..n`, its contact entries (contact order, id1 sides
+/// and partner sides interleaved as they come; particle contacts before walls): row r's
+/// are `entries[start[r]..start[r + 1]]`.
+fn build_entries(n: usize, pair_rows: &[[u32; 2]], start: &mut Vec<u32>, entries: &mut Vec<Entry>) {
+    assert!(
+        pair_rows.len() <= Entry::MAX_PAIRS,
+        "more than 2^30 contacts in one snapshot"
+    );
+    // A counting sort in place: row r's count goes to slot r + 2, so that after the
+    // prefix sum slot r + 1 holds row r's start, serves as its cursor while filling,
+    // and ends at row r's end, which is row r + 1's start.
+    start.clear();
+    start.resize(n + 2, 0);
+    for &[row1, row2] in pair_rows {
+        start[row1 as usize + 2] += 1;
+        if row2 != NO_ROW {
+            start[row2 as usize + 2] += 1;
+        }
+    }
+    for r in 2..n + 2 {
+        start[r] += start[r - 1];
+    }
+    let total = start[n + 1] as usize;
+    entries.clear();
+    entries.resize(total, Entry(0));
+    for (k, &[row1, row2]) in pair_rows.iter().enumerate() {
+        let wall = row2 == NO_ROW;
+        let slot = &mut start[row1 as usize + 1];
+        entries[*slot as usize] = Entry::new(if wall { Side::Wall } else { Side::First }, k);
+        *slot += 1;
+        if !wall {
+            let slot = &mut start[row2 as usize + 1];
+            entries[*slot as usize] = Entry::new(Side::Second, k);
+            *slot += 1;
+        }
+    }
+    start.truncate(n + 1);
 }
 
 /// What the per-particle pass reads: the snapshot, its resolved contacts and the volumes.
@@ -521,13 +586,13 @@ impl ParticleWork<'_> {
             if row + LOOK_AHEAD < n {
                 let at = row + LOOK_AHEAD;
                 for e in &self.entries[self.starts[at] as usize..self.starts[at + 1] as usize] {
-                    self.pairs[e.pair as usize].touch();
+                    self.pairs[e.pair()].touch();
                 }
             }
             let a = radius(row);
             let es = &self.entries[self.starts[row] as usize..self.starts[row + 1] as usize];
             let mut worst = 0.0;
-            let sides = es.iter().map(|e| self.pairs[e.pair as usize].side(e.side));
+            let sides = es.iter().map(|e| self.pairs[e.pair()].side(e.side()));
             let q = particle_q(self.snap, row, a, sides, config, self.volumes, &mut worst);
             if worst > buf.worst_overlap.0 {
                 buf.worst_overlap = (worst, p.id[row]);
