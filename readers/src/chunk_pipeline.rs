@@ -109,6 +109,7 @@ impl ChunkPipeline {
         let mut bytes_read = 0usize;
         let mut pending: Option<Pending> = None;
         let first_error = AtomicUsize::new(usize::MAX);
+        let mapped_in_flight = AtomicUsize::new(0);
         let errors: Mutex<Vec<(usize, RowError)>> = Mutex::new(Vec::new());
         let free = Mutex::new(std::mem::take(&mut self.free));
         let mut pooled_total = free.lock().map_or(0, |f| f.len());
@@ -121,6 +122,7 @@ impl ChunkPipeline {
             let mut room = cap - rows_done;
             let errors = &errors;
             let first_error = &first_error;
+            let mapped_in_flight = &mapped_in_flight;
             let free_ref = &free;
             rayon::in_place_scope(|s| {
                 loop {
@@ -139,7 +141,11 @@ impl ChunkPipeline {
                             let k = per.min(want - rows_done);
                             if let Some((map, range, got)) = lines.take_mapped_lines(k as u64) {
                                 // A mapped file: the chunk is parsed where it lies, so no
-                                // buffer is taken and the reader never waits for one.
+                                // buffer is taken. The cut (a newline count) brings the
+                                // chunk into this core's cache: with as many chunks in
+                                // flight as there would be buffers, the reader parses the
+                                // next one itself while it is still there, instead of
+                                // running through the whole file ahead of the parsers.
                                 let got = got as usize;
                                 if got < k {
                                     eof = true;
@@ -211,7 +217,15 @@ impl ChunkPipeline {
                         }
                     };
                     if chunk.mapped.is_some() {
-                        s.spawn(move |_| job(chunk.text(), &mut part));
+                        if mapped_in_flight.load(Ordering::Relaxed) < in_flight_max {
+                            mapped_in_flight.fetch_add(1, Ordering::Relaxed);
+                            s.spawn(move |_| {
+                                job(chunk.text(), &mut part);
+                                mapped_in_flight.fetch_sub(1, Ordering::Relaxed);
+                            });
+                        } else {
+                            job(chunk.text(), &mut part);
+                        }
                     } else if chunk.pooled {
                         s.spawn(move |_| {
                             job(&chunk.buf, &mut part);
