@@ -59,17 +59,21 @@ sim_state() {
 # then GRANAVG_BASE (an earlier build, for a before/after ratio under the same load) at 2:
 #   granavg_runs SECTION BYTES OUT_PREFIX PARTICLE_FILES... -- CONTACT_FILES...
 granavg_runs() {
-  local section=$1 nbytes=$2 prefix=$3 ps=() cs runs r label bin t suffix
+  local section=$1 nbytes=$2 prefix=$3 ps=() cs runs r label bin t suffix extra
   shift 3
   while [ "$1" != -- ]; do ps+=("$1"); shift; done
   shift
   cs=("$@")
-  runs=("granavg --threads 2|$GRANAVG|2|t2" "granavg --threads 1|$GRANAVG|1|t1")
-  [ -n "${GRANAVG_BASE:-}" ] && runs+=("granavg before --threads 2|$GRANAVG_BASE|2|before")
+  # The --no-mmap run reads the inputs into buffers, as every build before session 5 did: its
+  # peak RSS is the process's own memory, without the mapped input pages.
+  runs=("granavg --threads 2|$GRANAVG|2|t2|" "granavg --threads 1|$GRANAVG|1|t1|"
+        "granavg --threads 2 --no-mmap|$GRANAVG|2|t2-read|--no-mmap")
+  [ -n "${GRANAVG_BASE:-}" ] && runs+=("granavg before --threads 2|$GRANAVG_BASE|2|before|")
   for r in "${runs[@]}"; do
-    IFS='|' read -r label bin t suffix <<< "$r"
+    IFS='|' read -r label bin t suffix extra <<< "$r"
     measure "$out" "$section" "$label" "$nbytes" -- "$bin" average "${ps[@]}" --contacts "${cs[@]}" \
-      --liggghts-keywords "$keywords" --bins 10,10,10 --weight slices --threads "$t" --quiet --out "$prefix-$suffix"
+      --liggghts-keywords "$keywords" --bins 10,10,10 --weight slices --threads "$t" --quiet \
+      --out "$prefix-$suffix" ${extra:+"$extra"}
   done
 }
 meta() { # section, extra json fields

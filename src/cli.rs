@@ -174,6 +174,11 @@ pub struct AverageArgs {
     /// No progress bar, no summary; errors still go to stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// Read the inputs into buffers instead of mapping files of 1 MiB and more into memory
+    /// (network file systems; inputs another program may rewrite during the run). Same
+    /// results, a little slower.
+    #[arg(long)]
+    pub no_mmap: bool,
 }
 
 #[derive(Debug, Clone, Args)]

@@ -210,4 +210,29 @@ fn an_input_truncated_while_mapped_is_one_error_line_not_a_signal() {
         }
     }
     eprintln!("truncation outcomes by delay: {seen:?}");
+
+    // Untouched, the 40 MB file (mapped) and the same file read with --no-mmap give the
+    // same bytes.
+    let path = dir.join("dump.particles");
+    std::fs::write(&path, &text).unwrap();
+    let csv = |extra: &[&str], out: &str| {
+        let o = crate::support::granavg()
+            .args([
+                "average",
+                path.to_str().unwrap(),
+                "--bins",
+                "3",
+                "--quiet",
+                "--out",
+            ])
+            .arg(dir.join(out))
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read(dir.join(out).join("fields.csv")).unwrap()
+    };
+    let mapped = csv(&[], "mapped");
+    assert!(mapped.len() > 1000);
+    assert_eq!(mapped, csv(&["--no-mmap"], "read"));
 }
