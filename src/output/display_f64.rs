@@ -23,6 +23,22 @@ pub fn write_display(out: &mut Vec<u8>, x: f64) {
     }
     let mut buf = zmij::Buffer::new();
     let s = buf.format_finite(x).as_bytes();
+    // Most values of a table come without an exponent: zmij's text is then std's, but for
+    // the `.0` zmij puts after an integer (whose last digit weighs 10^0 or more, so no tie).
+    // Unrolling every value through the general layout below cost more than zmij itself.
+    if !s.contains(&b'e') {
+        if let Some(int) = s.strip_suffix(b".0") {
+            out.extend_from_slice(int);
+            return;
+        }
+        if let Some(dot) = s.iter().position(|&c| c == b'.') {
+            let frac = (s.len() - dot - 1) as i32;
+            if s.last() != Some(&b'0') && !is_halfway(x, -frac) {
+                out.extend_from_slice(s);
+                return;
+            }
+        }
+    }
     let (neg, s) = match s.split_first() {
         Some((b'-', rest)) => (true, rest),
         _ => (false, s),

@@ -58,8 +58,13 @@ pub fn head_json(table: &FieldTable, prov: &Provenance) -> Value {
 
 /// Appends `x` as serde_json writes an f64 (shortest round trip; NaN and ±∞ as `null`),
 /// without an allocation per value.
+/// serde_json's `serialize_f64` is zmij's `format_finite` for finite values and `null`
+/// otherwise (the test below holds the two to byte equality); called directly, without
+/// serde_json's serializer around each value.
 fn write_number(out: &mut Vec<u8>, x: f64) {
-    if serde_json::to_writer(&mut *out, &x).is_err() {
+    if x.is_finite() {
+        out.extend_from_slice(zmij::Buffer::new().format_finite(x).as_bytes());
+    } else {
         out.extend_from_slice(b"null");
     }
 }
@@ -90,10 +95,15 @@ pub fn write_json_unplaced(
         .strip_suffix('}')
         .ok_or_else(|| OutputError::format(path, "the JSON head is not an object"))?
         .trim_end();
-    let keys: Vec<String> = table
+    // What goes before each value, separator and key: one copy per value.
+    let keys: Vec<Vec<u8>> = table
         .columns
         .iter()
-        .map(|c| Value::String(c.name.clone()).to_string())
+        .enumerate()
+        .map(|(k, c)| {
+            let sep = if k > 0 { ", " } else { "" };
+            format!("{sep}{}: ", Value::String(c.name.clone())).into_bytes()
+        })
         .collect();
     let mut file = AtomicFile::create(path)?;
     let io = |e: std::io::Error| OutputError::io(path, e);
@@ -103,12 +113,8 @@ pub fn write_json_unplaced(
         w.write_all(b",\n  \"rows\": [").map_err(io)?;
         write_rows(w, &table.rows, |i, row, line| {
             line.extend_from_slice(if i == 0 { b"\n    {" } else { b",\n    {" });
-            for (k, (key, &x)) in keys.iter().zip(row).enumerate() {
-                if k > 0 {
-                    line.extend_from_slice(b", ");
-                }
-                line.extend_from_slice(key.as_bytes());
-                line.extend_from_slice(b": ");
+            for (key, &x) in keys.iter().zip(row) {
+                line.extend_from_slice(key);
                 write_number(line, x);
             }
             line.push(b'}');
@@ -141,6 +147,10 @@ mod tests {
             5e-324,
             1.7976931348623157e308,
             123456789.125,
+            123.0,
+            1e-7,
+            1e16,
+            -2.5e-5,
             f64::NAN,
             f64::INFINITY,
             f64::NEG_INFINITY,

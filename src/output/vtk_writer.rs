@@ -272,9 +272,12 @@ fn base64_into(out: &mut Vec<u8>, bytes: &[u8]) {
     let sextet = |n: u32, shift: u32| BASE64[(n >> shift) as usize & 63];
     out.reserve(bytes.len().div_ceil(3) * 4);
     let mut groups = bytes.chunks_exact(3);
-    for g in &mut groups {
+    // Into room made once: pushing each group of 4 checked the capacity every time.
+    let start = out.len();
+    out.resize(start + groups.len() * 4, 0);
+    for (g, o) in (&mut groups).zip(out[start..].chunks_exact_mut(4)) {
         let n = (g[0] as u32) << 16 | (g[1] as u32) << 8 | g[2] as u32;
-        out.extend_from_slice(&[sextet(n, 18), sextet(n, 12), sextet(n, 6), sextet(n, 0)]);
+        o.copy_from_slice(&[sextet(n, 18), sextet(n, 12), sextet(n, 6), sextet(n, 0)]);
     }
     match *groups.remainder() {
         [a] => {
