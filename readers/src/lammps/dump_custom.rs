@@ -2,7 +2,7 @@
 
 use super::dump_header::{read_header, DumpHeader, DumpKind};
 use super::text::{
-    float_at, int_at, next_token, skip_space, take_front, take_front_mut, token_end, token_start,
+    float_at, int_at, next_row, next_token, take_front, take_front_mut, token_end, token_start,
     uint_at, RowError,
 };
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
@@ -328,20 +328,27 @@ fn set(v: &mut Option<&mut [Vector]>, i: usize, k: usize, x: f64) {
 
 /// Parses the rows of one chunk; on error returns the 0-based row within the chunk.
 fn parse_chunk(text: &[u8], targets: &[Target], rows: &mut Rows) -> Result<(), (usize, RowError)> {
-    for (i, line) in super::text::lines(text).enumerate() {
-        if i == rows.id.len() {
-            break;
-        }
-        parse_row(line, i, targets, rows).map_err(|e| (i, e))?;
+    // Each row's parse finds where it ends ('\n' ends a token like a blank): no pass over
+    // the bytes to split the lines first.
+    let mut p = 0;
+    for i in 0..rows.id.len() {
+        p = parse_row(text, p, i, targets, rows).map_err(|e| (i, e))?;
     }
     Ok(())
 }
 
-/// Parses `line` into row `i`.
+/// Parses the row at `start` of `line` (the chunk's text) into row `i`; returns the start
+/// of the next row.
 #[inline(always)]
-fn parse_row(line: &[u8], i: usize, targets: &[Target], rows: &mut Rows) -> Result<(), RowError> {
+fn parse_row(
+    line: &[u8],
+    start: usize,
+    i: usize,
+    targets: &[Target],
+    rows: &mut Rows,
+) -> Result<usize, RowError> {
     let ncol = targets.len();
-    let mut p = 0;
+    let mut p = start;
     for (j, &t) in targets.iter().enumerate() {
         p = if j == 0 {
             token_start(line, p, j, ncol)?
@@ -403,10 +410,7 @@ fn parse_row(line: &[u8], i: usize, targets: &[Target], rows: &mut Rows) -> Resu
             }
         };
     }
-    if skip_space(line, p) < line.len() {
-        return Err(RowError::Long { expected: ncol });
-    }
-    Ok(())
+    next_row(line, p, ncol)
 }
 
 /// Turns a row error into a one-line message naming the column.

@@ -4,7 +4,7 @@
 use super::dump_custom::row_message;
 use super::dump_header::{read_header, DumpHeader, DumpKind};
 use super::text::{
-    float_at, next_token, skip_space, take_front, take_front_mut, token_end, token_start, uint_at,
+    float_at, next_row, next_token, take_front, take_front_mut, token_end, token_start, uint_at,
     RowError,
 };
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
@@ -171,26 +171,27 @@ fn parse_chunk(
     wall: bool,
     rows: &mut Rows,
 ) -> Result<(), (usize, RowError)> {
-    for (i, line) in super::text::lines(text).enumerate() {
-        if i == rows.id1.len() {
-            break;
-        }
-        parse_row(line, i, targets, wall, rows).map_err(|e| (i, e))?;
+    // Each row's parse finds where it ends ('\n' ends a token like a blank): no pass over
+    // the bytes to split the lines first.
+    let mut p = 0;
+    for i in 0..rows.id1.len() {
+        p = parse_row(text, p, i, targets, wall, rows).map_err(|e| (i, e))?;
     }
     Ok(())
 }
 
-/// Parses `line` into row `i`.
+/// Parses the row at `start` of `line` (the chunk's text) into row `i`; returns the start of the next row.
 #[inline(always)]
 fn parse_row(
     line: &[u8],
+    start: usize,
     i: usize,
     targets: &[Target],
     wall: bool,
     rows: &mut Rows,
-) -> Result<(), RowError> {
+) -> Result<usize, RowError> {
     let ncol = targets.len();
-    let mut p = 0;
+    let mut p = start;
     for (j, &t) in targets.iter().enumerate() {
         p = if j == 0 {
             token_start(line, p, j, ncol)?
@@ -240,10 +241,7 @@ fn parse_row(
             }
         };
     }
-    if skip_space(line, p) < line.len() {
-        return Err(RowError::Long { expected: ncol });
-    }
-    Ok(())
+    next_row(line, p, ncol)
 }
 
 /// How the layout was decided.
@@ -691,5 +689,196 @@ impl ContactReader for DumpLocalReader {
         self.confirmed = false;
         self.told_apart = false;
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Row `i`'s values, or the error of the first bad row, as a line-by-line parse with
+    /// `str` finds them (the rows' split at '\n', the tokens' at blanks, `str::parse`).
+    type Parsed = (Vec<(u64, u64, [f64; 4])>, Option<(usize, RowError)>);
+
+    fn reference(text: &str, targets: &[Target], n: usize) -> Parsed {
+        let ncol = targets.len();
+        let mut out = Vec::new();
+        let lines: Vec<&str> = text.split('\n').collect();
+        for (i, line) in lines.iter().take(n).enumerate() {
+            let tokens: Vec<&str> = line
+                .split([' ', '\t', '\r'])
+                .filter(|t| !t.is_empty())
+                .collect();
+            let row = (|| {
+                if tokens.first().is_some_and(|t| t.starts_with("ITEM:")) {
+                    return Err(RowError::Item);
+                }
+                let mut r = (0, 0, [0.0; 4]);
+                for (j, t) in targets.iter().enumerate() {
+                    let Some(tok) = tokens.get(j) else {
+                        return Err(RowError::Short {
+                            found: j,
+                            expected: ncol,
+                        });
+                    };
+                    let float = || match tok.parse::<f64>() {
+                        Ok(v) if v.is_finite() => Ok(v),
+                        Ok(_) => Err(RowError::NonFinite {
+                            col: j,
+                            token: tok.to_string(),
+                        }),
+                        Err(_) => Err(RowError::Bad {
+                            col: j,
+                            token: tok.to_string(),
+                            integer: false,
+                        }),
+                    };
+                    let int = || {
+                        tok.parse::<u64>()
+                            .ok()
+                            .or_else(|| {
+                                let f = tok.parse::<f64>().ok()?;
+                                (f >= 0.0 && f.fract() == 0.0 && f < 9.007_199_254_740_992e15)
+                                    .then_some(f as u64)
+                            })
+                            .ok_or(RowError::Bad {
+                                col: j,
+                                token: tok.to_string(),
+                                integer: true,
+                            })
+                    };
+                    match *t {
+                        Target::Ignore => {}
+                        Target::Id1 => r.0 = int()?,
+                        Target::Id2 => r.1 = int()?,
+                        Target::Vec(0, k) => r.2[k] = float()?,
+                        Target::Scalar(0) => r.2[3] = float()?,
+                        _ => unreachable!(),
+                    }
+                }
+                if tokens.len() > ncol {
+                    return Err(RowError::Long { expected: ncol });
+                }
+                Ok(r)
+            })();
+            match row {
+                Ok(r) => out.push(r),
+                Err(e) => return (out, Some((i, e))),
+            }
+        }
+        (out, None)
+    }
+
+    /// The one-pass chunk parse (each row finds its own end) against [`reference`], on
+    /// random chunks of rows as engines write them and mangled: blanks of every kind and
+    /// count, `\r\n` and ` \n` endings, a last line with or without its newline, short and
+    /// long rows, empty lines, `ITEM:` lines, junk in skipped and read columns, ids written
+    /// as floats. Values bit for bit, and the same first bad row with the same error.
+    #[test]
+    fn one_pass_rows_match_a_line_by_line_parse() {
+        use Target::*;
+        let targets = [
+            Vec(0, 0),
+            Ignore,
+            Ignore,
+            Id1,
+            Id2,
+            Vec(0, 1),
+            Ignore,
+            Scalar(0),
+            Vec(0, 2),
+        ];
+        let mut st = 0x0123_4567_89ab_cdefu64;
+        let mut rnd = move |n: u64| {
+            st ^= st << 13;
+            st ^= st >> 7;
+            st ^= st << 17;
+            st % n
+        };
+        let (mut errors, mut whole) = (0, 0);
+        for _ in 0..3000 {
+            let nrows = 1 + rnd(12) as usize;
+            let mut text = String::new();
+            for r in 0..nrows {
+                let mut ncol = targets.len();
+                match rnd(40) {
+                    0 => ncol -= 1 + rnd(3) as usize,
+                    1 => ncol += 1,
+                    2 => ncol = 0,
+                    _ => {}
+                }
+                if rnd(60) == 0 {
+                    text.push_str("ITEM: TIMESTEP");
+                    ncol = 0;
+                }
+                for j in 0..ncol {
+                    if j > 0 || rnd(10) == 0 {
+                        text.push_str([" ", " ", " ", "  ", "\t", " \r "][rnd(6) as usize]);
+                    }
+                    let x = (rnd(1 << 53) as f64 / (1u64 << 53) as f64)
+                        * 10f64.powi(rnd(20) as i32 - 12);
+                    let tok = match (targets.get(j), rnd(80)) {
+                        (_, 0) => "1.5x".to_string(),
+                        (_, 1) => "nan".to_string(),
+                        (_, 2) => "x".to_string(),
+                        (_, 3) => "12345678901234567890123".to_string(),
+                        (Some(Id1 | Id2), 4) => "1.2e+06".to_string(),
+                        (Some(Id1 | Id2), _) => {
+                            let bits = 4 * rnd(12);
+                            rnd(1 << bits).to_string()
+                        }
+                        (Some(Ignore), 5) => "\x0cjunk".to_string(),
+                        (_, 6) => format!("{x:e}"),
+                        (_, 7) => format!("{x}"),
+                        (_, 8) => "0".to_string(),
+                        _ => format!("{:.*e}", 16, if rnd(2) == 0 { -x } else { x }),
+                    };
+                    text.push_str(&tok);
+                }
+                if r + 1 < nrows || rnd(2) == 0 {
+                    text.push_str(["\n", "\n", " \n", "\r\n", " \t\n"][rnd(5) as usize]);
+                }
+            }
+            let (want, want_err) = reference(&text, &targets, nrows);
+            let mut id1 = vec![0u64; nrows];
+            let mut partner = vec![Partner::Wall(0); nrows];
+            let mut v0 = vec![Vector::zeros(); nrows];
+            let mut s0 = vec![0.0; nrows];
+            let mut vecs: [Option<&mut [Vector]>; 11] = Default::default();
+            vecs[0] = Some(&mut v0);
+            let mut rows = Rows {
+                id1: &mut id1,
+                partner: &mut partner,
+                vecs,
+                scalars: [Some(&mut s0), None],
+                periodic: None,
+            };
+            let got_err = parse_chunk(text.as_bytes(), &targets, false, &mut rows).err();
+            assert_eq!(got_err, want_err, "{text:?}");
+            for (i, w) in want.iter().enumerate() {
+                let got = (
+                    id1[i],
+                    match partner[i] {
+                        Partner::Particle(p) => p,
+                        Partner::Wall(_) => unreachable!(),
+                    },
+                    [v0[i].x, v0[i].y, v0[i].z, s0[i]].map(f64::to_bits),
+                );
+                assert_eq!(
+                    got,
+                    (w.0, w.1, w.2.map(f64::to_bits)),
+                    "row {i} of {text:?}"
+                );
+            }
+            match want_err {
+                Some(_) => errors += 1,
+                None => whole += 1,
+            }
+        }
+        // Both kinds of chunks were met often.
+        assert!(
+            errors > 500 && whole > 500,
+            "{errors} bad chunks, {whole} good"
+        );
     }
 }

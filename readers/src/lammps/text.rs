@@ -25,6 +25,23 @@ pub fn is_space(b: u8) -> bool {
     b == b' ' || b == b'\t' || b == b'\r'
 }
 
+/// Whether a token ends before `b`: a blank, or the `\n` of its row. The row parsers read a
+/// chunk's rows in one pass (no line split first), so every token ends at a row's end too;
+/// within a line, which holds no `\n`, this is [`is_space`].
+#[inline(always)]
+pub fn ends_token(b: u8) -> bool {
+    // One test of a bit mask (blanks and '\n' are all below 64).
+    b < 64 && (1u64 << b) & END_MASK != 0
+}
+
+const END_MASK: u64 = 1 << b' ' | 1 << b'\t' | 1 << b'\r' | 1 << b'\n';
+
+/// Whether `p` is the end of its row in `text`: the end of the text, or a `\n`.
+#[inline(always)]
+pub fn at_row_end(text: &[u8], p: usize) -> bool {
+    matches!(text.get(p), None | Some(b'\n'))
+}
+
 /// Skips blanks from `p`.
 #[inline]
 pub fn skip_space(line: &[u8], mut p: usize) -> usize {
@@ -40,7 +57,7 @@ pub fn skip_space(line: &[u8], mut p: usize) -> usize {
 #[inline]
 pub fn token_start(line: &[u8], p: usize, j: usize, ncol: usize) -> Result<usize, RowError> {
     let p = skip_space(line, p);
-    if p >= line.len() {
+    if at_row_end(line, p) {
         return Err(RowError::Short {
             found: j,
             expected: ncol,
@@ -50,6 +67,18 @@ pub fn token_start(line: &[u8], p: usize, j: usize, ncol: usize) -> Result<usize
         return Err(RowError::Item);
     }
     Ok(p)
+}
+
+/// The start of the next row, where the last token of a row ends at `p`: only blanks may
+/// follow it before the row's `\n` (or the end of the text), else the row is long.
+#[inline(always)]
+pub fn next_row(text: &[u8], p: usize, ncol: usize) -> Result<usize, RowError> {
+    let q = skip_space(text, p);
+    if at_row_end(text, q) {
+        Ok(q + 1)
+    } else {
+        Err(RowError::Long { expected: ncol })
+    }
 }
 
 /// [`token_start`] for a column `j` ≥ 1, where `p` is the end of the token before. Engines
@@ -80,17 +109,17 @@ pub fn token_end(line: &[u8], mut p: usize) -> usize {
             // The first byte ≤ b' ' is mostly the blank; where it is another control byte,
             // the exact test takes over from there.
             let at = p + (m.trailing_zeros() / 8) as usize;
-            if is_space(line[at]) {
+            if ends_token(line[at]) {
                 return at;
             }
-            let m = blank_bytes(v);
+            let m = end_bytes(v);
             if m != 0 {
                 return p + (m.trailing_zeros() / 8) as usize;
             }
         }
         p += 8;
     }
-    while p < line.len() && !is_space(line[p]) {
+    while p < line.len() && !ends_token(line[p]) {
         p += 1;
     }
     p
@@ -105,15 +134,16 @@ fn low_bytes(v: u64) -> u64 {
     v.wrapping_sub(ONES * 0x21) & !v & (ONES << 7)
 }
 
-/// The top bit of each byte of `v` that [`is_space`]; bytes above the lowest such byte may
+/// The top bit of each byte of `v` that [`ends_token`]; bytes above the lowest such byte may
 /// be flagged wrongly (a borrow), so only the lowest flag counts.
 #[inline(always)]
-fn blank_bytes(v: u64) -> u64 {
+fn end_bytes(v: u64) -> u64 {
     const ONES: u64 = 0x0101_0101_0101_0101;
     let zero = |x: u64| x.wrapping_sub(ONES) & !x & (ONES << 7);
     zero(v ^ (ONES * b' ' as u64))
         | zero(v ^ (ONES * b'\t' as u64))
         | zero(v ^ (ONES * b'\r' as u64))
+        | zero(v ^ (ONES * b'\n' as u64))
 }
 
 fn token_string(line: &[u8], p: usize) -> String {
@@ -467,7 +497,7 @@ fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
         }
         e += if eneg { -x } else { x };
     }
-    if q < len && !is_space(line[q]) {
+    if q < len && !ends_token(line[q]) {
         return None;
     }
     let v = if m == 0 {
@@ -494,7 +524,7 @@ pub fn float_at(line: &[u8], p: usize, col: usize) -> Result<(f64, usize), RowEr
         return Ok(r);
     }
     match fast_float2::parse_partial::<f64, _>(&line[p..]) {
-        Ok((v, n)) if n > 0 && (p + n == line.len() || is_space(line[p + n])) => {
+        Ok((v, n)) if n > 0 && (p + n == line.len() || ends_token(line[p + n])) => {
             if v.is_finite() {
                 Ok((v, p + n))
             } else {
@@ -520,7 +550,7 @@ pub fn uint_at(line: &[u8], p: usize, col: usize) -> Result<(u64, usize), RowErr
     // in line; the rest out of line.
     if let Some(eight) = line.get(p..).and_then(<[u8]>::first_chunk::<8>) {
         let (n, values) = digit_run(u64::from_le_bytes(*eight));
-        if (1..8).contains(&n) && is_space(eight[n]) {
+        if (1..8).contains(&n) && ends_token(eight[n]) {
             return Ok((eight_values(values << (8 * (8 - n))), p + n));
         }
     }
@@ -542,7 +572,7 @@ fn uint_at_slowly(line: &[u8], p: usize, col: usize) -> Result<(u64, usize), Row
         };
         q += 1;
     }
-    if q > p && (q == line.len() || is_space(line[q])) {
+    if q > p && (q == line.len() || ends_token(line[q])) {
         return Ok((v, q));
     }
     // Not a plain integer: an integral float?
@@ -943,12 +973,12 @@ mod tests {
 
     #[test]
     fn token_end_finds_the_first_blank() {
-        // Every position of every blank, in tokens shorter and longer than eight bytes,
-        // against the byte loop; bytes that only look near a blank (0x1F, 0x21, 0x08,
-        // 0x0A, 0x0C, 0x0E, 0xA0, 0x89) are not blanks.
+        // Every position of every blank (and of the row's '\n'), in tokens shorter and
+        // longer than eight bytes, against the byte loop; bytes that only look near a blank
+        // (0x1F, 0x21, 0x08, 0x0B, 0x0C, 0x0E, 0xA0, 0x89, 0x8A) are not blanks.
         for len in 0..20 {
-            for filler in [b'7', 0x1F, 0x21, 0x08, 0x0A, 0x0C, 0x0E, 0xA0, 0x89] {
-                for blank in [b' ', b'\t', b'\r'] {
+            for filler in [b'7', 0x1F, 0x21, 0x08, 0x0B, 0x0C, 0x0E, 0xA0, 0x89, 0x8A] {
+                for blank in [b' ', b'\t', b'\r', b'\n'] {
                     for at in 0..=len {
                         let mut line = vec![filler; len];
                         if at < len {
@@ -960,7 +990,7 @@ mod tests {
                         }
                         for p in 0..=len {
                             let mut q = p;
-                            while q < line.len() && !is_space(line[q]) {
+                            while q < line.len() && !is_space(line[q]) && line[q] != b'\n' {
                                 q += 1;
                             }
                             assert_eq!(token_end(&line, p), q, "{line:?} from {p}");
