@@ -255,9 +255,10 @@ enum Step {
     Overflow,
 }
 
-/// Up to eight digits at `q` appended to `m`, with no branch per digit.
+/// Up to eight digits at `q` appended to `m`, with no branch per digit. `FITS`: `m` is
+/// known to be below 10^11, where eight more digits fit and the bound needs no test.
 #[inline(always)]
-fn step(line: &[u8], q: usize, m: &mut u64) -> Step {
+fn step<const FITS: bool>(line: &[u8], q: usize, m: &mut u64) -> Step {
     let Some(eight) = line.get(q..q + 8) else {
         return Step::Short(q);
     };
@@ -265,7 +266,8 @@ fn step(line: &[u8], q: usize, m: &mut u64) -> Step {
     let (n, values) = digit_run(v);
     // Below 10^11 eight more digits fit; only the last steps of long mantissas need the
     // exact bound.
-    if *m >= 100_000_000_000 && *m >= POW10_U64[19 - n] {
+    debug_assert!(!FITS || *m < 100_000_000_000);
+    if !FITS && *m >= 100_000_000_000 && *m >= POW10_U64[19 - n] {
         return Step::Overflow;
     }
     if n == 8 {
@@ -285,12 +287,17 @@ fn step(line: &[u8], q: usize, m: &mut u64) -> Step {
 /// three steps are written out: each then has a branch of its own, which learns where
 /// `%.17g` fractions end (after two full steps, mostly) far better than one shared branch.
 /// `None` where `m` would pass 19 significant digits (leading zeros add none).
+///
+/// `SMALL`: `m` is at most 9 here (a mantissa's first digits, or the fraction after one
+/// integer digit): after one step it is below 10^9, so neither of the first two steps can
+/// pass the bound, and they test none (two of the three steps of a `%.17g` fraction).
 #[inline(always)]
-fn digits(line: &[u8], q: usize, m: &mut u64) -> Option<usize> {
+fn digits<const SMALL: bool>(line: &[u8], q: usize, m: &mut u64) -> Option<usize> {
+    debug_assert!(!SMALL || *m <= 9);
     let mut q = q;
     macro_rules! one_step {
-        () => {
-            match step(line, q, m) {
+        ($fits:tt) => {
+            match step::<$fits>(line, q, m) {
                 Step::More(next) => q = next,
                 Step::Done(end) => return Some(end),
                 Step::Overflow => return None,
@@ -298,11 +305,11 @@ fn digits(line: &[u8], q: usize, m: &mut u64) -> Option<usize> {
             }
         };
     }
-    one_step!();
-    one_step!();
-    one_step!();
+    one_step!(SMALL);
+    one_step!(SMALL);
+    one_step!(false);
     loop {
-        one_step!();
+        one_step!(false);
     }
 }
 
@@ -441,18 +448,26 @@ fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
     let int_start = q;
     // `%g` and `%.17g` write one digit before the point (`0.…` below 1, `7.69…e-06`): such an
     // integer part needs no digit loop.
-    match line.get(q..q + 2) {
+    let one_digit = match line.get(q..q + 2) {
         Some(&[d, b'.']) if d.is_ascii_digit() => {
             m = (d - b'0') as u64;
             q += 1;
+            true
         }
-        _ => q = digits(line, q, &mut m)?,
-    }
+        _ => {
+            q = digits::<true>(line, q, &mut m)?;
+            false
+        }
+    };
     let mut any = q > int_start;
     if q < len && line[q] == b'.' {
         q += 1;
         let frac_start = q;
-        q = digits(line, q, &mut m)?;
+        q = if one_digit {
+            digits::<true>(line, q, &mut m)?
+        } else {
+            digits::<false>(line, q, &mut m)?
+        };
         e = -((q - frac_start) as i32);
         any |= q > frac_start;
     }
@@ -1031,18 +1046,18 @@ mod tests {
         for len in 1..=19 {
             let t = "9876543210123456789"[..len].to_string() + " ";
             let mut m = 0;
-            assert_eq!(digits(t.as_bytes(), 0, &mut m), Some(len));
+            assert_eq!(digits::<true>(t.as_bytes(), 0, &mut m), Some(len));
             assert_eq!(m, t.trim().parse::<u64>().unwrap());
         }
         let mut m = 0;
         assert_eq!(
-            digits(b"12345678901234567890 ", 0, &mut m),
+            digits::<true>(b"12345678901234567890 ", 0, &mut m),
             None,
             "20 digits"
         );
         let mut m = 0;
         assert_eq!(
-            digits(b"00000000000000000000001 ", 0, &mut m),
+            digits::<true>(b"00000000000000000000001 ", 0, &mut m),
             Some(23),
             "leading zeros"
         );
