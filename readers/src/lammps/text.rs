@@ -25,6 +25,23 @@ pub fn is_space(b: u8) -> bool {
     b == b' ' || b == b'\t' || b == b'\r'
 }
 
+/// Whether a token ends before `b`: a blank, or the `\n` of its row. The row parsers read a
+/// chunk's rows in one pass (no line split first), so every token ends at a row's end too;
+/// within a line, which holds no `\n`, this is [`is_space`].
+#[inline(always)]
+pub fn ends_token(b: u8) -> bool {
+    // One test of a bit mask (blanks and '\n' are all below 64).
+    b < 64 && (1u64 << b) & END_MASK != 0
+}
+
+const END_MASK: u64 = 1 << b' ' | 1 << b'\t' | 1 << b'\r' | 1 << b'\n';
+
+/// Whether `p` is the end of its row in `text`: the end of the text, or a `\n`.
+#[inline(always)]
+pub fn at_row_end(text: &[u8], p: usize) -> bool {
+    matches!(text.get(p), None | Some(b'\n'))
+}
+
 /// Skips blanks from `p`.
 #[inline]
 pub fn skip_space(line: &[u8], mut p: usize) -> usize {
@@ -40,7 +57,7 @@ pub fn skip_space(line: &[u8], mut p: usize) -> usize {
 #[inline]
 pub fn token_start(line: &[u8], p: usize, j: usize, ncol: usize) -> Result<usize, RowError> {
     let p = skip_space(line, p);
-    if p >= line.len() {
+    if at_row_end(line, p) {
         return Err(RowError::Short {
             found: j,
             expected: ncol,
@@ -50,6 +67,18 @@ pub fn token_start(line: &[u8], p: usize, j: usize, ncol: usize) -> Result<usize
         return Err(RowError::Item);
     }
     Ok(p)
+}
+
+/// The start of the next row, where the last token of a row ends at `p`: only blanks may
+/// follow it before the row's `\n` (or the end of the text), else the row is long.
+#[inline(always)]
+pub fn next_row(text: &[u8], p: usize, ncol: usize) -> Result<usize, RowError> {
+    let q = skip_space(text, p);
+    if at_row_end(text, q) {
+        Ok(q + 1)
+    } else {
+        Err(RowError::Long { expected: ncol })
+    }
 }
 
 /// [`token_start`] for a column `j` ≥ 1, where `p` is the end of the token before. Engines
@@ -80,17 +109,17 @@ pub fn token_end(line: &[u8], mut p: usize) -> usize {
             // The first byte ≤ b' ' is mostly the blank; where it is another control byte,
             // the exact test takes over from there.
             let at = p + (m.trailing_zeros() / 8) as usize;
-            if is_space(line[at]) {
+            if ends_token(line[at]) {
                 return at;
             }
-            let m = blank_bytes(v);
+            let m = end_bytes(v);
             if m != 0 {
                 return p + (m.trailing_zeros() / 8) as usize;
             }
         }
         p += 8;
     }
-    while p < line.len() && !is_space(line[p]) {
+    while p < line.len() && !ends_token(line[p]) {
         p += 1;
     }
     p
@@ -105,15 +134,16 @@ fn low_bytes(v: u64) -> u64 {
     v.wrapping_sub(ONES * 0x21) & !v & (ONES << 7)
 }
 
-/// The top bit of each byte of `v` that [`is_space`]; bytes above the lowest such byte may
+/// The top bit of each byte of `v` that [`ends_token`]; bytes above the lowest such byte may
 /// be flagged wrongly (a borrow), so only the lowest flag counts.
 #[inline(always)]
-fn blank_bytes(v: u64) -> u64 {
+fn end_bytes(v: u64) -> u64 {
     const ONES: u64 = 0x0101_0101_0101_0101;
     let zero = |x: u64| x.wrapping_sub(ONES) & !x & (ONES << 7);
     zero(v ^ (ONES * b' ' as u64))
         | zero(v ^ (ONES * b'\t' as u64))
         | zero(v ^ (ONES * b'\r' as u64))
+        | zero(v ^ (ONES * b'\n' as u64))
 }
 
 fn token_string(line: &[u8], p: usize) -> String {
@@ -225,9 +255,10 @@ enum Step {
     Overflow,
 }
 
-/// Up to eight digits at `q` appended to `m`, with no branch per digit.
+/// Up to eight digits at `q` appended to `m`, with no branch per digit. `FITS`: `m` is
+/// known to be below 10^11, where eight more digits fit and the bound needs no test.
 #[inline(always)]
-fn step(line: &[u8], q: usize, m: &mut u64) -> Step {
+fn step<const FITS: bool>(line: &[u8], q: usize, m: &mut u64) -> Step {
     let Some(eight) = line.get(q..q + 8) else {
         return Step::Short(q);
     };
@@ -235,7 +266,8 @@ fn step(line: &[u8], q: usize, m: &mut u64) -> Step {
     let (n, values) = digit_run(v);
     // Below 10^11 eight more digits fit; only the last steps of long mantissas need the
     // exact bound.
-    if *m >= 100_000_000_000 && *m >= POW10_U64[19 - n] {
+    debug_assert!(!FITS || *m < 100_000_000_000);
+    if !FITS && *m >= 100_000_000_000 && *m >= POW10_U64[19 - n] {
         return Step::Overflow;
     }
     if n == 8 {
@@ -255,12 +287,17 @@ fn step(line: &[u8], q: usize, m: &mut u64) -> Step {
 /// three steps are written out: each then has a branch of its own, which learns where
 /// `%.17g` fractions end (after two full steps, mostly) far better than one shared branch.
 /// `None` where `m` would pass 19 significant digits (leading zeros add none).
+///
+/// `SMALL`: `m` is at most 9 here (a mantissa's first digits, or the fraction after one
+/// integer digit): after one step it is below 10^9, so neither of the first two steps can
+/// pass the bound, and they test none (two of the three steps of a `%.17g` fraction).
 #[inline(always)]
-fn digits(line: &[u8], q: usize, m: &mut u64) -> Option<usize> {
+fn digits<const SMALL: bool>(line: &[u8], q: usize, m: &mut u64) -> Option<usize> {
+    debug_assert!(!SMALL || *m <= 9);
     let mut q = q;
     macro_rules! one_step {
-        () => {
-            match step(line, q, m) {
+        ($fits:tt) => {
+            match step::<$fits>(line, q, m) {
                 Step::More(next) => q = next,
                 Step::Done(end) => return Some(end),
                 Step::Overflow => return None,
@@ -268,11 +305,11 @@ fn digits(line: &[u8], q: usize, m: &mut u64) -> Option<usize> {
             }
         };
     }
-    one_step!();
-    one_step!();
-    one_step!();
+    one_step!(SMALL);
+    one_step!(SMALL);
+    one_step!(false);
     loop {
-        one_step!();
+        one_step!(false);
     }
 }
 
@@ -411,18 +448,26 @@ fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
     let int_start = q;
     // `%g` and `%.17g` write one digit before the point (`0.…` below 1, `7.69…e-06`): such an
     // integer part needs no digit loop.
-    match line.get(q..q + 2) {
+    let one_digit = match line.get(q..q + 2) {
         Some(&[d, b'.']) if d.is_ascii_digit() => {
             m = (d - b'0') as u64;
             q += 1;
+            true
         }
-        _ => q = digits(line, q, &mut m)?,
-    }
+        _ => {
+            q = digits::<true>(line, q, &mut m)?;
+            false
+        }
+    };
     let mut any = q > int_start;
     if q < len && line[q] == b'.' {
         q += 1;
         let frac_start = q;
-        q = digits(line, q, &mut m)?;
+        q = if one_digit {
+            digits::<true>(line, q, &mut m)?
+        } else {
+            digits::<false>(line, q, &mut m)?
+        };
         e = -((q - frac_start) as i32);
         any |= q > frac_start;
     }
@@ -467,7 +512,7 @@ fn fast_decimal(line: &[u8], p: usize) -> Option<(f64, usize)> {
         }
         e += if eneg { -x } else { x };
     }
-    if q < len && !is_space(line[q]) {
+    if q < len && !ends_token(line[q]) {
         return None;
     }
     let v = if m == 0 {
@@ -494,7 +539,7 @@ pub fn float_at(line: &[u8], p: usize, col: usize) -> Result<(f64, usize), RowEr
         return Ok(r);
     }
     match fast_float2::parse_partial::<f64, _>(&line[p..]) {
-        Ok((v, n)) if n > 0 && (p + n == line.len() || is_space(line[p + n])) => {
+        Ok((v, n)) if n > 0 && (p + n == line.len() || ends_token(line[p + n])) => {
             if v.is_finite() {
                 Ok((v, p + n))
             } else {
@@ -520,7 +565,7 @@ pub fn uint_at(line: &[u8], p: usize, col: usize) -> Result<(u64, usize), RowErr
     // in line; the rest out of line.
     if let Some(eight) = line.get(p..).and_then(<[u8]>::first_chunk::<8>) {
         let (n, values) = digit_run(u64::from_le_bytes(*eight));
-        if (1..8).contains(&n) && is_space(eight[n]) {
+        if (1..8).contains(&n) && ends_token(eight[n]) {
             return Ok((eight_values(values << (8 * (8 - n))), p + n));
         }
     }
@@ -542,7 +587,7 @@ fn uint_at_slowly(line: &[u8], p: usize, col: usize) -> Result<(u64, usize), Row
         };
         q += 1;
     }
-    if q > p && (q == line.len() || is_space(line[q])) {
+    if q > p && (q == line.len() || ends_token(line[q])) {
         return Ok((v, q));
     }
     // Not a plain integer: an integral float?
@@ -943,12 +988,12 @@ mod tests {
 
     #[test]
     fn token_end_finds_the_first_blank() {
-        // Every position of every blank, in tokens shorter and longer than eight bytes,
-        // against the byte loop; bytes that only look near a blank (0x1F, 0x21, 0x08,
-        // 0x0A, 0x0C, 0x0E, 0xA0, 0x89) are not blanks.
+        // Every position of every blank (and of the row's '\n'), in tokens shorter and
+        // longer than eight bytes, against the byte loop; bytes that only look near a blank
+        // (0x1F, 0x21, 0x08, 0x0B, 0x0C, 0x0E, 0xA0, 0x89, 0x8A) are not blanks.
         for len in 0..20 {
-            for filler in [b'7', 0x1F, 0x21, 0x08, 0x0A, 0x0C, 0x0E, 0xA0, 0x89] {
-                for blank in [b' ', b'\t', b'\r'] {
+            for filler in [b'7', 0x1F, 0x21, 0x08, 0x0B, 0x0C, 0x0E, 0xA0, 0x89, 0x8A] {
+                for blank in [b' ', b'\t', b'\r', b'\n'] {
                     for at in 0..=len {
                         let mut line = vec![filler; len];
                         if at < len {
@@ -960,7 +1005,7 @@ mod tests {
                         }
                         for p in 0..=len {
                             let mut q = p;
-                            while q < line.len() && !is_space(line[q]) {
+                            while q < line.len() && !is_space(line[q]) && line[q] != b'\n' {
                                 q += 1;
                             }
                             assert_eq!(token_end(&line, p), q, "{line:?} from {p}");
@@ -1001,18 +1046,18 @@ mod tests {
         for len in 1..=19 {
             let t = "9876543210123456789"[..len].to_string() + " ";
             let mut m = 0;
-            assert_eq!(digits(t.as_bytes(), 0, &mut m), Some(len));
+            assert_eq!(digits::<true>(t.as_bytes(), 0, &mut m), Some(len));
             assert_eq!(m, t.trim().parse::<u64>().unwrap());
         }
         let mut m = 0;
         assert_eq!(
-            digits(b"12345678901234567890 ", 0, &mut m),
+            digits::<true>(b"12345678901234567890 ", 0, &mut m),
             None,
             "20 digits"
         );
         let mut m = 0;
         assert_eq!(
-            digits(b"00000000000000000000001 ", 0, &mut m),
+            digits::<true>(b"00000000000000000000001 ", 0, &mut m),
             Some(23),
             "leading zeros"
         );
