@@ -296,6 +296,14 @@ impl ContactReader for MultiContacts {
     }
 }
 
+/// Opens one file of a set, mapped where the caller allows it.
+fn open_source(path: &Path, opts: &ReadOptions) -> Result<Source, ReadError> {
+    match opts.map_files_from {
+        Some(min) => Source::open_mapped(path, min),
+        None => Source::open(path),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -351,13 +359,5 @@ mod tests {
                 PathBuf::from("a.1000")
             ]
         );
-    }
-}
-
-/// Opens one file of a set, mapped where the caller allows it.
-fn open_source(path: &Path, opts: &ReadOptions) -> Result<Source, ReadError> {
-    match opts.map_files_from {
-        Some(min) => Source::open_mapped(path, min),
-        None => Source::open(path),
     }
 }
