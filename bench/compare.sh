@@ -151,6 +151,9 @@ for section in "${sections[@]}"; do
       local series=$1 x=$2 dir=$3 bins=$4 ps cs b
       if [ "$dir" = base ]; then ps=("$P"); cs=("$C"); else ps=("$sc/$dir"/particles.*); cs=("$sc/$dir"/contacts.*); fi
       b=0; for f in "${ps[@]}" "${cs[@]}"; do b=$((b + $(stat -c %s "$f"))); done
+      # In the page cache for both tools: granavg, timed first, otherwise paid the disk
+      # reads of inputs that other sections had pushed out of the cache.
+      cat "${ps[@]}" "${cs[@]}" > /dev/null
       if [ "$state" = ok ]; then
         measure "$out" scaling "granavg|$series|$x" $b -- "$GRANAVG" average "${ps[@]}" --contacts "${cs[@]}" \
           --liggghts-keywords "$keywords" --bins "$bins" --weight slices --quiet --out "$data/out-scaling"
