@@ -407,11 +407,17 @@ fn a_failed_run_leaves_no_complete_looking_output() {
     assert!(err.contains("dump.bad"), "{err}");
     assert!(!out.join("fields.json").exists() && !out.join("fields.csv").exists());
     // The earlier fields.json was moved aside and deleted, not left under a hidden name.
-    let left: Vec<_> = std::fs::read_dir(&out)
+    assert_eq!(names_in(&out), ["dump.bad"]);
+}
+
+/// The names in `dir`, sorted.
+fn names_in(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(left, ["dump.bad"]);
+    names.sort();
+    names
 }
 
 #[test]
@@ -431,12 +437,7 @@ fn a_folder_in_the_way_of_an_output_is_one_error_before_any_work() {
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("fields.vtr: cannot replace it"), "{err}");
     // The earlier fields.csv, moved aside before the folder was met, is gone all the same.
-    let mut left: Vec<_> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    left.sort();
-    assert_eq!(left, ["fields.vtr"]);
+    assert_eq!(names_in(&out), ["fields.vtr"]);
 }
 
 #[test]

@@ -109,6 +109,19 @@ fn check_against_engine(
     k
 }
 
+/// Options that take the contact layout from the LAMMPS input script (`in.*`) in `d`.
+fn by_input_script(d: &Path) -> ReadOptions {
+    let script = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.file_name().unwrap().to_string_lossy().starts_with("in."))
+        .unwrap();
+    ReadOptions {
+        input_script: Some(InputScript::read(&script).unwrap()),
+        ..Default::default()
+    }
+}
+
 /// `dump.particles` + `dump.contacts` of fixture `dir` read with `opts`: every snapshot the
 /// engine logged, each with the engine's pressure tensor.
 fn check_every_snapshot(dir: &str, opts: &ReadOptions) {
@@ -127,15 +140,7 @@ fn check_every_snapshot(dir: &str, opts: &ReadOptions) {
 fn lammps_pair_local_via_input_script_gives_the_engines_pressure() {
     for dir in ["lammps/periodic3d", "lammps/triclinic"] {
         let d = fixture(dir);
-        let script = std::fs::read_dir(&d)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .find(|p| p.file_name().unwrap().to_string_lossy().starts_with("in."))
-            .unwrap();
-        let opts = ReadOptions {
-            input_script: Some(InputScript::read(&script).unwrap()),
-            ..Default::default()
-        };
+        let opts = by_input_script(&d);
         let n = check_against_engine(
             dir,
             &[d.join("dump.particles")],
@@ -636,15 +641,7 @@ fn mapped_files_read_the_same_snapshots_and_errors_as_read_files() {
     )];
     for dir in ["lammps/periodic3d", "lammps/triclinic"] {
         let d = fixture(dir);
-        let script = std::fs::read_dir(&d)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .find(|p| p.file_name().unwrap().to_string_lossy().starts_with("in."))
-            .unwrap();
-        let opts = ReadOptions {
-            input_script: Some(InputScript::read(&script).unwrap()),
-            ..Default::default()
-        };
+        let opts = by_input_script(&d);
         cases.push((dir, d.join("dump.particles"), d.join("dump.contacts"), opts));
     }
     for (dir, p, c, opts) in &cases {
