@@ -681,6 +681,25 @@ mod tests {
         assert_eq!(mapped.next_line().unwrap(), None);
         assert!(read.take_mapped_lines(1).is_none());
 
+        // Readers of other formats take the stream: a mapped source yields the file's bytes.
+        let mut all = Vec::new();
+        Source::open_mapped(&path, 0)
+            .unwrap()
+            .into_reader()
+            .read_to_end(&mut all)
+            .unwrap();
+        assert_eq!(all, text);
+        // Gzip is never mapped: it is read and decompressed.
+        let gz = dir.join("lines.gz");
+        let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        std::io::Write::write_all(&mut e, &text).unwrap();
+        std::fs::write(&gz, e.finish().unwrap()).unwrap();
+        let src = Source::open_mapped(&gz, 0).unwrap();
+        assert!(src.map.is_none());
+        all.clear();
+        src.into_reader().read_to_end(&mut all).unwrap();
+        assert_eq!(all, text);
+
         // Mapped, then read, then mapped again.
         mapped.restart(Source::open(&small).unwrap());
         assert_eq!(mapped.next_line().unwrap(), Some(&b"one"[..]));
