@@ -394,16 +394,13 @@ fn a_failed_run_leaves_no_complete_looking_output() {
     std::fs::write(out.join("fields.json"), "{}").unwrap();
     let bad = out.join("dump.bad");
     std::fs::write(&bad, "ITEM: TIMESTEP\n100\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ATOMS id x y z radius\n1 0.5 0.5 0.5 0.1\n").unwrap();
-    let o = run(&[
+    let err = crate::support::one_error_line(&[
         "average",
         bad.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
         "--quiet",
     ]);
-    assert_eq!(o.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("dump.bad"), "{err}");
     assert!(!out.join("fields.json").exists() && !out.join("fields.csv").exists());
     // The earlier fields.json was moved aside and deleted, not left under a hidden name.
@@ -425,16 +422,13 @@ fn a_folder_in_the_way_of_an_output_is_one_error_before_any_work() {
     let out = tempdir("engine_cli_folder_in_the_way");
     std::fs::create_dir_all(out.join("fields.vtr")).unwrap();
     std::fs::write(out.join("fields.csv"), "old").unwrap();
-    let o = run(&[
+    let err = crate::support::one_error_line(&[
         "average",
         "no-such-dump",
         "--out",
         out.to_str().unwrap(),
         "--quiet",
     ]);
-    assert_eq!(o.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("fields.vtr: cannot replace it"), "{err}");
     // The earlier fields.csv, moved aside before the folder was met, is gone all the same.
     assert_eq!(names_in(&out), ["fields.vtr"]);

@@ -19,12 +19,7 @@ fn fails(files: &[&Path], extra: &[&str]) -> String {
     args.extend(extra.iter().map(|s| s.to_string()));
     args.extend(files.iter().map(|p| p.to_string_lossy().into_owned()));
     let refs: Vec<&str> = args.iter().map(String::as_str).collect();
-    let out = run(&refs);
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(out.status.code(), Some(1), "stderr: {err}");
-    assert_eq!(err.lines().count(), 1, "one line: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-    err.trim_end().to_string()
+    crate::support::one_error_line(&refs)
 }
 
 #[test]

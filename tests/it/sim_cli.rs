@@ -130,9 +130,6 @@ fn simulate_writes_liggghts_files_and_ends_with_the_rate() {
 
 #[test]
 fn an_unknown_scene_is_one_line_with_status_1() {
-    let out = run(&["simulate", "no-such-scene", "--out", "/tmp/x"]);
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(err.lines().count(), 1, "{err}");
+    let err = crate::support::one_error_line(&["simulate", "no-such-scene", "--out", "/tmp/x"]);
     assert!(err.starts_with("no-such-scene:"), "{err}");
 }

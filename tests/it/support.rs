@@ -16,6 +16,17 @@ pub fn run(args: &[&str]) -> Output {
 }
 
 /// The repository root.
+/// Runs granavg with `args`, which must fail with status 1 and one stderr line (no panic);
+/// returns that line.
+pub fn one_error_line(args: &[&str]) -> String {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(1), "stderr: {err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    err.trim_end().to_string()
+}
+
 pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
