@@ -68,20 +68,19 @@ pub struct ChunkPipeline {
 
 /// A chunk read and waiting for rows to parse into.
 struct Pending {
-    buf: Vec<u8>,
+    text: Text,
     lines: usize,
-    pooled: bool,
-    /// The chunk's bytes in a mapped file (`buf` is then unused and empty).
-    mapped: Option<(Arc<Mmap>, Range<usize>)>,
 }
 
-impl Pending {
-    fn text(&self) -> &[u8] {
-        match &self.mapped {
-            Some((m, r)) => &m[r.clone()],
-            None => &self.buf,
-        }
-    }
+/// Where a chunk's bytes are.
+enum Text {
+    /// In one of the recycled buffers: parsed on the pool, then the buffer goes back.
+    Pooled(Vec<u8>),
+    /// In the reader's own buffer, taken when every pooled one is in flight: parsed by the
+    /// reader itself.
+    Own(Vec<u8>),
+    /// In place in a mapped file.
+    Mapped(Arc<Mmap>, Range<usize>),
 }
 
 impl ChunkPipeline {
@@ -152,10 +151,8 @@ impl ChunkPipeline {
                                 }
                                 bytes_read += range.len();
                                 pending = Some(Pending {
-                                    buf: Vec::new(),
+                                    text: Text::Mapped(map, range),
                                     lines: got,
-                                    pooled: true,
-                                    mapped: Some((map, range)),
                                 });
                                 continue;
                             }
@@ -177,10 +174,12 @@ impl ChunkPipeline {
                                     }
                                     bytes_read += buf.len();
                                     Pending {
-                                        buf,
+                                        text: if pooled {
+                                            Text::Pooled(buf)
+                                        } else {
+                                            Text::Own(buf)
+                                        },
                                         lines: got,
-                                        pooled,
-                                        mapped: None,
                                     }
                                 }
                                 Err(e) => {
@@ -216,28 +215,30 @@ impl ChunkPipeline {
                             }
                         }
                     };
-                    if chunk.mapped.is_some() {
-                        if mapped_in_flight.load(Ordering::Relaxed) < in_flight_max {
-                            mapped_in_flight.fetch_add(1, Ordering::Relaxed);
-                            s.spawn(move |_| {
-                                job(chunk.text(), &mut part);
-                                mapped_in_flight.fetch_sub(1, Ordering::Relaxed);
-                            });
-                        } else {
-                            job(chunk.text(), &mut part);
-                        }
-                    } else if chunk.pooled {
-                        s.spawn(move |_| {
-                            job(&chunk.buf, &mut part);
+                    match chunk.text {
+                        Text::Pooled(buf) => s.spawn(move |_| {
+                            job(&buf, &mut part);
                             if let Ok(mut f) = free_ref.lock() {
-                                f.push(chunk.buf);
+                                f.push(buf);
                             }
-                        });
-                    } else {
+                        }),
                         // Every pooled buffer is in flight: parse here, which also keeps
                         // the reader from running ahead of the parsers.
-                        job(&chunk.buf, &mut part);
-                        own = chunk.buf;
+                        Text::Own(buf) => {
+                            job(&buf, &mut part);
+                            own = buf;
+                        }
+                        Text::Mapped(map, range) => {
+                            if mapped_in_flight.load(Ordering::Relaxed) < in_flight_max {
+                                mapped_in_flight.fetch_add(1, Ordering::Relaxed);
+                                s.spawn(move |_| {
+                                    job(&map[range], &mut part);
+                                    mapped_in_flight.fetch_sub(1, Ordering::Relaxed);
+                                });
+                            } else {
+                                job(&map[range], &mut part);
+                            }
+                        }
                     }
                 }
             });
@@ -266,15 +267,14 @@ impl ChunkPipeline {
 }
 
 fn give_back(chunk: Pending, free: &Mutex<Vec<Vec<u8>>>, own: &mut Vec<u8>) {
-    if chunk.mapped.is_some() {
-        return;
-    }
-    if chunk.pooled {
-        if let Ok(mut f) = free.lock() {
-            f.push(chunk.buf);
+    match chunk.text {
+        Text::Pooled(buf) => {
+            if let Ok(mut f) = free.lock() {
+                f.push(buf);
+            }
         }
-    } else {
-        *own = chunk.buf;
+        Text::Own(buf) => *own = buf,
+        Text::Mapped(..) => {}
     }
 }
 
