@@ -4,8 +4,7 @@
 use super::dump_custom::row_message;
 use super::dump_header::{read_header, DumpHeader, DumpKind};
 use super::text::{
-    float_at, next_row, next_token, take_front, take_front_mut, token_end, token_start, uint_at,
-    RowError,
+    column_start, float_at, next_row, take_front, take_front_mut, token_end, uint_at, RowError,
 };
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
 use crate::contact_layout::{ContactField, ContactFields, ContactLayout, LIGGGHTS_KEYWORDS};
@@ -193,11 +192,7 @@ fn parse_row(
     let ncol = targets.len();
     let mut p = start;
     for (j, &t) in targets.iter().enumerate() {
-        p = if j == 0 {
-            token_start(line, p, j, ncol)?
-        } else {
-            next_token(line, p, j, ncol)?
-        };
+        p = column_start(line, p, j, ncol)?;
         p = match t {
             Target::Ignore => token_end(line, p),
             Target::Id1 => {

@@ -81,6 +81,17 @@ pub fn next_row(text: &[u8], p: usize, ncol: usize) -> Result<usize, RowError> {
     }
 }
 
+/// The start of column `j`'s token in a row from `p`: the row's first token (which may be
+/// an `ITEM:` line) or one after a token.
+#[inline(always)]
+pub fn column_start(line: &[u8], p: usize, j: usize, ncol: usize) -> Result<usize, RowError> {
+    if j == 0 {
+        token_start(line, p, j, ncol)
+    } else {
+        next_token(line, p, j, ncol)
+    }
+}
+
 /// [`token_start`] for a column `j` ≥ 1, where `p` is the end of the token before. Engines
 /// write one blank between tokens: that case needs no loop (a byte above b' ' is no
 /// blank), and the others go out of line, so that the row loop keeps its registers.
