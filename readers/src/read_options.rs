@@ -22,6 +22,10 @@ pub struct ReadOptions {
     pub dimension: Option<Dimension>,
     /// The contact fields the caller uses; text readers skip the columns of the others.
     pub contact_fields: ContactFields,
+    /// Skip, unparsed, the particle force and torque columns (`fx fy fz`, `tqx tqy tqz`),
+    /// which no field of the averaging reads: 3 of the 19 columns of a LIGGGHTS bench
+    /// dump, and among its longest numbers. `false` (the default) keeps them.
+    pub skip_particle_loads: bool,
     /// Map plain files of at least this many bytes into memory instead of reading them
     /// ([`crate::Source::open_mapped`]; the caller then has to expect SIGBUS where another
     /// program truncates an input). `None`: every file is read.

@@ -180,6 +180,7 @@ const ENGINE_CONTACT_FIELDS: ContactFields = ContactFields::of(&[
 fn read_options(args: &AverageArgs) -> Result<ReadOptions> {
     let mut opts = super::input::read_options(&args.input)?;
     opts.contact_fields = ENGINE_CONTACT_FIELDS;
+    opts.skip_particle_loads = true;
     opts.map_files_from = (!args.no_mmap && crate::signals::report_truncated_inputs())
         .then_some(granavg_readers::source::MAP_MIN_BYTES);
     opts.dimension = match args.dimension {

@@ -38,6 +38,7 @@ pub fn read_options(args: &InputArgs) -> Result<ReadOptions> {
         periodic,
         dimension: None,
         contact_fields: ContactFields::ALL,
+        skip_particle_loads: false,
         map_files_from: None,
     })
 }

@@ -618,6 +618,62 @@ fn contact_fields_nobody_uses_are_skipped_and_the_rest_read_as_before() {
     assert!(e.contains(":10:") && e.contains("35"), "{e}");
 }
 
+/// `average` skips the particle force and torque columns, which no field reads: they are
+/// absent, every other column reads as before to the bit, LIGGGHTS' own pressure tensor
+/// still comes out, and junk in a skipped column is no error while junk in a read one is.
+#[test]
+fn particle_loads_are_skipped_when_asked_and_the_rest_read_as_before() {
+    let keywords = "pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint";
+    let opts = |skip| ReadOptions {
+        liggghts_keywords: Some(keywords.into()),
+        skip_particle_loads: skip,
+        ..Default::default()
+    };
+    check_every_snapshot("liggghts/periodic3d", &opts(true));
+    // fx fy fz and tqx tqy tqz both, in LIGGGHTS' and LAMMPS' own dumps.
+    for dir in ["liggghts/columns", "lammps/columns"] {
+        let path = fixture(dir).join("dump.particles");
+        let read =
+            |skip, path: &Path| read_all(&mut stream(&[path.to_path_buf()], &[], &[], &opts(skip)));
+        let full = read(false, &path).unwrap();
+        let part = read(true, &path).unwrap();
+        assert_eq!(full.len(), part.len());
+        for (a, b) in full.iter().zip(&part) {
+            let (a, b) = (&a.particles, &b.particles);
+            assert!(a.force.is_present() && a.torque.is_present(), "{dir}");
+            assert!(!b.force.is_present() && !b.torque.is_present(), "{dir}");
+            assert_eq!(a.id, b.id);
+            assert_eq!(a.position, b.position);
+            assert_eq!(a.velocity.get(), b.velocity.get());
+            assert_eq!(a.omega.get(), b.omega.get());
+            assert_eq!(a.radius.get(), b.radius.get());
+            assert_eq!(a.mass.get(), b.mass.get());
+            assert_eq!(a.kind.get(), b.kind.get());
+        }
+        // Row 1 is line 10; its columns: id type x y z vx vy vz fx fy fz ...
+        let text = std::fs::read_to_string(&path).unwrap();
+        let tmp = crate::support::tempdir(&format!("skipped-loads-{}", dir.replace('/', "-")));
+        let edit = |col: usize| {
+            let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+            let mut toks: Vec<String> = lines[9].split_whitespace().map(str::to_owned).collect();
+            toks[col] = "junk".into();
+            lines[9] = toks.join(" ");
+            let p = tmp.join(format!("c{col}"));
+            std::fs::write(&p, lines.join("\n") + "\n").unwrap();
+            p
+        };
+        let junk_fx = edit(8);
+        assert_eq!(
+            read(true, &junk_fx).unwrap()[0].particles.velocity.get(),
+            part[0].particles.velocity.get()
+        );
+        let e = read(false, &junk_fx).unwrap_err();
+        assert!(e.contains(":10:") && e.contains("junk"), "{e}");
+        let e = read(true, &edit(5)).unwrap_err();
+        assert!(e.contains(":10:") && e.contains("junk"), "{e}");
+    }
+}
+
 /// Files mapped into memory (as `average` maps files of 1 MiB and more; here every file, as
 /// no fixture is that large) read as the same snapshots, to the bit, as files read into
 /// buffers: LIGGGHTS' and LAMMPS' own pressure tensors, one file per snapshot (the reader

@@ -99,7 +99,9 @@ fn vector_of(name: &str) -> Option<(&'static str, usize, MakeTarget)> {
 }
 
 impl Plan {
-    fn new(cols: &[String], path: &Path, line: u64) -> Result<Plan, ReadError> {
+    /// The plan for the columns `cols`; `skip_loads`: force and torque columns are
+    /// skipped unparsed ([`ReadOptions::skip_particle_loads`]).
+    fn new(cols: &[String], path: &Path, line: u64, skip_loads: bool) -> Result<Plan, ReadError> {
         let err = |m: String| ReadError::at_line(path, line, m);
         // The position columns: unwrapped ones win over wrapped (then image flags are
         // redundant), unscaled over scaled.
@@ -225,10 +227,18 @@ impl Plan {
             mass: seen.contains(&Target::Mass),
             vel: all(Target::Vel),
             omega: all(Target::Omega),
-            force: all(Target::Force),
-            torque: all(Target::Torque),
+            force: all(Target::Force) && !skip_loads,
+            torque: all(Target::Torque) && !skip_loads,
             image: all(Target::Image),
         };
+        if skip_loads {
+            for (t, c) in plan.targets.iter_mut().zip(&mut plan.columns) {
+                if matches!(t, Target::Force(_) | Target::Torque(_)) {
+                    *t = Target::Ignore;
+                    c.meaning = format!("skipped ({}: not used here)", c.meaning);
+                }
+            }
+        }
         Ok(plan)
     }
 }
@@ -477,7 +487,12 @@ impl DumpCustomReader {
         }
         let h = &self.header;
         if self.plan_raw != h.columns_raw || self.plan.targets.is_empty() {
-            self.plan = Plan::new(&h.columns, self.lines.path(), h.columns_line)?;
+            self.plan = Plan::new(
+                &h.columns,
+                self.lines.path(),
+                h.columns_line,
+                self.opts.skip_particle_loads,
+            )?;
             self.plan_raw.clone_from(&h.columns_raw);
         }
         snap.timestep = h.timestep;
