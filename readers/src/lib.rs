@@ -15,6 +15,7 @@ pub mod fuzzing;
 pub mod input_script;
 pub mod lammps;
 pub mod mercury;
+mod newlines;
 pub mod read_options;
 pub mod reader;
 pub mod snapshot_stream;

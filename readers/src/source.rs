@@ -277,20 +277,10 @@ impl LineReader {
             return None;
         };
         let avail = &m[self.start..self.end];
-        let mut got = 0u64;
-        let mut take = 0;
-        if n > 0 {
-            for k in memchr::memchr_iter(b'\n', avail) {
-                got += 1;
-                take = k + 1;
-                if got == n {
-                    break;
-                }
-            }
-            if got < n && take < avail.len() {
-                got += 1;
-                take = avail.len();
-            }
+        let (mut got, mut take) = crate::newlines::first_line_ends(avail, n);
+        if got < n && take < avail.len() {
+            got += 1;
+            take = avail.len();
         }
         let range = self.start..self.start + take;
         self.start += take;
@@ -451,19 +441,10 @@ impl LineReader {
         let mut line_start = out.len();
         if n > 0 && self.start < self.end {
             let avail = &self.buf[self.start..self.end];
-            let mut last = None;
-            for k in memchr::memchr_iter(b'\n', avail) {
-                got += 1;
-                last = Some(k);
-                if got == n {
-                    break;
-                }
-            }
-            let take = match last {
-                Some(k) if got == n => k + 1,
-                _ => avail.len(),
-            };
-            line_start += last.map_or(0, |k| k + 1);
+            let after;
+            (got, after) = crate::newlines::first_line_ends(avail, n);
+            let take = if got == n { after } else { avail.len() };
+            line_start += after;
             out.extend_from_slice(&avail[..take]);
             self.start += take;
         }
@@ -497,12 +478,10 @@ impl LineReader {
             if let Some(u) = &mut self.unread {
                 *u = u.saturating_sub(k as u64);
             }
-            for nl in memchr::memchr_iter(b'\n', &out[from..]) {
-                got += 1;
-                line_start = from + nl + 1;
-                if got == n {
-                    break;
-                }
+            let (more, after) = crate::newlines::first_line_ends(&out[from..], n - got);
+            if more > 0 {
+                got += more;
+                line_start = from + after;
             }
             if got == n {
                 // At most one block follows the n-th line, and the buffer holds a block.
