@@ -4,16 +4,13 @@
 //! `\n` of every chunk before it is parsed. One `memchr` per line did that at about half the
 //! speed of one pass over the bytes: on the bench's 62 MB contact file, 11.5 ms against
 //! 5.3 ms for a count over a freshly mapped file, on the thread that cuts the chunks
-//! (docs/performance.md). Here the line ends are counted block by block, which the compiler
-//! turns into SIMD compares, and only the block that holds the n-th end is searched line by
+//! (docs/performance.md). Here the line ends are counted block by block (memchr's count, a
+//! pass of SIMD compares), and only the block that holds the n-th end is searched line by
 //! line.
 
 /// Bytes counted at once: about 27 lines of LIGGGHTS' contact rows, so the search by line
-/// in the last block is short, and long enough for the counting loop to run at full speed.
+/// in the last block is short, and long enough for the count to run at full speed.
 const BLOCK: usize = 16 * 1024;
-
-/// Bytes per step of the count: one 32-byte vector, or two of 16.
-const LANES: usize = 32;
 
 /// How many of the first line ends of `s` there are, at most `n`, and the position just
 /// after the last of them (0 where there is none).
@@ -47,29 +44,10 @@ pub fn first_line_ends(s: &[u8], n: u64) -> (u64, usize) {
     (got, after)
 }
 
-/// The number of `\n` in `s` (at most [`BLOCK`] bytes). Byte counters in lanes are summed
-/// at most 255 steps at a time, so none of them can wrap.
+/// The number of `\n` in `s`: memchr's count, one pass of SIMD compares (AVX2 where the
+/// CPU has it).
 fn count(s: &[u8]) -> usize {
-    let mut total = 0;
-    let mut steps = s.chunks_exact(LANES);
-    loop {
-        let mut lanes = [0u8; LANES];
-        let mut k = 0;
-        for step in steps.by_ref() {
-            for (l, &b) in lanes.iter_mut().zip(step) {
-                *l += (b == b'\n') as u8;
-            }
-            k += 1;
-            if k == 255 {
-                break;
-            }
-        }
-        total += lanes.iter().map(|&l| l as usize).sum::<usize>();
-        if k < 255 {
-            break;
-        }
-    }
-    total + steps.remainder().iter().filter(|&&b| b == b'\n').count()
+    memchr::memchr_iter(b'\n', s).count()
 }
 
 #[cfg(test)]
@@ -101,8 +79,7 @@ mod tests {
             n in 0u64..260,
             junk in any::<u8>(),
         ) {
-            // Lines of any length (some longer than a counting step, a few past a block's
-            // 255 steps of lanes), with any other byte in them.
+            // Lines of any length (some longer than a block), with any other byte in them.
             let mut s = Vec::new();
             for (len, long) in lines {
                 let len = if long { len * 40 } else { len };
@@ -119,8 +96,7 @@ mod tests {
     }
 
     #[test]
-    fn counts_every_line_end_of_a_block_of_nothing_else() {
-        // 16 384 line ends: every lane counts 255 steps and more, and must not wrap.
+    fn counts_every_line_end_of_blocks_of_nothing_else() {
         let s = vec![b'\n'; BLOCK];
         assert_eq!(count(&s), BLOCK);
         assert_eq!(first_line_ends(&s, u64::MAX), (BLOCK as u64, BLOCK));
