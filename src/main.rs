@@ -1,5 +1,6 @@
 //! The `granavg` command line.
 
+mod allocator;
 mod cli;
 mod cmd;
 mod signals;
@@ -11,6 +12,7 @@ use std::io::{self, Write};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    allocator::grow_heaps_in_large_steps();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => return clap_exit(e),
