@@ -107,14 +107,22 @@ def by_tool(rows):
     return tools
 
 
+def measured(meta):
+    """The sentence every section starts with: when, which commit (its hash and the start of
+    its subject: commit subjects here run to several lines' worth), and the load."""
+    commit = meta["commit"]
+    if len(commit) > 90:
+        commit = commit[:87].rstrip() + "..."
+    return f"Measured {meta['date']}, `{commit}`; load: `{meta['uptime']}`"
+
+
 def avg_section(res, data_dir, lines):
     meta, rows = section_head(res, "avg", "Averaging, end to end", lines)
     if meta is None:
         return
     nbytes = meta["bytes"]
     pressure, ncont = liggghts_pressure(data_dir)
-    lines.append(f"Measured {meta['date']}, `{meta['commit']}`; load: `{meta['uptime']}` "
-                 f"({meta['nproc']} cores, {meta['cpu']}).")
+    lines.append(f"{measured(meta)} ({meta['nproc']} cores, {meta['cpu']}).")
     lines.append("")
     lines.append(f"Input: one LIGGGHTS 3.8 snapshot from `bench/make_big_snapshot.sh`: 27 000 spheres "
                  f"and {int(ncont) if ncont else 'about 85 000'} contacts, `dump custom` (19 columns) + "
@@ -231,7 +239,7 @@ def sim_section(res, lines):
     if meta is None:
         return
     steps = meta["steps"]
-    lines.append(f"Measured {meta['date']}, `{meta['commit']}`; load: `{meta['uptime']}`.")
+    lines.append(f"{measured(meta)}.")
     lines.append("")
     lines.append(f"Scene `couette-bench` (2900 disks, dense, sheared). LIGGGHTS 3.8: "
                  f"`fixtures/liggghts/couette-bench/bench.sh {steps}`, its own \"Loop time\" of the "
@@ -322,7 +330,7 @@ def scaling_section(res, docs, lines):
     meta, rows = section_head(res, "scaling", "Scaling", lines)
     if meta is None:
         return
-    lines.append(f"Measured {meta['date']}, `{meta['commit']}`; load: `{meta['uptime']}`. "
+    lines.append(f"{measured(meta)}. "
                  f"Inputs cut from the big snapshot by `bench/scale_inputs.py`: the periodic box tiled "
                  f"1, 2, 4 times (the whole-box stress is unchanged, which the pandas run confirms), "
                  f"1–4 quarters of the contact rows, 1–8 copies of the snapshot at successive TIMESTEPs; "
@@ -448,7 +456,7 @@ def stream_section(res, lines):
     if meta is None:
         return
     nbytes = meta["bytes"]
-    lines.append(f"Measured {meta['date']}, `{meta['commit']}`; load: `{meta['uptime']}`.")
+    lines.append(f"{measured(meta)}.")
     lines.append("")
     lines.append(f"Input: {meta['snapshots']} copies of the big snapshot at successive TIMESTEPs, one "
                  f"file per snapshot (`bench/scale_inputs.py ... snapshots:64`): {nbytes / 1e9:.2f} GB, "
