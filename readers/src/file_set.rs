@@ -209,7 +209,7 @@ impl ParticleReader for MultiParticles {
                 return Ok(false);
             };
             self.next_file += 1;
-            let source = open_source(path, &self.opts)?;
+            let source = Source::open_with(path, self.opts.map_files_from)?;
             let source = match &mut self.current {
                 Some(r) => r.recycle(source),
                 None => Some(source),
@@ -259,7 +259,7 @@ impl ContactReader for MultiContacts {
                 return Ok(false);
             };
             self.next_file += 1;
-            let source = open_source(path, &self.opts)?;
+            let source = Source::open_with(path, self.opts.map_files_from)?;
             let source = match &mut self.current {
                 Some(r) => r.recycle(source, self.wall),
                 None => Some(source),
@@ -293,14 +293,6 @@ impl ContactReader for MultiContacts {
     }
     fn is_wall(&self) -> bool {
         self.current.as_ref().map_or(self.wall, |r| r.is_wall())
-    }
-}
-
-/// Opens one file of a set, mapped where the caller allows it.
-fn open_source(path: &Path, opts: &ReadOptions) -> Result<Source, ReadError> {
-    match opts.map_files_from {
-        Some(min) => Source::open_mapped(path, min),
-        None => Source::open(path),
     }
 }
 

@@ -44,9 +44,10 @@ impl Source {
     }
 
     /// Opens `path`, mapping it into memory where it is a plain (not gzip), nonempty regular
-    /// file of at least `min_bytes` (`average` maps from [`MAP_MIN_BYTES`]). Readers then parse the file's pages in place: no copy out
-    /// of the page cache and no buffers of their own for the rows (the copy and the first
-    /// touch of fresh buffers were a tenth of `average`'s time on one snapshot).
+    /// file of at least `min_bytes` (`average` maps from [`MAP_MIN_BYTES`]). Readers then
+    /// parse the file's pages in place: no copy out of the page cache and no buffers of
+    /// their own for the rows (the copy and the first touch of fresh buffers were a tenth
+    /// of `average`'s time on one snapshot).
     ///
     /// A file that another program truncates while it is mapped makes the process receive
     /// SIGBUS where it reads past the new end; the `granavg` binary turns that signal into
@@ -56,7 +57,9 @@ impl Source {
         Source::open_with(path.as_ref(), Some(min_bytes))
     }
 
-    fn open_with(path: &Path, map_from: Option<u64>) -> Result<Source, ReadError> {
+    /// [`Source::open_mapped`] with `min_bytes` where `map_from` gives it, else
+    /// [`Source::open`] (as [`crate::ReadOptions::map_files_from`] says).
+    pub fn open_with(path: &Path, map_from: Option<u64>) -> Result<Source, ReadError> {
         let path = path.to_path_buf();
         let mut file = File::open(&path).map_err(|e| ReadError::io(&path, &e))?;
         let mut magic = [0u8; 2];

@@ -2,8 +2,8 @@
 
 use super::dump_header::{read_header, DumpHeader, DumpKind};
 use super::text::{
-    column_start, float_at, int_at, next_row, take_front, take_front_mut, token_end, uint_at,
-    RowError,
+    column_start, float_at, int_at, next_row, parse_rows, take_front, take_front_mut, token_end,
+    u32_at, uint_at, RowError,
 };
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
 use crate::error::{ErrorKind, ReadError};
@@ -338,13 +338,9 @@ fn set(v: &mut Option<&mut [Vector]>, i: usize, k: usize, x: f64) {
 
 /// Parses the rows of one chunk; on error returns the 0-based row within the chunk.
 fn parse_chunk(text: &[u8], targets: &[Target], rows: &mut Rows) -> Result<(), (usize, RowError)> {
-    // Each row's parse finds where it ends ('\n' ends a token like a blank): no pass over
-    // the bytes to split the lines first.
-    let mut p = 0;
-    for i in 0..rows.id.len() {
-        p = parse_row(text, p, i, targets, rows).map_err(|e| (i, e))?;
-    }
-    Ok(())
+    parse_rows(text, rows.id.len(), |text, p, i| {
+        parse_row(text, p, i, targets, rows)
+    })
 }
 
 /// Parses the row at `start` of `line` (the chunk's text) into row `i`; returns the start
@@ -369,12 +365,7 @@ fn parse_row(
                 e
             }
             Target::Type => {
-                let (v, e) = uint_at(line, p, j)?;
-                let v = u32::try_from(v).map_err(|_| RowError::Bad {
-                    col: j,
-                    token: v.to_string(),
-                    integer: true,
-                })?;
+                let (v, e) = u32_at(line, p, j)?;
                 if let Some(s) = &mut rows.kind {
                     s[i] = v;
                 }

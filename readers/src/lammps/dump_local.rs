@@ -4,7 +4,8 @@
 use super::dump_custom::row_message;
 use super::dump_header::{read_header, DumpHeader, DumpKind};
 use super::text::{
-    column_start, float_at, next_row, take_front, take_front_mut, token_end, uint_at, RowError,
+    column_start, float_at, next_row, parse_rows, take_front, take_front_mut, token_end, u32_at,
+    uint_at, RowError,
 };
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
 use crate::contact_layout::{ContactField, ContactFields, ContactLayout, LIGGGHTS_KEYWORDS};
@@ -170,13 +171,9 @@ fn parse_chunk(
     wall: bool,
     rows: &mut Rows,
 ) -> Result<(), (usize, RowError)> {
-    // Each row's parse finds where it ends ('\n' ends a token like a blank): no pass over
-    // the bytes to split the lines first.
-    let mut p = 0;
-    for i in 0..rows.id1.len() {
-        p = parse_row(text, p, i, targets, wall, rows).map_err(|e| (i, e))?;
-    }
-    Ok(())
+    parse_rows(text, rows.id1.len(), |text, p, i| {
+        parse_row(text, p, i, targets, wall, rows)
+    })
 }
 
 /// Parses the row at `start` of `line` (the chunk's text) into row `i`; returns the start of the next row.
@@ -200,17 +197,14 @@ fn parse_row(
                 rows.id1[i] = v;
                 e
             }
+            Target::Id2 if wall => {
+                let (v, e) = u32_at(line, p, j)?;
+                rows.partner[i] = Partner::Wall(v);
+                e
+            }
             Target::Id2 => {
                 let (v, e) = uint_at(line, p, j)?;
-                rows.partner[i] = if wall {
-                    Partner::Wall(u32::try_from(v).map_err(|_| RowError::Bad {
-                        col: j,
-                        token: v.to_string(),
-                        integer: true,
-                    })?)
-                } else {
-                    Partner::Particle(v)
-                };
+                rows.partner[i] = Partner::Particle(v);
                 e
             }
             Target::Periodic => {

@@ -188,31 +188,28 @@ const POW5: [u64; 28] = {
     t
 };
 
-/// For k ≥ 1: ⌊2^(63 + b) / 5^k⌋ + 1, where b is the bit length of 5^k, a 64-bit
-/// reciprocal of 5^k that errs high by less than one unit.
-const RECIP5: [u64; 28] = {
-    let mut t = [0u64; 28];
+/// For k ≥ 1, from one pass over the powers of 5, with b the bit length of 5^k:
+/// - [`RECIP5`]: ⌊2^(63 + b) / 5^k⌋ + 1, a 64-bit reciprocal of 5^k that errs high by less
+///   than one unit;
+/// - [`RECIP5_EXP`]: 1086 − b − k, the biased exponent field, less one, of w/10^k for a w
+///   with its top bit set and a product of 128 bits in [`by_reciprocal`].
+const RECIP5_TABLES: ([u64; 28], [u64; 28]) = {
+    let (mut recip, mut exp) = ([0u64; 28], [0u64; 28]);
     let mut k = 1;
     while k < 28 {
         let bits = 64 - POW5[k].leading_zeros();
-        t[k] = ((1u128 << (63 + bits)) / POW5[k] as u128) as u64 + 1;
+        recip[k] = ((1u128 << (63 + bits)) / POW5[k] as u128) as u64 + 1;
+        exp[k] = 1086 - bits as u64 - k as u64;
         k += 1;
     }
-    t
+    (recip, exp)
 };
 
-/// For k ≥ 1: 1086 − b − k (b as in [`RECIP5`]), the biased exponent field, less one, of
-/// w/10^k for a w with its top bit set and a product of 128 bits in [`by_reciprocal`].
-const RECIP5_EXP: [u64; 28] = {
-    let mut t = [0u64; 28];
-    let mut k = 1;
-    while k < 28 {
-        let bits = 64 - POW5[k].leading_zeros();
-        t[k] = 1086 - bits as u64 - k as u64;
-        k += 1;
-    }
-    t
-};
+/// See [`RECIP5_TABLES`].
+const RECIP5: [u64; 28] = RECIP5_TABLES.0;
+
+/// See [`RECIP5_TABLES`].
+const RECIP5_EXP: [u64; 28] = RECIP5_TABLES.1;
 
 /// The value of eight ASCII digits (first digit in the lowest byte), by pairwise
 /// multiply-adds in one register.
@@ -583,6 +580,36 @@ pub fn uint_at(line: &[u8], p: usize, col: usize) -> Result<(u64, usize), RowErr
     uint_at_slowly(line, p, col)
 }
 
+/// [`uint_at`] of a token that must fit 32 bits (particle types, wall ids): a larger one
+/// is a bad token of column `col`.
+#[inline(always)]
+pub fn u32_at(line: &[u8], p: usize, col: usize) -> Result<(u32, usize), RowError> {
+    let (v, e) = uint_at(line, p, col)?;
+    let v = u32::try_from(v).map_err(|_| RowError::Bad {
+        col,
+        token: v.to_string(),
+        integer: true,
+    })?;
+    Ok((v, e))
+}
+
+/// Parses the `n` rows at the start of a chunk's `text` with `row`, which parses the row at
+/// a start into row `i` and returns the next row's start; on error the 0-based row. Each
+/// row's parse finds where it ends ('\n' ends a token like a blank): no pass over the bytes
+/// to split the lines first.
+#[inline(always)]
+pub fn parse_rows(
+    text: &[u8],
+    n: usize,
+    mut row: impl FnMut(&[u8], usize, usize) -> Result<usize, RowError>,
+) -> Result<(), (usize, RowError)> {
+    let mut p = 0;
+    for i in 0..n {
+        p = row(text, p, i).map_err(|e| (i, e))?;
+    }
+    Ok(())
+}
+
 /// [`uint_at`] for the other integer tokens.
 #[inline(never)]
 fn uint_at_slowly(line: &[u8], p: usize, col: usize) -> Result<(u64, usize), RowError> {
@@ -635,7 +662,9 @@ pub fn int_at(line: &[u8], p: usize, col: usize) -> Result<(i32, usize), RowErro
     Ok((if neg { -(v as i32) } else { v as i32 }, e))
 }
 
-/// The lines of `text` (without their `\n`), found with memchr.
+/// The lines of `text` (without their `\n`), found with memchr: the reference the chunk
+/// pipeline's tests split their text with (the row parsers find each row's end themselves).
+#[cfg(test)]
 pub fn lines(text: &[u8]) -> impl Iterator<Item = &[u8]> {
     let mut start = 0;
     let mut ends = memchr::memchr_iter(b'\n', text);
