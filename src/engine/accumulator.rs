@@ -58,14 +58,7 @@ impl Accumulator {
             .zip(self.compensation.iter_mut())
             .zip(values)
         {
-            let t = *s + x;
-            // Neumaier: keep the low-order part lost by whichever addend is smaller.
-            if s.abs() >= x.abs() {
-                *c += (*s - t) + x;
-            } else {
-                *c += (x - t) + *s;
-            }
-            *s = t;
+            *s = neumaier(*s, c, x);
         }
         self.current_len += 1;
         if self.current_len == self.block_len {
@@ -80,11 +73,8 @@ impl Accumulator {
                 *s = 0.0;
                 *c = 0.0;
             }
-            self.blocks.push(done);
             self.current_len = 0;
-            if self.blocks.len() == self.max_blocks {
-                self.merge_pairs();
-            }
+            self.push_block(done);
         }
     }
 
@@ -106,17 +96,18 @@ impl Accumulator {
         // forms that keep other NaN signs than `add`'s (fields.vtr writes NaN bits).
         let zero = std::hint::black_box(0.0f64);
         for x in values.iter_mut() {
-            let (s, mut c) = (zero, zero);
-            let t = s + *x;
-            if s.abs() >= x.abs() {
-                c += (s - t) + *x;
-            } else {
-                c += (*x - t) + s;
-            }
+            let mut c = zero;
+            let t = neumaier(zero, &mut c, *x);
             *x = t + c;
         }
         let spare = self.spare.pop().unwrap_or_default();
-        self.blocks.push(std::mem::replace(values, spare));
+        let block = std::mem::replace(values, spare);
+        self.push_block(block);
+    }
+
+    /// Keeps a complete block, merging pairs of blocks when there are `max_blocks`.
+    fn push_block(&mut self, block: Vec<f64>) {
+        self.blocks.push(block);
         if self.blocks.len() == self.max_blocks {
             self.merge_pairs();
         }
@@ -176,6 +167,19 @@ impl Accumulator {
     pub fn block_len(&self) -> u64 {
         self.block_len
     }
+}
+
+/// `s + x`, the low-order part it loses added to `c` (Neumaier: the part lost by whichever
+/// addend is smaller).
+#[inline(always)]
+fn neumaier(s: f64, c: &mut f64, x: f64) -> f64 {
+    let t = s + x;
+    if s.abs() >= x.abs() {
+        *c += (s - t) + x;
+    } else {
+        *c += (x - t) + s;
+    }
+    t
 }
 
 /// Sum of equal-length vectors by pairwise (tree) summation in a fixed order.
