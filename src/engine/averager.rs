@@ -568,6 +568,12 @@ impl ParticleWork<'_> {
         used
     }
 
+    /// The contact entries of particle `row`.
+    #[inline]
+    fn entries_of(&self, row: usize) -> &[Entry] {
+        &self.entries[self.starts[row] as usize..self.starts[row + 1] as usize]
+    }
+
     /// Q^p V^p and the shares of the particles in `rows`, into `buf`.
     fn chunk(&self, rows: std::ops::Range<usize>, buf: &mut ChunkBuf) {
         let p = &self.snap.particles;
@@ -584,13 +590,12 @@ impl ParticleWork<'_> {
             // of the particle LOOK_AHEAD rows on are loaded now, while this one is
             // computed, so that they are in cache when their turn comes.
             if row + LOOK_AHEAD < n {
-                let at = row + LOOK_AHEAD;
-                for e in &self.entries[self.starts[at] as usize..self.starts[at + 1] as usize] {
+                for e in self.entries_of(row + LOOK_AHEAD) {
                     self.pairs[e.pair()].touch();
                 }
             }
             let a = radius(row);
-            let es = &self.entries[self.starts[row] as usize..self.starts[row + 1] as usize];
+            let es = self.entries_of(row);
             let mut worst = 0.0;
             let sides = es.iter().map(|e| self.pairs[e.pair()].side(e.side()));
             let q = particle_q(self.snap, row, a, sides, config, self.volumes, &mut worst);
