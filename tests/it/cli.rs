@@ -164,20 +164,19 @@ fn an_input_truncated_while_mapped_is_one_error_line_not_a_signal() {
         )
         .unwrap();
     }
+    let path = dir.join("dump.particles");
+    // `granavg average` of the dump into `out`.
+    let average = |out: &str| {
+        let mut c = crate::support::granavg();
+        c.args(["average", path.to_str().unwrap(), "--quiet", "--out"])
+            .arg(dir.join(out));
+        c
+    };
     let mut seen = Vec::new();
     for delay_ms in [0u64, 5, 15, 30, 60, 120] {
-        let path = dir.join("dump.particles");
         std::fs::write(&path, &text).unwrap();
-        let child = crate::support::granavg()
-            .args([
-                "average",
-                path.to_str().unwrap(),
-                "--threads",
-                "1",
-                "--quiet",
-                "--out",
-            ])
-            .arg(dir.join("out"))
+        let child = average("out")
+            .args(["--threads", "1"])
             .stderr(std::process::Stdio::piped())
             .spawn()
             .unwrap();
@@ -213,19 +212,10 @@ fn an_input_truncated_while_mapped_is_one_error_line_not_a_signal() {
 
     // Untouched, the 40 MB file (mapped) and the same file read with --no-mmap give the
     // same bytes.
-    let path = dir.join("dump.particles");
     std::fs::write(&path, &text).unwrap();
     let csv = |extra: &[&str], out: &str| {
-        let o = crate::support::granavg()
-            .args([
-                "average",
-                path.to_str().unwrap(),
-                "--bins",
-                "3",
-                "--quiet",
-                "--out",
-            ])
-            .arg(dir.join(out))
+        let o = average(out)
+            .args(["--bins", "3"])
             .args(extra)
             .output()
             .unwrap();

@@ -15,7 +15,6 @@ pub fn run(args: &[&str]) -> Output {
     granavg().args(args).output().expect("granavg runs")
 }
 
-/// The repository root.
 /// Runs granavg with `args`, which must fail with status 1 and one stderr line (no panic);
 /// returns that line.
 pub fn one_error_line(args: &[&str]) -> String {
@@ -27,6 +26,7 @@ pub fn one_error_line(args: &[&str]) -> String {
     err.trim_end().to_string()
 }
 
+/// The repository root.
 pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
