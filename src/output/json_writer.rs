@@ -58,6 +58,7 @@ pub fn head_json(table: &FieldTable, prov: &Provenance) -> Value {
 
 /// Appends `x` as serde_json writes an f64 (shortest round trip; NaN and ±∞ as `null`),
 /// without an allocation per value.
+///
 /// serde_json's `serialize_f64` is zmij's `format_finite` for finite values and `null`
 /// otherwise (the test below holds the two to byte equality); called directly, without
 /// serde_json's serializer around each value.
