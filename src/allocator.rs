@@ -25,3 +25,22 @@ pub fn grow_heaps_in_large_steps() {
 /// Other allocators keep their own ways.
 #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
 pub fn grow_heaps_in_large_steps() {}
+
+/// Hands the pages of memory freed but kept in the allocator's heaps back to the kernel.
+///
+/// glibc keeps what a run frees in its heaps, and the kernel frees those pages when the
+/// process exits: serially, after the last output is in place, 2–3 ms on the bench
+/// snapshot. `average` calls this on a second thread while the outputs sync, when no
+/// thread has work left, so that the exit finds them gone.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+pub fn release_free_pages() {
+    // SAFETY: malloc_trim only returns free memory of glibc's own heaps to the kernel; it
+    // takes each heap's lock, so other threads may allocate and free meanwhile.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
+/// Other allocators keep their own ways.
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+pub fn release_free_pages() {}

@@ -11,8 +11,8 @@
 
 use crate::error::ReadError;
 use crate::lammps::text::RowError;
+use crate::mapped_file::MappedFile;
 use crate::source::LineReader;
-use memmap2::Mmap;
 use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -80,7 +80,7 @@ enum Text {
     /// reader itself.
     Own(Vec<u8>),
     /// In place in a mapped file.
-    Mapped(Arc<Mmap>, Range<usize>),
+    Mapped(Arc<MappedFile>, Range<usize>),
 }
 
 impl ChunkPipeline {

@@ -14,6 +14,7 @@ pub mod fuzz_entries;
 pub mod fuzzing;
 pub mod input_script;
 pub mod lammps;
+pub mod mapped_file;
 pub mod mercury;
 mod newlines;
 pub mod read_options;

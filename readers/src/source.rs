@@ -1,8 +1,8 @@
 //! Opening files, plain or gzip, and reading them line by line in large blocks.
 
 use crate::error::{ErrorKind, ReadError};
+use crate::mapped_file::MappedFile;
 use flate2::read::MultiGzDecoder;
-use memmap2::Mmap;
 use std::fs::File;
 use std::io::{self, Read};
 use std::path::{Path, PathBuf};
@@ -19,7 +19,7 @@ pub struct Source {
     /// their buffers once instead of growing them.
     len: Option<u64>,
     /// The whole file, mapped (see [`Source::open_mapped`]); `inner` then reads the same bytes.
-    map: Option<Arc<Mmap>>,
+    map: Option<Arc<MappedFile>>,
 }
 
 const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
@@ -29,7 +29,7 @@ const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
 pub const MAP_MIN_BYTES: u64 = 1 << 20;
 
 /// The bytes of a mapped file as a stream's buffer.
-struct MapBytes(Arc<Mmap>);
+struct MapBytes(Arc<MappedFile>);
 
 impl AsRef<[u8]> for MapBytes {
     fn as_ref(&self) -> &[u8] {
@@ -81,7 +81,7 @@ impl Source {
             // bad rows, as a read() racing with the writer would), or truncates it, which
             // raises SIGBUS (see above); no reference into the map outlives it (readers hold
             // it by `Arc`).
-            if let Ok(m) = unsafe { Mmap::map(&file) } {
+            if let Ok(m) = unsafe { MappedFile::map(&file) } {
                 let m = Arc::new(m);
                 return Ok(Source {
                     path,
@@ -201,7 +201,7 @@ pub struct LineReader {
 /// `start..end` is the part not handed out yet and nothing is ever read).
 enum Buffer {
     Read(Vec<u8>),
-    Mapped(Arc<Mmap>),
+    Mapped(Arc<MappedFile>),
 }
 
 impl std::ops::Deref for Buffer {
@@ -275,7 +275,7 @@ impl LineReader {
     pub fn take_mapped_lines(
         &mut self,
         n: u64,
-    ) -> Option<(Arc<Mmap>, std::ops::Range<usize>, u64)> {
+    ) -> Option<(Arc<MappedFile>, std::ops::Range<usize>, u64)> {
         let Buffer::Mapped(m) = &self.buf else {
             return None;
         };

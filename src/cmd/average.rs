@@ -83,7 +83,12 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         None => None,
     };
     let mut work = || average(args, &opts, &spec, began, &mut phases);
-    let (table, volumes, inputs) = match &pool {
+    let Averaged {
+        table,
+        volumes,
+        inputs,
+        spent,
+    } = match &pool {
         Some(p) => p.install(work)?,
         None => work()?,
     };
@@ -127,6 +132,9 @@ pub fn run(args: &AverageArgs) -> Result<()> {
                 )
             },
         );
+        // Every output is formatted and syncs on a thread of its own: the threads of the
+        // pool are free to release what the run no longer needs.
+        rayon::join(|| drop(spent), crate::allocator::release_free_pages);
         // The first error in the order csv, vtk, plots, json.
         let (csv, vtk) = (csv?, vtk?.1);
         plotted?;
@@ -217,14 +225,14 @@ fn config(args: &AverageArgs, dim: Dimension, spec: &GeometrySpec) -> AverageCon
     c
 }
 
-/// Streams every snapshot through the averager; returns the table and the inputs.
+/// Streams every snapshot through the averager.
 fn average(
     args: &AverageArgs,
     opts: &ReadOptions,
     spec: &GeometrySpec,
     began: Instant,
     phases: &mut Phases,
-) -> Result<(FieldTable, Box<dyn Volumes>, Vec<InputInfo>)> {
+) -> Result<Averaged> {
     let particles = FileSet::open(&args.particle_files, opts, Some(Kind::Particles))?;
     let mut inputs = vec![input_info(&particles)];
     let contacts = if args.contacts.is_empty() {
@@ -352,8 +360,28 @@ fn average(
     for i in &mut inputs {
         i.snapshots = read;
     }
-    Ok((table, volumes, inputs))
+    Ok(Averaged {
+        table,
+        volumes,
+        inputs,
+        spent: Spent(Box::new((stream, snap, ahead))),
+    })
 }
+
+/// What [`average`] gives: the fields, the volumes (for the VTK cells), the inputs read and
+/// what is left to release.
+struct Averaged {
+    table: FieldTable,
+    volumes: Box<dyn Volumes>,
+    inputs: Vec<InputInfo>,
+    spent: Spent,
+}
+
+/// What the run no longer needs once the fields are derived: the mapped inputs and the
+/// snapshot buffers. Unmapping and freeing them at the end of [`average`] took 3–6 ms on one
+/// thread while the other waited; kept until every output is formatted, they are released
+/// while the outputs sync (docs/performance.md).
+struct Spent(#[allow(dead_code)] Box<(SnapshotStream, Snapshot, Snapshot)>);
 
 /// The parts of `b` that shape the volumes of `spec` for `dim`-dimensional data, the rest
 /// set to fixed values: 2D rings depend on no part of the box, 3D rings on its z extent only
