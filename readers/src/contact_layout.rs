@@ -148,6 +148,11 @@ impl ContactFields {
     pub const fn with(self, other: ContactFields) -> ContactFields {
         ContactFields(self.0 | other.0)
     }
+
+    /// This set without the fields of `other`.
+    pub const fn without(self, other: ContactFields) -> ContactFields {
+        ContactFields(self.0 & !other.0)
+    }
 }
 
 impl Default for ContactFields {

@@ -26,6 +26,14 @@ pub struct ReadOptions {
     /// which no field of the averaging reads: 3 of the 19 columns of a LIGGGHTS bench
     /// dump, and among its longest numbers. `false` (the default) keeps them.
     pub skip_particle_loads: bool,
+    /// The parts of the contact force (`force_normal`, `force_tangential`) are wanted only
+    /// to make the total: a `dump local` reader then skips them unparsed where its layout is
+    /// given (not inferred, whose confirmation compares force with fn + ft) and has both
+    /// the total `force` and the contact point (a wall contact's normal comes from fn only
+    /// where its contact point is missing). Six of the 21 numbers of a bench row that the
+    /// averaging parses. `average` sets it unless `--kt` asks for ξ = −F_t/k_t; `false`
+    /// (the default) leaves them to `contact_fields`.
+    pub force_parts_for_total_only: bool,
     /// Map plain files of at least this many bytes into memory instead of reading them
     /// ([`crate::Source::open_mapped`]; the caller then has to expect SIGBUS where another
     /// program truncates an input). `None`: every file is read.

@@ -189,6 +189,9 @@ fn read_options(args: &AverageArgs) -> Result<ReadOptions> {
     let mut opts = super::input::read_options(&args.input)?;
     opts.contact_fields = ENGINE_CONTACT_FIELDS;
     opts.skip_particle_loads = true;
+    // The engine reads the total force (or fn + ft where the file has no total), fn only for
+    // a wall contact without a contact point, and ft only for ξ = −F_t/k_t.
+    opts.force_parts_for_total_only = args.kt.is_none();
     opts.map_files_from = (!args.no_mmap && crate::signals::report_truncated_inputs())
         .then_some(granavg_readers::source::MAP_MIN_BYTES);
     opts.dimension = match args.dimension {

@@ -39,6 +39,7 @@ pub fn read_options(args: &InputArgs) -> Result<ReadOptions> {
         dimension: None,
         contact_fields: ContactFields::ALL,
         skip_particle_loads: false,
+        force_parts_for_total_only: false,
         map_files_from: None,
     })
 }

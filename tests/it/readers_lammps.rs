@@ -522,6 +522,82 @@ fn read_all(st: &mut SnapshotStream) -> Result<Vec<Snapshot>, String> {
     Ok(out)
 }
 
+/// With `force_parts_for_total_only` (what `average` sets without `--kt`), a given layout
+/// with the total force and the contact point leaves fn and ft unparsed and reads every other
+/// column as before, and LIGGGHTS' own pressure tensor still comes out. An inferred layout
+/// (its confirmation compares force with fn + ft) and a layout without the total (the total
+/// is then fn + ft) still read them.
+#[test]
+fn force_parts_are_skipped_where_only_the_total_is_wanted() {
+    let dir = "liggghts/periodic3d";
+    let d = fixture(dir);
+    let keywords = "pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint";
+    let opts = |keywords: Option<&str>, columns: Option<&str>, only_total| ReadOptions {
+        liggghts_keywords: keywords.map(Into::into),
+        contact_columns: columns.map(Into::into),
+        force_parts_for_total_only: only_total,
+        ..Default::default()
+    };
+    let given = opts(Some(keywords), None, true);
+    check_every_snapshot(dir, &given);
+    let read = |o: &ReadOptions| {
+        read_all(&mut stream(
+            &[d.join("dump.particles")],
+            &[d.join("dump.contacts")],
+            &[],
+            o,
+        ))
+        .unwrap()
+    };
+    let full = read(&opts(Some(keywords), None, false));
+    let total = read(&given);
+    let inferred = read(&opts(None, None, true));
+    // The same columns by number, but without the total force.
+    let parts_only = read(&opts(
+        None,
+        Some("id1=13,id2=14,periodic=15,fn=19:21,ft=22:24,history=28:30,delta=32,cp=33:35"),
+        true,
+    ));
+    assert_eq!(full.len(), total.len());
+    assert!(!full.is_empty());
+    for (((a, b), c), p) in full.iter().zip(&total).zip(&inferred).zip(&parts_only) {
+        let (a, b, c, p) = (&a.contacts, &b.contacts, &c.contacts, &p.contacts);
+        assert!(a.force_normal.is_present() && a.force_tangential.is_present());
+        assert!(!b.force_normal.is_present() && !b.force_tangential.is_present());
+        for x in [c, p] {
+            assert_eq!(x.force_normal.get(), a.force_normal.get());
+            assert_eq!(x.force_tangential.get(), a.force_tangential.get());
+        }
+        assert!(!p.force.is_present());
+        for i in 0..a.len() {
+            assert_eq!(
+                p.total_force(i),
+                a.force_normal
+                    .get()
+                    .map(|f| f[i] + a.force_tangential.get().unwrap()[i])
+            );
+        }
+        assert_eq!(a.id1, b.id1);
+        assert_eq!(a.partner, b.partner);
+        for (x, y) in [
+            (&a.force, &b.force),
+            (&a.history, &b.history),
+            (&a.contact_point, &b.contact_point),
+            (&a.branch, &b.branch),
+            (&a.pos1, &b.pos1),
+            (&a.pos2, &b.pos2),
+            (&a.vel1, &b.vel1),
+            (&a.torque, &b.torque),
+        ] {
+            assert!(x.is_present());
+            assert_eq!(x.get(), y.get());
+        }
+        assert_eq!(a.overlap.get(), b.overlap.get());
+        assert_eq!(a.area.get(), b.area.get());
+        assert_eq!(a.periodic.get(), b.periodic.get());
+    }
+}
+
 #[test]
 fn contact_fields_nobody_uses_are_skipped_and_the_rest_read_as_before() {
     let dir = "liggghts/periodic3d";

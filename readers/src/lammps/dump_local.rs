@@ -58,6 +58,9 @@ const READER_USES: ContactFields = ContactFields::of(&[
     ContactField::Cp,
 ]);
 
+/// The parts of the force, which [`ReadOptions::force_parts_for_total_only`] may leave out.
+const FORCE_PARTS: ContactFields = ContactFields::of(&[ContactField::Fn, ContactField::Ft]);
+
 fn vector_columns(c: &mut Contacts) -> [&mut granavg_model::Column<Vector>; 11] {
     [
         &mut c.pos1,
@@ -249,8 +252,11 @@ pub struct DumpLocalReader {
     opts: ReadOptions,
     wall: bool,
     layout: ContactLayout,
-    /// The fields whose columns are parsed: the caller's and [`READER_USES`].
+    /// The fields the caller and the reader use: the caller's and [`READER_USES`].
     read: ContactFields,
+    /// The fields whose columns are parsed for the current layout: `read`, less the force
+    /// parts where [`ReadOptions::force_parts_for_total_only`] lets them go.
+    parsed: ContactFields,
     row: RowPlan,
     columns: Vec<ColumnInfo>,
     plan_raw: Vec<u8>,
@@ -272,6 +278,7 @@ impl DumpLocalReader {
             wall,
             layout: ContactLayout::default(),
             read: opts.contact_fields.with(READER_USES),
+            parsed: opts.contact_fields.with(READER_USES),
             row: RowPlan {
                 targets: Vec::new(),
                 wall,
@@ -353,7 +360,16 @@ impl DumpLocalReader {
         layout.columns.resize(h.columns.len(), None);
         layout.wall = self.wall;
         self.row.wall = self.wall;
-        let read = self.read;
+        let only_total = self.opts.force_parts_for_total_only
+            && prov == Provenance::Given
+            && layout.has(ContactField::Force)
+            && layout.has(ContactField::Cp);
+        let read = if only_total {
+            self.read.without(FORCE_PARTS)
+        } else {
+            self.read
+        };
+        self.parsed = read;
         self.row.targets = layout
             .columns
             .iter()
@@ -423,7 +439,7 @@ impl DumpLocalReader {
         from_block: bool,
     ) -> Result<(), ReadError> {
         let count = self.header.count;
-        prepare_columns(&mut frame.contacts, &self.layout, self.read, 0);
+        prepare_columns(&mut frame.contacts, &self.layout, self.parsed, 0);
         let min_row_bytes = 2 * self.row.targets.len();
         let mut table = ContactTable {
             c: &mut frame.contacts,
@@ -496,7 +512,7 @@ impl DumpLocalReader {
             return Ok(false);
         };
         let mut one = Contacts::default();
-        prepare_columns(&mut one, &self.layout, self.read, 1);
+        prepare_columns(&mut one, &self.layout, self.parsed, 1);
         let parsed = ContactTable::parse(&self.row, line, &mut all_rows(&mut one));
         Ok(parsed.is_ok()
             && one
