@@ -16,13 +16,15 @@ use std::f64::consts::PI;
 
 /// Particles per parallel work item. Fixed, so the work split does not depend on the
 /// number of threads (it would not matter for the result anyway: per-particle results
-/// are independent and merged serially in particle order). A chunk's Q rows are 69 kB:
-/// the two waves' buffers are 1.5 MB, and a one-snapshot run faults them in (at 256
-/// particles a chunk, 340 pages more of the ~2 µs each a fault costs here).
-const CHUNK: usize = 128;
+/// are independent and merged serially in particle order). Small, so that the threads
+/// finish a wave close together: the pass waits for its slowest thread at the end of
+/// every wave. On the bench snapshot 64 chunks of 32 took `add_snapshot` from 18.9 to
+/// 16.7–17.1 ms (medians of 50) against 8 of 128. The two waves' Q rows are then 2.2 MB,
+/// which a one-snapshot run faults in.
+const CHUNK: usize = 32;
 
 /// Chunks computed while the previous wave of chunks is summed.
-const WAVE_CHUNKS: usize = 8;
+const WAVE_CHUNKS: usize = 64;
 
 /// Particles per wave.
 const WAVE: usize = CHUNK * WAVE_CHUNKS;
