@@ -91,6 +91,8 @@ EOF
 }
 
 for section in "${sections[@]}"; do
+  # Each section starts with the outputs of the one before on disk, not in writeback.
+  sync
   out="$res/$section.jsonl"; : > "$out"
   case $section in
   avg)
@@ -154,6 +156,9 @@ for section in "${sections[@]}"; do
       # In the page cache for both tools: granavg, timed first, otherwise paid the disk
       # reads of inputs that other sections had pushed out of the cache.
       cat "${ps[@]}" "${cs[@]}" > /dev/null
+      # Nor the writeback of the point before: the 64 000-cell point writes 773 MB, and a
+      # point timed while the disk took them took up to 3× its time (docs/performance.md).
+      sync
       if [ "$state" = ok ]; then
         measure "$out" scaling "granavg|$series|$x" $b -- "$GRANAVG" average "${ps[@]}" --contacts "${cs[@]}" \
           --liggghts-keywords "$keywords" --bins "$bins" --weight slices --quiet --out "$data/out-scaling"
