@@ -2,7 +2,8 @@
 //! the engines' own numbers (expected.json: pressure tensors, counts, wall forces).
 
 use crate::support::repo;
-use granavg_model::{Dimension, Matrix, Snapshot};
+use granavg_model::{Contacts, Dimension, Matrix, Snapshot, Vector};
+use granavg_readers::lammps::PAIR_GRAN_LOCAL_KEYWORDS;
 use granavg_readers::{
     open_contacts, open_particles, ContactField, ContactFields, InputScript, ReadOptions,
     SnapshotStream,
@@ -195,7 +196,7 @@ fn liggghts_pair_gran_local_by_keywords_script_or_inference() {
     let dir = "liggghts/periodic3d";
     let d = fixture(dir);
     let kw = ReadOptions {
-        liggghts_keywords: Some("pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint".into()),
+        liggghts_keywords: Some(every_keyword()),
         ..Default::default()
     };
     let script = ReadOptions {
@@ -522,6 +523,49 @@ fn read_all(st: &mut SnapshotStream) -> Result<Vec<Snapshot>, String> {
     Ok(out)
 }
 
+/// Every `pair/gran/local` keyword, in LIGGGHTS' column order, as `--liggghts-keywords`
+/// takes them.
+fn every_keyword() -> String {
+    PAIR_GRAN_LOCAL_KEYWORDS.replace(' ', ",")
+}
+
+/// Every column `part` holds is the one `full` holds, to the bit, and so are the ids.
+fn assert_read_as_before(full: &Contacts, part: &Contacts) {
+    assert_eq!(full.id1, part.id1);
+    assert_eq!(full.partner, part.partner);
+    fn vectors(c: &Contacts) -> [(&'static str, Option<&[Vector]>); 11] {
+        [
+            ("force", c.force.get()),
+            ("fn", c.force_normal.get()),
+            ("ft", c.force_tangential.get()),
+            ("torque", c.torque.get()),
+            ("cp", c.contact_point.get()),
+            ("branch", c.branch.get()),
+            ("history", c.history.get()),
+            ("pos1", c.pos1.get()),
+            ("pos2", c.pos2.get()),
+            ("vel1", c.vel1.get()),
+            ("vel2", c.vel2.get()),
+        ]
+    }
+    for ((name, a), (_, b)) in vectors(full).into_iter().zip(vectors(part)) {
+        if b.is_some() {
+            assert_eq!(a, b, "{name}");
+        }
+    }
+    for (name, a, b) in [
+        ("delta", full.overlap.get(), part.overlap.get()),
+        ("area", full.area.get(), part.area.get()),
+    ] {
+        if b.is_some() {
+            assert_eq!(a, b, "{name}");
+        }
+    }
+    if part.periodic.is_present() {
+        assert_eq!(full.periodic.get(), part.periodic.get());
+    }
+}
+
 /// With `force_parts_for_total_only` (what `average` sets without `--kt`), a given layout
 /// with the total force and the contact point leaves fn and ft unparsed and reads every other
 /// column as before, and LIGGGHTS' own pressure tensor still comes out. An inferred layout
@@ -531,7 +575,8 @@ fn read_all(st: &mut SnapshotStream) -> Result<Vec<Snapshot>, String> {
 fn force_parts_are_skipped_where_only_the_total_is_wanted() {
     let dir = "liggghts/periodic3d";
     let d = fixture(dir);
-    let keywords = "pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint";
+    let keywords = every_keyword();
+    let keywords = keywords.as_str();
     let opts = |keywords: Option<&str>, columns: Option<&str>, only_total| ReadOptions {
         liggghts_keywords: keywords.map(Into::into),
         contact_columns: columns.map(Into::into),
@@ -577,24 +622,20 @@ fn force_parts_are_skipped_where_only_the_total_is_wanted() {
                     .map(|f| f[i] + a.force_tangential.get().unwrap()[i])
             );
         }
-        assert_eq!(a.id1, b.id1);
-        assert_eq!(a.partner, b.partner);
-        for (x, y) in [
-            (&a.force, &b.force),
-            (&a.history, &b.history),
-            (&a.contact_point, &b.contact_point),
-            (&a.branch, &b.branch),
-            (&a.pos1, &b.pos1),
-            (&a.pos2, &b.pos2),
-            (&a.vel1, &b.vel1),
-            (&a.torque, &b.torque),
+        for c in [
+            &b.force,
+            &b.history,
+            &b.contact_point,
+            &b.branch,
+            &b.pos1,
+            &b.pos2,
+            &b.vel1,
+            &b.torque,
         ] {
-            assert!(x.is_present());
-            assert_eq!(x.get(), y.get());
+            assert!(c.is_present());
         }
-        assert_eq!(a.overlap.get(), b.overlap.get());
-        assert_eq!(a.area.get(), b.area.get());
-        assert_eq!(a.periodic.get(), b.periodic.get());
+        assert!(b.overlap.is_present() && b.area.is_present() && b.periodic.is_present());
+        assert_read_as_before(a, b);
     }
 }
 
@@ -602,7 +643,8 @@ fn force_parts_are_skipped_where_only_the_total_is_wanted() {
 fn contact_fields_nobody_uses_are_skipped_and_the_rest_read_as_before() {
     let dir = "liggghts/periodic3d";
     let d = fixture(dir);
-    let keywords = "pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint";
+    let keywords = every_keyword();
+    let keywords = keywords.as_str();
     // What `average` asks for: neither velocities nor the contact torque nor the area.
     let wanted = ContactFields::of(&[
         ContactField::Id1,
@@ -643,22 +685,18 @@ fn contact_fields_nobody_uses_are_skipped_and_the_rest_read_as_before() {
         assert!(!b.torque.is_present() && !b.area.is_present());
         // The reader's own needs (positions, parts of the force, overlap) stay read.
         assert!(b.pos1.is_present() && b.force_normal.is_present() && b.overlap.is_present());
-        assert_eq!(a.id1, b.id1);
-        assert_eq!(a.partner, b.partner);
-        for (x, y) in [
-            (&a.force, &b.force),
-            (&a.force_normal, &b.force_normal),
-            (&a.force_tangential, &b.force_tangential),
-            (&a.history, &b.history),
-            (&a.contact_point, &b.contact_point),
-            (&a.branch, &b.branch),
-            (&a.pos1, &b.pos1),
-            (&a.pos2, &b.pos2),
+        for c in [
+            &b.force,
+            &b.force_tangential,
+            &b.history,
+            &b.contact_point,
+            &b.branch,
+            &b.pos2,
         ] {
-            assert_eq!(x.get(), y.get());
+            assert!(c.is_present());
         }
-        assert_eq!(a.overlap.get(), b.overlap.get());
-        assert_eq!(a.periodic.get(), b.periodic.get());
+        assert!(b.periodic.is_present());
+        assert_read_as_before(a, b);
     }
 
     // A skipped column is not parsed: junk there is no error. A read column with junk, or a
@@ -699,7 +737,8 @@ fn contact_fields_nobody_uses_are_skipped_and_the_rest_read_as_before() {
 /// still comes out, and junk in a skipped column is no error while junk in a read one is.
 #[test]
 fn particle_loads_are_skipped_when_asked_and_the_rest_read_as_before() {
-    let keywords = "pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint";
+    let keywords = every_keyword();
+    let keywords = keywords.as_str();
     let opts = |skip| ReadOptions {
         liggghts_keywords: Some(keywords.into()),
         skip_particle_loads: skip,
@@ -761,7 +800,7 @@ fn mapped_files_read_the_same_snapshots_and_errors_as_read_files() {
         ..o.clone()
     };
     let liggghts = ReadOptions {
-        liggghts_keywords: Some("pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint".into()),
+        liggghts_keywords: Some(every_keyword()),
         ..Default::default()
     };
     let d = fixture("liggghts/periodic3d");

@@ -271,14 +271,15 @@ pub struct DumpLocalReader {
 impl DumpLocalReader {
     /// Reads `source`; `wall` for a file given as wall contacts.
     pub fn new(source: Source, opts: &ReadOptions, wall: bool) -> DumpLocalReader {
+        let read = opts.contact_fields.with(READER_USES);
         DumpLocalReader {
             lines: LineReader::new(source),
             header: DumpHeader::default(),
             opts: opts.clone(),
             wall,
             layout: ContactLayout::default(),
-            read: opts.contact_fields.with(READER_USES),
-            parsed: opts.contact_fields.with(READER_USES),
+            read,
+            parsed: read,
             row: RowPlan {
                 targets: Vec::new(),
                 wall,
