@@ -70,6 +70,10 @@ pub struct ContactSnapshot {
     /// Line of the first contact row where contact `i` is on line `first_row_line + i`
     /// (0 where rows are not lines).
     pub first_row_line: u64,
+    /// Whether `contacts.branch` holds x1 − x2 as the file's positions give it, not yet
+    /// minimum-imaged: [`crate::snapshot_stream::complete`] images it against the particle
+    /// snapshot's box (a reader asked for the branch vector but not the positions).
+    pub branch_unimaged: bool,
 }
 
 impl ContactSnapshot {
@@ -81,6 +85,7 @@ impl ContactSnapshot {
         self.contacts.clear();
         self.box_line = 0;
         self.first_row_line = 0;
+        self.branch_unimaged = false;
     }
 
     /// An error about contact `row`, at its line where rows are lines.

@@ -2,7 +2,7 @@
 
 use crate::error::{ErrorKind, ReadError};
 use crate::reader::{ContactReader, ContactSnapshot, ParticleReader};
-use granavg_model::{Contacts, IdIndex, Partner, SimBox, Snapshot};
+use granavg_model::{Contacts, IdIndex, Partner, SimBox, Snapshot, Vector};
 use rayon::prelude::*;
 use std::path::PathBuf;
 
@@ -297,10 +297,26 @@ pub fn complete(
         return Err(unknown(i, id));
     }
     let all_particles = !c.partner.par_iter().any(|p| matches!(p, Partner::Wall(_)));
-    if !frame.contacts.branch.is_present() && all_particles {
+    if frame.branch_unimaged {
+        frame.branch_unimaged = false;
+        match frame.contacts.branch.get_mut() {
+            Some(b) if all_particles => image_branch(b, &snap.sim_box),
+            // x1 − x2 means nothing for a wall.
+            _ => frame.contacts.branch.set_absent(),
+        }
+    } else if !frame.contacts.branch.is_present() && all_particles {
         fill_branch(&mut frame.contacts, snap, index);
     }
     Ok(())
+}
+
+/// The minimum image of every x1 − x2 a reader left in `branch`: what [`fill_branch`]
+/// makes of both position columns.
+fn image_branch(branch: &mut [Vector], b: &SimBox) {
+    branch
+        .par_iter_mut()
+        .with_min_len(4096)
+        .for_each(|d| *d = b.minimum_image(d));
 }
 
 fn fill_branch(c: &mut Contacts, snap: &Snapshot, index: &IdIndex) {

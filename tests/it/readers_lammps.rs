@@ -639,6 +639,71 @@ fn force_parts_are_skipped_where_only_the_total_is_wanted() {
     }
 }
 
+/// A caller that wants the branch vector but neither position (what `average` asks for)
+/// gets the minimum image of x1 − x2 without the two position columns: the branch is, to
+/// the bit, the one made from both columns, in LIGGGHTS' periodic box (where pos2 is a ghost
+/// across the boundary) and with the positions declared in either order, and LIGGGHTS' own
+/// pressure tensor still comes out.
+#[test]
+fn positions_become_the_branch_where_only_the_branch_is_wanted() {
+    let dir = "liggghts/periodic3d";
+    let d = fixture(dir);
+    let keywords = every_keyword();
+    let branch_only = ContactFields::of(&[
+        ContactField::Id1,
+        ContactField::Id2,
+        ContactField::Periodic,
+        ContactField::Force,
+        ContactField::History,
+        ContactField::Delta,
+        ContactField::Cp,
+        ContactField::Branch,
+    ]);
+    let opts = |columns: Option<&str>, fields| ReadOptions {
+        liggghts_keywords: columns.is_none().then(|| keywords.clone()),
+        contact_columns: columns.map(Into::into),
+        contact_fields: fields,
+        force_parts_for_total_only: true,
+        ..Default::default()
+    };
+    check_every_snapshot(dir, &opts(None, branch_only));
+    let read = |o: &ReadOptions| {
+        read_all(&mut stream(
+            &[d.join("dump.particles")],
+            &[d.join("dump.contacts")],
+            &[],
+            o,
+        ))
+        .unwrap()
+    };
+    // LIGGGHTS writes pos1 in columns 1-3 and pos2 in 4-6; declared the other way round,
+    // the row gives the second position first.
+    let swapped =
+        "pos2=1:3,pos1=4:6,id1=13,id2=14,periodic=15,force=16:18,history=28:30,delta=32,cp=33:35";
+    let mut crossed = 0;
+    for columns in [None, Some(swapped)] {
+        let full = read(&opts(columns, ContactFields::ALL));
+        let part = read(&opts(columns, branch_only));
+        assert_eq!(full.len(), part.len());
+        assert!(!full.is_empty());
+        for (a, b) in full.iter().zip(&part) {
+            let (sb, a, b) = (&a.sim_box, &a.contacts, &b.contacts);
+            assert!(a.pos1.is_present() && a.pos2.is_present());
+            assert!(!b.pos1.is_present() && !b.pos2.is_present(), "{columns:?}");
+            let (p1, p2) = (a.pos1.get().unwrap(), a.pos2.get().unwrap());
+            let branch = b.branch.get().expect("the branch vector");
+            for i in 0..a.len() {
+                let raw = p1[i] - p2[i];
+                assert_eq!(branch[i], sb.minimum_image(&raw), "{columns:?} row {i}");
+                crossed += usize::from(branch[i] != raw);
+            }
+            assert_eq!(a.branch.get(), b.branch.get());
+            assert_read_as_before(a, b);
+        }
+    }
+    assert!(crossed > 0, "some contacts cross the periodic boundary");
+}
+
 #[test]
 fn contact_fields_nobody_uses_are_skipped_and_the_rest_read_as_before() {
     let dir = "liggghts/periodic3d";

@@ -24,6 +24,13 @@ enum Target {
     Periodic,
     Vec(usize, usize),
     Scalar(usize),
+    /// Component `k` of x1 − x2 into the branch column, from whichever of pos1 and pos2
+    /// comes first in the row: stored as it is.
+    BranchFirst(usize),
+    /// ... then pos2 second: subtracted, `b = b − x2`.
+    BranchLessPos2(usize),
+    /// ... or pos1 second: `b = x1 − b`.
+    BranchPos1Less(usize),
     Ignore,
 }
 
@@ -60,6 +67,22 @@ const READER_USES: ContactFields = ContactFields::of(&[
 
 /// The parts of the force, which [`ReadOptions::force_parts_for_total_only`] may leave out.
 const FORCE_PARTS: ContactFields = ContactFields::of(&[ContactField::Fn, ContactField::Ft]);
+
+/// Both positions, which a caller that wants only the branch vector from them does not get.
+const POSITIONS: ContactFields = ContactFields::of(&[ContactField::Pos1, ContactField::Pos2]);
+
+/// Where the vector columns are in [`VECTORS`].
+const fn vector_index(f: ContactField) -> usize {
+    let mut k = 0;
+    while k < VECTORS.len() {
+        if VECTORS[k] as u32 == f as u32 {
+            return k;
+        }
+        k += 1;
+    }
+    panic!("not a vector field")
+}
+const BRANCH: usize = vector_index(ContactField::Branch);
 
 fn vector_columns(c: &mut Contacts) -> [&mut granavg_model::Column<Vector>; 11] {
     [
@@ -231,6 +254,18 @@ fn parse_row(
                 }
                 e
             }
+            Target::BranchFirst(k) | Target::BranchLessPos2(k) | Target::BranchPos1Less(k) => {
+                let (v, e) = float_at(line, p, j)?;
+                if let Some(s) = &mut rows.vecs[BRANCH] {
+                    let b = &mut s[i][k];
+                    *b = match t {
+                        Target::BranchFirst(_) => v,
+                        Target::BranchLessPos2(_) => *b - v,
+                        _ => v - *b,
+                    };
+                }
+                e
+            }
         };
     }
     next_row(line, p, ncol)
@@ -255,8 +290,15 @@ pub struct DumpLocalReader {
     /// The fields the caller and the reader use: the caller's and [`READER_USES`].
     read: ContactFields,
     /// The fields whose columns are parsed for the current layout: `read`, less the force
-    /// parts where [`ReadOptions::force_parts_for_total_only`] lets them go.
+    /// parts where [`ReadOptions::force_parts_for_total_only`] lets them go, and less the
+    /// positions where they become the branch vector.
     parsed: ContactFields,
+    /// The fields that get a column: those of the layout that are parsed, and the branch
+    /// vector where the positions become it.
+    filled: ContactFields,
+    /// Whether the rows' x1 − x2 goes into the branch column instead of both positions
+    /// (see [`DumpLocalReader::install`]).
+    branch_from_positions: bool,
     row: RowPlan,
     columns: Vec<ColumnInfo>,
     plan_raw: Vec<u8>,
@@ -280,6 +322,8 @@ impl DumpLocalReader {
             layout: ContactLayout::default(),
             read,
             parsed: read,
+            filled: read,
+            branch_from_positions: false,
             row: RowPlan {
                 targets: Vec::new(),
                 wall,
@@ -365,17 +409,58 @@ impl DumpLocalReader {
             && prov == Provenance::Given
             && layout.has(ContactField::Force)
             && layout.has(ContactField::Cp);
-        let read = if only_total {
+        let mut read = if only_total {
             self.read.without(FORCE_PARTS)
         } else {
             self.read
         };
+        // A caller that wants the branch vector but not the positions (`average`) gets the
+        // rows' x1 − x2, which `snapshot_stream::complete` images in place: the same
+        // subtraction and image that made the branch from both position columns, without
+        // the two columns (two fresh 24-byte vectors per contact) or the pass over them.
+        // Only for a given layout of pairs: an inferred one confirms itself with the
+        // positions, and a wall file's pos2 is the wall's contact point.
+        let from_positions = prov == Provenance::Given
+            && !self.wall
+            && !self.opts.contact_fields.has(ContactField::Pos1)
+            && !self.opts.contact_fields.has(ContactField::Pos2)
+            && read.has(ContactField::Branch)
+            && !layout.has(ContactField::Branch)
+            && layout.has(ContactField::Pos1)
+            && layout.has(ContactField::Pos2);
+        if from_positions {
+            read = read.without(POSITIONS);
+        }
+        // Which of the two positions comes first in a row, per component.
+        let first_pos1 = |k: u8| {
+            let at = |f| layout.columns.iter().position(|&m| m == Some((f, k)));
+            at(ContactField::Pos1) < at(ContactField::Pos2)
+        };
         self.parsed = read;
+        self.branch_from_positions = from_positions;
+        let mut filled = ContactFields::of(&[]);
+        for f in ContactField::ALL {
+            if layout.has(f) && read.has(f) {
+                filled = filled.with(ContactFields::of(&[f]));
+            }
+        }
+        if from_positions {
+            filled = filled.with(ContactFields::of(&[ContactField::Branch]));
+        }
+        self.filled = filled;
         self.row.targets = layout
             .columns
             .iter()
             .map(|m| match *m {
                 None => Target::Ignore,
+                Some((ContactField::Pos1, k)) if from_positions => match first_pos1(k) {
+                    true => Target::BranchFirst(k as usize),
+                    false => Target::BranchPos1Less(k as usize),
+                },
+                Some((ContactField::Pos2, k)) if from_positions => match first_pos1(k) {
+                    true => Target::BranchLessPos2(k as usize),
+                    false => Target::BranchFirst(k as usize),
+                },
                 Some((f, _)) if !read.has(f) => Target::Ignore,
                 Some((ContactField::Id1, _)) => Target::Id1,
                 Some((ContactField::Id2, _)) => Target::Id2,
@@ -440,7 +525,8 @@ impl DumpLocalReader {
         from_block: bool,
     ) -> Result<(), ReadError> {
         let count = self.header.count;
-        prepare_columns(&mut frame.contacts, &self.layout, self.parsed, 0);
+        prepare_columns(&mut frame.contacts, self.filled, 0);
+        frame.branch_unimaged = self.branch_from_positions;
         let min_row_bytes = 2 * self.row.targets.len();
         let mut table = ContactTable {
             c: &mut frame.contacts,
@@ -513,7 +599,7 @@ impl DumpLocalReader {
             return Ok(false);
         };
         let mut one = Contacts::default();
-        prepare_columns(&mut one, &self.layout, self.parsed, 1);
+        prepare_columns(&mut one, self.filled, 1);
         let parsed = ContactTable::parse(&self.row, line, &mut all_rows(&mut one));
         Ok(parsed.is_ok()
             && one
@@ -534,10 +620,9 @@ impl DumpLocalReader {
     }
 }
 
-/// Empties the columns and sizes those `layout` fills and `read` asks for to `n` rows (the
-/// others absent).
-fn prepare_columns(c: &mut Contacts, l: &ContactLayout, read: ContactFields, n: usize) {
-    let has = |f| l.has(f) && read.has(f);
+/// Empties the columns and sizes those of `filled` to `n` rows (the others absent).
+fn prepare_columns(c: &mut Contacts, filled: ContactFields, n: usize) {
+    let has = |f| filled.has(f);
     c.id1.clear();
     c.id1.resize(n, 0);
     c.partner.clear();
