@@ -1,15 +1,24 @@
 #!/usr/bin/env python3
-"""Runs one command under /usr/bin/time -v and appends one JSON line to a results file.
+"""Runs one command and appends one JSON line to a results file.
 
 Usage: measure.py RESULTS SECTION TOOL BYTES -- COMMAND...
-The line holds the wall-clock seconds (perf_counter around the whole process), user and system
-CPU seconds and the peak RSS (from /usr/bin/time -v), the exit status, the last line of stderr,
-and whatever the command printed as its last JSON line on stdout ("report") or as
-"particle-steps/s: X" ("particle_steps_per_s").
+The line holds the wall-clock seconds (perf_counter from the spawn to the reaping of the
+process), user and system CPU seconds and the peak RSS (the child's own rusage, from wait4),
+the exit status, the last line of stderr, and whatever the command printed as its last JSON
+line on stdout ("report") or as "particle-steps/s: X" ("particle_steps_per_s").
+
+Until session 8 the command ran under `/usr/bin/time -v`, which reports the same rusage
+fields but whose own fork and exec added about 1.3 ms to every wall time (2 % of a
+one-snapshot granavg run); wait4 gives them without a second process. One thing the wrapper
+did better: the kernel starts a new process's peak RSS at that of the process it was forked
+from, here this script (about 14 MB) rather than the small `time`. A peak at or below this
+script's own is therefore unknown and written as null (`cat`, `sh`); every granavg, pandas
+and OVITO run is far above it.
 """
 import json
 import os
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -21,38 +30,42 @@ def main():
     if sys.argv[5] != "--":
         sys.exit("usage: measure.py RESULTS SECTION TOOL BYTES -- COMMAND...")
     cmd = sys.argv[6:]
-    with tempfile.NamedTemporaryFile("r", suffix=".time") as tf:
+    # The outputs go to files, not pipes: the process is reaped with wait4, for its rusage,
+    # rather than by communicate().
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        floor_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         t0 = time.perf_counter()
-        p = subprocess.run(["/usr/bin/time", "-v", "-o", tf.name] + cmd,
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        p = subprocess.Popen(cmd, stdout=out, stderr=err)
+        _, status, ru = os.wait4(p.pid, 0)
         wall = time.perf_counter() - t0
-        tv = tf.read()
-
-    def field(label):
-        m = re.search(re.escape(label) + r":\s*([0-9.]+)", tv)
-        return float(m.group(1)) if m else None
+        p.returncode = os.waitstatus_to_exitcode(status)
+        out.seek(0)
+        err.seek(0)
+        stdout, stderr = out.read(), err.read()
 
     line = {
         "section": section,
         "tool": tool,
         "bytes": int(nbytes),
         "wall": wall,
-        "user": field("User time (seconds)"),
-        "sys": field("System time (seconds)"),
-        "rss_kb": field("Maximum resident set size (kbytes)"),
+        "user": ru.ru_utime,
+        "sys": ru.ru_stime,
+        # Linux gives ru_maxrss in KiB, as /usr/bin/time -v printed it.
+        "rss_kb": float(ru.ru_maxrss) if ru.ru_maxrss > floor_kb else None,
+        "rss_floor_kb": floor_kb,
         "rc": p.returncode,
         "command": cmd,
-        "stderr_tail": (p.stderr.strip().splitlines() or [""])[-1][:300],
+        "stderr_tail": (stderr.strip().splitlines() or [""])[-1][:300],
         "loadavg": os.getloadavg()[0],
     }
-    for out in reversed(p.stdout.strip().splitlines()):
+    for out in reversed(stdout.strip().splitlines()):
         if out.startswith("{"):
             try:
                 line["report"] = json.loads(out)
                 break
             except ValueError:
                 pass
-    m = re.search(r"particle-steps/s:\s*([0-9.eE+-]+)", p.stdout + p.stderr)
+    m = re.search(r"particle-steps/s:\s*([0-9.eE+-]+)", stdout + stderr)
     if m:
         line["particle_steps_per_s"] = float(m.group(1))
     with open(results, "a") as f:

@@ -473,11 +473,12 @@ def stream_section(res, lines):
         best = walls[0]
         med = statistics.median(walls)
         cpu = min((r.get("user") or 0) + (r.get("sys") or 0) for r in rs)
-        rss = max((r.get("rss_kb") or 0) for r in rs) / 1e3
+        known = [r["rss_kb"] for r in rs if r.get("rss_kb")]
+        rss = fmt(max(known) / 1e3, 3) if known else "n/a"
         ratio = best / cat if cat else None
         label = tool if tool != "granavg before --threads 2" else f"{tool} ({meta.get('base_label', 'an earlier build')})"
         lines.append(f"| {label} | {best:.3f} | {med:.3f} | {nbytes / best / 1e9:.2f} | "
-                     f"{fmt(ratio)} | {cpu:.2f} | {rss:.0f} |")
+                     f"{fmt(ratio)} | {cpu:.2f} | {rss} |")
     lines.append("")
 
 
