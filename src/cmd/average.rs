@@ -82,74 +82,32 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         Some(n) => Some(rayon::ThreadPoolBuilder::new().num_threads(n).build()?),
         None => None,
     };
-    let mut work = || average(args, &opts, &spec, began, &mut phases);
-    let Averaged {
-        table,
-        volumes,
-        inputs,
-        spent,
-    } = match &pool {
+    // Averaging and writing are one job of the pool: between two jobs its threads fall
+    // asleep, and the one woken for the second was at times queued behind the other on
+    // one core for milliseconds while the second core idled.
+    let mut work = || -> Result<(FieldTable, Result<()>)> {
+        let Averaged {
+            table,
+            volumes,
+            inputs,
+            spent,
+        } = average(args, &opts, &spec, began, &mut phases)?;
+        let prov = Provenance {
+            command: std::env::args().collect(),
+            inputs,
+            geometry: spec.to_json(),
+        };
+        let writing = Instant::now();
+        let written = write_outputs(args, &table, volumes.as_ref(), &prov, spent);
+        phases.outputs = writing.elapsed();
+        Ok((table, written))
+    };
+    let (table, written) = match &pool {
         Some(p) => p.install(work)?,
-        None => work()?,
+        // On a thread of the global pool as well: run here, every parallel step was handed
+        // to the pool and its threads woken from outside.
+        None => rayon::scope(|_| work())?,
     };
-
-    let prov = Provenance {
-        command: std::env::args().collect(),
-        inputs,
-        geometry: spec.to_json(),
-    };
-    let write = || -> Result<()> {
-        // The outputs are independent: formatted side by side, fields.json included, each
-        // synced on a thread of its own, then renamed into place, fields.json last, so
-        // that it marks a complete output. fields.json, the largest, is formatted first:
-        // on one thread its sync then overlaps the formatting of the others.
-        let (json, (csv, (vtk, plotted))) = rayon::join(
-            || {
-                let path = args.out.join("fields.json");
-                json_writer::write_json_unplaced(&table, &prov, &path)
-            },
-            || {
-                rayon::join(
-                    || csv_writer::write_csv_unplaced(&table, &args.out.join("fields.csv")),
-                    || {
-                        rayon::join(
-                            || {
-                                vtk_writer::write_vtk_unplaced(
-                                    &table,
-                                    Some(volumes.as_ref()),
-                                    &args.out,
-                                )
-                            },
-                            || {
-                                if args.plots {
-                                    plots::write_plots(&table, &args.out.join("plots")).map(|_| ())
-                                } else {
-                                    Ok(())
-                                }
-                            },
-                        )
-                    },
-                )
-            },
-        );
-        // Every output is formatted and syncs on a thread of its own: the threads of the
-        // pool are free to release what the run no longer needs.
-        rayon::join(|| drop(spent), crate::allocator::release_free_pages);
-        // The first error in the order csv, vtk, plots, json.
-        let (csv, vtk) = (csv?, vtk?.1);
-        plotted?;
-        let json = json?;
-        csv.commit()?;
-        vtk.commit()?;
-        json.commit()?;
-        Ok(())
-    };
-    let writing = Instant::now();
-    let written = match &pool {
-        Some(p) => p.install(write),
-        None => write(),
-    };
-    phases.outputs = writing.elapsed();
     stale.finish();
     if let Err(e) = written {
         // A failed run leaves none of the outputs, not even those written before the failure.
@@ -164,6 +122,56 @@ pub fn run(args: &AverageArgs) -> Result<()> {
     if std::env::var_os("GRANAVG_PROFILE").is_some() {
         phases.print(began.elapsed());
     }
+    Ok(())
+}
+
+/// Formats every output of `table` side by side, syncs each on a thread of its own and
+/// renames them into place, fields.json last, so that it marks a complete output; releases
+/// `spent` meanwhile.
+fn write_outputs(
+    args: &AverageArgs,
+    table: &FieldTable,
+    volumes: &dyn Volumes,
+    prov: &Provenance,
+    spent: Spent,
+) -> Result<()> {
+    // The outputs are independent: formatted side by side, fields.json included, each
+    // synced on a thread of its own, then renamed into place, fields.json last, so
+    // that it marks a complete output. fields.json, the largest, is formatted first:
+    // on one thread its sync then overlaps the formatting of the others.
+    let (json, (csv, (vtk, plotted))) = rayon::join(
+        || {
+            let path = args.out.join("fields.json");
+            json_writer::write_json_unplaced(table, prov, &path)
+        },
+        || {
+            rayon::join(
+                || csv_writer::write_csv_unplaced(table, &args.out.join("fields.csv")),
+                || {
+                    rayon::join(
+                        || vtk_writer::write_vtk_unplaced(table, Some(volumes), &args.out),
+                        || {
+                            if args.plots {
+                                plots::write_plots(table, &args.out.join("plots")).map(|_| ())
+                            } else {
+                                Ok(())
+                            }
+                        },
+                    )
+                },
+            )
+        },
+    );
+    // Every output is formatted and syncs on a thread of its own: the threads of the
+    // pool are free to release what the run no longer needs.
+    rayon::join(|| drop(spent), crate::allocator::release_free_pages);
+    // The first error in the order csv, vtk, plots, json.
+    let (csv, vtk) = (csv?, vtk?.1);
+    plotted?;
+    let json = json?;
+    csv.commit()?;
+    vtk.commit()?;
+    json.commit()?;
     Ok(())
 }
 
