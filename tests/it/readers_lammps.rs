@@ -523,6 +523,17 @@ fn read_all(st: &mut SnapshotStream) -> Result<Vec<Snapshot>, String> {
     Ok(out)
 }
 
+/// Every snapshot of a fixture folder's `dump.particles` with its `dump.contacts`.
+fn read_fixture(d: &Path, opts: &ReadOptions) -> Vec<Snapshot> {
+    read_all(&mut stream(
+        &[d.join("dump.particles")],
+        &[d.join("dump.contacts")],
+        &[],
+        opts,
+    ))
+    .unwrap()
+}
+
 /// Every `pair/gran/local` keyword, in LIGGGHTS' column order, as `--liggghts-keywords`
 /// takes them.
 fn every_keyword() -> String {
@@ -585,15 +596,7 @@ fn force_parts_are_skipped_where_only_the_total_is_wanted() {
     };
     let given = opts(Some(keywords), None, true);
     check_every_snapshot(dir, &given);
-    let read = |o: &ReadOptions| {
-        read_all(&mut stream(
-            &[d.join("dump.particles")],
-            &[d.join("dump.contacts")],
-            &[],
-            o,
-        ))
-        .unwrap()
-    };
+    let read = |o: &ReadOptions| read_fixture(&d, o);
     let full = read(&opts(Some(keywords), None, false));
     let total = read(&given);
     let inferred = read(&opts(None, None, true));
@@ -667,15 +670,7 @@ fn positions_become_the_branch_where_only_the_branch_is_wanted() {
         ..Default::default()
     };
     check_every_snapshot(dir, &opts(None, branch_only));
-    let read = |o: &ReadOptions| {
-        read_all(&mut stream(
-            &[d.join("dump.particles")],
-            &[d.join("dump.contacts")],
-            &[],
-            o,
-        ))
-        .unwrap()
-    };
+    let read = |o: &ReadOptions| read_fixture(&d, o);
     // LIGGGHTS writes pos1 in columns 1-3 and pos2 in 4-6; declared the other way round,
     // the row gives the second position first.
     let swapped =
