@@ -135,10 +135,8 @@ fn write_outputs(
     prov: &Provenance,
     spent: Spent,
 ) -> Result<()> {
-    // The outputs are independent: formatted side by side, fields.json included, each
-    // synced on a thread of its own, then renamed into place, fields.json last, so
-    // that it marks a complete output. fields.json, the largest, is formatted first:
-    // on one thread its sync then overlaps the formatting of the others.
+    // fields.json, the largest, is formatted first: on one thread its sync then overlaps
+    // the formatting of the others.
     let (json, (csv, (vtk, plotted))) = rayon::join(
         || {
             let path = args.out.join("fields.json");

@@ -289,12 +289,9 @@ pub struct DumpLocalReader {
     layout: ContactLayout,
     /// The fields the caller and the reader use: the caller's and [`READER_USES`].
     read: ContactFields,
-    /// The fields whose columns are parsed for the current layout: `read`, less the force
-    /// parts where [`ReadOptions::force_parts_for_total_only`] lets them go, and less the
-    /// positions where they become the branch vector.
-    parsed: ContactFields,
-    /// The fields that get a column: those of the layout that are parsed, and the branch
-    /// vector where the positions become it.
+    /// The fields that get a column for the current layout: those of the layout in `read`,
+    /// less the force parts where [`ReadOptions::force_parts_for_total_only`] lets them go,
+    /// less the positions where they become the branch vector, and then with the branch.
     filled: ContactFields,
     /// Whether the rows' x1 − x2 goes into the branch column instead of both positions
     /// (see [`DumpLocalReader::install`]).
@@ -321,7 +318,6 @@ impl DumpLocalReader {
             wall,
             layout: ContactLayout::default(),
             read,
-            parsed: read,
             filled: read,
             branch_from_positions: false,
             row: RowPlan {
@@ -436,7 +432,6 @@ impl DumpLocalReader {
             let at = |f| layout.columns.iter().position(|&m| m == Some((f, k)));
             at(ContactField::Pos1) < at(ContactField::Pos2)
         };
-        self.parsed = read;
         self.branch_from_positions = from_positions;
         let mut filled = ContactFields::of(&[]);
         for f in ContactField::ALL {
