@@ -205,6 +205,32 @@ fn fstat_without_contacts_has_headers_only() {
     assert_eq!(f[0].hi, Vector::new(3.0, 1.0, 1.0));
 }
 
+/// MercuryDPM's 2D `.data` (format 8) holds −ω_z: `outputXBallsDataParticle` writes
+/// `-getAngularVelocity().Z` and `readNextDataFile` sets `-angularVelocity` back (MercuryDPM
+/// at the commit of SOURCE.txt). Its 3D rows (format 14) hold ω as it is. A disk turning
+/// anticlockwise (ω_z = +2) is therefore written `-2` in 2D and `2` in 3D; both must read
+/// as ω_z = +2. (The public 2D self-test has no rotation, every ω there being −0.)
+#[test]
+fn data_2d_angular_velocity_is_written_negated() {
+    let read = |text: &str| {
+        let mut r =
+            MercuryDataReader::new(Path::new("m.data"), Cursor::new(text.as_bytes().to_vec()));
+        let mut s = Snapshot::default();
+        assert!(r.next(&mut s).unwrap());
+        s.particles.omega.get().unwrap()[0]
+    };
+    // 2D: N t xmin ymin xmax ymax; x y vx vy r alpha omega info.
+    assert_eq!(
+        read("1 0 0 0 1 1\n0.5 0.5 0 0 0.1 0.3 -2 0\n"),
+        Vector::new(0.0, 0.0, 2.0)
+    );
+    // 3D: N t xmin ymin zmin xmax ymax zmax; x y z vx vy vz r α β γ ωx ωy ωz info.
+    assert_eq!(
+        read("1 0 0 0 0 1 1 1\n0.5 0.5 0.5 0 0 0 0.1 0 0 0.3 0 0 2 0\n"),
+        Vector::new(0.0, 0.0, 2.0)
+    );
+}
+
 // ---- bad input: one exact error line each ----
 
 fn data_err(text: &str) -> String {

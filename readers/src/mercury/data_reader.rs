@@ -146,7 +146,10 @@ impl<R: BufRead> MercuryDataReader<R> {
                     Vector::new(v[0], v[1], 0.0),
                     Vector::new(v[2], v[3], 0.0),
                     v[4],
-                    Vector::new(0.0, 0.0, v[6]),
+                    // MercuryDPM writes −ω_z in 2D (xballs plots (x, y) on its xz plane;
+                    // `outputXBallsDataParticle`, format 8) and negates it back when it reads
+                    // its own files (`DPMBase::readNextDataFile`): so do we.
+                    Vector::new(0.0, 0.0, -v[6]),
                     v[7],
                 ),
                 Dimension::Three => (
