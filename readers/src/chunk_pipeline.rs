@@ -138,7 +138,14 @@ impl ChunkPipeline {
                                 (CHUNK_BYTES * rows_done / bytes_read.max(1)).max(16)
                             };
                             let k = per.min(want - rows_done);
-                            if let Some((map, range, got)) = lines.take_mapped_lines(k as u64) {
+                            if let Some(taken) = lines.take_mapped_lines(k as u64) {
+                                let (map, range, got) = match taken {
+                                    Ok(t) => t,
+                                    Err(e) => {
+                                        result = Err(e);
+                                        break;
+                                    }
+                                };
                                 // A mapped file: the chunk is parsed where it lies, so no
                                 // buffer is taken. The cut (a newline count) brings the
                                 // chunk into this core's cache: with as many chunks in
@@ -435,11 +442,30 @@ mod tests {
     #[test]
     fn a_short_file_gives_the_lines_it_has() {
         let mut t = text(2500);
-        t.pop(); // the last line lacks its newline
         let (v, out, _) = read_mapped(&t, 4000, 2, 2);
         assert_eq!((out.lines, v.len(), v[2499]), (2500, 2500, 2499 * 7 + 3));
-        let (v, out, _) = read(t, 4000, 2, 2);
+        let (v, out, _) = read(t.clone(), 4000, 2, 2);
         assert_eq!((out.lines, v.len(), v[2499]), (2500, 2500, 2499 * 7 + 3));
+        // Its last line cut before the newline: an error at that line, mapped or read.
+        t.pop();
+        let path = std::env::temp_dir().join(format!("granavg-pipe-cut-{}", std::process::id()));
+        std::fs::write(&path, &t).unwrap();
+        for source in [
+            Source::open_mapped(&path, 0).unwrap(),
+            Source::open(&path).unwrap(),
+        ] {
+            let mut lines = LineReader::new(source);
+            let mut v = Vec::new();
+            let e = ChunkPipeline::default()
+                .read(&mut lines, 4000, 2, &mut Ints(&mut v), &())
+                .unwrap_err();
+            assert!(
+                e.to_string()
+                    .contains(":2500: the file ends inside this line"),
+                "{e}"
+            );
+        }
+        std::fs::remove_file(&path).unwrap();
     }
 
     #[test]

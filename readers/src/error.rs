@@ -57,6 +57,21 @@ impl ReadError {
         }
     }
 
+    /// A file whose last line, at `line`, has no newline. The engines end every line with
+    /// one, so such a line is where the file was cut (a copy, or a run stopped while it
+    /// wrote), and the cut can leave a shorter number that still parses: a mass
+    /// `7.6340701482231949e-06` cut to `7.634070148223194` gave a density 1700 times too
+    /// large without a word.
+    pub fn unterminated(path: impl Into<PathBuf>, line: u64) -> Self {
+        ReadError::at_line(
+            path,
+            line,
+            "the file ends inside this line (no newline after it): it looks truncated; \
+             engines end every line with a newline, so add one if the line is complete",
+        )
+        .with_kind(ErrorKind::Truncated)
+    }
+
     /// An error in the snapshot of a TIMESTEP.
     pub fn at_timestep(
         path: impl Into<PathBuf>,

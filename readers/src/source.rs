@@ -197,6 +197,9 @@ pub struct LineReader {
     line: u64,
 }
 
+/// Lines handed out in place: the map, their byte range in it and how many there are.
+pub type MappedLines = (Arc<MappedFile>, std::ops::Range<usize>, u64);
+
 /// Where a [`LineReader`]'s lines are: a buffer it reads into, or a whole mapped file (then
 /// `start..end` is the part not handed out yet and nothing is ever read).
 enum Buffer {
@@ -270,25 +273,31 @@ impl LineReader {
     }
 
     /// Up to `n` whole lines at once, in place in the mapped file: the map, their byte range
-    /// (the last line of the file may lack its newline) and how many lines there are (fewer
-    /// than `n` only at the end of the file). `None` where the file is read, not mapped.
-    pub fn take_mapped_lines(
-        &mut self,
-        n: u64,
-    ) -> Option<(Arc<MappedFile>, std::ops::Range<usize>, u64)> {
+    /// and how many lines there are (fewer than `n` only at the end of the file). `None`
+    /// where the file is read, not mapped. A last line without its newline is an error
+    /// ([`LineReader::unterminated`]), blanks alone excepted, which are left out.
+    pub fn take_mapped_lines(&mut self, n: u64) -> Option<Result<MappedLines, ReadError>> {
         let Buffer::Mapped(m) = &self.buf else {
             return None;
         };
         let avail = &m[self.start..self.end];
-        let (mut got, mut take) = crate::newlines::first_line_ends(avail, n);
+        let (got, mut take) = crate::newlines::first_line_ends(avail, n);
         if got < n && take < avail.len() {
-            got += 1;
+            if !is_blank(&avail[take..]) {
+                return Some(Err(self.unterminated(self.line + got + 1)));
+            }
             take = avail.len();
         }
         let range = self.start..self.start + take;
+        let m = m.clone();
         self.start += take;
         self.line += got;
-        Some((m.clone(), range, got))
+        Some(Ok((m, range, got)))
+    }
+
+    /// See [`ReadError::unterminated`].
+    fn unterminated(&self, line: u64) -> ReadError {
+        ReadError::unterminated(&self.path, line)
     }
 
     /// The file's path.
@@ -415,14 +424,11 @@ impl LineReader {
             let before = self.start;
             scanned = self.end;
             if self.fill()? == 0 {
-                if self.start == self.end {
+                if self.start == self.end || is_blank(&self.buf[self.start..self.end]) {
+                    self.start = self.end;
                     return Ok(None);
                 }
-                // The last line has no newline.
-                let s = self.start;
-                self.start = self.end;
-                self.line += 1;
-                return Ok(Some((s, self.end)));
+                return Err(self.unterminated(self.line + 1));
             }
             // fill() moved the kept bytes to the front.
             scanned -= before - self.start;
@@ -503,9 +509,10 @@ impl LineReader {
             }
         }
         if got < n && out.len() > line_start {
-            // The last line of the file has no newline.
-            out.push(b'\n');
-            got += 1;
+            if !is_blank(&out[line_start..]) {
+                return Err(self.unterminated(self.line + got + 1));
+            }
+            out.truncate(line_start);
         }
         self.line += got;
         Ok(got)
@@ -534,6 +541,11 @@ impl LineReader {
     }
 }
 
+/// Whether `b` holds only blanks (what may follow a file's last newline).
+fn is_blank(b: &[u8]) -> bool {
+    b.iter().all(|&c| matches!(c, b' ' | b'\t' | b'\r'))
+}
+
 fn trim_cr(l: &[u8]) -> &[u8] {
     match l.last() {
         Some(b'\r') => &l[..l.len() - 1],
@@ -551,7 +563,7 @@ mod tests {
 
     #[test]
     fn lines_and_blocks_mix_with_line_numbers() {
-        let mut r = reader(b"a\r\nbb\n1\n2\n3\nlast");
+        let mut r = reader(b"a\r\nbb\n1\n2\n3\nlast\n");
         assert_eq!(r.next_line().unwrap(), Some(&b"a"[..]));
         assert_eq!(r.next_line().unwrap(), Some(&b"bb"[..]));
         let mut out = Vec::new();
@@ -584,7 +596,7 @@ mod tests {
 
     /// Blocks of lines larger than the read block go straight into the caller's buffer; the
     /// bytes after the last requested line come back for the next call, line numbers stay
-    /// right, and an unterminated last line still gets its newline.
+    /// right, and an unterminated last line is an error at its line.
     #[test]
     fn direct_reads_give_back_the_rest() {
         let mut text = Vec::new();
@@ -611,9 +623,33 @@ mod tests {
         }
         out.clear();
         let left = 40_000 - next as u64;
-        assert_eq!(r.read_lines_into(left + 5, &mut out).unwrap(), left + 1);
-        assert!(out.ends_with(b"tail without newline\n"));
-        assert_eq!(r.line(), 40_001);
+        let e = r.read_lines_into(left + 5, &mut out).unwrap_err();
+        assert_eq!(e.to_string(), format!("t:40001: {UNTERMINATED}"));
+        // Blanks after the last newline are no line.
+        let mut blank_tail = text[..text.len() - b"tail without newline".len()].to_vec();
+        blank_tail.extend(b" \t ");
+        let mut r = reader(&blank_tail);
+        out.clear();
+        assert_eq!(r.read_lines_into(50_000, &mut out).unwrap(), 40_000);
+        assert!(out.ends_with(b"y\n"));
+        assert_eq!(r.next_line().unwrap(), None);
+    }
+
+    const UNTERMINATED: &str = "the file ends inside this line (no newline after it): it looks \
+        truncated; engines end every line with a newline, so add one if the line is complete";
+
+    /// A last line without its newline is an error at that line, line by line as in bulk;
+    /// blanks after the last newline are not a line.
+    #[test]
+    fn an_unterminated_last_line_is_an_error() {
+        let mut r = reader(b"ITEM: TIMESTEP\n5\n7.634070148223194");
+        assert_eq!(r.next_line().unwrap(), Some(&b"ITEM: TIMESTEP"[..]));
+        assert_eq!(r.next_line().unwrap(), Some(&b"5"[..]));
+        let e = r.next_line().unwrap_err();
+        assert_eq!(e.to_string(), format!("t:3: {UNTERMINATED}"));
+        let mut r = reader(b"1 2\n3 4\n \r");
+        assert_eq!(r.next_line().unwrap(), Some(&b"1 2"[..]));
+        assert_eq!(r.next_line().unwrap(), Some(&b"3 4"[..]));
         assert_eq!(r.next_line().unwrap(), None);
     }
 
@@ -649,19 +685,33 @@ mod tests {
         assert_eq!(mapped.read_lines_into(5000, &mut a).unwrap(), 5000);
         assert_eq!(read.read_lines_into(5000, &mut b).unwrap(), 5000);
         assert_eq!((a, mapped.line()), (b, read.line()));
-        // In place: 30 000 lines, then the rest, the last one without its newline.
-        let (map, r, got) = mapped.take_mapped_lines(30_000).unwrap();
+        // In place: 30 000 lines, then the rest, whose last line has no newline: the error
+        // of the read path, at the same line.
+        let (map, r, got) = mapped.take_mapped_lines(30_000).unwrap().unwrap();
         let mut want = Vec::new();
         assert_eq!(read.read_lines_into(30_000, &mut want).unwrap(), got);
         assert_eq!(&map[r], &want[..]);
-        let (map, r, got) = mapped.take_mapped_lines(10_000).unwrap();
-        assert_eq!(got, 4001);
-        assert!(map[r.clone()].starts_with(b"36000 "));
-        assert_eq!(&map[r.clone()], &text[r.start..]);
-        assert!(map[r].ends_with(b"zz\r\nlast line without newline"));
-        assert_eq!(mapped.line(), 40_001);
-        assert_eq!(mapped.next_line().unwrap(), None);
+        let Some(Err(e)) = mapped.take_mapped_lines(10_000) else {
+            panic!("the unterminated last line was taken");
+        };
+        let e_read = read.read_lines_into(10_000, &mut want).unwrap_err();
+        assert_eq!(e_read.to_string(), format!("t:40001: {UNTERMINATED}"));
+        assert!(e
+            .to_string()
+            .ends_with(&format!("lines.txt:40001: {UNTERMINATED}")));
         assert!(read.take_mapped_lines(1).is_none());
+        // With a blank tail instead, the rest are whole lines.
+        let blank = dir.join("blank.txt");
+        let mut blank_text = text[..text.len() - b"last line without newline".len()].to_vec();
+        blank_text.extend(b"  ");
+        std::fs::write(&blank, &blank_text).unwrap();
+        let mut mapped_blank = LineReader::new(Source::open_mapped(&blank, 0).unwrap());
+        let (map, r, got) = mapped_blank.take_mapped_lines(50_000).unwrap().unwrap();
+        assert_eq!(got, 40_000);
+        assert!(map[r.clone()].starts_with(b"0 \r\n"));
+        assert_eq!(&map[r], &blank_text[..]);
+        assert_eq!(mapped_blank.line(), 40_000);
+        assert_eq!(mapped_blank.next_line().unwrap(), None);
 
         // Readers of other formats take the stream: a mapped source yields the file's bytes.
         let mut all = Vec::new();
@@ -686,7 +736,7 @@ mod tests {
         mapped.restart(Source::open(&small).unwrap());
         assert_eq!(mapped.next_line().unwrap(), Some(&b"one"[..]));
         mapped.restart(Source::open_mapped(&small, 0).unwrap());
-        let (map, r, got) = mapped.take_mapped_lines(5).unwrap();
+        let (map, r, got) = mapped.take_mapped_lines(5).unwrap().unwrap();
         assert_eq!((&map[r], got), (&b"one\ntwo\n"[..], 2));
         std::fs::remove_dir_all(&dir).unwrap();
     }

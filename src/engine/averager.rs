@@ -306,7 +306,7 @@ impl Averager {
             }
             let has_walls = list.partner.iter().any(|p| matches!(p, Partner::Wall(_)));
             if has_walls && !list.contact_point.is_present() && !list.overlap.is_present() {
-                w.once("wall-delta", || format!("wall contacts at TIMESTEP {t} carry neither contact point nor overlap: eps and kappa of their volumes are NaN"));
+                w.once("wall-delta", || format!("wall contacts at TIMESTEP {t} carry neither contact point nor overlap, so their branch vectors are unknown: sigma, eps, couple, kappa, bulk_stiffness, shear_stiffness and torque_resistance of the volumes their particles reach are NaN (a LIGGGHTS wall/gran/local gives the contact point with its pos keyword)"));
             }
         }
     }

@@ -76,6 +76,53 @@ fn a_wall_contact_counts_like_any_contact_of_its_particle() {
     }
 }
 
+/// A wall contact with a force but neither contact point nor overlap (a LIGGGHTS
+/// `wall/gran/local id force`): its normal is −f_n/|f_n|, but the branch vector
+/// l = n (a − δ) needs the overlap δ. Everything built on l is NaN and the warning names
+/// each such field; what needs only n (fabric, the count) and no contact (ν, ϱ) is defined.
+#[test]
+fn a_wall_contact_without_contact_point_or_overlap_says_which_fields_are_nan() {
+    let (a, f) = (0.1, 2.0);
+    let mut s = disk_on_a_wall(a, 0.004, Vector::new(0.0, f, 0.0), true);
+    s.walls.contact_point.set_absent();
+    let mut cfg = AverageConfig::new(Dimension::Two);
+    cfg.weight = WeightScheme::Center;
+    let t = average(&s, GeometrySpec::cartesian(Some("1"), None).unwrap(), cfg);
+    let g = |n: &str| t.get(0, n).unwrap();
+    let nan = [
+        "sigma_yy",
+        "eps_yy",
+        "couple_zy",
+        "kappa_zy",
+        "bulk_stiffness",
+        "shear_stiffness",
+        "torque_resistance",
+    ];
+    for name in nan {
+        assert!(g(name).is_nan(), "{name} = {}", g(name));
+    }
+    // n = (0, −1): F_yy = V^p / V = π a²; one contact; ν = π a² (V = 1 × 1 × 1).
+    close(g("fabric_yy"), PI * a * a, 1e-15, "fabric_yy");
+    assert_eq!(g("contacts"), 1.0);
+    close(g("nu"), PI * a * a, 1e-15, "nu");
+    let w = t
+        .warnings
+        .iter()
+        .find(|w| w.contains("neither contact point nor overlap"))
+        .expect("a warning for the wall contact");
+    for name in [
+        "sigma",
+        "eps",
+        "couple",
+        "kappa",
+        "bulk_stiffness",
+        "shear_stiffness",
+        "torque_resistance",
+    ] {
+        assert!(w.contains(name), "the warning names {name}: {w}");
+    }
+}
+
 /// `n` particles at angles 2πk/n on the circle of radius `r` about `c` (z = `z`), moving
 /// with u e_r + w e_φ + vz e_z, each paired with a partner further out on the same ray
 /// (centre distance 2a − δ), the pair pushed apart by k δ.

@@ -73,6 +73,59 @@ fn truncated_file() {
     );
 }
 
+/// A file cut inside its last number, before the newline: the shorter number still
+/// parses (`0.1` cut to `0.`), so the only mark of the cut is the missing newline, which
+/// LAMMPS and LIGGGHTS never leave out. `info` and `average` refuse it at that line,
+/// whether the file is read through the buffer (small) or mapped (large); a line of
+/// blanks after the last newline is no line.
+#[test]
+fn a_last_line_without_its_newline_is_a_cut_file() {
+    let d = tempdir("bad-input-cut");
+    let want = |p: &Path, line: usize| {
+        format!(
+            "{}:{line}: the file ends inside this line (no newline after it): it looks truncated; engines end every line with a newline, so add one if the line is complete",
+            p.display()
+        )
+    };
+    let text = format!("{HEAD}{ROWS}");
+    let cut = write(&d, "dump.cut", &text[..text.len() - 2]);
+    assert!(cut.metadata().unwrap().len() < granavg_readers::source::MAP_MIN_BYTES);
+    assert_eq!(fails(&[&cut], &[]), want(&cut, 12));
+    let blank_tail = write(&d, "dump.blank", &format!("{text}  "));
+    let out = run(&["info", &blank_tail.to_string_lossy()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    // Large enough to be mapped by `average`: rows of one particle each, far apart.
+    let n = 60_000;
+    let mut big = format!(
+        "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS pp pp pp\n0 {n}\n0 1\n0 1\nITEM: ATOMS id type x y z radius mass \n"
+    );
+    for i in 0..n {
+        big.push_str(&format!(
+            "{} 1 {i}.5 0.5 0.5 0.1 7.6340701482231949e-06\n",
+            i + 1
+        ));
+    }
+    assert!(big.len() as u64 > granavg_readers::source::MAP_MIN_BYTES);
+    let cut = write(&d, "dump.bigcut", &big[..big.len() - 6]);
+    let out_dir = d.join("out");
+    let err = crate::support::one_error_line(&[
+        "average",
+        &cut.to_string_lossy(),
+        "--bins",
+        "1",
+        "--quiet",
+        "--out",
+        &out_dir.to_string_lossy(),
+    ]);
+    assert_eq!(err, want(&cut, 9 + n));
+    assert!(!out_dir.join("fields.csv").exists() && !out_dir.join("fields.json").exists());
+}
+
 #[test]
 fn short_row() {
     let d = tempdir("bad-input-short");

@@ -247,6 +247,12 @@ fn data_err(text: &str) -> String {
 
 #[test]
 fn data_bad_input_errors() {
+    // Cut inside the last number (its newline gone): still a number, so only the missing
+    // newline tells; MercuryDPM ends every line with one.
+    assert_eq!(
+        data_err("1 0 0 0 1 1\n0.1 0.2 0 0 0.05 0 0 0.5"),
+        "m.data:2: the file ends inside this line (no newline after it): it looks truncated; engines end every line with a newline, so add one if the line is complete"
+    );
     assert_eq!(
         data_err("2 0 0 0 1 1\n0.1 0.2 0 0 0.05 0 0 0\n"),
         "m.data:2: file ends after 1 of the 2 particles of the snapshot at t = 0 (header line 1)"

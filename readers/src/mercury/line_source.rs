@@ -40,6 +40,13 @@ impl<R: BufRead> LineSource<R> {
             return Ok(false);
         }
         self.line += 1;
+        // MercuryDPM ends every line with a newline; a last line without one is a cut file.
+        if !self.buf.ends_with('\n') {
+            if self.buf.trim().is_empty() {
+                return Ok(false);
+            }
+            return Err(ReadError::unterminated(&self.path, self.line));
+        }
         Ok(true)
     }
 
