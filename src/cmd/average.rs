@@ -272,6 +272,8 @@ fn average(
     let mut built_from = None;
     let mut used_box = None;
     let mut box_changed: Option<u64> = None;
+    // The box the cells follow now, where they follow it.
+    let mut followed = None;
     let mut read = 0u64;
     let path = |stream: &SnapshotStream| stream.particle_reader().path().display().to_string();
     let mut more = stream.next(&mut snap)?;
@@ -305,6 +307,18 @@ fn average(
         let av = averager
             .as_mut()
             .ok_or_else(|| anyhow!("no averager after the first snapshot"))?;
+        // A periodic cell that changes (fix deform, a periodic triaxial cell) takes its cells
+        // along: each snapshot is averaged over the same fractions of its own box.
+        if !rebuild && follows_the_box(spec, &snap.sim_box) {
+            let shape = shaping(&snap.sim_box, spec, snap.dimension);
+            if followed.as_ref().or(built_from.as_ref()) != Some(&shape) {
+                let volumes = spec
+                    .build(&snap.sim_box, snap.dimension)
+                    .map_err(|e| anyhow!("{here}: {e}"))?;
+                av.follow_box(volumes).map_err(|e| anyhow!("{here}: {e}"))?;
+                followed = Some(shape);
+            }
+        }
         if snap.dimension != av.config().dimension {
             bail!(
                 "{here}: snapshot at TIMESTEP {} is {}D but the first snapshot was {}D (give --dimension)",
@@ -353,7 +367,11 @@ fn average(
     };
     let mut warnings: Vec<String> = stream.warnings().to_vec();
     if let Some(t) = box_changed {
-        warnings.push(box_changed_warning(t, spec));
+        warnings.push(if followed.is_some() {
+            box_followed_warning(t)
+        } else {
+            box_changed_warning(t, spec)
+        });
     }
     // The same volumes again, for the cell corners of the VTK output (the parts of the box
     // that `shaping` leaves out do not change them).
@@ -418,6 +436,23 @@ fn shaping(b: &SimBox, spec: &GeometrySpec, dim: Dimension) -> SimBox {
         s.boundary[2] = fixed;
     }
     s
+}
+
+/// Whether the Cartesian cells follow a changing box: where no `--box` fixes the region
+/// and the box is periodic along some axis, it is the material's own cell (positions wrap
+/// with its period), so the cells are fractions of it, snapshot by snapshot.
+fn follows_the_box(spec: &GeometrySpec, b: &SimBox) -> bool {
+    matches!(spec, GeometrySpec::Cartesian { region: None, .. }) && b.periodic().iter().any(|&p| p)
+}
+
+/// What the volumes are when a periodic box changes: see [`follows_the_box`].
+fn box_followed_warning(timestep: u64) -> String {
+    format!(
+        "the periodic box changes (first at TIMESTEP {timestep}): the cells follow it, each \
+         snapshot averaged over the same fractions of its own box and per its own cell \
+         measure; the cell bounds and centres written, and the spacings of the velocity \
+         gradient, are those of the first snapshot used"
+    )
 }
 
 /// What the volumes are when the box moves: they stay fixed in space (Eulerian), so a

@@ -112,6 +112,9 @@ pub struct Averager {
     /// Largest δ/a of the last snapshot, and its particle's id (the first in row order).
     worst_overlap: (Real, u64),
     sums: Vec<Real>,
+    /// The cells of the snapshot being averaged, where they follow a changing box
+    /// ([`Averager::follow_box`]).
+    moved: Option<MovedCells>,
     warnings: Warnings,
     in_window: u64,
     used: u64,
@@ -124,15 +127,8 @@ impl Averager {
     /// An averager over `volumes` with `config`.
     pub fn new(volumes: Box<dyn Volumes>, config: AverageConfig) -> Self {
         let n = volumes.len();
-        let centres = (0..n)
-            .map(|v| {
-                Vector::new(
-                    volumes.centre(v, 0),
-                    volumes.centre(v, 1),
-                    volumes.centre(v, 2),
-                )
-            })
-            .collect();
+
+        let centres = centres_of(volumes.as_ref());
         let acc = Accumulator::new(n * WIDTH, config.blocks);
         Averager {
             volumes,
@@ -146,6 +142,7 @@ impl Averager {
             waves: [Vec::new(), Vec::new()],
             worst_overlap: (0.0, 0),
             sums: Vec::new(),
+            moved: None,
             warnings: Warnings::default(),
             in_window: 0,
             used: 0,
@@ -153,6 +150,36 @@ impl Averager {
             first_time: None,
             last_time: None,
         }
+    }
+
+    /// Averages the snapshots from now on over `volumes`, the same cells as the averager's
+    /// own (same count, same order) laid out in another box, until called again.
+    ///
+    /// For a periodic cell that deforms (a LAMMPS `fix deform`, a YADE `PeriTriaxController`)
+    /// the cells of the first box are no longer the material's: positions would wrap with
+    /// the first period. Each snapshot is instead averaged over its own cells, and its sums
+    /// are scaled by the measure of the first cell over that of its own, so that the
+    /// densities (ν, ϱ, σ, ...) the averager derives with the first cells' measures are those
+    /// of the snapshot's own cells. Everything derived from the volumes' geometry at the end
+    /// (bounds, centres, the velocity gradient's spacings) stays the first cells'.
+    pub fn follow_box(&mut self, volumes: Box<dyn Volumes>) -> Result<(), EngineError> {
+        let n = self.volumes.len();
+        if volumes.len() != n {
+            return Err(EngineError::VolumeCount {
+                was: n,
+                now: volumes.len(),
+            });
+        }
+        let scale = (0..n)
+            .map(|v| self.volumes.measure(v) / volumes.measure(v))
+            .collect();
+        let centres = centres_of(volumes.as_ref());
+        self.moved = Some(MovedCells {
+            volumes,
+            centres,
+            scale,
+        });
+        Ok(())
     }
 
     /// The settings.
@@ -234,6 +261,11 @@ impl Averager {
         self.periodic = snap.sim_box.periodic();
         self.compute_and_accumulate(snap);
         self.note_overlaps(snap);
+        if let Some(moved) = &self.moved {
+            for (block, &f) in self.sums.chunks_exact_mut(WIDTH).zip(&moved.scale) {
+                block.iter_mut().for_each(|x| *x *= f);
+            }
+        }
         self.acc.add_vec(&mut self.sums);
         self.used += 1;
         if let Some(t) = time {
@@ -341,11 +373,15 @@ impl Averager {
                 bufs.resize_with(WAVE_CHUNKS, ChunkBuf::default);
             }
         }
+        let (volumes, centres) = match &self.moved {
+            Some(m) => (m.volumes.as_ref(), m.centres.as_slice()),
+            None => (self.volumes.as_ref(), self.centres.as_slice()),
+        };
         let work = ParticleWork {
             snap,
             config: &self.config,
-            volumes: self.volumes.as_ref(),
-            centres: &self.centres,
+            volumes,
+            centres,
             imager: Imager::new(&snap.sim_box),
             pairs: &self.tables.pairs,
             entries: &self.tables.entries,
@@ -428,6 +464,28 @@ impl Averager {
         table.warnings = warnings.into_vec();
         table
     }
+}
+
+/// The cells of a box that changed, for [`Averager::follow_box`].
+struct MovedCells {
+    volumes: Box<dyn Volumes>,
+    /// Their centres.
+    centres: Vec<Vector>,
+    /// Per volume, the measure of the averager's own cell over this one's.
+    scale: Vec<Real>,
+}
+
+/// The centre of every volume of `volumes`, in its own coordinates.
+fn centres_of(volumes: &dyn Volumes) -> Vec<Vector> {
+    (0..volumes.len())
+        .map(|v| {
+            Vector::new(
+                volumes.centre(v, 0),
+                volumes.centre(v, 1),
+                volumes.centre(v, 2),
+            )
+        })
+        .collect()
 }
 
 /// The contacts of the snapshot being averaged, resolved, and every particle's list of

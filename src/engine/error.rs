@@ -20,6 +20,8 @@ pub enum EngineError {
         "snapshot at TIMESTEP {timestep}: no time in the file (need --dt for --t-min/--t-max)"
     )]
     NoTime { timestep: u64 },
+    #[error("the box changed the number of volumes from {was} to {now}")]
+    VolumeCount { was: usize, now: usize },
     #[error("snapshot at TIMESTEP {timestep}: it is {got}D, but the average is {expected}D")]
     Dimension {
         timestep: u64,

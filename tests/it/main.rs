@@ -4,6 +4,7 @@ mod accuracy;
 mod average_behaviour;
 mod bench_scripts;
 mod cli;
+mod deforming_cells;
 mod demo;
 mod engine_checks;
 mod engine_fixtures;

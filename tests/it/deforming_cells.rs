@@ -1,0 +1,223 @@
+//! A periodic box that changes between snapshots (LAMMPS `fix deform`, a YADE
+//! `PeriTriaxController`): the Cartesian cells follow it, so each snapshot is averaged over
+//! the same fractions of its own box and per its own cell measure. Checked by hand on a
+//! growing cube, and against YADE's own `getStress()` on a deforming periodic packing.
+
+use crate::support::{repo, run, tempdir};
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+/// A LAMMPS `dump custom` snapshot: a cube of side `l` (`bounds`: `pp pp pp` or `ff ff ff`)
+/// with the particles `(id, x, y, z)`, radius `a`, mass 1.
+fn snapshot(step: u64, l: f64, bounds: &str, a: f64, rows: &[(u64, f64, f64, f64)]) -> String {
+    let mut s = format!(
+        "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS {bounds}\n0 {l}\n0 {l}\n0 {l}\nITEM: ATOMS id type x y z radius mass\n",
+        rows.len()
+    );
+    for (id, x, y, z) in rows {
+        s.push_str(&format!("{id} 1 {x} {y} {z} {a} 1\n"));
+    }
+    s
+}
+
+fn average(
+    files: &[PathBuf],
+    extra: &[&str],
+    out: &Path,
+) -> (Vec<String>, Vec<f64>, serde_json::Value) {
+    let mut args: Vec<String> = vec!["average".into()];
+    args.extend(files.iter().map(|p| p.to_string_lossy().into_owned()));
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args.extend([
+        "--quiet".into(),
+        "--out".into(),
+        out.to_string_lossy().into_owned(),
+    ]);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = run(&refs);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .flat_map(|l| {
+            l.split(',')
+                .map(|t| t.parse::<f64>().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let json =
+        serde_json::from_str(&std::fs::read_to_string(out.join("fields.json")).unwrap()).unwrap();
+    (head, rows, json)
+}
+
+/// Two snapshots of one sphere (radius a) at the same fractions (1/4, 1/2, 1/2) of a cube
+/// that doubles its side from L to 2L. Its volume fraction is V_p/L³, then V_p/(8 L³):
+/// the mean is (9/16) V_p/L³. In two cells along x it stays in the first one, whose mean
+/// ν is twice that. The first cells kept fixed would have wrapped the second position
+/// (x = L/2) into the second cell instead, and counted V_p/L³ twice over one box.
+#[test]
+fn the_cells_follow_a_periodic_box_that_grows() {
+    let d = tempdir("deforming-grow");
+    let (l, a) = (1.0, 0.05);
+    let vp = 4.0 / 3.0 * PI * a * a * a;
+    let p1 = d.join("dump.0");
+    let p2 = d.join("dump.100");
+    std::fs::write(
+        &p1,
+        snapshot(0, l, "pp pp pp", a, &[(1, 0.25 * l, 0.5 * l, 0.5 * l)]),
+    )
+    .unwrap();
+    std::fs::write(
+        &p2,
+        snapshot(100, 2.0 * l, "pp pp pp", a, &[(1, 0.5 * l, l, l)]),
+    )
+    .unwrap();
+    let files = [p1.clone(), p2.clone()];
+    let center = ["--weight", "center"];
+    let (head, row, json) = average(
+        &files,
+        &[&["--bins", "1"][..], &center].concat(),
+        &d.join("one"),
+    );
+    let col = |n: &str| row[head.iter().position(|h| h == n).unwrap()];
+    let want = 9.0 / 16.0 * vp / (l * l * l);
+    assert!(
+        (col("nu") - want).abs() <= 1e-15 * want,
+        "nu {} vs {want}",
+        col("nu")
+    );
+    // ϱ with unit masses: (1/L³ + 1/(8 L³))/2.
+    assert!(
+        (col("rho") - 9.0 / 16.0).abs() <= 1e-15,
+        "rho {}",
+        col("rho")
+    );
+    let warned = json["warnings"].as_array().unwrap().iter().any(|w| {
+        w.as_str()
+            .unwrap()
+            .starts_with("the periodic box changes (first at TIMESTEP 100): the cells follow it")
+    });
+    assert!(warned, "{}", json["warnings"]);
+
+    let (head, rows, _) = average(
+        &files,
+        &[&["--bins", "2,1,1"][..], &center].concat(),
+        &d.join("two"),
+    );
+    let w = head.len();
+    let nu = head.iter().position(|h| h == "nu").unwrap();
+    let (first, second) = (rows[nu], rows[w + nu]);
+    assert!(
+        (first - 2.0 * want).abs() <= 1e-15 * want,
+        "first cell {first} vs {}",
+        2.0 * want
+    );
+    assert_eq!(second, 0.0);
+}
+
+/// Without a periodic axis the box is no material cell (a shrink-wrapped or growing open
+/// box): the cells stay fixed in space, as before, and the warning says so.
+#[test]
+fn the_cells_stay_fixed_where_the_changing_box_is_not_periodic() {
+    let d = tempdir("deforming-open");
+    let (l, a) = (1.0, 0.05);
+    let vp = 4.0 / 3.0 * PI * a * a * a;
+    let p1 = d.join("dump.0");
+    let p2 = d.join("dump.100");
+    std::fs::write(
+        &p1,
+        snapshot(0, l, "ff ff ff", a, &[(1, 0.25 * l, 0.5 * l, 0.5 * l)]),
+    )
+    .unwrap();
+    std::fs::write(
+        &p2,
+        snapshot(
+            100,
+            2.0 * l,
+            "ff ff ff",
+            a,
+            &[(1, 0.5 * l, 1.5 * l, 1.5 * l)],
+        ),
+    )
+    .unwrap();
+    let (head, row, json) = average(
+        &[p1, p2],
+        &["--bins", "1", "--weight", "center"],
+        &d.join("one"),
+    );
+    let col = |n: &str| row[head.iter().position(|h| h == n).unwrap()];
+    // The first box holds the sphere at TIMESTEP 0 only (at TIMESTEP 100 it lies at
+    // y = z = 1.5 L, beyond the first box).
+    let want = 0.5 * vp / (l * l * l);
+    assert!(
+        (col("nu") - want).abs() <= 1e-15 * want,
+        "nu {} vs {want}",
+        col("nu")
+    );
+    let warned = json["warnings"].as_array().unwrap().iter().any(|w| {
+        w.as_str()
+            .unwrap()
+            .starts_with("the box changes (first at TIMESTEP 100): the volumes stay fixed")
+    });
+    assert!(warned, "{}", json["warnings"]);
+}
+
+/// YADE's own numbers: a cohesive periodic packing whose cell expands (`velGrad` 3·I), and a
+/// frictional one whose cell shears and tilts in xy, xz and yz, three snapshots each
+/// (fixtures/yade/deforming/). Over one volume holding the cell, σ = −getStress averaged
+/// over the snapshots, and ν = the mean of Σ V_p / V_cell; the files carry 6 digits
+/// (VTKExporter's `%g`), the bound of the single-snapshot test (1.5e-5 of the largest
+/// component). With the first cell kept, the errors were 1e-3 and 3e-4.
+#[test]
+fn a_deforming_yade_cell_averages_to_the_mean_of_getstress() {
+    for case in ["peri_coh", "peri_tilt"] {
+        let dir = repo().join("fixtures/yade/deforming").join(case);
+        let ex: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("expected.json")).unwrap())
+                .unwrap();
+        let ex = ex.as_array().unwrap();
+        assert_eq!(ex.len(), 3, "{case}: three snapshots");
+        let files = |prefix: &str| -> Vec<PathBuf> {
+            let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with(prefix))
+                .collect();
+            v.sort();
+            v
+        };
+        let spheres = files("exp-spheres-");
+        let intrs = files("exp-intrs-");
+        assert_eq!((spheres.len(), intrs.len()), (3, 3), "{case}");
+        let mut extra: Vec<String> = vec!["--contacts".into()];
+        extra.extend(intrs.iter().map(|p| p.to_string_lossy().into_owned()));
+        extra.extend(["--bins".into(), "1".into()]);
+        let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
+        let (head, row, _) = average(&spheres, &extra, &tempdir(&format!("deforming-{case}")));
+        let col = |n: &str| row[head.iter().position(|h| h == n).unwrap()];
+        let mean = |f: &dyn Fn(&serde_json::Value) -> f64| ex.iter().map(f).sum::<f64>() / 3.0;
+        let g = |s: &serde_json::Value, a: usize, b: usize| s["getStress"][a][b].as_f64().unwrap();
+        let scale = (0..3)
+            .map(|a| mean(&|s| g(s, a, a)).abs())
+            .fold(0.0, f64::max);
+        for (a, x) in ["x", "y", "z"].iter().enumerate() {
+            for (b, y) in ["x", "y", "z"].iter().enumerate() {
+                let want = -mean(&|s| g(s, a, b));
+                let got = col(&format!("sigma_{x}{y}"));
+                assert!(
+                    (got - want).abs() <= 1.5e-5 * scale,
+                    "{case}: sigma_{x}{y} = {got}, mean -getStress = {want}"
+                );
+            }
+        }
+        let nu = mean(&|s| {
+            s["sum_sphere_volume"].as_f64().unwrap() / s["cell_volume"].as_f64().unwrap()
+        });
+        assert!(
+            (col("nu") - nu).abs() <= 1.5e-5 * nu,
+            "{case}: nu {} vs {nu}",
+            col("nu")
+        );
+    }
+}
