@@ -176,6 +176,9 @@ pub struct ContactLayout {
     pub wall: bool,
     /// Where the layout came from, for messages and `info` (`--contact-columns`, ...).
     pub origin: String,
+    /// What an ignored column holds, where the source says (`notes[k]` for column `k`), so
+    /// that `info` can tell a known but unused quantity from one nobody could name.
+    pub notes: Vec<Option<String>>,
 }
 
 /// An option string that could not be understood; the caller names the option.
@@ -231,6 +234,7 @@ impl ContactLayout {
             columns: Vec::new(),
             wall,
             origin: "--contact-columns".into(),
+            notes: Vec::new(),
         };
         for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             let (name, range) = item
@@ -317,6 +321,7 @@ impl ContactLayout {
             columns: Vec::new(),
             wall,
             origin: "--liggghts-keywords".into(),
+            notes: Vec::new(),
         };
         let mut col = 0;
         let mut put = |layout: &mut ContactLayout, f: Option<ContactField>, n: usize| {
@@ -422,7 +427,10 @@ impl ContactLayout {
                         )
                     }
                     Some((f, _)) => format!("{} ({f})", f.meaning(self.wall)),
-                    None => "ignored".into(),
+                    None => match self.notes.get(k).cloned().flatten() {
+                        Some(note) => format!("ignored: {note}"),
+                        None => "ignored".into(),
+                    },
                 };
                 crate::reader::ColumnInfo::new(k + 1, name, meaning)
             })

@@ -26,12 +26,23 @@ pub struct DumpDef {
     pub line: u64,
 }
 
+/// One `pair_style style args...` line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairStyleDef {
+    /// The style and its arguments (`gran/hooke/history 2000 1000 0 0 0.5 0`).
+    pub words: Vec<String>,
+    pub line: u64,
+}
+
 /// The parts of an input script granavg understands.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct InputScript {
     pub path: PathBuf,
     pub computes: HashMap<String, ComputeDef>,
     pub dumps: Vec<DumpDef>,
+    /// Every `pair_style` line, in script order: `p1`..`pN` of `compute pair/local` mean
+    /// what the style in force defines.
+    pub pair_styles: Vec<PairStyleDef>,
 }
 
 /// The value names of a `pair/local` or `property/local` compute, without the optional
@@ -44,8 +55,130 @@ fn values(args: &[String]) -> &[String] {
     &args[..end]
 }
 
-/// Meaning of the columns a compute produces: `Some((field, component))` or ignored.
-type Columns = Vec<Option<(ContactField, u8)>>;
+/// Meaning of one column a compute produces: `Some((field, component))` or ignored, and
+/// what an ignored column holds where that is known.
+type Column = (Option<(ContactField, u8)>, Option<String>);
+type Columns = Vec<Column>;
+
+/// What `p1`..`pN` of `compute pair/local` are: the extra values the pair style's
+/// `single()` fills, which differ from style to style.
+#[derive(Debug, Clone, PartialEq)]
+enum PairExtras {
+    /// `pair_style granular`: 12 values, p10-p12 the branch vector.
+    Granular,
+    /// `gran/hooke`, `gran/hooke/history`, `gran/hertz/history`: 10 values, no branch vector.
+    Gran,
+    /// A style (or none) whose values granavg does not know: the reason, for `info`.
+    Unknown(String),
+}
+
+const KNOWN_PAIR_STYLES: &str = "granular, gran/hooke, gran/hooke/history, gran/hertz/history";
+
+/// The style without an accelerator suffix: `gran/hooke/history/omp` computes what
+/// `gran/hooke/history` does.
+fn base_style(name: &str) -> &str {
+    for suffix in [
+        "/kk/device",
+        "/kk/host",
+        "/kk",
+        "/omp",
+        "/opt",
+        "/gpu",
+        "/intel",
+    ] {
+        if let Some(base) = name.strip_suffix(suffix) {
+            return base;
+        }
+    }
+    name
+}
+
+fn family(name: &str) -> Option<PairExtras> {
+    match base_style(name) {
+        "granular" => Some(PairExtras::Granular),
+        "gran/hooke" | "gran/hooke/history" | "gran/hertz/history" => Some(PairExtras::Gran),
+        _ => None,
+    }
+}
+
+impl PairExtras {
+    fn of(style: Option<&PairStyleDef>, compute_line: u64) -> PairExtras {
+        let Some(style) = style else {
+            return PairExtras::Unknown(format!(
+                "no pair_style line before the compute (line {compute_line}) says what pN is"
+            ));
+        };
+        let name = style.words.first().map(String::as_str).unwrap_or("");
+        if let Some(f) = family(name) {
+            return f;
+        }
+        let unknown = || {
+            PairExtras::Unknown(format!(
+                "pair_style {} (line {}) is not one whose pN granavg knows ({KNOWN_PAIR_STYLES})",
+                style.words.join(" "),
+                style.line
+            ))
+        };
+        if !matches!(name, "hybrid" | "hybrid/overlay" | "hybrid/scaled") {
+            return unknown();
+        }
+        // The sub-style names are the words that are not their numeric arguments, NULL
+        // coefficients, the gran styles' limit_damping flag or hybrid/scaled's v_ factors.
+        let subs: Vec<&str> = style.words[1..]
+            .iter()
+            .map(String::as_str)
+            .filter(|w| {
+                w.parse::<f64>().is_err()
+                    && *w != "NULL"
+                    && *w != "limit_damping"
+                    && !w.starts_with("v_")
+            })
+            .collect();
+        let fams: Vec<Option<PairExtras>> = subs.iter().map(|s| family(s)).collect();
+        match fams.first() {
+            // Each pair type takes pN from its own sub-style: one meaning only where all agree.
+            Some(Some(f)) if fams.iter().all(|g| g.as_ref() == Some(f)) => f.clone(),
+            _ => unknown(),
+        }
+    }
+
+    /// The meaning of `pN` (1-based): a field, or a note on what the ignored column holds.
+    fn value(&self, n: u32, style: &str) -> Result<Column, String> {
+        use ContactField as F;
+        let xyz = |k: u32| ["x", "y", "z"][k as usize];
+        let note = |what: String| Ok((None, Some(format!("p{n} of pair_style {style}: {what}"))));
+        match self {
+            PairExtras::Unknown(why) => {
+                Ok((None, Some(format!("p{n}: meaning not known ({why})"))))
+            }
+            PairExtras::Granular | PairExtras::Gran if (1..=3).contains(&n) => {
+                Ok((Some((F::Ft, (n - 1) as u8)), None))
+            }
+            PairExtras::Granular | PairExtras::Gran if n == 4 => {
+                note("magnitude of the tangential force".into())
+            }
+            // Established with lmp on fixtures/lammps/gran-styles (fixtures/lammps/COLUMNS.md).
+            PairExtras::Gran if (5..=7).contains(&n) => note(format!(
+                "normal relative velocity ((v1 - v2).n) n, {}",
+                xyz(n - 5)
+            )),
+            PairExtras::Gran if (8..=10).contains(&n) => note(format!(
+                "tangential relative velocity (v1 - v2) - its normal part, {}",
+                xyz(n - 8)
+            )),
+            PairExtras::Granular if (5..=7).contains(&n) => {
+                note(format!("rolling torque on particle 1, {}", xyz(n - 5)))
+            }
+            PairExtras::Granular if n == 8 => note("magnitude of the rolling torque".into()),
+            PairExtras::Granular if n == 9 => note("magnitude of the twisting torque".into()),
+            PairExtras::Granular if (10..=12).contains(&n) => {
+                Ok((Some((F::Branch, (n - 10) as u8)), None))
+            }
+            PairExtras::Granular => Err(format!("pair_style {style} has p1..p12 only, not p{n}")),
+            PairExtras::Gran => Err(format!("pair_style {style} has p1..p10 only, not p{n}")),
+        }
+    }
+}
 
 impl InputScript {
     /// Reads `path`.
@@ -88,6 +221,10 @@ impl InputScript {
                         },
                     );
                 }
+                Some("pair_style") if words.len() >= 2 => s.pair_styles.push(PairStyleDef {
+                    words: words[1..].to_vec(),
+                    line: first_line,
+                }),
                 Some("uncompute") if words.len() >= 2 => {
                     s.computes.remove(&words[1]);
                 }
@@ -119,27 +256,39 @@ impl InputScript {
                 let wall = c.style == "wall/gran/local";
                 let kws: Vec<&str> = c.args.iter().map(String::as_str).collect();
                 let l = ContactLayout::from_liggghts_keywords(&kws, wall).map_err(|e| at(e.0))?;
-                Ok((l.columns, wall))
+                Ok((l.columns.into_iter().map(|m| (m, None)).collect(), wall))
             }
             "pair/local" => {
+                // The pair style in force where the compute is defined. LAMMPS asks the
+                // style in force when the dump is written; a script that switches styles
+                // between runs is not followed here.
+                let style = self.pair_styles.iter().rev().find(|p| p.line < c.line);
+                let extras = PairExtras::of(style, c.line);
+                let style_name = style.map(|p| p.words[0].as_str()).unwrap_or("?");
                 let mut cols = Vec::new();
                 for a in values(&c.args) {
                     use ContactField as F;
+                    let note = |what: &str| (None, Some(what.to_string()));
                     cols.push(match a.as_str() {
-                        // With pair_style granular: fx fy fz are the normal force on atom I,
-                        // p1-p3 the tangential force, p10-p12 the branch vector xI - xJ
-                        // (verified with lmp; docs/formats.md).
-                        "fx" => Some((F::Fn, 0)),
-                        "fy" => Some((F::Fn, 1)),
-                        "fz" => Some((F::Fn, 2)),
-                        "p1" => Some((F::Ft, 0)),
-                        "p2" => Some((F::Ft, 1)),
-                        "p3" => Some((F::Ft, 2)),
-                        "p10" => Some((F::Branch, 0)),
-                        "p11" => Some((F::Branch, 1)),
-                        "p12" => Some((F::Branch, 2)),
-                        "cutoff" | "dist" | "eng" | "force" => None,
-                        a if a.starts_with('p') && a[1..].parse::<u32>().is_ok() => None,
+                        // fx fy fz are single()'s force along x_I - x_J on atom I: for the
+                        // granular styles the normal force only (their single() says so;
+                        // checked with lmp, fixtures/lammps/COLUMNS.md).
+                        "fx" => (Some((F::Fn, 0)), None),
+                        "fy" => (Some((F::Fn, 1)), None),
+                        "fz" => (Some((F::Fn, 2)), None),
+                        "dist" => note("centre distance |x1 - x2|"),
+                        "eng" => note("pair energy"),
+                        "force" => note("signed magnitude of the normal force"),
+                        a if a.starts_with('p') && a[1..].parse::<u32>().is_ok_and(|n| n >= 1) => {
+                            let n = a[1..].parse::<u32>().unwrap_or(0);
+                            extras.value(n, style_name).map_err(|e| {
+                                at(format!(
+                                    "compute {}: pair/local value `{a}`: {e} (pair_style on line {})",
+                                    c.id,
+                                    style.map(|p| p.line).unwrap_or(0)
+                                ))
+                            })?
+                        }
                         other => return Err(at(format!("pair/local value `{other}` is not known to granavg; give --contact-columns"))),
                     });
                 }
@@ -149,9 +298,9 @@ impl InputScript {
                 let mut cols = Vec::new();
                 for a in values(&c.args) {
                     cols.push(match a.as_str() {
-                        "patom1" => Some((ContactField::Id1, 0)),
-                        "patom2" => Some((ContactField::Id2, 0)),
-                        _ => None,
+                        "patom1" => (Some((ContactField::Id1, 0)), None),
+                        "patom2" => (Some((ContactField::Id2, 0)), None),
+                        _ => (None, None),
                     });
                 }
                 Ok((cols, false))
@@ -171,12 +320,14 @@ impl InputScript {
             columns: Vec::with_capacity(header.len()),
             wall: false,
             origin: format!("--input-script {}", self.path.display()),
+            notes: Vec::with_capacity(header.len()),
         };
         let mut found = false;
         let mut cache: HashMap<&str, (Columns, bool)> = HashMap::new();
         for tok in header {
             let Some(rest) = tok.strip_prefix("c_") else {
                 layout.columns.push(None);
+                layout.notes.push(None);
                 continue;
             };
             let (id, k) = match rest.split_once('[') {
@@ -202,7 +353,10 @@ impl InputScript {
                 return Err(SpecError(format!("column {tok} is not c_ID[k]")));
             };
             match k.checked_sub(1).and_then(|i| cols.get(i)) {
-                Some(m) => layout.columns.push(*m),
+                Some((m, note)) => {
+                    layout.columns.push(*m);
+                    layout.notes.push(note.clone());
+                }
                 None => {
                     return Err(SpecError(format!(
                         "{}:{}: compute {id} has {} columns, the file's header asks for {tok}",
@@ -226,7 +380,9 @@ impl InputScript {
                 )));
             }
         }
-        layout.check_complete().map_err(SpecError)?;
+        layout
+            .check_complete()
+            .map_err(|e| SpecError(format!("{}: {e}", self.path.display())))?;
         Ok(Some(layout))
     }
 }
@@ -264,7 +420,8 @@ mod tests {
     fn lammps_pair_local_with_property_local() {
         let s = InputScript::parse(
             "in.lmp",
-            "compute pl all pair/local fx fy fz p1 p2 p3 p4 p10 p11 p12 cutoff radius\n\
+            "pair_style granular\n\
+             compute pl all pair/local fx fy fz p1 p2 p3 p4 p10 p11 p12 cutoff radius\n\
              compute pa all property/local patom1 patom2 cutoff radius\n",
         );
         let header: Vec<String> = ["index", "c_pa[1]", "c_pa[2]"]
@@ -279,5 +436,105 @@ mod tests {
         assert_eq!(l.find(ContactField::Ft).unwrap(), [6, 7, 8]);
         assert_eq!(l.find(ContactField::Branch).unwrap(), [10, 11, 12]);
         assert!(!l.has(ContactField::Force));
+    }
+
+    fn pl_header() -> Vec<String> {
+        ["c_pa[1]", "c_pa[2]"]
+            .iter()
+            .map(|s| s.to_string())
+            .chain((1..=14).map(|k| format!("c_pl[{k}]")))
+            .collect()
+    }
+
+    fn gran_script(pair_style: &str) -> InputScript {
+        InputScript::parse(
+            "in.g",
+            &format!(
+                "{pair_style}\n\
+                 compute pl all pair/local dist fx fy fz p1 p2 p3 p4 p5 p6 p7 p8 p9 p10 cutoff radius\n\
+                 compute pa all property/local patom1 patom2 cutoff radius\n"
+            ),
+        )
+    }
+
+    #[test]
+    fn gran_styles_have_no_branch_vector_among_their_pn() {
+        for style in [
+            "pair_style gran/hooke/history 2000 1000 0 0 0.5 0",
+            "pair_style gran/hooke 2000 NULL 0 NULL 0.5 0 limit_damping",
+            "pair_style gran/hertz/history/omp 1e7 NULL 0 0 0.5 1",
+            "pair_style hybrid gran/hooke/history 2000 1000 0 0 0.5 0 gran/hertz/history 1e7 NULL 0 0 0.5 1",
+        ] {
+            let l = gran_script(style).layout_for_header(&pl_header()).unwrap().unwrap();
+            assert_eq!(l.find(ContactField::Fn).unwrap(), [3, 4, 5], "{style}");
+            assert_eq!(l.find(ContactField::Ft).unwrap(), [6, 7, 8], "{style}");
+            assert!(!l.has(ContactField::Branch), "{style}");
+            assert!(l.columns[9..].iter().all(Option::is_none), "{style}");
+            let meaning = &l.describe(&pl_header())[10].meaning;
+            assert!(
+                meaning.contains("p5 of pair_style") && meaning.contains("normal relative velocity"),
+                "{style}: {meaning}"
+            );
+        }
+        // LAMMPS refuses p11 with these styles: a script asking for it is not theirs.
+        let s = InputScript::parse(
+            "in.g",
+            "pair_style gran/hooke/history 2000 1000 0 0 0.5 0\n\
+             compute pl all pair/local fx fy fz p1 p2 p3 p11\n",
+        );
+        let h: Vec<String> = (1..=7).map(|k| format!("c_pl[{k}]")).collect();
+        assert_eq!(
+            s.layout_for_header(&h).unwrap_err().0,
+            "in.g:2: compute pl: pair/local value `p11`: pair_style gran/hooke/history has p1..p10 only, not p11 (pair_style on line 1)"
+        );
+    }
+
+    #[test]
+    fn unknown_or_mixed_pair_styles_leave_pn_unmapped_and_say_why() {
+        let cases = [
+            ("", "no pair_style line before the compute (line 2)"),
+            (
+                "pair_style lj/cut 2.5",
+                "pair_style lj/cut 2.5 (line 1) is not one whose pN granavg knows",
+            ),
+            (
+                "pair_style hybrid granular gran/hooke/history 2000 1000 0 0 0.5 0",
+                "pair_style hybrid granular gran/hooke/history",
+            ),
+        ];
+        for (style, why) in cases {
+            let l = gran_script(style)
+                .layout_for_header(&pl_header())
+                .unwrap()
+                .unwrap();
+            assert_eq!(l.find(ContactField::Fn).unwrap(), [3, 4, 5], "{style}");
+            assert!(
+                !l.has(ContactField::Ft) && !l.has(ContactField::Branch),
+                "{style}"
+            );
+            let d = l.describe(&pl_header());
+            assert!(
+                d[6].meaning.starts_with("ignored: p1: meaning not known (")
+                    && d[6].meaning.contains(why),
+                "{style}: {}",
+                d[6].meaning
+            );
+        }
+        // The style in force is the last one before the compute.
+        let s = InputScript::parse(
+            "in.g",
+            "pair_style gran/hooke/history 2000 1000 0 0 0.5 0\n\
+             pair_style granular\n\
+             compute pl all pair/local fx fy fz p1 p2 p3 p10 p11 p12\n\
+             compute pa all property/local patom1 patom2\n\
+             pair_style gran/hooke 2000 1000 0 0 0.5 0\n",
+        );
+        let h: Vec<String> = ["c_pa[1]", "c_pa[2]"]
+            .iter()
+            .map(|s| s.to_string())
+            .chain((1..=9).map(|k| format!("c_pl[{k}]")))
+            .collect();
+        let l = s.layout_for_header(&h).unwrap().unwrap();
+        assert_eq!(l.find(ContactField::Branch).unwrap(), [8, 9, 10]);
     }
 }

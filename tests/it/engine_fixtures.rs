@@ -138,6 +138,50 @@ fn lammps_periodic_and_triclinic_box_stress_is_the_pressure_tensor() {
     }
 }
 
+#[test]
+fn lammps_gran_pair_styles_by_input_script_stress_is_the_pressure_tensor() {
+    // `compute pair/local dist fx fy fz p1 ... p10` under the gran/* styles: p1-p3 are the
+    // tangential force and p5-p10 relative velocities, no branch vector (which the
+    // `pair_style granular` reading of p10 took for one). Only the script says which.
+    for case in ["hooke-history", "hooke", "hertz-history"] {
+        let dir = repo().join("fixtures/lammps/gran-styles").join(case);
+        let p = dir.join("dump.particles");
+        let c = dir.join("dump.contacts");
+        let script = dir.join(format!("in.{case}"));
+        for snap in fixture_snapshots(&format!("lammps/gran-styles/{case}")) {
+            let ts = snap["timestep"].as_u64().unwrap().to_string();
+            let out = tempdir(&format!("engine_fixture_lammps_gran_{case}_{ts}"));
+            let (row, json) = average_row(
+                &[
+                    p.to_str().unwrap(),
+                    "--contacts",
+                    c.to_str().unwrap(),
+                    "--input-script",
+                    script.to_str().unwrap(),
+                    "--bins",
+                    "1",
+                    "--dt",
+                    "1",
+                    "--t-min",
+                    &ts,
+                    "--t-max",
+                    &ts,
+                ],
+                &out,
+            );
+            assert_eq!(json["snapshots_used"], 1);
+            check_stress(
+                &row,
+                &snap["pressure_tensor"],
+                &format!("LAMMPS gran-styles/{case} at {ts}"),
+            );
+            let n = snap["n_contacts"].as_f64().unwrap();
+            assert!(n > 100.0, "{case}: a jammed packing, {n} contacts");
+            assert!((row["contacts"].as_f64().unwrap() - 2.0 * n).abs() < 1e-9);
+        }
+    }
+}
+
 /// A small periodic frictional packing, compressed and relaxed, dumped at step 400 with
 /// the pressure tensor printed at the same step.
 const LIVE_SCENE: &str = r#"

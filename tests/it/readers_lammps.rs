@@ -932,3 +932,36 @@ fn mapped_files_read_the_same_snapshots_and_errors_as_read_files() {
     assert!(e.contains(&format!(":{}:", bad_line + 1)), "{e}");
     assert!(e.contains("0.1.2"), "{e}");
 }
+
+#[test]
+fn info_names_what_the_gran_styles_pn_are() {
+    let d = fixture("lammps/gran-styles/hooke-history");
+    let out = crate::support::run(&[
+        "info",
+        "--json",
+        "--input-script",
+        &s(&d.join("in.hooke-history")),
+        &s(&d.join("dump.contacts")),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cols = v["files"][0]["columns"].as_array().unwrap();
+    let meaning = |k: usize| cols[k]["meaning"].as_str().unwrap().to_string();
+    // c_pp[1] c_pp[2] c_pl[1..14] = id1 id2 dist fx fy fz p1 .. p10
+    assert!(meaning(3).ends_with("(fn)") && meaning(6).ends_with("(ft)"));
+    assert_eq!(
+        meaning(10),
+        "ignored: p5 of pair_style gran/hooke/history: normal relative velocity ((v1 - v2).n) n, x"
+    );
+    assert_eq!(
+        meaning(15),
+        "ignored: p10 of pair_style gran/hooke/history: tangential relative velocity (v1 - v2) - its normal part, z"
+    );
+    assert!(cols
+        .iter()
+        .all(|c| !c["meaning"].as_str().unwrap().contains("branch")));
+}
