@@ -28,8 +28,8 @@ struct FileInfo {
 }
 
 #[derive(Serialize)]
-struct Report {
-    files: Vec<FileInfo>,
+struct Report<'a> {
+    files: &'a [FileInfo],
 }
 
 /// Describes one file by streaming through it.
@@ -77,34 +77,67 @@ fn describe(path: PathBuf, opts: &ReadOptions) -> Result<FileInfo> {
     })
 }
 
-/// Checks contact files against the particle files of the same TIMESTEPs: known ids and
-/// the same box. Snapshots without a partner are only described, not errors, here.
-fn cross_check(files: &[FileInfo], opts: &ReadOptions) -> Result<()> {
-    let of = |k: Kind| -> Vec<PathBuf> {
-        files
-            .iter()
-            .filter(|f| f.kind == k)
-            .map(|f| PathBuf::from(&f.path))
-            .collect()
-    };
-    let (p, c, w) = (of(Kind::Particles), of(Kind::Contacts), of(Kind::Walls));
-    if p.is_empty() || (c.is_empty() && w.is_empty()) {
-        return Ok(());
+/// Files of one kind split into series that could each be one run's output: sorted by
+/// their first TIMESTEP, a file joins the first series that ends before it begins. So one
+/// run's one-snapshot files given in any order form one series, and several files that
+/// each hold the same snapshots (one run dumped twice) stay apart.
+fn series(files: &[FileInfo], kind: Kind) -> Vec<Vec<&FileInfo>> {
+    let mut of_kind: Vec<&FileInfo> = files
+        .iter()
+        .filter(|f| f.kind == kind && !f.snapshots.is_empty())
+        .collect();
+    of_kind.sort_by_key(|f| f.snapshots[0].timestep);
+    let mut groups: Vec<Vec<&FileInfo>> = Vec::new();
+    for f in of_kind {
+        let first = f.snapshots[0].timestep;
+        let ends_before = |g: &&mut Vec<&FileInfo>| {
+            g.last()
+                .and_then(|l| l.snapshots.last())
+                .is_some_and(|s| s.timestep < first)
+        };
+        match groups.iter_mut().find(ends_before) {
+            Some(g) => g.push(f),
+            None => groups.push(vec![f]),
+        }
     }
-    let particles = FileSet::from_paths(p, opts, Some(Kind::Particles))?.particles(opts)?;
-    let contacts = if c.is_empty() {
-        None
-    } else {
-        Some(FileSet::from_paths(c, opts, Some(Kind::Contacts))?.contacts(opts, false)?)
-    };
-    let walls = if w.is_empty() {
-        None
-    } else {
-        Some(FileSet::from_paths(w, opts, Some(Kind::Walls))?.contacts(opts, true)?)
-    };
-    let mut stream = SnapshotStream::new(particles, contacts, walls, true);
-    let mut snap = Snapshot::default();
-    while stream.next(&mut snap)? {}
+    groups
+}
+
+fn timesteps<'a>(g: &'a [&FileInfo]) -> impl Iterator<Item = u64> + 'a {
+    g.iter()
+        .flat_map(|f| f.snapshots.iter().map(|s| s.timestep))
+}
+
+fn paths(g: &[&FileInfo]) -> Vec<PathBuf> {
+    g.iter().map(|f| PathBuf::from(&f.path)).collect()
+}
+
+/// Checks contact and wall files against the particle files of the same TIMESTEPs: known
+/// ids and the same box. Each particle series is checked against each contact (wall) series
+/// it shares a TIMESTEP with; files that share none are unrelated and only described.
+fn cross_check(files: &[FileInfo], opts: &ReadOptions) -> Result<()> {
+    let particles = series(files, Kind::Particles);
+    for (kind, wall) in [(Kind::Contacts, false), (Kind::Walls, true)] {
+        for c in series(files, kind) {
+            let c_steps: std::collections::HashSet<u64> = timesteps(&c).collect();
+            for p in &particles {
+                if !timesteps(p).any(|t| c_steps.contains(&t)) {
+                    continue;
+                }
+                let ps =
+                    FileSet::from_paths(paths(p), opts, Some(Kind::Particles))?.particles(opts)?;
+                let cs = FileSet::from_paths(paths(&c), opts, Some(kind))?.contacts(opts, wall)?;
+                let (contacts, walls) = if wall {
+                    (None, Some(cs))
+                } else {
+                    (Some(cs), None)
+                };
+                let mut stream = SnapshotStream::new(ps, contacts, walls, true);
+                let mut snap = Snapshot::default();
+                while stream.next(&mut snap)? {}
+            }
+        }
+    }
     Ok(())
 }
 
@@ -149,14 +182,16 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     for path in expand(&args.files)? {
         files.push(describe(path, &opts)?);
     }
-    cross_check(&files, &opts)?;
+    // Every file is described first: a mismatch between files (ids, box) is then one error
+    // line after the descriptions, not in place of them.
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {
-        serde_json::to_writer_pretty(&mut out, &Report { files })?;
+        serde_json::to_writer_pretty(&mut out, &Report { files: &files })?;
         writeln!(out)?;
     } else {
         print_text(&mut out, &files)?;
     }
-    Ok(())
+    out.flush()?;
+    cross_check(&files, &opts)
 }

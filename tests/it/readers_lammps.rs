@@ -965,3 +965,77 @@ fn info_names_what_the_gran_styles_pn_are() {
         .iter()
         .all(|c| !c["meaning"].as_str().unwrap().contains("branch")));
 }
+
+#[test]
+fn info_cross_checks_each_series_of_one_run_in_timestep_order() {
+    // periodic3d's particle dump twice (one run dumped to two files), and once more split
+    // into one file per snapshot given out of order: each is a series of its own, checked
+    // against the contact dump of the same run.
+    let d = fixture("lammps/periodic3d");
+    let t = crate::support::tempdir("info_series");
+    let text = std::fs::read_to_string(d.join("dump.particles")).unwrap();
+    std::fs::write(t.join("dump.copy"), &text).unwrap();
+    let mut split = Vec::new();
+    for part in text.split("ITEM: TIMESTEP\n").filter(|p| !p.is_empty()) {
+        let ts = part.lines().next().unwrap().to_string();
+        let path = t.join(format!("dump.{ts}"));
+        std::fs::write(&path, format!("ITEM: TIMESTEP\n{part}")).unwrap();
+        split.push(s(&path));
+    }
+    assert_eq!(split.len(), 3);
+    let script = s(&d.join("in.periodic3d"));
+    let contacts = s(&d.join("dump.contacts"));
+    let info = |files: &[String]| {
+        let mut args = vec!["info", "--json", "--input-script", &script];
+        args.extend(files.iter().map(String::as_str));
+        crate::support::run(&args)
+    };
+    let mut files = vec![s(&d.join("dump.particles")), s(&t.join("dump.copy"))];
+    files.extend([split[2].clone(), split[0].clone(), split[1].clone()]);
+    files.push(contacts.clone());
+    let out = info(&files);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let counts: Vec<usize> = v["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["snapshots"].as_array().unwrap().len())
+        .collect();
+    assert_eq!(counts, [3, 3, 1, 1, 1, 3]);
+
+    // The check still runs on every series: a contact naming an unknown particle is an
+    // error after the descriptions. Row 1 of TIMESTEP 200 is line 10 of the contact dump.
+    let ctext = std::fs::read_to_string(&contacts).unwrap();
+    let mut lines: Vec<String> = ctext.lines().map(str::to_string).collect();
+    let rest = lines[9].split_once(' ').unwrap().1.to_string();
+    lines[9] = format!("999 {rest}");
+    let bad = t.join("contacts.bad");
+    std::fs::write(&bad, lines.join("\n") + "\n").unwrap();
+    let out = info(&[
+        split[1].clone(),
+        split[0].clone(),
+        split[2].clone(),
+        s(&bad),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.trim_end().ends_with(&format!(
+            "contacts.bad:10: contact names particle id 999, which the particle snapshot at TIMESTEP 200 ({}) does not have",
+            split[0]
+        )),
+        "{err}"
+    );
+    assert_eq!(
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["files"]
+            .as_array()
+            .unwrap()
+            .len(),
+        4
+    );
+}
