@@ -74,6 +74,12 @@ pub struct ContactSnapshot {
     /// minimum-imaged: [`crate::snapshot_stream::complete`] images it against the particle
     /// snapshot's box (a reader asked for the branch vector but not the positions).
     pub branch_unimaged: bool,
+    /// Rows of the file that [`ContactReader::attach`] left out (each kind named once in
+    /// `warnings`): `info` reports them next to the contacts read.
+    pub left_out: usize,
+    /// What `attach` found worth telling the user (why rows were left out, forces it could
+    /// not read): the stream hands them on to fields.json and the summary.
+    pub warnings: Vec<String>,
 }
 
 impl ContactSnapshot {
@@ -86,6 +92,8 @@ impl ContactSnapshot {
         self.box_line = 0;
         self.first_row_line = 0;
         self.branch_unimaged = false;
+        self.left_out = 0;
+        self.warnings.clear();
     }
 
     /// An error about contact `row`, at its line where rows are lines.

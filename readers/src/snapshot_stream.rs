@@ -55,6 +55,8 @@ pub struct SnapshotStream {
     index: IdIndex,
     last: Option<(u64, PathBuf)>,
     skipped: Vec<String>,
+    /// Rows the contact and wall readers left out of the last snapshot.
+    left_out: [usize; 2],
 }
 
 impl SnapshotStream {
@@ -80,12 +82,20 @@ impl SnapshotStream {
             index: IdIndex::default(),
             last: None,
             skipped: Vec::new(),
+            left_out: [0; 2],
         }
     }
 
-    /// Warnings about snapshots skipped under `allow_missing_contacts`.
+    /// Warnings about snapshots skipped under `allow_missing_contacts`, and the readers'
+    /// own (rows left out, forces they could not read), each once.
     pub fn warnings(&self) -> &[String] {
         &self.skipped
+    }
+
+    /// How many rows of the last snapshot's contact and wall files their readers left out
+    /// (see [`ContactSnapshot::left_out`]).
+    pub fn left_out(&self) -> [usize; 2] {
+        self.left_out
     }
 
     /// The particle reader (for its columns and path).
@@ -156,6 +166,7 @@ impl SnapshotStream {
         self.index.rebuild(&snap.particles.id).map_err(|id| {
             ReadError::at_timestep(&ppath, t, format!("duplicate particle id {id}"))
         })?;
+        self.left_out = [0; 2];
         for (side, is_walls) in [(&mut self.contacts, false), (&mut self.walls, true)] {
             let Some(side) = side else { continue };
             side.fill()?;
@@ -191,6 +202,12 @@ impl SnapshotStream {
             side.ahead = false;
             check_box(&snap.sim_box, &ppath, &side.frame)?;
             side.reader.attach(snap, &mut side.frame)?;
+            self.left_out[is_walls as usize] = side.frame.left_out;
+            for w in side.frame.warnings.drain(..) {
+                if !self.skipped.contains(&w) {
+                    self.skipped.push(w);
+                }
+            }
             complete(snap, &self.index, &mut side.frame, &ppath)?;
             let target = if is_walls {
                 &mut snap.walls

@@ -3,7 +3,7 @@
 
 use crate::cli::InfoArgs;
 use anyhow::Result;
-use granavg_model::Snapshot;
+use granavg_model::{Partner, Snapshot};
 use granavg_readers::file_set::expand;
 use granavg_readers::format::{Kind, Open};
 use granavg_readers::{ColumnInfo, ContactSnapshot, FileSet, ReadOptions, SnapshotStream};
@@ -16,6 +16,15 @@ struct SnapshotInfo {
     timestep: u64,
     time: Option<f64>,
     count: usize,
+    /// Of a contact file, once matched to the particles of the same TIMESTEP: how many of
+    /// `count` join two particles, how many a particle and a wall, and how many rows of the
+    /// file the reader left out (YADE interactions with a body it cannot place).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    particle_particle: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    particle_wall: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    left_out: Option<usize>,
 }
 
 #[derive(Serialize)]
@@ -46,6 +55,9 @@ fn describe(path: PathBuf, opts: &ReadOptions) -> Result<FileInfo> {
                     timestep: snap.timestep,
                     time: snap.time,
                     count: snap.particles.len(),
+                    particle_particle: None,
+                    particle_wall: None,
+                    left_out: None,
                 });
             }
             (Kind::Particles, r.columns().to_vec())
@@ -58,6 +70,9 @@ fn describe(path: PathBuf, opts: &ReadOptions) -> Result<FileInfo> {
                     timestep: frame.timestep,
                     time: frame.time,
                     count: frame.contacts.len(),
+                    particle_particle: None,
+                    particle_wall: None,
+                    left_out: None,
                 });
             }
             let kind = if r.is_wall() {
@@ -78,8 +93,11 @@ fn describe(path: PathBuf, opts: &ReadOptions) -> Result<FileInfo> {
 }
 
 /// Checks contact files against the particle files of the same TIMESTEPs: known ids and
-/// the same box. Snapshots without a partner are only described, not errors, here.
-fn cross_check(files: &[FileInfo], opts: &ReadOptions) -> Result<()> {
+/// the same box. Snapshots without a partner are only described, not errors, here. A
+/// matched contact snapshot then counts what `average` reads of it: its contacts with
+/// particles and with walls, and the rows left out (a YADE interaction file counts its
+/// rows before matching, and only the spheres say which endpoints are spheres).
+fn cross_check(files: &mut [FileInfo], opts: &ReadOptions) -> Result<()> {
     let of = |k: Kind| -> Vec<PathBuf> {
         files
             .iter()
@@ -104,7 +122,33 @@ fn cross_check(files: &[FileInfo], opts: &ReadOptions) -> Result<()> {
     };
     let mut stream = SnapshotStream::new(particles, contacts, walls, true);
     let mut snap = Snapshot::default();
-    while stream.next(&mut snap)? {}
+    while stream.next(&mut snap)? {
+        let left_out = stream.left_out();
+        for (kind, list, left) in [
+            (Kind::Contacts, &snap.contacts, left_out[0]),
+            (Kind::Walls, &snap.walls, left_out[1]),
+        ] {
+            let found = files
+                .iter_mut()
+                .filter(|f| f.kind == kind)
+                .flat_map(|f| f.snapshots.iter_mut())
+                .find(|s| s.timestep == snap.timestep && s.particle_particle.is_none());
+            if let Some(s) = found {
+                let walls = list
+                    .partner
+                    .iter()
+                    .filter(|p| matches!(p, Partner::Wall(_)))
+                    .count();
+                s.count = list.len();
+                s.particle_particle = Some(list.len() - walls);
+                s.particle_wall = Some(walls);
+                s.left_out = Some(left);
+            }
+        }
+    }
+    for w in stream.warnings() {
+        eprintln!("warning: {w}");
+    }
     Ok(())
 }
 
@@ -124,13 +168,26 @@ fn print_text(out: &mut impl Write, files: &[FileInfo]) -> std::io::Result<()> {
             Kind::Contacts | Kind::Walls => "contacts",
         };
         for s in &f.snapshots {
+            let split = match (s.particle_particle, s.particle_wall, s.left_out) {
+                (Some(pp), Some(pw), Some(0)) => {
+                    format!(" ({pp} particle–particle, {pw} particle–wall)")
+                }
+                (Some(pp), Some(pw), Some(l)) => {
+                    format!(" ({pp} particle–particle, {pw} particle–wall; {l} rows left out)")
+                }
+                _ => String::new(),
+            };
             match s.time {
                 Some(t) => writeln!(
                     out,
-                    "  TIMESTEP {:<12} time {:<14e} {} {what}",
+                    "  TIMESTEP {:<12} time {:<14e} {} {what}{split}",
                     s.timestep, t, s.count
                 )?,
-                None => writeln!(out, "  TIMESTEP {:<12} {} {what}", s.timestep, s.count)?,
+                None => writeln!(
+                    out,
+                    "  TIMESTEP {:<12} {} {what}{split}",
+                    s.timestep, s.count
+                )?,
             }
         }
         writeln!(out, "  columns:")?;
@@ -149,7 +206,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     for path in expand(&args.files)? {
         files.push(describe(path, &opts)?);
     }
-    cross_check(&files, &opts)?;
+    cross_check(&mut files, &opts)?;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {

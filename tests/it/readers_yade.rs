@@ -370,29 +370,275 @@ fn legacy_vtk_bad_input_errors() {
     );
 }
 
-#[test]
-fn exporter_interaction_naming_no_sphere_is_an_error() {
+/// Reads the legacy interactions `intrs` against the spheres of `SPHERES`.
+fn exporter_rows(intrs: &str) -> (Result<usize, String>, Contacts, Vec<String>) {
     let mut d = VtkData::default();
     let mut s = Snapshot::default();
     granavg_readers::vtk::parse_legacy(Path::new("s.vtk"), SPHERES, &mut d).unwrap();
     spheres_from_vtk(Path::new("s.vtk"), &d, &YadeNames::default(), &mut s).unwrap();
-    let intrs = "# vtk DataFile Version 3.0.\ncomment\nASCII\n\nDATASET POLYDATA\nPOINTS 2 double\n0 0 0\n0.9 0.3 0\nLINES 1 3\n2 0 1\n";
     let mut di = VtkData::default();
     granavg_readers::vtk::parse_legacy(Path::new("i.vtk"), intrs, &mut di).unwrap();
-    let e = interactions_from_exporter(
+    let mut c = Contacts::default();
+    let mut w = Vec::new();
+    let r = interactions_from_exporter(
         Path::new("i.vtk"),
         &di,
         &YadeNames::default(),
         &s,
         &mut ImageMatcher::default(),
-        &mut Contacts::default(),
-        &mut Vec::new(),
+        &mut c,
+        &mut w,
     )
-    .unwrap_err();
+    .map_err(|e| e.to_string());
+    (r, c, w)
+}
+
+const INTRS_HEAD: &str = "# vtk DataFile Version 3.0.\ncomment\nASCII\n\nDATASET POLYDATA\n";
+
+#[test]
+fn exporter_interaction_naming_no_sphere_is_an_error() {
+    let intrs = format!("{INTRS_HEAD}POINTS 2 double\n0.3 0.1 0\n0.9 0.3 0\nLINES 1 3\n2 0 1\n");
     assert_eq!(
-        e.to_string(),
-        "i.vtk:8: interaction 0: endpoint (0.9, 0.3, 0) is no sphere centre, nor a periodic image of one"
+        exporter_rows(&intrs).0.unwrap_err(),
+        "i.vtk:7: interaction 0: neither endpoint, (0.3, 0.1, 0) nor (0.9, 0.3, 0), is a sphere centre or a periodic image of one (expected the spheres file of the same state)"
     );
+}
+
+/// A sphere–wall row, by hand: sphere id 0 (radius 0.5) at the origin on a floor below it,
+/// the wall's own position (5, 5, −0.5) the other endpoint. The floor pushes the sphere up
+/// by 2 N at the contact point (0, 0, −0.5), YADE's vectors being the force on body 2.
+#[test]
+fn exporter_sphere_wall_rows_are_wall_contacts_of_the_sphere() {
+    let arrays = |f: &str| {
+        format!("\nCELL_DATA 1\nVECTORS normalForce double\n{f}\nVECTORS shearForce double\n0 0 0\nVECTORS contactPoint double\n0 0 -0.5\n")
+    };
+    // The sphere is body 2 (as YADE's dispatcher orders wall and sphere) or body 1.
+    for (points, force_on_body2) in [
+        ("5 5 -0.5\n0 0 0\n", "0 0 2"),
+        ("0 0 0\n5 5 -0.5\n", "0 0 -2"),
+    ] {
+        let intrs = format!(
+            "{INTRS_HEAD}POINTS 2 double\n{points}LINES 1 3\n2 0 1\n{}",
+            arrays(force_on_body2)
+        );
+        let (r, c, w) = exporter_rows(&intrs);
+        assert_eq!(r, Ok(0), "{points}");
+        assert!(w.is_empty(), "{w:?}");
+        assert_eq!(c.id1, vec![0]);
+        assert_eq!(c.partner, vec![granavg_model::Partner::Wall(0)]);
+        assert_eq!(
+            c.total_force(0),
+            Some(Vector::new(0.0, 0.0, 2.0)),
+            "{points}"
+        );
+        assert_eq!(
+            c.contact_point.get().unwrap()[0],
+            Vector::new(0.0, 0.0, -0.5)
+        );
+        // No penetrationDepth array: r − |cp − x|, 0 here (the sphere just touches the plane).
+        assert_eq!(c.overlap.get().unwrap()[0], 0.0);
+    }
+    // Without the contact point the row cannot be placed: left out, with one warning.
+    let intrs = format!(
+        "{INTRS_HEAD}POINTS 4 double\n5 5 -0.5\n0 0 0\n5 5 -0.5\n1 0 0\nLINES 2 6\n2 0 1\n2 2 3\n\nCELL_DATA 2\nVECTORS normalForce double\n0 0 2\n0 0 2\n"
+    );
+    let (r, c, w) = exporter_rows(&intrs);
+    assert_eq!(r, Ok(2));
+    assert!(c.is_empty() && c.force_normal.get() == Some(&[][..]));
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with(
+            "i.vtk: 2 of 2 interactions join a sphere to a body that is not in the spheres file"
+        ),
+        "{}",
+        w[0]
+    );
+}
+
+fn walls_case() -> (PathBuf, serde_json::Value) {
+    let dir = case("walls");
+    let j =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("expected.json")).unwrap()).unwrap();
+    (dir, j)
+}
+
+/// `granavg average --bins 1 --box <expected.json's box>` on the walls fixture with
+/// interactions file `intrs`: the row of fields.csv by column name, and fields.json.
+fn average_walls(intrs: &str) -> (std::collections::HashMap<String, f64>, serde_json::Value) {
+    let (dir, j) = walls_case();
+    let b: Vec<String> = j["box"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.to_string())
+        .collect();
+    let out = crate::support::tempdir(&format!("yade-walls-{intrs}"));
+    let o = crate::support::run(&[
+        "average",
+        file_with(&dir, "exp-spheres").to_str().unwrap(),
+        "--contacts",
+        file_with(&dir, intrs).to_str().unwrap(),
+        "--bins",
+        "1",
+        &format!("--box={}", b.join(",")),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap_or(f64::NAN));
+    let json =
+        serde_json::from_str(&std::fs::read_to_string(out.join("fields.json")).unwrap()).unwrap();
+    (head.iter().map(|h| h.to_string()).zip(row).collect(), json)
+}
+
+fn assert_sigma(row: &std::collections::HashMap<String, f64>, ex: &serde_json::Value, what: &str) {
+    let m = Matrix::from_fn(|r, c| ex[r][c].as_f64().unwrap());
+    let scale = m.abs().max();
+    for (a, x) in ["x", "y", "z"].iter().enumerate() {
+        for (b, y) in ["x", "y", "z"].iter().enumerate() {
+            let s = row[&format!("sigma_{x}{y}")];
+            // The files hold %g numbers: 6 digits of forces and contact points.
+            assert!(
+                (s - m[(a, b)]).abs() <= 1e-5 * scale,
+                "{what}: sigma_{x}{y} = {s}, YADE's sum {}",
+                m[(a, b)]
+            );
+        }
+    }
+}
+
+/// VTKExporter's default `ids='all'` writes sphere–wall and sphere–facet interactions too.
+/// With the contact point exported they are wall contacts: σ over a box holding every sphere
+/// is YADE's own sum (make_walls.py, full precision) of f_sphere ⊗ (x_sphere − cp) over all
+/// contacts, both sides of each sphere pair. (YADE's getStress() sums f2 ⊗ (x1 − x2) with the
+/// bodies' own positions, walls included: that depends on where a wall was placed, so it is
+/// no stress of the spheres; expected.json keeps both, equal, to show what getStress takes.)
+#[test]
+fn vtkexporter_walls_and_facets_are_wall_contacts_and_give_yades_sum() {
+    let (_, j) = walls_case();
+    assert_eq!(j["getStress_volume_1"], j["sum_f2_x1_minus_x2"]);
+    let (row, json) = average_walls("exp-intrs");
+    assert_sigma(&row, &j["sigma_box"], "with contact points");
+    let n = &j["counts"];
+    let (ss, sw) = (
+        n["sphere-sphere"].as_u64().unwrap() as f64,
+        (n["sphere-wall"].as_u64().unwrap() + n["sphere-facet"].as_u64().unwrap()) as f64,
+    );
+    assert!(sw > 0.0 && j["counts"]["sphere-facet"].as_u64().unwrap() > 0);
+    assert_eq!(row["contacts"], 2.0 * ss + sw);
+    let nu = j["sum_sphere_volume"].as_f64().unwrap() / j["box_volume"].as_f64().unwrap();
+    assert!(
+        (row["nu"] / nu - 1.0).abs() < 2e-5,
+        "nu {} vs {nu}",
+        row["nu"]
+    );
+    let warnings = json["warnings"].as_array().unwrap();
+    assert!(
+        !warnings
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("left out")),
+        "{warnings:?}"
+    );
+}
+
+/// The same interactions exported without the contact point: the sphere–wall rows are left
+/// out, fields.json says so once and how many, and σ is the sphere pairs' part alone.
+#[test]
+fn vtkexporter_walls_without_contact_point_are_left_out_with_one_warning() {
+    let (_, j) = walls_case();
+    let (row, json) = average_walls("nocp-intrs");
+    assert_sigma(
+        &row,
+        &j["sigma_box_sphere_sphere_only"],
+        "sphere pairs only",
+    );
+    let left =
+        j["n_real_interactions"].as_u64().unwrap() - j["counts"]["sphere-sphere"].as_u64().unwrap();
+    let said: Vec<&str> = json["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .filter(|w| w.contains("left out"))
+        .collect();
+    assert_eq!(said.len(), 1, "{said:?}");
+    assert!(
+        said[0].contains(&format!(
+            "{left} of {} interactions",
+            j["n_real_interactions"]
+        )),
+        "{}",
+        said[0]
+    );
+}
+
+/// `info` with the spheres file counts what `average` reads: sphere pairs, sphere–wall
+/// contacts and the rows left out.
+#[test]
+fn info_splits_yade_interactions_into_pairs_and_walls() {
+    let (dir, j) = walls_case();
+    let n = &j["counts"];
+    let ss = n["sphere-sphere"].as_u64().unwrap();
+    let sw = n["sphere-wall"].as_u64().unwrap() + n["sphere-facet"].as_u64().unwrap();
+    for (intrs, text, count, walls, left) in [
+        (
+            "exp-intrs",
+            format!(
+                "{} contacts ({ss} particle–particle, {sw} particle–wall)\n",
+                ss + sw
+            ),
+            ss + sw,
+            sw,
+            0,
+        ),
+        (
+            "nocp-intrs",
+            format!(
+                "{ss} contacts ({ss} particle–particle, 0 particle–wall; {sw} rows left out)\n"
+            ),
+            ss,
+            0,
+            sw,
+        ),
+    ] {
+        let spheres = file_with(&dir, "exp-spheres");
+        let intrs = file_with(&dir, intrs);
+        let o = crate::support::run(&["info", spheres.to_str().unwrap(), intrs.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(out.contains(&text), "{out}");
+        assert_eq!(
+            String::from_utf8_lossy(&o.stderr)
+                .matches("left out")
+                .count(),
+            (left > 0) as usize
+        );
+        let o = crate::support::run(&[
+            "info",
+            "--json",
+            spheres.to_str().unwrap(),
+            intrs.to_str().unwrap(),
+        ]);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let s = &v["files"][1]["snapshots"][0];
+        assert_eq!(
+            (
+                s["count"].as_u64(),
+                s["particle_particle"].as_u64(),
+                s["particle_wall"].as_u64(),
+                s["left_out"].as_u64()
+            ),
+            (Some(count), Some(ss), Some(walls), Some(left))
+        );
+    }
 }
 
 #[test]

@@ -260,7 +260,6 @@ struct IntrsReader {
     names: YadeNames,
     matcher: ImageMatcher,
     columns: Vec<ColumnInfo>,
-    warned: bool,
 }
 
 fn open_intrs(
@@ -279,7 +278,7 @@ fn open_intrs(
             if v.is_empty() || !names.set(k.trim(), v.trim()) {
                 return Err(ReadError::in_file(
                     &path,
-                    format!("--contact-columns '{item}': for YADE files give fn=, ft= or force= with an array name"),
+                    format!("--contact-columns '{item}': for YADE files give fn=, ft=, force=, cp= or delta= with an array name"),
                 ));
             }
         }
@@ -292,13 +291,17 @@ fn open_intrs(
             let n = a.name.as_str();
             let has = |l: &[String]| l.iter().any(|s| s == n);
             let meaning = if has(&names.normal_force) {
-                "normal force on id2 (negated: on id1)"
+                "normal force on body 2 (YADE), read as the force on id1"
             } else if has(&names.shear_force) {
-                "tangential force on id2 (negated: on id1)"
+                "tangential force on body 2 (YADE), read as the force on id1"
             } else if has(&names.total_force) {
-                "force on id2 (negated: on id1)"
+                "force on body 2 (YADE), read as the force on id1"
             } else if has(&names.unsigned_shear_force) {
                 "ignored: |shearForce| per component, sign lost"
+            } else if has(&names.contact_point) {
+                "contact point (places sphere–wall and sphere–facet rows)"
+            } else if has(&names.overlap) {
+                "overlap (penetrationDepth)"
             } else {
                 "ignored"
             };
@@ -314,7 +317,6 @@ fn open_intrs(
         names,
         matcher: ImageMatcher::default(),
         columns,
-        warned: false,
     }))
 }
 
@@ -356,8 +358,9 @@ impl ContactReader for IntrsReader {
         particles: &Snapshot,
         frame: &mut ContactSnapshot,
     ) -> Result<(), ReadError> {
-        let mut warnings = Vec::new();
-        if self.xml {
+        let warnings = &mut frame.warnings;
+        warnings.clear();
+        frame.left_out = if self.xml {
             interactions_from_recorder(
                 &self.path,
                 &self.data,
@@ -365,8 +368,9 @@ impl ContactReader for IntrsReader {
                 particles,
                 &mut self.matcher,
                 &mut frame.contacts,
-                &mut warnings,
+                warnings,
             )?;
+            0
         } else {
             interactions_from_exporter(
                 &self.path,
@@ -375,15 +379,9 @@ impl ContactReader for IntrsReader {
                 particles,
                 &mut self.matcher,
                 &mut frame.contacts,
-                &mut warnings,
-            )?;
-        }
-        if !self.warned {
-            for w in &warnings {
-                eprintln!("warning: {w}");
-            }
-            self.warned = true;
-        }
+                warnings,
+            )?
+        };
         Ok(())
     }
     fn path(&self) -> &Path {

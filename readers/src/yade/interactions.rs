@@ -103,11 +103,54 @@ fn vector_or_scalar<'a>(
     }
 }
 
+/// An array of `n` tuples of `components` components, or `None` where there is none.
+fn exact_array<'a>(
+    path: &Path,
+    data: &'a VtkData,
+    names: &[String],
+    n: usize,
+    components: usize,
+) -> Result<Option<&'a VtkArray>, ReadError> {
+    match find(data, names) {
+        None => Ok(None),
+        Some(a) if a.components == components && a.tuples() == n => Ok(Some(a)),
+        Some(a) => Err(ReadError::at_line(
+            path,
+            a.line,
+            format!(
+                "array {} has {} tuples of {} components, expected {n} of {components}",
+                a.name,
+                a.tuples(),
+                a.components
+            ),
+        )),
+    }
+}
+
+/// A row of the file read as a contact: YADE's vectors are on body 2, the model's on id1,
+/// so they are multiplied by `sign` (−1 where id1 is body 1, +1 where the sphere is body 2
+/// of a sphere–wall interaction); a scalar normal force acts on id1 along `normal`.
+struct Kept {
+    row: usize,
+    sign: f64,
+    normal: Vector,
+}
+
 /// Interactions from `yade.export.VTKExporter.exportInteractions`: a POLYDATA of LINES, one
 /// per interaction, from body 1's position to body 2's position plus `hSize·cellDist`, with no
 /// ids. Each endpoint is matched to a sphere of `snap` (the spheres of the same state, with
 /// the periodic cell as box), up to a periodic image. Cell arrays named as in `names` give
-/// the forces; vectors are YADE's (on body 2) and are negated into the model's (on id1).
+/// the forces; vectors are YADE's (on body 2) and are turned into the model's (on id1).
+///
+/// With its default `ids='all'` the exporter also writes interactions of spheres with walls
+/// and facets (or with spheres left out of the spheres file): one endpoint is then that
+/// body's own position, which no sphere sits at. Such a row is a wall contact of its sphere
+/// if the file carries the contact point (`contactPoint`): the branch is then
+/// `cp − x_sphere`, as for every wall contact, and the overlap `penetrationDepth` where
+/// given, else `r − |cp − x_sphere|` (YADE puts a wall's contact point on its plane, which
+/// makes this the depth; a facet's in the middle of the overlap, half the depth). Without a
+/// contact point the row cannot be placed: it is left out, counted, and named in one warning.
+/// Returns how many rows were left out.
 pub fn interactions_from_exporter(
     path: &Path,
     data: &VtkData,
@@ -116,7 +159,7 @@ pub fn interactions_from_exporter(
     matcher: &mut ImageMatcher,
     out: &mut Contacts,
     warnings: &mut Vec<String>,
-) -> Result<(), ReadError> {
+) -> Result<usize, ReadError> {
     let n = data.n_cells();
     if n > 0 && data.cell_kind != CellKind::Lines {
         return Err(ReadError::at_line(
@@ -130,8 +173,15 @@ pub fn interactions_from_exporter(
     let fnv = vector_or_scalar(path, data, &names.normal_force, n)?;
     let ftv = vector_or_scalar(path, data, &names.shear_force, n)?;
     let ftot = vector_or_scalar(path, data, &names.total_force, n)?;
-    start_columns(out, snap.particles.radius.is_present());
-    let mut branches = Vec::with_capacity(0);
+    let cpv = exact_array(path, data, &names.contact_point, n, 3)?;
+    let depth = exact_array(path, data, &names.overlap, n, 1)?;
+    let radii = snap.particles.radius.get();
+    start_columns(out, radii.is_some() || depth.is_some());
+    if cpv.is_some() {
+        out.contact_point.start();
+    }
+    let mut kept: Vec<Kept> = Vec::with_capacity(n);
+    let mut left_out = 0usize;
     for c in 0..n {
         let cell = data.cell(c);
         if cell.len() != 2 {
@@ -144,61 +194,120 @@ pub fn interactions_from_exporter(
                 ),
             ));
         }
-        let m = |k: usize| -> Result<Match, ReadError> {
-            let x = Vector::from(data.point(cell[k]));
-            matcher.find(&x).ok_or_else(|| {
-                ReadError::at_line(
+        let point = |k: usize| Vector::from(data.point(cell[k]));
+        let (ma, mb) = (matcher.find(&point(0)), matcher.find(&point(1)));
+        let p = &snap.particles;
+        match (ma, mb) {
+            (Some(a), Some(b)) => {
+                let pair = Pair { a, b };
+                if pair.a.row == pair.b.row {
+                    return Err(ReadError::at_line(
+                        path,
+                        data.cells_line,
+                        format!(
+                            "interaction {c}: both endpoints are sphere {}",
+                            p.id[pair.a.row]
+                        ),
+                    ));
+                }
+                let branch = image_branch(snap, &pair, &h);
+                let periodic = pair.a.image != pair.b.image;
+                push_pair(snap, &pair, branch, periodic, out);
+                if radii.is_none() && depth.is_some() {
+                    out.overlap.push(f64::NAN);
+                }
+                if let Some(cp) = cpv {
+                    out.contact_point.push(Vector::from(cp.vector(c)));
+                }
+                kept.push(Kept {
+                    row: c,
+                    sign: -1.0,
+                    normal: branch.normalize(),
+                });
+            }
+            (Some(s), None) | (None, Some(s)) => {
+                let Some(cp) = cpv else {
+                    left_out += 1;
+                    continue;
+                };
+                let sphere_is_body1 = ma.is_some();
+                let image = Vector::new(s.image[0] as f64, s.image[1] as f64, s.image[2] as f64);
+                // The sphere where the file's endpoint puts it, next to the contact point.
+                let xs = p.position[s.row] + h * image;
+                let xc = Vector::from(cp.vector(c));
+                let other = point(if sphere_is_body1 { 1 } else { 0 });
+                out.id1.push(p.id[s.row]);
+                out.partner.push(Partner::Wall(0));
+                // x1 − x2 with the other body's own position, as getStress() takes it; the
+                // averaging uses the contact point of a wall contact instead.
+                out.branch.push(xs - other);
+                out.pos1.push(p.position[s.row]);
+                out.pos2.push(other);
+                out.periodic.push(false);
+                if out.overlap.is_present() {
+                    out.overlap
+                        .push(radii.map_or(f64::NAN, |r| r[s.row] - (xs - xc).norm()));
+                }
+                out.contact_point.push(xc);
+                kept.push(Kept {
+                    row: c,
+                    sign: if sphere_is_body1 { -1.0 } else { 1.0 },
+                    normal: (xs - xc).normalize(),
+                });
+            }
+            (None, None) => {
+                let (x, y) = (point(0), point(1));
+                return Err(ReadError::at_line(
                     path,
-                    data.points_line + 1 + cell[k] as u64,
+                    data.points_line + 1 + cell[0] as u64,
                     format!(
-                        "interaction {c}: endpoint ({}, {}, {}) is no sphere centre, nor a periodic image of one",
-                        x.x, x.y, x.z
+                        "interaction {c}: neither endpoint, ({}, {}, {}) nor ({}, {}, {}), is a sphere centre or a periodic image of one (expected the spheres file of the same state)",
+                        x.x, x.y, x.z, y.x, y.y, y.z
                     ),
-                )
-            })
-        };
-        let pair = Pair { a: m(0)?, b: m(1)? };
-        if pair.a.row == pair.b.row {
-            return Err(ReadError::at_line(
-                path,
-                data.cells_line,
-                format!(
-                    "interaction {c}: both endpoints are sphere {}",
-                    snap.particles.id[pair.a.row]
-                ),
-            ));
+                ));
+            }
         }
-        let branch = image_branch(snap, &pair, &h);
-        let periodic = pair.a.image != pair.b.image;
-        branches.push(push_pair(snap, &pair, branch, periodic, out));
     }
-    fill_forces(path, fnv, ftv, ftot, &branches, names, data, out, warnings)
+    if let Some(d) = depth {
+        let col = out.overlap.start();
+        col.clear();
+        col.extend(kept.iter().map(|k| d.values[k.row]));
+    }
+    if left_out > 0 {
+        warnings.push(format!(
+            "{}: {left_out} of {n} interactions join a sphere to a body that is not in the spheres file (a wall, a facet, or a sphere not exported), and the file has no contact point array ({}) to place them: they are left out, so sigma, fabric and contacts miss their forces (export them with what=dict(..., contactPoint='i.geom.contactPoint'), or only sphere pairs with ids=[...])",
+            path.display(),
+            names.contact_point.join("|")
+        ));
+    }
+    fill_forces(path, fnv, ftv, ftot, &kept, names, data, out, warnings)?;
+    Ok(left_out)
 }
 
 #[allow(clippy::too_many_arguments)]
 fn fill_forces(
-    _path: &Path,
+    path: &Path,
     fnv: Option<&VtkArray>,
     ftv: Option<&VtkArray>,
     ftot: Option<&VtkArray>,
-    branches: &[Vector],
+    kept: &[Kept],
     names: &YadeNames,
     data: &VtkData,
     out: &mut Contacts,
     warnings: &mut Vec<String>,
 ) -> Result<(), ReadError> {
-    let n = branches.len();
+    let on_id1 = |a: &VtkArray, k: &Kept| k.sign * Vector::from(a.vector(k.row));
     if let Some(a) = fnv {
         let col = out.force_normal.start();
         if a.components == 3 {
-            col.extend((0..n).map(|i| -Vector::from(a.vector(i))));
+            col.extend(kept.iter().map(|k| on_id1(a, k)));
         } else {
-            // forceN = normalForce · n12 with n12 from body 1 to body 2: on id1 the normal
-            // force is forceN along x1 − x2.
-            col.extend((0..n).map(|i| a.values[i] * branches[i].normalize()));
+            // forceN = normalForce · n12 with n12 from body 1 to body 2, positive in
+            // compression: on id1 it pushes away from the partner (or the contact point).
+            col.extend(kept.iter().map(|k| a.values[k.row] * k.normal));
             warnings.push(format!(
                 "{}: normal force given as a scalar ({}); taken as YADE's signed normalForce·n along the branch",
-                _path.display(),
+                path.display(),
                 a.name
             ));
         }
@@ -207,18 +316,18 @@ fn fill_forces(
         Some(a) if a.components == 3 => {
             out.force_tangential
                 .start()
-                .extend((0..n).map(|i| -Vector::from(a.vector(i))));
+                .extend(kept.iter().map(|k| on_id1(a, k)));
         }
         Some(a) => warnings.push(format!(
             "{}: tangential force {} is a scalar (no direction): tangential and total force are left absent (NaN downstream)",
-            _path.display(),
+            path.display(),
             a.name
         )),
         None => {
             if let Some(a) = names.unsigned_shear_force.iter().find_map(|nm| data.cell_array(nm)) {
                 warnings.push(format!(
                     "{}: {} holds |shearForce| per component, its sign is lost: tangential and total force are left absent (NaN downstream)",
-                    _path.display(),
+                    path.display(),
                     a.name
                 ));
             }
@@ -226,15 +335,13 @@ fn fill_forces(
     }
     if let Some(a) = ftot {
         if a.components == 3 {
-            out.force
-                .start()
-                .extend((0..n).map(|i| -Vector::from(a.vector(i))));
+            out.force.start().extend(kept.iter().map(|k| on_id1(a, k)));
         }
     }
-    if out.total_force(0).is_none() && n > 0 && fnv.is_none() {
+    if !kept.is_empty() && fnv.is_none() && out.total_force(0).is_none() {
         warnings.push(format!(
             "{}: no force arrays (expected {} / {}): contact forces are absent",
-            _path.display(),
+            path.display(),
             names.normal_force.join("|"),
             names.shear_force.join("|")
         ));

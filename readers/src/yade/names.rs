@@ -19,6 +19,11 @@ pub struct YadeNames {
     pub total_force: Vec<String>,
     /// Arrays that hold a sign-less tangential force (VTKRecorder's `absForceT`).
     pub unsigned_shear_force: Vec<String>,
+    /// YADE's `geom.contactPoint` (a vector): the only place of a sphere–wall or
+    /// sphere–facet contact a VTKExporter file can carry.
+    pub contact_point: Vec<String>,
+    /// YADE's `geom.penetrationDepth` (a scalar): the overlap.
+    pub overlap: Vec<String>,
 }
 
 fn v(names: &[&str]) -> Vec<String> {
@@ -37,13 +42,15 @@ impl Default for YadeNames {
             shear_force: v(&["shearForce", "forceT", "ft", "Ft", "shearForceVec"]),
             total_force: v(&["force", "totalForce"]),
             unsigned_shear_force: v(&["absForceT"]),
+            contact_point: v(&["contactPoint", "cp", "contact_point"]),
+            overlap: v(&["penetrationDepth", "delta", "overlap"]),
         }
     }
 }
 
 impl YadeNames {
     /// Replaces the names of field `key` (`id`, `radius`, `mass`, `velocity`, `omega`, `fn`,
-    /// `ft`, `force`) by `name`. Returns `false` for an unknown key.
+    /// `ft`, `force`, `cp`, `delta`) by `name`. Returns `false` for an unknown key.
     pub fn set(&mut self, key: &str, name: &str) -> bool {
         let slot = match key {
             "id" => &mut self.id,
@@ -54,6 +61,8 @@ impl YadeNames {
             "fn" => &mut self.normal_force,
             "ft" => &mut self.shear_force,
             "force" => &mut self.total_force,
+            "cp" => &mut self.contact_point,
+            "delta" => &mut self.overlap,
             _ => return false,
         };
         *slot = vec![name.to_string()];
