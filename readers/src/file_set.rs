@@ -132,6 +132,20 @@ impl FileSet {
         let Some(format) = format else {
             return Err(ReadError::in_file("(no files)", "no input files given"));
         };
+        // YADE's files carry no TIMESTEP inside; it is read from the digits of the name, and
+        // several files without them cannot be put in order.
+        if files.len() > 1 && format.engines == [crate::format::Engine::Yade] {
+            if let Some((p, _)) = files.iter().find(|(_, t)| t.is_none()) {
+                return Err(ReadError::in_file(
+                    p,
+                    format!(
+                        "no TIMESTEP in the file name, and {} files were given: YADE's files carry none inside, granavg takes it from the last digits of the name (write them as e.g. 'text.%d.txt' % O.iter)",
+                        files.len()
+                    ),
+                )
+                .with_kind(ErrorKind::Pairing));
+            }
+        }
         // Stable: files without a TIMESTEP (or with equal ones) keep a natural name order.
         files.sort_by_cached_key(|(p, t)| (*t, natural_key(p)));
         Ok(FileSet { format, files })

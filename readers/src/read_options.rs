@@ -18,6 +18,12 @@ pub struct ReadOptions {
     pub input_script: Option<InputScript>,
     /// `--periodic`: axes made periodic where files do not say.
     pub periodic: Option<[bool; 3]>,
+    /// `average`'s `--box` (`xlo,xhi,ylo,yhi[,zlo,zhi]`): for files that carry no box of their
+    /// own (YADE text exports), the periodic cell along the `--periodic` axes.
+    pub region: Option<Vec<f64>>,
+    /// Whether such a file must be given its cell where `--periodic` asks for periodic axes
+    /// (`average`: its numbers depend on it; `info` only describes).
+    pub need_periodic_cell: bool,
     /// `--dimension`: `None` decides per snapshot (2 where every z and vz is 0).
     pub dimension: Option<Dimension>,
     /// The contact fields the caller uses; text readers skip the columns of the others.

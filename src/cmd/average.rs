@@ -53,7 +53,7 @@ impl Phases {
 pub fn run(args: &AverageArgs) -> Result<()> {
     let began = Instant::now();
     let mut phases = Phases::default();
-    let opts = read_options(args)?;
+    let mut opts = read_options(args)?;
     let spec = match args.geometry {
         GeometryArg::Cartesian => {
             GeometrySpec::cartesian(args.bins.as_deref(), args.region.as_deref())
@@ -66,6 +66,10 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         ),
     }
     .map_err(|e| anyhow!("{e}"))?;
+    if let GeometrySpec::Cartesian { region, .. } = &spec {
+        opts.region.clone_from(region);
+    }
+    opts.need_periodic_cell = true;
     if args.every == 0 {
         bail!("--every 0: expected a positive integer");
     }

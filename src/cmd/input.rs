@@ -36,6 +36,8 @@ pub fn read_options(args: &InputArgs) -> Result<ReadOptions> {
         liggghts_keywords: args.liggghts_keywords.clone(),
         input_script,
         periodic,
+        region: None,
+        need_periodic_cell: false,
         dimension: None,
         contact_fields: ContactFields::ALL,
         skip_particle_loads: false,

@@ -757,3 +757,152 @@ fn info_counts_yade_interactions_before_matching() {
         }
     }
 }
+
+fn nu_of(out: &Path) -> f64 {
+    let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    row[head.iter().position(|h| *h == "nu").unwrap()]
+        .parse()
+        .unwrap()
+}
+
+/// A text export of a periodic run holds YADE's unwrapped `state.pos` and no cell (the iso
+/// fixture: y from −1.7 mm, in a cell from 0 to 7.94 mm). With `--periodic xyz --box <cell>`
+/// the box is the cell and positions are wrapped into it: ν = Σ 4/3 π r³ / O.cell.volume,
+/// by hand from the file's radii and YADE's cell volume, and as the VTK files (which carry
+/// the cell) give it. Without `--box` that cannot be done: an error naming the file and what
+/// to pass, not the spheres' bounding box taken as the period.
+#[test]
+fn periodic_text_export_is_wrapped_into_the_box_given_as_cell() {
+    let dir = case("iso");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("expected.json")).unwrap()).unwrap();
+    let h = |k: usize| j["hSize"][k][k].as_f64().unwrap();
+    let text = dir.join("text-x_y_z_r.txt");
+    let body = std::fs::read_to_string(&text).unwrap();
+    let rows: Vec<Vec<f64>> = body
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(
+        rows.iter().any(|r| r[1] < 0.0),
+        "the fixture holds unwrapped positions"
+    );
+    let vs: f64 = rows
+        .iter()
+        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r[3].powi(3))
+        .sum();
+    let nu = vs / j["cell_volume"].as_f64().unwrap();
+    let cell = format!("--box=0,{},0,{},0,{}", h(0), h(1), h(2));
+    let out = crate::support::tempdir("yade-text-periodic");
+    let o = crate::support::run(&[
+        "average",
+        text.to_str().unwrap(),
+        "--bins",
+        "1",
+        "--periodic",
+        "xyz",
+        &cell,
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        (nu_of(&out) / nu - 1.0).abs() < 1e-12,
+        "nu {} vs {nu}",
+        nu_of(&out)
+    );
+    let vtk_out = crate::support::tempdir("yade-text-periodic-vtk");
+    let o = crate::support::run(&[
+        "average",
+        file_with(&dir, "exp-spheres").to_str().unwrap(),
+        "--bins",
+        "1",
+        "--quiet",
+        "--out",
+        vtk_out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The cell file holds %g numbers.
+    assert!((nu_of(&vtk_out) / nu - 1.0).abs() < 2e-5);
+    let e = crate::support::one_error_line(&[
+        "average",
+        text.to_str().unwrap(),
+        "--bins",
+        "1",
+        "--periodic",
+        "xyz",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        e.starts_with(&format!("{}: a YADE text export holds unwrapped positions and no periodic cell, so --periodic xyz needs the cell along xyz as --box", text.display())),
+        "{e}"
+    );
+    // A --box of 4 numbers gives x and y only.
+    let e = crate::support::one_error_line(&[
+        "average",
+        text.to_str().unwrap(),
+        "--periodic",
+        "xyz",
+        "--box=0,1,0,1",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(e.contains("needs the cell along z"), "{e}");
+}
+
+/// Text snapshots take their TIMESTEP from the last digits of the name, as YADE's VTK files
+/// do, and are ordered by it; several without digits are an error naming the file.
+#[test]
+fn text_exports_take_the_timestep_from_the_name() {
+    let src = case("iso").join("text-id_x_y_z_r_matId.txt");
+    let dir = crate::support::tempdir("yade-text-timesteps");
+    for n in ["text.1000.txt", "text.200.txt", "a.txt", "b.txt"] {
+        std::fs::copy(&src, dir.join(n)).unwrap();
+    }
+    let (a, b) = (dir.join("text.1000.txt"), dir.join("text.200.txt"));
+    let o = crate::support::run(&["info", "--json", a.to_str().unwrap(), b.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let steps: Vec<u64> = v["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["snapshots"][0]["timestep"].as_u64().unwrap())
+        .collect();
+    assert_eq!(steps, [1000, 200]);
+    let out = dir.join("out");
+    let o = crate::support::run(&[
+        "average",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--bins",
+        "1",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("fields.json")).unwrap()).unwrap();
+    assert_eq!(j["snapshots_used"], 2);
+    let e = crate::support::one_error_line(&[
+        "average",
+        dir.join("a.txt").to_str().unwrap(),
+        dir.join("b.txt").to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        e,
+        format!("{}: no TIMESTEP in the file name, and 2 files were given: YADE's files carry none inside, granavg takes it from the last digits of the name (write them as e.g. 'text.%d.txt' % O.iter)", dir.join("a.txt").display())
+    );
+}

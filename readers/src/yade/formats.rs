@@ -74,10 +74,6 @@ fn name_timestep(h: &Head) -> Option<u64> {
     timestep_from_name(h.path)
 }
 
-fn no_timestep(_: &Head) -> Option<u64> {
-    None
-}
-
 /// YADE spheres: VTKExporter legacy `.vtk` or VTKRecorder `.vtu`.
 pub const VTK_SPHERES: Format = Format {
     name: "yade-vtk-spheres",
@@ -108,7 +104,7 @@ pub const TEXT: Format = Format {
     description:
         "yade.export.text/textExt (#format x_y_z_r, x_y_z_r_matId, id_x_y_z_r_matId, x_y_z_r_attrs)",
     sniff: sniff_text,
-    first_timestep: no_timestep,
+    first_timestep: name_timestep,
     open: Open::Particles(open_text),
 };
 
@@ -185,6 +181,54 @@ fn bounding_box(snap: &mut Snapshot, periodic: Option<[bool; 3]>) {
     snap.sim_box = SimBox::orthogonal(lo, hi, periodic.unwrap_or([false; 3]));
 }
 
+/// The box of a text export, which holds none. Along `--periodic` axes it is the cell, and
+/// YADE writes the unwrapped `state.pos`: the spheres' bounding box would then be taken as
+/// the period, a wrong volume (ν 15 % off in the acceptance run), so the cell has to come
+/// from `--box` and the positions are wrapped into it; without `--box` that is an error
+/// where the numbers depend on it (`average`). Other axes keep the bounding box.
+fn text_box(path: &Path, snap: &mut Snapshot, opts: &ReadOptions) -> Result<(), ReadError> {
+    let per = opts.periodic.unwrap_or([false; 3]);
+    if !per.iter().any(|&p| p) {
+        bounding_box(snap, opts.periodic);
+        return Ok(());
+    }
+    let axes = |given: usize| -> String {
+        ["x", "y", "z"]
+            .iter()
+            .zip(per)
+            .skip(given)
+            .filter(|(_, p)| *p)
+            .map(|(a, _)| *a)
+            .collect()
+    };
+    let region = opts.region.as_deref().unwrap_or(&[]);
+    let missing = axes(region.len() / 2);
+    if !missing.is_empty() {
+        if !opts.need_periodic_cell {
+            bounding_box(snap, opts.periodic);
+            return Ok(());
+        }
+        return Err(ReadError::in_file(
+            path,
+            format!(
+                "a YADE text export holds unwrapped positions and no periodic cell, so --periodic {} needs the cell along {missing} as --box xlo,xhi,ylo,yhi,zlo,zhi (O.cell.hSize, orthogonal cells only), or average the VTKExporter/VTKRecorder files, which carry the cell",
+                axes(0)
+            ),
+        ));
+    }
+    bounding_box(snap, None);
+    let (mut lo, mut hi) = (snap.sim_box.lo, snap.sim_box.hi);
+    for k in 0..region.len() / 2 {
+        lo[k] = region[2 * k];
+        hi[k] = region[2 * k + 1];
+    }
+    snap.sim_box = SimBox::orthogonal(lo, hi, per);
+    for x in snap.particles.position.iter_mut() {
+        *x = snap.sim_box.wrap(x);
+    }
+    Ok(())
+}
+
 fn array_columns(data: &VtkData, names: &YadeNames) -> Vec<ColumnInfo> {
     let mut v = vec![ColumnInfo::new(0, "Points", "position")];
     for (i, a) in data.point_arrays().iter().enumerate() {
@@ -238,7 +282,9 @@ fn open_text(src: Source, opts: &ReadOptions) -> Result<Box<dyn ParticleReader>,
         .map_err(|e| ReadError::in_file(&path, format!("not text: {e}")))?;
     let mut snap = Snapshot::default();
     read_text(&path, &text, &mut snap)?;
-    bounding_box(&mut snap, opts.periodic);
+    // As for YADE's VTK files: the export carries no iteration, users put it in the name.
+    snap.timestep = timestep_from_name(&path).unwrap_or(0);
+    text_box(&path, &mut snap, opts)?;
     let first = text.lines().next().unwrap_or("").to_string();
     Ok(Box::new(OneSnapshot {
         snap: Some(snap),
