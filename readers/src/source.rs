@@ -63,7 +63,10 @@ impl Source {
         let path = path.to_path_buf();
         let mut file = File::open(&path).map_err(|e| ReadError::io(&path, &e))?;
         let mut magic = [0u8; 2];
-        let n = read_full(&mut file, &mut magic).map_err(|e| ReadError::io(&path, &e))?;
+        let n = match read_full(&mut file, &mut magic) {
+            (_, Some(e)) => return Err(ReadError::io(&path, &e)),
+            (n, None) => n,
+        };
         let gzip = n == 2 && magic == GZIP_MAGIC;
         let meta = file.metadata().ok();
         let len = if gzip {
@@ -159,23 +162,42 @@ impl Source {
         let src = Source::open(path.as_ref())?;
         let mut buf = vec![0u8; max];
         let mut r = src.inner;
-        let n = read_full(&mut r, &mut buf).map_err(|e| ReadError::io(path.as_ref(), &e))?;
+        let (n, failed) = read_full(&mut r, &mut buf);
+        match failed {
+            // What was read still tells the format; the reader then meets the failure
+            // again where it can say at which line (a gzip file cut short, mostly).
+            Some(_) if n > 0 => {}
+            Some(e) => return Err(ReadError::io(path.as_ref(), &e)),
+            None => {}
+        }
         buf.truncate(n);
         Ok(buf)
     }
 }
 
-fn read_full(r: &mut dyn Read, buf: &mut [u8]) -> io::Result<usize> {
+/// Reads until `buf` is full or the stream ends; how many bytes, and the error that
+/// stopped it early, if one did.
+fn read_full(r: &mut dyn Read, buf: &mut [u8]) -> (usize, Option<io::Error>) {
     let mut n = 0;
     while n < buf.len() {
         match r.read(&mut buf[n..]) {
             Ok(0) => break,
             Ok(k) => n += k,
             Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(e),
+            Err(e) => return (n, Some(e)),
         }
     }
-    Ok(n)
+    (n, None)
+}
+
+/// The message of a read that failed: a gzip stream that ends inside a deflate block is a
+/// file cut short, which is worth saying.
+fn read_failed(e: &io::Error) -> String {
+    if e.to_string().contains("deflate") || e.kind() == io::ErrorKind::UnexpectedEof {
+        format!("read failed: {e} (the compressed file looks cut short)")
+    } else {
+        format!("read failed: {e}")
+    }
 }
 
 /// Lines of a [`Source`], read in large blocks, with 1-based line numbers for errors.
@@ -374,12 +396,10 @@ impl LineReader {
                 }
                 Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
                 Err(e) => {
-                    return Err(ReadError::at_line(
-                        &self.path,
-                        self.line + 1,
-                        format!("read failed: {e}"),
+                    return Err(
+                        ReadError::at_line(&self.path, self.line + 1, read_failed(&e))
+                            .with_kind(ErrorKind::Io),
                     )
-                    .with_kind(ErrorKind::Io))
                 }
             }
         }
@@ -475,7 +495,7 @@ impl LineReader {
                     return Err(ReadError::at_line(
                         &self.path,
                         self.line + got + 1,
-                        format!("read failed: {e}"),
+                        read_failed(&e),
                     )
                     .with_kind(ErrorKind::Io))
                 }

@@ -126,6 +126,43 @@ fn a_last_line_without_its_newline_is_a_cut_file() {
     assert!(!out_dir.join("fields.csv").exists() && !out_dir.join("fields.json").exists());
 }
 
+/// A gzip dump cut short: its stream ends inside a deflate block. The bytes decompressed
+/// before the cut still tell the format, and the error names the line where the stream
+/// failed and says the file looks cut short (it named no line).
+#[test]
+fn a_gzip_dump_cut_short_names_the_line() {
+    use std::io::Write;
+    let d = tempdir("bad-input-gzcut");
+    let n = 20_000;
+    let mut text = format!(
+        "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS pp pp pp\n0 {n}\n0 1\n0 1\nITEM: ATOMS id type x y z radius \n"
+    );
+    for i in 0..n {
+        // Digits that do not repeat, so the compressed stream is long enough to cut.
+        text.push_str(&format!(
+            "{} 1 {}.{:07} 0.5 0.5 0.1\n",
+            i + 1,
+            i,
+            (i * 7919) % 10_000_000
+        ));
+    }
+    let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    e.write_all(text.as_bytes()).unwrap();
+    let gz = e.finish().unwrap();
+    let p = d.join("dump.0.gz");
+    std::fs::write(&p, &gz[..gz.len() / 2]).unwrap();
+    let err = fails(&[&p], &[]);
+    let prefix = format!("{}:", p.display());
+    let rest = err.strip_prefix(&prefix).unwrap_or_else(|| panic!("{err}"));
+    let (line, message) = rest.split_once(": ").unwrap();
+    let line: usize = line.parse().unwrap_or_else(|_| panic!("no line in {err}"));
+    assert!(line > 9 && line <= 9 + n, "{err}");
+    assert_eq!(
+        message,
+        "read failed: incomplete deflate stream (the compressed file looks cut short)"
+    );
+}
+
 #[test]
 fn short_row() {
     let d = tempdir("bad-input-short");
