@@ -20,6 +20,19 @@ fn snapshot(step: u64, l: f64, bounds: &str, a: f64, rows: &[(u64, f64, f64, f64
     s
 }
 
+/// The two snapshots of the tests below: one sphere of radius `a` at `(L/4, L/2, L/2)` in a
+/// cube of side L, then at `second` in a cube of side 2L, both with `bounds`.
+fn grow_cube(dir: &Path, bounds: &str, a: f64, second: (f64, f64, f64)) -> [PathBuf; 2] {
+    let l = 1.0;
+    let p1 = dir.join("dump.0");
+    let p2 = dir.join("dump.100");
+    let first = snapshot(0, l, bounds, a, &[(1, 0.25 * l, 0.5 * l, 0.5 * l)]);
+    std::fs::write(&p1, first).unwrap();
+    let (x, y, z) = second;
+    std::fs::write(&p2, snapshot(100, 2.0 * l, bounds, a, &[(1, x, y, z)])).unwrap();
+    [p1, p2]
+}
+
 fn average(
     files: &[PathBuf],
     extra: &[&str],
@@ -61,19 +74,7 @@ fn the_cells_follow_a_periodic_box_that_grows() {
     let d = tempdir("deforming-grow");
     let (l, a) = (1.0, 0.05);
     let vp = 4.0 / 3.0 * PI * a * a * a;
-    let p1 = d.join("dump.0");
-    let p2 = d.join("dump.100");
-    std::fs::write(
-        &p1,
-        snapshot(0, l, "pp pp pp", a, &[(1, 0.25 * l, 0.5 * l, 0.5 * l)]),
-    )
-    .unwrap();
-    std::fs::write(
-        &p2,
-        snapshot(100, 2.0 * l, "pp pp pp", a, &[(1, 0.5 * l, l, l)]),
-    )
-    .unwrap();
-    let files = [p1.clone(), p2.clone()];
+    let files = grow_cube(&d, "pp pp pp", a, (0.5 * l, l, l));
     let center = ["--weight", "center"];
     let (head, row, json) = average(
         &files,
@@ -123,26 +124,9 @@ fn the_cells_stay_fixed_where_the_changing_box_is_not_periodic() {
     let d = tempdir("deforming-open");
     let (l, a) = (1.0, 0.05);
     let vp = 4.0 / 3.0 * PI * a * a * a;
-    let p1 = d.join("dump.0");
-    let p2 = d.join("dump.100");
-    std::fs::write(
-        &p1,
-        snapshot(0, l, "ff ff ff", a, &[(1, 0.25 * l, 0.5 * l, 0.5 * l)]),
-    )
-    .unwrap();
-    std::fs::write(
-        &p2,
-        snapshot(
-            100,
-            2.0 * l,
-            "ff ff ff",
-            a,
-            &[(1, 0.5 * l, 1.5 * l, 1.5 * l)],
-        ),
-    )
-    .unwrap();
+    let files = grow_cube(&d, "ff ff ff", a, (0.5 * l, 1.5 * l, 1.5 * l));
     let (head, row, json) = average(
-        &[p1, p2],
+        &files,
         &["--bins", "1", "--weight", "center"],
         &d.join("one"),
     );
