@@ -57,7 +57,13 @@ pub struct SnapshotStream {
     skipped: Vec<String>,
     /// Rows the contact and wall readers left out of the last snapshot.
     left_out: [usize; 2],
+    /// Particle snapshots (TIMESTEP, time) that need no contact snapshot: those the caller
+    /// will not average ([`SnapshotStream::excuse_unpaired`]).
+    excused: Option<Excuse>,
 }
+
+/// See [`SnapshotStream::excuse_unpaired`].
+type Excuse = Box<dyn Fn(u64, Option<f64>) -> bool + Send + Sync>;
 
 impl SnapshotStream {
     /// Pairs `particles` with `contacts` and `walls`.
@@ -83,7 +89,18 @@ impl SnapshotStream {
             last: None,
             skipped: Vec::new(),
             left_out: [0; 2],
+            excused: None,
         }
+    }
+
+    /// Lets the particle snapshots for which `unused(timestep, time)` holds go without a
+    /// contact snapshot, silently: `average` passes the snapshots outside its time window,
+    /// which it does not average (MercuryDPM, say, writes no `.fstat` frame for t = 0).
+    pub fn excuse_unpaired(
+        &mut self,
+        unused: impl Fn(u64, Option<f64>) -> bool + Send + Sync + 'static,
+    ) {
+        self.excused = Some(Box::new(unused));
     }
 
     /// Warnings about snapshots skipped under `allow_missing_contacts`, and the readers'
@@ -187,6 +204,13 @@ impl SnapshotStream {
                 side.fill()?;
             }
             if !(side.ahead && side.frame.timestep == t) {
+                if self
+                    .excused
+                    .as_ref()
+                    .is_some_and(|unused| unused(t, snap.time))
+                {
+                    continue;
+                }
                 let msg = format!(
                     "particle snapshot at TIMESTEP {t} has no {} snapshot of the same TIMESTEP (give --allow-missing-contacts to accept this)",
                     if side.wall { "wall" } else { "contact" }

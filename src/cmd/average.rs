@@ -266,6 +266,17 @@ fn average(
         args.allow_missing_contacts || (args.contacts.is_empty() && args.walls.is_empty());
     let mut stream =
         SnapshotStream::new(particles.particles(opts)?, contacts, walls, allow_missing);
+    // Snapshots outside the time window are not averaged: they need no contacts.
+    if args.t_min.is_some() || args.t_max.is_some() {
+        let (t_min, t_max, dt) = (args.t_min, args.t_max, args.dt);
+        stream.excuse_unpaired(move |timestep, time| {
+            match time.or_else(|| dt.map(|dt| timestep as f64 * dt)) {
+                Some(t) => t_min.is_some_and(|lo| t < lo) || t_max.is_some_and(|hi| t > hi),
+                // Without a time the window cannot be told: the averager's own error.
+                None => false,
+            }
+        });
+    }
     let bar = progress(args.quiet);
     // Two snapshots: while one is averaged, the next is read (the engine's serial steps and
     // the readers' then overlap); the first error in file order is still the one reported.

@@ -163,6 +163,61 @@ fn a_gzip_dump_cut_short_names_the_line() {
     );
 }
 
+/// Particle snapshots at TIMESTEPs 0, 100 and 200, contacts at 100 and 200 only (as
+/// MercuryDPM writes no `.fstat` frame for its first `.data` one): without a time window
+/// the first snapshot's missing contacts are an error; with `--t-min 100` (and `--dt 1`)
+/// that snapshot is not averaged and needs none, and the run equals the one that
+/// `--allow-missing-contacts` gives. A window that still holds TIMESTEP 0 still fails.
+#[test]
+fn snapshots_outside_the_time_window_need_no_contacts() {
+    let d = tempdir("bad-input-window");
+    let rows = "1 1 0.3 0.5 0.5 0.1\n2 1 0.49 0.5 0.5 0.1\n3 1 0.8 0.5 0.5 0.1\n";
+    let particles =
+        |step: u64| HEAD.replace("TIMESTEP\n0\n", &format!("TIMESTEP\n{step}\n")) + rows;
+    let p = write(&d, "dump.p", &[0, 100, 200].map(particles).concat());
+    let contacts = |step: u64| {
+        LOCAL_HEAD
+            .replace("TIMESTEP\n0\n", &format!("TIMESTEP\n{step}\n"))
+            .replace("ENTRIES\n2\n", "ENTRIES\n1\n")
+            + "1 2 0.1 0 0\n"
+    };
+    let c = write(&d, "dump.c", &[100, 200].map(contacts).concat());
+    let run_avg = |extra: &[&str], out: &str| {
+        let out = d.join(out);
+        let (p, c, o) = (
+            p.to_string_lossy(),
+            c.to_string_lossy(),
+            out.to_string_lossy(),
+        );
+        let mut args = vec!["average", &p, "--contacts", &c, "--contact-columns"];
+        args.extend([
+            "id1=1,id2=2,force=3:5",
+            "--bins",
+            "1",
+            "--quiet",
+            "--out",
+            &o,
+        ]);
+        args.extend(extra);
+        (run(&args), out)
+    };
+    let (o, _) = run_avg(&[], "all");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr)
+        .contains("particle snapshot at TIMESTEP 0 has no contact snapshot of the same TIMESTEP"));
+    let (o, windowed) = run_avg(&["--dt", "1", "--t-min", "100"], "window");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (o, allowed) = run_avg(
+        &["--dt", "1", "--t-min", "100", "--allow-missing-contacts"],
+        "allowed",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = |dir: &Path| std::fs::read(dir.join("fields.csv")).unwrap();
+    assert_eq!(csv(&windowed), csv(&allowed));
+    let (o, _) = run_avg(&["--dt", "1", "--t-max", "100"], "early");
+    assert_eq!(o.status.code(), Some(1));
+}
+
 #[test]
 fn short_row() {
     let d = tempdir("bad-input-short");
