@@ -93,7 +93,8 @@ fn describe(path: PathBuf, opts: &ReadOptions) -> Result<FileInfo> {
 }
 
 /// Files of one kind split into series that could each be one run's output: sorted by
-/// their first TIMESTEP, a file joins the first series that ends before it begins. So one
+/// their first TIMESTEP, a file joins the first series of its format that ends before it
+/// begins. So one
 /// run's one-snapshot files given in any order form one series, and several files that
 /// each hold the same snapshots (one run dumped twice) stay apart.
 fn series(files: &[FileInfo], kind: Kind) -> Vec<Vec<&FileInfo>> {
@@ -105,10 +106,11 @@ fn series(files: &[FileInfo], kind: Kind) -> Vec<Vec<&FileInfo>> {
     let mut groups: Vec<Vec<&FileInfo>> = Vec::new();
     for f in of_kind {
         let first = f.snapshots[0].timestep;
+        // Files of other formats are other runs' (or other writers'): never one series.
         let ends_before = |g: &&mut Vec<&FileInfo>| {
-            g.last()
-                .and_then(|l| l.snapshots.last())
-                .is_some_and(|s| s.timestep < first)
+            g.last().is_some_and(|l| {
+                l.format == f.format && l.snapshots.last().is_some_and(|s| s.timestep < first)
+            })
         };
         match groups.iter_mut().find(ends_before) {
             Some(g) => g.push(f),

@@ -906,3 +906,47 @@ fn text_exports_take_the_timestep_from_the_name() {
         format!("{}: no TIMESTEP in the file name, and 2 files were given: YADE's files carry none inside, granavg takes it from the last digits of the name (write them as e.g. 'text.%d.txt' % O.iter)", dir.join("a.txt").display())
     );
 }
+
+/// `info` describes every file it is given, of whatever format: the text export, the VTK
+/// spheres and interactions of one YADE state, and a LAMMPS dump, in one call (it refused
+/// files of a format other than the first's).
+#[test]
+fn info_describes_files_of_different_formats_in_one_call() {
+    let dir = case("iso");
+    let lammps = crate::support::repo().join("fixtures/lammps/periodic3d");
+    let dump = std::fs::read_dir(&lammps)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("dump.particles")
+        })
+        .expect("a LAMMPS particle dump in fixtures/lammps/periodic3d");
+    // The interactions pair with the VTK spheres (same TIMESTEP): the text export, at
+    // TIMESTEP 0 and before them, must not be taken for the same series.
+    let files = [
+        file_with(&dir, "text-id_x_y_z_r_matId"),
+        file_with(&dir, "exp-spheres"),
+        file_with(&dir, "exp-intrs"),
+        dump,
+    ];
+    let mut args = vec!["info".to_string(), "--json".to_string()];
+    args.extend(files.iter().map(|p| p.to_string_lossy().into_owned()));
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = crate::support::run(&refs);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let formats: Vec<&str> = v["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["format"].as_str().unwrap())
+        .collect();
+    assert_eq!(formats.len(), 4, "{formats:?}");
+    assert_eq!(formats[0], "yade-text", "{formats:?}");
+    assert!(formats[1].starts_with("yade-vtk"), "{formats:?}");
+    assert!(formats[2].starts_with("yade-vtk"), "{formats:?}");
+    assert_eq!(formats[3], "lammps-dump-custom", "{formats:?}");
+}
