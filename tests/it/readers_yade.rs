@@ -950,3 +950,59 @@ fn info_describes_files_of_different_formats_in_one_call() {
     assert!(formats[2].starts_with("yade-vtk"), "{formats:?}");
     assert_eq!(formats[3], "lammps-dump-custom", "{formats:?}");
 }
+
+/// A VTKRecorder cell (XML `.vtu`) that granavg's box cannot hold (lower triangular: a has a
+/// y part) is one error line about the file; XML files have no line numbers here, and the
+/// message said "line 0".
+#[test]
+fn an_xml_cell_error_names_no_line_zero() {
+    let iso = case("iso");
+    let d = crate::support::tempdir("yade-xml-cell");
+    let spheres = d.join("rec-spheres.33076.vtu");
+    std::fs::copy(file_with(&iso, "rec-spheres"), &spheres).unwrap();
+    let cell = std::fs::read_to_string(file_with(&iso, "rec-pericell")).unwrap();
+    // H·(0,0,1), H·(0,1,1), H·(1,1,1), H·(1,0,1), then the same at z = 0, with
+    // a = (0.008, 0.001, 0), b = (0, 0.008, 0), c = (0, 0, 0.008).
+    let corner =
+        |i: f64, j: f64, k: f64| format!("{} {} {}", 0.008 * i, 0.001 * i + 0.008 * j, 0.008 * k);
+    let points: Vec<String> = [
+        (0., 0., 1.),
+        (0., 1., 1.),
+        (1., 1., 1.),
+        (1., 0., 1.),
+        (0., 0., 0.),
+        (0., 1., 0.),
+        (1., 1., 0.),
+        (1., 0., 0.),
+    ]
+    .iter()
+    .map(|&(i, j, k)| corner(i, j, k))
+    .collect();
+    let start = cell.find("RangeMax=\"").unwrap();
+    let open = start + cell[start..].find('>').unwrap() + 1;
+    let close = open + cell[open..].find("<InformationKey").unwrap();
+    let lower = format!(
+        "{}\n{}\n{}",
+        &cell[..open],
+        points.join(" "),
+        &cell[close..]
+    );
+    std::fs::write(d.join("rec-pericell.33076.vtu"), lower).unwrap();
+    let out = d.join("out");
+    let err = crate::support::one_error_line(&[
+        "average",
+        spheres.to_str().unwrap(),
+        "--bins",
+        "1",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        err,
+        format!(
+            "{}: cell vectors a = (0.008, 0.001, 0), b = (0, 0.008, 0) are not upper triangular (a = (Lx, 0, 0), b = (xy, Ly, 0)), which granavg's box needs",
+            d.join("rec-pericell.33076.vtu").display()
+        )
+    );
+}

@@ -1,5 +1,8 @@
 //! What a VTK file holds, independent of legacy or XML encoding.
 
+use crate::error::ReadError;
+use std::path::Path;
+
 /// One named data array of a VTK file (point or cell data), as `f64` values.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct VtkArray {
@@ -64,6 +67,17 @@ pub struct VtkData {
 }
 
 impl VtkData {
+    /// An error about the points: at the line `after` lines below the POINTS keyword of a
+    /// legacy file, or about the file as a whole in an XML one (whose lines granavg does
+    /// not count; it said "line 0").
+    pub fn points_error(&self, path: &Path, after: u64, message: impl Into<String>) -> ReadError {
+        if self.points_line > 0 {
+            ReadError::at_line(path, self.points_line + after, message)
+        } else {
+            ReadError::in_file(path, message)
+        }
+    }
+
     /// Empties everything, keeping buffers.
     pub fn clear(&mut self) {
         self.dataset.clear();

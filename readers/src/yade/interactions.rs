@@ -257,9 +257,9 @@ pub fn interactions_from_exporter(
             }
             (None, None) => {
                 let (x, y) = (point(0), point(1));
-                return Err(ReadError::at_line(
+                return Err(data.points_error(
                     path,
-                    data.points_line + 1 + cell[0] as u64,
+                    1 + cell[0] as u64,
                     format!(
                         "interaction {c}: neither endpoint, ({}, {}, {}) nor ({}, {}, {}), is a sphere centre or a periodic image of one (expected the spheres file of the same state)",
                         x.x, x.y, x.z, y.x, y.y, y.z

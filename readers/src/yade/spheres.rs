@@ -124,9 +124,9 @@ pub fn spheres_from_vtk(
 /// upper-triangular `velGrad`) stays; anything else is an error.
 pub fn cell_from_vtk(path: &Path, data: &VtkData) -> Result<SimBox, ReadError> {
     if data.n_points() != 8 {
-        return Err(ReadError::at_line(
+        return Err(data.points_error(
             path,
-            data.points_line,
+            0,
             format!(
                 "a periodic cell has 8 corner points, the file has {}",
                 data.n_points()
@@ -144,17 +144,17 @@ pub fn cell_from_vtk(path: &Path, data: &VtkData) -> Result<SimBox, ReadError> {
     let corners = [(1, b + c), (2, a + b + c), (3, a + c), (6, a + b)];
     for (i, expect) in corners {
         if (pt(i) - o - expect).norm() > tol {
-            return Err(ReadError::at_line(
+            return Err(data.points_error(
                 path,
-                data.points_line,
+                0,
                 format!("point {i} is not the corner of the cell spanned by points 4, 7, 5 and 0"),
             ));
         }
     }
     if a.y.abs() > tol || a.z.abs() > tol || b.z.abs() > tol || scale == 0.0 {
-        return Err(ReadError::at_line(
+        return Err(data.points_error(
             path,
-            data.points_line,
+            0,
             format!(
                 "cell vectors a = ({}, {}, {}), b = ({}, {}, {}) are not upper triangular (a = (Lx, 0, 0), b = (xy, Ly, 0)), which granavg's box needs",
                 a.x, a.y, a.z, b.x, b.y, b.z
@@ -163,11 +163,7 @@ pub fn cell_from_vtk(path: &Path, data: &VtkData) -> Result<SimBox, ReadError> {
     }
     let lengths = Vector::new(a.x, b.y, c.z);
     if lengths.iter().any(|&l| l <= 0.0) {
-        return Err(ReadError::at_line(
-            path,
-            data.points_line,
-            "cell has a non-positive edge length",
-        ));
+        return Err(data.points_error(path, 0, "cell has a non-positive edge length"));
     }
     Ok(SimBox {
         lo: o,
