@@ -3,7 +3,7 @@
 //! the same fractions of its own box and per its own cell measure. Checked by hand on a
 //! growing cube, and against YADE's own `getStress()` on a deforming periodic packing.
 
-use crate::support::{repo, run, tempdir};
+use crate::support::{average_fields, repo, tempdir, CsvRow};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -33,35 +33,15 @@ fn grow_cube(dir: &Path, bounds: &str, a: f64, second: (f64, f64, f64)) -> [Path
     [p1, p2]
 }
 
-fn average(
-    files: &[PathBuf],
-    extra: &[&str],
-    out: &Path,
-) -> (Vec<String>, Vec<f64>, serde_json::Value) {
-    let mut args: Vec<String> = vec!["average".into()];
-    args.extend(files.iter().map(|p| p.to_string_lossy().into_owned()));
-    args.extend(extra.iter().map(|s| s.to_string()));
-    args.extend([
-        "--quiet".into(),
-        "--out".into(),
-        out.to_string_lossy().into_owned(),
-    ]);
-    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
-    let o = run(&refs);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
-    let mut lines = text.lines();
-    let head = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .flat_map(|l| {
-            l.split(',')
-                .map(|t| t.parse::<f64>().unwrap())
-                .collect::<Vec<_>>()
-        })
+/// `average` on `files` with `extra`: the rows of fields.csv and fields.json.
+fn average(files: &[PathBuf], extra: &[&str], out: &Path) -> (Vec<CsvRow>, serde_json::Value) {
+    let files: Vec<String> = files
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
         .collect();
-    let json =
-        serde_json::from_str(&std::fs::read_to_string(out.join("fields.json")).unwrap()).unwrap();
-    (head, rows, json)
+    let mut args: Vec<&str> = files.iter().map(String::as_str).collect();
+    args.extend_from_slice(extra);
+    average_fields(&args, out)
 }
 
 /// Two snapshots of one sphere (radius a) at the same fractions (1/4, 1/2, 1/2) of a cube
@@ -76,12 +56,12 @@ fn the_cells_follow_a_periodic_box_that_grows() {
     let vp = 4.0 / 3.0 * PI * a * a * a;
     let files = grow_cube(&d, "pp pp pp", a, (0.5 * l, l, l));
     let center = ["--weight", "center"];
-    let (head, row, json) = average(
+    let (rows, json) = average(
         &files,
         &[&["--bins", "1"][..], &center].concat(),
         &d.join("one"),
     );
-    let col = |n: &str| row[head.iter().position(|h| h == n).unwrap()];
+    let col = |n: &str| rows[0][n];
     let want = 9.0 / 16.0 * vp / (l * l * l);
     assert!(
         (col("nu") - want).abs() <= 1e-15 * want,
@@ -101,14 +81,12 @@ fn the_cells_follow_a_periodic_box_that_grows() {
     });
     assert!(warned, "{}", json["warnings"]);
 
-    let (head, rows, _) = average(
+    let (rows, _) = average(
         &files,
         &[&["--bins", "2,1,1"][..], &center].concat(),
         &d.join("two"),
     );
-    let w = head.len();
-    let nu = head.iter().position(|h| h == "nu").unwrap();
-    let (first, second) = (rows[nu], rows[w + nu]);
+    let (first, second) = (rows[0]["nu"], rows[1]["nu"]);
     assert!(
         (first - 2.0 * want).abs() <= 1e-15 * want,
         "first cell {first} vs {}",
@@ -125,12 +103,12 @@ fn the_cells_stay_fixed_where_the_changing_box_is_not_periodic() {
     let (l, a) = (1.0, 0.05);
     let vp = 4.0 / 3.0 * PI * a * a * a;
     let files = grow_cube(&d, "ff ff ff", a, (0.5 * l, 1.5 * l, 1.5 * l));
-    let (head, row, json) = average(
+    let (rows, json) = average(
         &files,
         &["--bins", "1", "--weight", "center"],
         &d.join("one"),
     );
-    let col = |n: &str| row[head.iter().position(|h| h == n).unwrap()];
+    let col = |n: &str| rows[0][n];
     // The first box holds the sphere at TIMESTEP 0 only (at TIMESTEP 100 it lies at
     // y = z = 1.5 L, beyond the first box).
     let want = 0.5 * vp / (l * l * l);
@@ -178,8 +156,8 @@ fn a_deforming_yade_cell_averages_to_the_mean_of_getstress() {
         extra.extend(intrs.iter().map(|p| p.to_string_lossy().into_owned()));
         extra.extend(["--bins".into(), "1".into()]);
         let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
-        let (head, row, _) = average(&spheres, &extra, &tempdir(&format!("deforming-{case}")));
-        let col = |n: &str| row[head.iter().position(|h| h == n).unwrap()];
+        let (rows, _) = average(&spheres, &extra, &tempdir(&format!("deforming-{case}")));
+        let col = |n: &str| rows[0][n];
         let mean = |f: &dyn Fn(&serde_json::Value) -> f64| ex.iter().map(f).sum::<f64>() / 3.0;
         let g = |s: &serde_json::Value, a: usize, b: usize| s["getStress"][a][b].as_f64().unwrap();
         let scale = (0..3)

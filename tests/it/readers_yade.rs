@@ -464,7 +464,7 @@ fn walls_case() -> (PathBuf, serde_json::Value) {
 
 /// `granavg average --bins 1 --box <expected.json's box>` on the walls fixture with
 /// interactions file `intrs`: the row of fields.csv by column name, and fields.json.
-fn average_walls(intrs: &str) -> (std::collections::HashMap<String, f64>, serde_json::Value) {
+fn average_walls(intrs: &str) -> (crate::support::CsvRow, serde_json::Value) {
     let (dir, j) = walls_case();
     let b: Vec<String> = j["box"]
         .as_array()
@@ -473,30 +473,18 @@ fn average_walls(intrs: &str) -> (std::collections::HashMap<String, f64>, serde_
         .map(|x| x.to_string())
         .collect();
     let out = crate::support::tempdir(&format!("yade-walls-{intrs}"));
-    let o = crate::support::run(&[
-        "average",
-        file_with(&dir, "exp-spheres").to_str().unwrap(),
-        "--contacts",
-        file_with(&dir, intrs).to_str().unwrap(),
-        "--bins",
-        "1",
-        &format!("--box={}", b.join(",")),
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let row = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap_or(f64::NAN));
-    let json =
-        serde_json::from_str(&std::fs::read_to_string(out.join("fields.json")).unwrap()).unwrap();
-    (head.iter().map(|h| h.to_string()).zip(row).collect(), json)
+    let (rows, json) = crate::support::average_fields(
+        &[
+            file_with(&dir, "exp-spheres").to_str().unwrap(),
+            "--contacts",
+            file_with(&dir, intrs).to_str().unwrap(),
+            "--bins",
+            "1",
+            &format!("--box={}", b.join(",")),
+        ],
+        &out,
+    );
+    (rows.into_iter().next().unwrap(), json)
 }
 
 fn assert_sigma(row: &std::collections::HashMap<String, f64>, ex: &serde_json::Value, what: &str) {
@@ -701,27 +689,17 @@ fn granavg_average_on_yade_files_gives_minus_getstress() {
         let ex = expected(&dir);
         let (snap, _) = read_state(&dir, "exp-periCell", "exp-spheres", "exp-intrs", false);
         let out = crate::support::tempdir(&format!("yade-average-{name}"));
-        let o = crate::support::run(&[
-            "average",
-            file_with(&dir, "exp-spheres").to_str().unwrap(),
-            "--contacts",
-            file_with(&dir, "exp-intrs").to_str().unwrap(),
-            "--bins",
-            "1",
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
-        let mut lines = text.lines();
-        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-        let row: Vec<&str> = lines.next().unwrap().split(',').collect();
-        let col = |n: &str| -> f64 {
-            row[head.iter().position(|h| *h == n).unwrap()]
-                .parse()
-                .unwrap()
-        };
+        let (rows, _) = crate::support::average_fields(
+            &[
+                file_with(&dir, "exp-spheres").to_str().unwrap(),
+                "--contacts",
+                file_with(&dir, "exp-intrs").to_str().unwrap(),
+                "--bins",
+                "1",
+            ],
+            &out,
+        );
+        let col = |n: &str| rows[0][n];
         // The engine divides by the volume of the %g cell file (relative error ≤ 1.5e-5).
         let bound = rounding_bound(&snap, ex.volume);
         let scale = ex.stress.abs().max();
@@ -759,13 +737,7 @@ fn info_counts_yade_interactions_before_matching() {
 }
 
 fn nu_of(out: &Path) -> f64 {
-    let text = std::fs::read_to_string(out.join("fields.csv")).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
-    row[head.iter().position(|h| *h == "nu").unwrap()]
-        .parse()
-        .unwrap()
+    crate::support::fields_csv(out)[0]["nu"]
 }
 
 /// A text export of a periodic run holds YADE's unwrapped `state.pos` and no cell (the iso

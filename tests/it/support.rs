@@ -89,3 +89,39 @@ pub fn python(modules: &[&str]) -> bool {
     }
     ok
 }
+
+/// One row of fields.csv by column name (`NaN` read as NaN).
+pub type CsvRow = std::collections::HashMap<String, f64>;
+
+/// The rows of `dir/fields.csv`, by column name.
+pub fn fields_csv(dir: &std::path::Path) -> Vec<CsvRow> {
+    let text = std::fs::read_to_string(dir.join("fields.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|l| {
+            head.iter()
+                .map(|h| h.to_string())
+                .zip(l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)))
+                .collect()
+        })
+        .collect()
+}
+
+/// Runs `granavg average ARGS --quiet --out OUT`, which must succeed; returns the rows of
+/// fields.csv and fields.json.
+pub fn average_fields(args: &[&str], out: &std::path::Path) -> (Vec<CsvRow>, serde_json::Value) {
+    let out_s = out.to_string_lossy();
+    let mut all = vec!["average"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--quiet", "--out", &out_s]);
+    let o = run(&all);
+    assert!(
+        o.status.success(),
+        "granavg {all:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let json =
+        serde_json::from_str(&std::fs::read_to_string(out.join("fields.json")).unwrap()).unwrap();
+    (fields_csv(out), json)
+}
