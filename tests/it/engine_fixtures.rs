@@ -60,38 +60,33 @@ fn fixture_snapshots(rel: &str) -> Vec<Value> {
     v["snapshots"].as_array().unwrap().clone()
 }
 
+/// Averages each snapshot of fixture `name` (its `dump.particles` and `dump.contacts`)
+/// alone over one volume holding the box, with `columns` saying what the contact columns
+/// are, and checks σ against the pressure tensor the engine printed at that step; returns
+/// the row of fields.json and the fixture's record of each snapshot.
+fn each_snapshot_alone(name: &str, columns: &[&str]) -> Vec<(Value, Value)> {
+    let dir = repo().join("fixtures").join(name);
+    let (p, c) = (dir.join("dump.particles"), dir.join("dump.contacts"));
+    fixture_snapshots(name)
+        .into_iter()
+        .map(|snap| {
+            let ts = snap["timestep"].as_u64().unwrap().to_string();
+            let out = tempdir(&format!("engine_fixture_{}_{ts}", name.replace('/', "_")));
+            let mut args = vec![p.to_str().unwrap(), "--contacts", c.to_str().unwrap()];
+            args.extend_from_slice(columns);
+            args.extend_from_slice(&["--bins", "1", "--dt", "1", "--t-min", &ts, "--t-max", &ts]);
+            let (row, json) = average_row(&args, &out);
+            assert_eq!(json["snapshots_used"], 1);
+            check_stress(&row, &snap["pressure_tensor"], &format!("{name} at {ts}"));
+            (row, snap)
+        })
+        .collect()
+}
+
 #[test]
 fn liggghts_periodic_box_stress_is_the_pressure_tensor() {
-    let dir = repo().join("fixtures/liggghts/periodic3d");
-    let p = dir.join("dump.particles");
-    let c = dir.join("dump.contacts");
-    for snap in fixture_snapshots("liggghts/periodic3d") {
-        let ts = snap["timestep"].as_u64().unwrap().to_string();
-        let out = tempdir(&format!("engine_fixture_liggghts_{ts}"));
-        let (row, json) = average_row(
-            &[
-                p.to_str().unwrap(),
-                "--contacts",
-                c.to_str().unwrap(),
-                "--liggghts-keywords",
-                LIGGGHTS_KEYWORDS,
-                "--bins",
-                "1",
-                "--dt",
-                "1",
-                "--t-min",
-                &ts,
-                "--t-max",
-                &ts,
-            ],
-            &out,
-        );
-        assert_eq!(json["snapshots_used"], 1);
-        check_stress(
-            &row,
-            &snap["pressure_tensor"],
-            &format!("LIGGGHTS periodic3d at {ts}"),
-        );
+    let columns = ["--liggghts-keywords", LIGGGHTS_KEYWORDS];
+    for (row, snap) in each_snapshot_alone("liggghts/periodic3d", &columns) {
         // Every contact counts for both of its particles.
         let n = snap["n_contacts"].as_f64().unwrap();
         assert!(
@@ -104,37 +99,12 @@ fn liggghts_periodic_box_stress_is_the_pressure_tensor() {
 
 #[test]
 fn lammps_periodic_and_triclinic_box_stress_is_the_pressure_tensor() {
+    let columns = [
+        "--contact-columns",
+        "id1=1,id2=2,fn=4:6,ft=7:9,branch=16:18",
+    ];
     for case in ["periodic3d", "triclinic"] {
-        let dir = repo().join("fixtures/lammps").join(case);
-        let p = dir.join("dump.particles");
-        let c = dir.join("dump.contacts");
-        for snap in fixture_snapshots(&format!("lammps/{case}")) {
-            let ts = snap["timestep"].as_u64().unwrap().to_string();
-            let out = tempdir(&format!("engine_fixture_lammps_{case}_{ts}"));
-            let (row, _) = average_row(
-                &[
-                    p.to_str().unwrap(),
-                    "--contacts",
-                    c.to_str().unwrap(),
-                    "--contact-columns",
-                    "id1=1,id2=2,fn=4:6,ft=7:9,branch=16:18",
-                    "--bins",
-                    "1",
-                    "--dt",
-                    "1",
-                    "--t-min",
-                    &ts,
-                    "--t-max",
-                    &ts,
-                ],
-                &out,
-            );
-            check_stress(
-                &row,
-                &snap["pressure_tensor"],
-                &format!("LAMMPS {case} at {ts}"),
-            );
-        }
+        assert!(!each_snapshot_alone(&format!("lammps/{case}"), &columns).is_empty());
     }
 }
 
@@ -144,37 +114,13 @@ fn lammps_gran_pair_styles_by_input_script_stress_is_the_pressure_tensor() {
     // tangential force and p5-p10 relative velocities, no branch vector (which the
     // `pair_style granular` reading of p10 took for one). Only the script says which.
     for case in ["hooke-history", "hooke", "hertz-history"] {
-        let dir = repo().join("fixtures/lammps/gran-styles").join(case);
-        let p = dir.join("dump.particles");
-        let c = dir.join("dump.contacts");
-        let script = dir.join(format!("in.{case}"));
-        for snap in fixture_snapshots(&format!("lammps/gran-styles/{case}")) {
-            let ts = snap["timestep"].as_u64().unwrap().to_string();
-            let out = tempdir(&format!("engine_fixture_lammps_gran_{case}_{ts}"));
-            let (row, json) = average_row(
-                &[
-                    p.to_str().unwrap(),
-                    "--contacts",
-                    c.to_str().unwrap(),
-                    "--input-script",
-                    script.to_str().unwrap(),
-                    "--bins",
-                    "1",
-                    "--dt",
-                    "1",
-                    "--t-min",
-                    &ts,
-                    "--t-max",
-                    &ts,
-                ],
-                &out,
-            );
-            assert_eq!(json["snapshots_used"], 1);
-            check_stress(
-                &row,
-                &snap["pressure_tensor"],
-                &format!("LAMMPS gran-styles/{case} at {ts}"),
-            );
+        let name = format!("lammps/gran-styles/{case}");
+        let script = repo()
+            .join("fixtures")
+            .join(&name)
+            .join(format!("in.{case}"));
+        let columns = ["--input-script", script.to_str().unwrap()];
+        for (row, snap) in each_snapshot_alone(&name, &columns) {
             let n = snap["n_contacts"].as_f64().unwrap();
             assert!(n > 100.0, "{case}: a jammed packing, {n} contacts");
             assert!((row["contacts"].as_f64().unwrap() - 2.0 * n).abs() < 1e-9);
