@@ -2,7 +2,7 @@
 
 use crate::cli::{AverageArgs, BranchArg, DimensionArg, GeometryArg, WeightArg};
 use anyhow::{anyhow, bail, Context, Result};
-use granavg::engine::{AverageConfig, Averager, Branch, Coordinates, FieldTable};
+use granavg::engine::{AverageConfig, Averager, Branch, Coordinates, FieldTable, TimeWindow};
 use granavg::model::{Boundary, Dimension, SimBox, Snapshot};
 use granavg::output::json_writer::{InputInfo, Provenance};
 use granavg::output::{csv_writer, json_writer, plots, vtk_writer, StaleOutputs};
@@ -212,6 +212,16 @@ fn read_options(args: &AverageArgs) -> Result<ReadOptions> {
     Ok(opts)
 }
 
+/// The snapshots `average` uses: `--t-min`, `--t-max`, `--dt`, `--every`.
+fn time_window(args: &AverageArgs) -> TimeWindow {
+    TimeWindow {
+        t_min: args.t_min,
+        t_max: args.t_max,
+        dt: args.dt,
+        every: args.every,
+    }
+}
+
 fn config(args: &AverageArgs, dim: Dimension, spec: &GeometrySpec) -> AverageConfig {
     let mut c = AverageConfig::new(dim);
     c.weight = match args.weight {
@@ -231,10 +241,7 @@ fn config(args: &AverageArgs, dim: Dimension, spec: &GeometrySpec) -> AverageCon
     c.density = args.density;
     c.radius = args.radius;
     c.kt = args.kt;
-    c.window.t_min = args.t_min;
-    c.window.t_max = args.t_max;
-    c.window.dt = args.dt;
-    c.window.every = args.every;
+    c.window = time_window(args);
     c
 }
 
@@ -266,17 +273,12 @@ fn average(
         args.allow_missing_contacts || (args.contacts.is_empty() && args.walls.is_empty());
     let mut stream =
         SnapshotStream::new(particles.particles(opts)?, contacts, walls, allow_missing);
-    // Snapshots outside the time window are not averaged: they need no contacts.
-    if args.t_min.is_some() || args.t_max.is_some() {
-        let (t_min, t_max, dt) = (args.t_min, args.t_max, args.dt);
-        stream.excuse_unpaired(move |timestep, time| {
-            match time.or_else(|| dt.map(|dt| timestep as f64 * dt)) {
-                Some(t) => t_min.is_some_and(|lo| t < lo) || t_max.is_some_and(|hi| t > hi),
-                // Without a time the window cannot be told: the averager's own error.
-                None => false,
-            }
-        });
-    }
+    // Snapshots outside the time window are not averaged: they need no contacts. One
+    // without a time where the window needs one is not excused: the averager says why.
+    let window = time_window(args);
+    stream.excuse_unpaired(move |timestep, time| {
+        window.holds(window.time_of(timestep, time)) == Some(false)
+    });
     let bar = progress(args.quiet);
     // Two snapshots: while one is averaged, the next is read (the engine's serial steps and
     // the readers' then overlap); the first error in file order is still the one reported.

@@ -209,19 +209,16 @@ impl Averager {
 
     /// The time of a snapshot: its own, or TIMESTEP × dt.
     pub fn time_of(&self, snap: &Snapshot) -> Option<Real> {
-        snap.time
-            .or_else(|| self.config.window.dt.map(|dt| snap.timestep as Real * dt))
+        self.config.window.time_of(snap.timestep, snap.time)
     }
 
     /// Whether the snapshot at `time` (TIMESTEP `timestep`) lies in the time window;
     /// an error where the window needs a time the snapshot lacks.
     pub fn in_time_window(&self, timestep: u64, time: Option<Real>) -> Result<bool, EngineError> {
-        let w = &self.config.window;
-        if w.t_min.is_none() && w.t_max.is_none() {
-            return Ok(true);
-        }
-        let t = time.ok_or(EngineError::NoTime { timestep })?;
-        Ok(w.t_min.map_or(true, |lo| t >= lo) && w.t_max.map_or(true, |hi| t <= hi))
+        self.config
+            .window
+            .holds(time)
+            .ok_or(EngineError::NoTime { timestep })
     }
 
     /// Averages `snap` if it lies in the time window and is one of every K-th there.

@@ -38,6 +38,24 @@ pub struct TimeWindow {
     pub every: usize,
 }
 
+impl TimeWindow {
+    /// The time of a snapshot at TIMESTEP `timestep`: its own `time` where the file gives
+    /// one, else TIMESTEP × dt.
+    pub fn time_of(&self, timestep: u64, time: Option<Real>) -> Option<Real> {
+        time.or_else(|| self.dt.map(|dt| timestep as Real * dt))
+    }
+
+    /// Whether a snapshot at time `t` lies in the window (both ends inclusive); `None`
+    /// where the window has an end and the snapshot no time.
+    pub fn holds(&self, t: Option<Real>) -> Option<bool> {
+        if self.t_min.is_none() && self.t_max.is_none() {
+            return Some(true);
+        }
+        let t = t?;
+        Some(self.t_min.map_or(true, |lo| t >= lo) && self.t_max.map_or(true, |hi| t <= hi))
+    }
+}
+
 /// The settings of one average.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct AverageConfig {
