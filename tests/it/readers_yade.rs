@@ -736,10 +736,6 @@ fn info_counts_yade_interactions_before_matching() {
     }
 }
 
-fn nu_of(out: &Path) -> f64 {
-    crate::support::fields_csv(out)[0]["nu"]
-}
-
 /// A text export of a periodic run holds YADE's unwrapped `state.pos` and no cell (the iso
 /// fixture: y from −1.7 mm, in a cell from 0 to 7.94 mm). With `--periodic xyz --box <cell>`
 /// the box is the cell and positions are wrapped into it: ν = Σ 4/3 π r³ / O.cell.volume,
@@ -770,37 +766,22 @@ fn periodic_text_export_is_wrapped_into_the_box_given_as_cell() {
     let nu = vs / j["cell_volume"].as_f64().unwrap();
     let cell = format!("--box=0,{},0,{},0,{}", h(0), h(1), h(2));
     let out = crate::support::tempdir("yade-text-periodic");
-    let o = crate::support::run(&[
-        "average",
+    let args = [
         text.to_str().unwrap(),
         "--bins",
         "1",
         "--periodic",
         "xyz",
         &cell,
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(
-        (nu_of(&out) / nu - 1.0).abs() < 1e-12,
-        "nu {} vs {nu}",
-        nu_of(&out)
-    );
+    ];
+    let got = crate::support::average_fields(&args, &out).0[0]["nu"];
+    assert!((got / nu - 1.0).abs() < 1e-12, "nu {got} vs {nu}");
     let vtk_out = crate::support::tempdir("yade-text-periodic-vtk");
-    let o = crate::support::run(&[
-        "average",
-        file_with(&dir, "exp-spheres").to_str().unwrap(),
-        "--bins",
-        "1",
-        "--quiet",
-        "--out",
-        vtk_out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let vtk = file_with(&dir, "exp-spheres");
+    let got = crate::support::average_fields(&[vtk.to_str().unwrap(), "--bins", "1"], &vtk_out).0
+        [0]["nu"];
     // The cell file holds %g numbers.
-    assert!((nu_of(&vtk_out) / nu - 1.0).abs() < 2e-5);
+    assert!((got / nu - 1.0).abs() < 2e-5, "nu {got} vs {nu}");
     let e = crate::support::one_error_line(&[
         "average",
         text.to_str().unwrap(),
