@@ -118,11 +118,14 @@ impl FileSet {
                 None => format::detect_head(&head, opts, kind)?,
                 Some(f) if (f.sniff)(&head) => f,
                 Some(f) => {
+                    if let Some(err) = kind.and_then(|k| format::misplaced(&head, opts, k)) {
+                        return Err(err);
+                    }
                     return Err(ReadError::in_file(
                         &path,
                         format!("is not {} like the files before it", f.name),
                     )
-                    .with_kind(ErrorKind::UnknownFormat))
+                    .with_kind(ErrorKind::UnknownFormat));
                 }
             };
             format = Some(f);

@@ -154,6 +154,9 @@ pub fn detect_head(
     if let Some(f) = FORMATS.iter().find(|f| wanted(f) && (f.sniff)(head)) {
         return Ok(f);
     }
+    if let Some(err) = kind.and_then(|k| misplaced(head, opts, k)) {
+        return Err(err);
+    }
     let what = match (opts.engine, kind) {
         (Some(e), Some(k)) => format!("a {} {k} file", e.name()),
         (Some(e), None) => format!("a {} file", e.name()),
@@ -166,6 +169,32 @@ pub fn detect_head(
         format!("not {what} (known formats: {})", names.join(", ")),
     )
     .with_kind(ErrorKind::UnknownFormat))
+}
+
+/// A file of a known format in the wrong place (a contact dump among the particle files,
+/// say): the error that names what it is and says where it goes, rather than calling it
+/// unknown. `None` where no format of another kind than `kind` takes it.
+pub fn misplaced(head: &Head, opts: &ReadOptions, kind: Kind) -> Option<ReadError> {
+    let other_kind = |f: &Format| match kind {
+        Kind::Particles => f.kind != Kind::Particles,
+        Kind::Contacts | Kind::Walls => f.kind == Kind::Particles,
+    };
+    let f = FORMATS.iter().find(|f| {
+        opts.engine.map_or(true, |e| f.engines.contains(&e)) && other_kind(f) && (f.sniff)(head)
+    })?;
+    let goes = match f.kind {
+        Kind::Particles => "particle files are the positional arguments",
+        Kind::Contacts | Kind::Walls => {
+            "give contact files with --contacts (particle-wall contacts with --walls)"
+        }
+    };
+    Some(
+        ReadError::in_file(
+            head.path,
+            format!("a {} file ({}), not a {kind} file: {goes}", f.kind, f.name),
+        )
+        .with_kind(ErrorKind::UnknownFormat),
+    )
 }
 
 #[cfg(test)]

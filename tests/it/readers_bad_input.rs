@@ -412,3 +412,35 @@ fn unknown_format_and_missing_files() {
         format!("{}: no file matches this pattern", missing.display())
     );
 }
+
+/// A contact dump among the particle files (as `granavg average 'multi/*'` gives it), or a
+/// particle dump given as contacts, is named for what it is and told where it goes.
+#[test]
+fn a_file_in_the_wrong_place_is_told_where_it_goes() {
+    let multi = crate::support::repo().join("fixtures/liggghts/periodic3d/multi");
+    let (particles, contacts) = (multi.join("particles.1000"), multi.join("contacts.1000"));
+    let out = tempdir("bad-input-wrong-place").join("out");
+    let average = |files: &[&Path], contact: &Path| {
+        let mut args: Vec<String> = vec!["average".into(), "--quiet".into()];
+        args.extend(files.iter().map(|p| p.to_string_lossy().into_owned()));
+        args.extend(["--contacts".into(), contact.to_string_lossy().into_owned()]);
+        args.extend(["--out".into(), out.to_string_lossy().into_owned()]);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        crate::support::one_error_line(&refs)
+    };
+    assert_eq!(
+        average(&[&particles, &contacts], &contacts),
+        format!(
+            "{}: a contacts file (lammps-dump-local), not a particles file: give contact files with --contacts (particle-wall contacts with --walls)",
+            contacts.display()
+        )
+    );
+    assert_eq!(
+        average(&[&particles], &particles),
+        format!(
+            "{}: a particles file (lammps-dump-custom), not a contacts file: particle files are the positional arguments",
+            particles.display()
+        )
+    );
+    assert!(!out.join("fields.csv").exists(), "no output after an error");
+}
