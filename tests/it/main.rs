@@ -12,6 +12,7 @@ mod engine_flow;
 mod engine_lattice;
 mod engine_output;
 mod engine_scenes;
+mod engine_spatial;
 mod fixtures_engines;
 mod fuzz_corpus;
 mod hard_cases;
