@@ -16,6 +16,9 @@ const LAMMPS_COLUMNS: &str = "id1=1,id2=2,fn=3:5,ft=6:8,branch=9:11";
 const REL: f64 = 1e-12;
 
 fn chunks(kind: &str) -> PathBuf {
+    if kind == "triclinic" {
+        return repo().join("fixtures/lammps/chunks-triclinic");
+    }
     repo().join("fixtures/lammps/chunks").join(kind)
 }
 
@@ -70,10 +73,11 @@ fn dump_frames(path: &Path) -> BTreeMap<u64, Frame> {
     out
 }
 
-/// The side of the cubic box that starts at 0, from the particle dump's first BOX BOUNDS line.
+/// The side of the cubic box that starts at 0, from the y line of the particle dump's first
+/// BOX BOUNDS (in a triclinic dump the x line is the bounding box of the tilted cell).
 fn box_side(dump: &Path) -> f64 {
     let text = std::fs::read_to_string(dump).unwrap();
-    let line = text.lines().nth(5).unwrap();
+    let line = text.lines().nth(6).unwrap();
     let t: Vec<f64> = line
         .split_whitespace()
         .map(|v| v.parse().unwrap())
@@ -587,5 +591,89 @@ fn liggghts_ave_euler_cells_are_granavgs_centre_weighted_cells() {
             kinetic > 1e3,
             "step {ts}: kinetic part only {kinetic} tolerances"
         );
+    }
+}
+
+/// The granavg row of the cell holding the LAMMPS bin whose centre is at the box fractions
+/// Coord1..3 (`units reduced`, lattice coordinates in a triclinic box) of an `n` grid.
+fn cell_at_fractions<'a>(
+    rows: &'a [CsvRow],
+    chunk: &HashMap<String, f64>,
+    n: [usize; 3],
+) -> &'a CsvRow {
+    let i: Vec<usize> = (0..3)
+        .map(|k| (chunk[&format!("Coord{}", k + 1)] * n[k] as f64).floor() as usize)
+        .collect();
+    let index = i[0] + n[0] * (i[1] + n[1] * i[2]);
+    let g = &rows[index];
+    assert_eq!(g["bin"] as usize, index);
+    g
+}
+
+#[test]
+fn lammps_bins_of_a_sheared_triclinic_box_hold_granavgs_fields_cell_by_cell() {
+    // fix deform xy erate ... remap v: the cell tilts (xy = 8e-5 m at step 400, 1.6e-4 m at
+    // 800). LAMMPS bins in lattice coordinates (units reduced), as granavg's cells of a
+    // triclinic box; over both snapshots granavg's cells follow the box, as LAMMPS' bins do.
+    let d = chunks("triclinic");
+    let l = box_side(&d.join("dump.particles"));
+    let b3 = ave_chunk(&d.join("ave.b3"));
+    let b1 = ave_chunk(&d.join("ave.b1"));
+    let vol = l * l * l / 16.0;
+    let frames = dump_frames(&d.join("dump.particles"));
+    for ts in [400, 800] {
+        // the tilt decides the bin of some particles: binned along x without it, they would
+        // sit in the other half of the box
+        let text = std::fs::read_to_string(d.join("dump.particles")).unwrap();
+        let block = text
+            .split("ITEM: TIMESTEP\n")
+            .find(|b| b.starts_with(&format!("{ts}\n")))
+            .unwrap();
+        let xy: f64 = block
+            .lines()
+            .nth(4)
+            .unwrap()
+            .split_whitespace()
+            .nth(2)
+            .unwrap()
+            .parse()
+            .unwrap();
+        let (head, rows) = &frames[&ts];
+        let (x, y) = (
+            head.iter().position(|h| h == "x").unwrap(),
+            head.iter().position(|h| h == "y").unwrap(),
+        );
+        let half = |s: f64| ((s - s.floor()) * 2.0).floor();
+        let moved = rows
+            .iter()
+            .filter(|p| half(p[x] / l) != half((p[x] - xy * p[y] / l) / l))
+            .count();
+        assert!(
+            moved >= 1,
+            "step {ts}: the tilt {xy} moves no particle to another bin"
+        );
+
+        let rows = granavg_chunks("triclinic", Some(ts), &["--bins", "2,4,2"], "b3");
+        for b in &b3[&ts] {
+            let g = cell_at_fractions(&rows, b, [2, 4, 2]);
+            let what = format!("triclinic step {ts} bin/3d chunk {}", b["Chunk"]);
+            check_particle_sums(&what, g, b, vol);
+            check_virial(&what, g, b, vol, &NO_DELTA);
+        }
+        let rows = granavg_chunks("triclinic", Some(ts), &["--bins", "1,8,1"], "b1");
+        for b in &b1[&ts] {
+            let k = (b["Coord1"] * 8.0).floor() as usize;
+            let what = format!("triclinic step {ts} bin/1d chunk {}", b["Chunk"]);
+            check_particle_sums(&what, &rows[k], b, 2.0 * vol);
+            check_virial(&what, &rows[k], b, 2.0 * vol, &NO_DELTA);
+        }
+    }
+    let bt = ave_chunk(&d.join("avetime.b3"));
+    let rows = granavg_chunks("triclinic", None, &["--bins", "2,4,2"], "time");
+    for b in &bt[&800] {
+        let g = cell_at_fractions(&rows, b, [2, 4, 2]);
+        let what = format!("triclinic steps 400+800 chunk {}", b["Chunk"]);
+        check_particle_sums(&what, g, b, vol);
+        check_virial(&what, g, b, vol, &NO_DELTA);
     }
 }
