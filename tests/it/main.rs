@@ -10,6 +10,7 @@ mod engine_checks;
 mod engine_fixtures;
 mod engine_flow;
 mod engine_lattice;
+mod engine_micro;
 mod engine_output;
 mod engine_scenes;
 mod fixtures_engines;
