@@ -109,6 +109,7 @@ pub static FORMATS: &[Format] = &[
     crate::lammps::DUMP_CUSTOM,
     crate::lammps::DUMP_LOCAL,
     crate::vtk::liggghts::DUMP_CUSTOM_VTK,
+    crate::vtk::liggghts_contacts::DUMP_LOCAL_GRAN_VTK,
     crate::yade::VTK_SPHERES,
     crate::yade::VTK_INTRS,
     crate::yade::TEXT,

@@ -88,3 +88,131 @@ fn vtk_5_1_cells_out_of_range_are_errors() {
         "p.vtk:10: VERTICES names point 5, but there are 2 points"
     );
 }
+
+/// The pressure tensor (virial) LIGGGHTS printed on the last thermo line of `log` (`pv[1..6]`:
+/// xx yy zz xy xz yz, with %.17g).
+fn last_virial(log: &std::path::Path) -> [f64; 6] {
+    let text = std::fs::read_to_string(log).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let head = lines
+        .iter()
+        .rposition(|l| l.trim_start().starts_with("Step"))
+        .unwrap();
+    let cols: Vec<&str> = lines[head].split_whitespace().collect();
+    let vals: Vec<f64> = lines[head + 1]
+        .split_whitespace()
+        .map(|t| t.parse().unwrap())
+        .collect();
+    let at = |name: &str| vals[cols.iter().position(|c| *c == name).unwrap()];
+    ["pv[1]", "pv[2]", "pv[3]", "pv[4]", "pv[5]", "pv[6]"].map(at)
+}
+
+/// granavg's whole-box σ (one volume over the periodic box) against LIGGGHTS' virial:
+/// σ_ab = P_ba, so σ_yx = pxy, σ_zx = pxz, σ_zy = pyz. Returns the largest difference relative
+/// to the largest |P|.
+fn whole_box_sigma_error(
+    particles: &std::path::Path,
+    contacts: &std::path::Path,
+    p: [f64; 6],
+) -> f64 {
+    let out = crate::support::tempdir(&format!(
+        "liggghts-vtk-contacts-{}-{}",
+        particles.file_name().unwrap().to_string_lossy(),
+        contacts.display().to_string().replace('/', "_")
+    ))
+    .join("out");
+    let (rows, json) = crate::support::average_fields(
+        &[
+            particles.to_str().unwrap(),
+            "--contacts",
+            contacts.to_str().unwrap(),
+            "--bins",
+            "1",
+            "--periodic",
+            "xyz",
+            "--box",
+            "0,0.0075,0,0.0075,0,0.0075",
+        ],
+        &out,
+    );
+    assert_eq!(json["inputs"][1]["format"], "liggghts-dump-local-gran-vtk");
+    let r = &rows[0];
+    // 127 contacts, each counted for both particles.
+    assert_eq!(r["contacts"], 254.0);
+    let scale = p.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    [
+        ("sigma_xx", p[0]),
+        ("sigma_yy", p[1]),
+        ("sigma_zz", p[2]),
+        ("sigma_yx", p[3]),
+        ("sigma_zx", p[4]),
+        ("sigma_zy", p[5]),
+    ]
+    .iter()
+    .map(|(c, want)| (r[*c] - want).abs() / scale)
+    .fold(0.0, f64::max)
+}
+
+/// LIGGGHTS `dump local/gran/vtk` contacts (XML `.vtp`, legacy `.vtk`, and the two-point
+/// layout without `contactPoint`) average to LIGGGHTS' own pressure tensor, to the digits each
+/// file carries.
+#[test]
+fn local_gran_vtk_contacts_give_liggghts_pressure() {
+    let dir = crate::support::repo().join("fixtures/liggghts_vtk");
+    let p = last_virial(&dir.join("log.vtk"));
+    let text = dir.join("particles.txt");
+    // The .vtp's forces have 17 digits, particles.txt's positions too: what is left is the
+    // rounding of the sums (~1e-16 a term).
+    let e = whole_box_sigma_error(&text, &dir.join("contacts_2001.vtp"), p);
+    assert!(e < 1e-13, "vtp: {e}");
+    // The legacy file prints doubles with 11 digits: 5e-12 per force component at most.
+    let e = whole_box_sigma_error(&text, &dir.join("contacts_2001.vtk"), p);
+    assert!(e < 1e-10, "legacy vtk: {e}");
+    // Without contactPoint LIGGGHTS writes two points and one line per contact; the same run,
+    // so the same pressure.
+    let nocp = dir.join("nocp");
+    assert_eq!(last_virial(&nocp.join("log.nocp")), p);
+    let e = whole_box_sigma_error(&text, &nocp.join("contacts_2001.vtk"), p);
+    assert!(e < 1e-10, "two-point layout: {e}");
+    // With the custom/vtk particles, positions have 6 digits (5e-7 of ~7.5e-3 is 4e-9 per
+    // coordinate, 2e-6 of a ~2e-3 branch vector): σ to a few 1e-6.
+    let e = whole_box_sigma_error(
+        &dir.join("particles_2001.vtk"),
+        &dir.join("contacts_2001.vtp"),
+        p,
+    );
+    assert!(e < 5e-6, "custom/vtk particles: {e}");
+}
+
+/// A local/gran/vtk contact file is a contact file: given as particles it is told where it
+/// goes, and it is never read as YADE interactions (which an older granavg did, silently
+/// matching line ends to spheres).
+#[test]
+fn local_gran_vtk_is_a_contact_format() {
+    let dir = crate::support::repo().join("fixtures/liggghts_vtk");
+    let c = dir.join("contacts_2001.vtk");
+    for (file, kind) in [
+        ("contacts_2001.vtk", Kind::Contacts),
+        ("contacts_2001.vtp", Kind::Contacts),
+        ("nocp/contacts_2001.vtk", Kind::Contacts),
+        ("particles_2001.vtk", Kind::Particles),
+    ] {
+        let f = detect(&dir.join(file), &ReadOptions::default(), None).unwrap();
+        assert_eq!(f.kind, kind, "{file}");
+    }
+    let out = crate::support::tempdir("liggghts-vtk-misplaced").join("out");
+    let err = crate::support::one_error_line(&[
+        "average",
+        c.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        err,
+        format!(
+            "{}: a contacts file (liggghts-dump-local-gran-vtk), not a particles file: give contact files with --contacts (particle-wall contacts with --walls)",
+            c.display()
+        )
+    );
+}

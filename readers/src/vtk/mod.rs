@@ -3,6 +3,7 @@
 pub mod data;
 pub mod legacy;
 pub mod liggghts;
+pub mod liggghts_contacts;
 pub(crate) mod tokens;
 pub mod xml;
 
