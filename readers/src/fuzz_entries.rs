@@ -53,7 +53,8 @@ pub fn yade_text(bytes: &[u8]) {
 }
 
 /// Legacy or XML VTK, then every interpretation granavg has for it: YADE spheres (and the
-/// file's own points as interactions against them), YADE cell, LIGGGHTS custom/vtk.
+/// file's own points as interactions against them), YADE cell, LIGGGHTS custom/vtk and
+/// local/gran/vtk.
 pub fn vtk(bytes: &[u8]) {
     let path = Path::new("fuzz.vtk");
     let mut d = VtkData::default();
@@ -63,6 +64,11 @@ pub fn vtk(bytes: &[u8]) {
     let names = YadeNames::default();
     let mut s = Snapshot::default();
     let _ = particles_from_liggghts_vtk(path, &d, &mut s);
+    let _ = crate::vtk::liggghts_contacts::contacts_from(
+        path,
+        &d,
+        &mut crate::reader::ContactSnapshot::default(),
+    );
     if let Ok(b) = cell_from_vtk(path, &d) {
         s.sim_box = b;
     }

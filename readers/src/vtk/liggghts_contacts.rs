@@ -154,7 +154,7 @@ impl ContactReader for Reader {
 
 /// The contacts of `data` into `frame`: contact k is cell k (two points per contact) or
 /// cells 3k..3k+3 (three, the third point the contact point).
-fn contacts_from(
+pub fn contacts_from(
     path: &Path,
     data: &VtkData,
     frame: &mut ContactSnapshot,
