@@ -182,6 +182,64 @@ fn local_gran_vtk_contacts_give_liggghts_pressure() {
         p,
     );
     assert!(e < 5e-6, "custom/vtk particles: {e}");
+    // The XML form (.vtu, box from particles_boundingBox_2001.vtr): points as Float32 (7
+    // digits), so the same bound.
+    let e = whole_box_sigma_error(
+        &dir.join("particles_2001.vtu"),
+        &dir.join("contacts_2001.vtp"),
+        p,
+    );
+    assert!(e < 5e-6, "custom/vtk .vtu particles: {e}");
+}
+
+/// LIGGGHTS `dump custom/vtk` with a `.vtu` name writes XML: the same particles as the text
+/// dump (arrays to 17 digits, points as Float32), the box in `_boundingBox_N.vtr`.
+#[test]
+fn custom_vtk_xml_matches_the_text_dump_of_the_same_step() {
+    let dir = crate::support::repo().join("fixtures/liggghts_vtk");
+    let vtu = dir.join("particles_2001.vtu");
+    let f = detect(&vtu, &ReadOptions::default(), None).unwrap();
+    assert_eq!(f.name, "liggghts-dump-custom-vtk");
+    let open = match f.open {
+        granavg_readers::format::Open::Particles(open) => open,
+        _ => panic!("not a particle format"),
+    };
+    let mut reader = open(
+        granavg_readers::Source::open(&vtu).unwrap(),
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    let mut s = Snapshot::default();
+    assert!(reader.next(&mut s).unwrap());
+    assert_eq!(s.timestep, 2001);
+    assert_eq!(s.sim_box.lo, Vector::new(0.0, 0.0, 0.0));
+    assert_eq!(s.sim_box.hi, Vector::new(0.0075, 0.0075, 0.0075));
+    let text = std::fs::read_to_string(dir.join("particles.txt")).unwrap();
+    let mut rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(9)
+        .map(|l| {
+            l.split_ascii_whitespace()
+                .map(|t| t.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    assert_eq!(s.particles.len(), 48);
+    let p = &s.particles;
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(p.id[i], r[0] as u64);
+        for k in 0..3 {
+            // Float32 points: within half a unit in the 24th bit.
+            let x = p.position[i][k];
+            assert!((x - r[2 + k]).abs() <= r[2 + k].abs() * 6e-8, "x {i} {k}");
+            // Float64 arrays written with 17 digits: the same doubles.
+            assert_eq!(p.velocity.get().unwrap()[i][k], r[5 + k], "v {i} {k}");
+            assert_eq!(p.omega.get().unwrap()[i][k], r[11 + k], "omega {i} {k}");
+        }
+        assert_eq!(p.radius.get().unwrap()[i], r[14]);
+        assert_eq!(p.mass.get().unwrap()[i], r[15]);
+    }
 }
 
 /// A local/gran/vtk contact file is a contact file: given as particles it is told where it

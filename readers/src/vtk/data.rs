@@ -21,6 +21,16 @@ impl VtkArray {
         self.values.len().checked_div(self.components).unwrap_or(0)
     }
 
+    /// An error about this array: at its line in a legacy file, about the file as a whole in
+    /// an XML one (whose lines granavg does not count).
+    pub fn error(&self, path: &Path, message: impl Into<String>) -> ReadError {
+        if self.line > 0 {
+            ReadError::at_line(path, self.line, message)
+        } else {
+            ReadError::in_file(path, message)
+        }
+    }
+
     /// Tuple `i` as a 3-vector (first three components).
     pub fn vector(&self, i: usize) -> [f64; 3] {
         let v = &self.values[i * self.components..];

@@ -195,9 +195,8 @@ pub fn contacts_from(
         match data.cell_array(name) {
             None => Ok(None),
             Some(a) if a.components == comps && a.tuples() == nc => Ok(Some(a)),
-            Some(a) => Err(array_error(
+            Some(a) => Err(a.error(
                 path,
-                a,
                 format!(
                     "array {name} has {} tuples of {} components, expected {nc} of {comps} (one per line)",
                     a.tuples(),
@@ -220,9 +219,8 @@ pub fn contacts_from(
     let as_id = |a: &VtkArray, k: usize| -> Result<u64, ReadError> {
         let v = a.values[per_cell * k];
         if v < 0.0 || v.fract() != 0.0 || v > 9.0e15 {
-            return Err(array_error(
+            return Err(a.error(
                 path,
-                a,
                 format!(
                     "{} of contact {} is {v}, expected a particle id (a non-negative integer)",
                     a.name,
@@ -257,14 +255,6 @@ pub fn contacts_from(
             .extend((0..m).map(|k| Vector::from(data.point(3 * k + 2))));
     }
     Ok(())
-}
-
-fn array_error(path: &Path, a: &VtkArray, message: String) -> ReadError {
-    if a.line > 0 {
-        ReadError::at_line(path, a.line, message)
-    } else {
-        ReadError::in_file(path, message)
-    }
 }
 
 #[cfg(test)]
