@@ -37,6 +37,10 @@ const LOOK_AHEAD: usize = 4;
 /// Contacts per parallel work item of the contact pass (fixed, like [`CHUNK`]).
 const CONTACT_CHUNK: usize = 4096;
 
+/// A particle whose weights sum to less than 1 − this lies partly outside the volumes
+/// (weights of a particle inside sum to 1 within rounding).
+const OUTSIDE_TOLERANCE: Real = 1e-9;
+
 /// One contact list entry of a particle: which resolved contact (an index into them,
 /// particle contacts first, then wall contacts) and which side, packed into 4 bytes:
 /// the lists of a snapshot are written once and read once, and at 8 bytes they were
@@ -90,6 +94,24 @@ struct ChunkBuf {
     scratch: Vec<(u32, Real)>,
     /// Largest overlap over radius δ/a seen from a particle of the chunk, and its id.
     worst_overlap: (Real, u64),
+    /// Particle volume of the chunk outside every averaging volume, and how many of its
+    /// particles lie at least partly outside.
+    outside: (Real, u64),
+}
+
+/// Particle volume outside the averaging volumes, over the snapshots used.
+#[derive(Debug, Clone, Copy, Default)]
+struct Outside {
+    /// Snapshots with some particle volume outside.
+    snapshots: u64,
+    /// The first such snapshot's TIMESTEP.
+    first: u64,
+    /// The largest fraction of a snapshot's particle volume outside: fraction, TIMESTEP,
+    /// particles at least partly outside, particles in that snapshot.
+    worst: (Real, u64, u64, usize),
+    /// Particle volume outside and in total, summed over the snapshots used.
+    volume: Real,
+    total: Real,
 }
 
 /// Averages snapshots into the fields of every volume.
@@ -115,6 +137,11 @@ pub struct Averager {
     /// The cells of the snapshot being averaged, where they follow a changing box
     /// ([`Averager::follow_box`]).
     moved: Option<MovedCells>,
+    /// Particle volume the volumes do not hold, for the warning at the end.
+    outside: Outside,
+    /// Of the snapshot being summed: particle volume outside, particles partly outside,
+    /// and the total particle volume.
+    snap_outside: (Real, u64, Real),
     warnings: Warnings,
     in_window: u64,
     used: u64,
@@ -143,6 +170,8 @@ impl Averager {
             worst_overlap: (0.0, 0),
             sums: Vec::new(),
             moved: None,
+            outside: Outside::default(),
+            snap_outside: (0.0, 0, 0.0),
             warnings: Warnings::default(),
             in_window: 0,
             used: 0,
@@ -258,6 +287,7 @@ impl Averager {
         self.periodic = snap.sim_box.periodic();
         self.compute_and_accumulate(snap);
         self.note_overlaps(snap);
+        self.note_outside(snap);
         if let Some(moved) = &self.moved {
             for (block, &f) in self.sums.chunks_exact_mut(WIDTH).zip(&moved.scale) {
                 block.iter_mut().for_each(|x| *x *= f);
@@ -357,11 +387,31 @@ impl Averager {
     /// Only two waves of Q rows exist at a time, in buffers reused from wave to wave:
     /// a one-snapshot run used to fault in a fresh 14 MB table of every particle's Q,
     /// and the serial sum then read it back from memory.
+    /// Counts the particle volume of the snapshot just summed that no volume holds.
+    fn note_outside(&mut self, snap: &Snapshot) {
+        let (vol, count, total) = self.snap_outside;
+        let o = &mut self.outside;
+        o.total += total;
+        if count == 0 {
+            return;
+        }
+        o.volume += vol;
+        if o.snapshots == 0 {
+            o.first = snap.timestep;
+        }
+        o.snapshots += 1;
+        let fraction = if total > 0.0 { vol / total } else { 0.0 };
+        if fraction > o.worst.0 || o.worst.2 == 0 {
+            o.worst = (fraction, snap.timestep, count, snap.particles.len());
+        }
+    }
+
     fn compute_and_accumulate(&mut self, snap: &Snapshot) {
         // Empty or a spare block after the last snapshot (see `Accumulator::add_vec`).
         self.sums.clear();
         self.sums.resize(self.acc.width(), 0.0);
         self.worst_overlap = (0.0, 0);
+        self.snap_outside = (0.0, 0, 0.0);
         let n = snap.particles.len();
         let nwaves = n.div_ceil(WAVE);
         let [ready, next] = &mut self.waves;
@@ -387,11 +437,15 @@ impl Averager {
         };
         let sums = &mut self.sums;
         let worst = &mut self.worst_overlap;
+        let outside = &mut self.snap_outside;
         let mut sum = |bufs: &[ChunkBuf]| {
             for buf in bufs {
                 if buf.worst_overlap.0 > worst.0 {
                     *worst = buf.worst_overlap;
                 }
+                outside.0 += buf.outside.0;
+                outside.1 += buf.outside.1;
+                outside.2 += buf.q.iter().map(|q| q[NU]).sum::<Real>();
                 for c in &buf.weights {
                     let q = &buf.q[c.row as usize];
                     let vol = c.vol as usize;
@@ -428,6 +482,7 @@ impl Averager {
             periodic,
             mut warnings,
             used,
+            outside,
             first_time,
             last_time,
             ..
@@ -437,6 +492,18 @@ impl Averager {
                 "no snapshot was averaged (none in the time window): every field is NaN"
                     .to_string(),
             );
+        }
+        if outside.snapshots > 0 {
+            let (fraction, t, count, n) = outside.worst;
+            let mean = if outside.total > 0.0 {
+                outside.volume / outside.total
+            } else {
+                0.0
+            };
+            warnings.push(format!(
+                "particles lie outside the averaging volumes in {} of {used} snapshots (first at TIMESTEP {}): {:.3e} of the particle volume over all snapshots used, at most {:.3e} at TIMESTEP {t} ({count} of {n} particles at least partly outside); that part counts in no field (give --box, --r-min/--r-max or a time window that holds them to include them)",
+                outside.snapshots, outside.first, mean, fraction
+            ));
         }
         let deriver = Deriver {
             volumes: volumes.as_ref(),
@@ -640,6 +707,7 @@ impl ParticleWork<'_> {
         buf.weights.clear();
         buf.q.clear();
         buf.worst_overlap = (0.0, 0);
+        buf.outside = (0.0, 0);
         let n = p.len();
         for row in rows {
             // The partner sides of a particle's contacts lie anywhere in the 11 MB of
@@ -666,6 +734,11 @@ impl ParticleWork<'_> {
             };
             self.volumes
                 .weights(&x, a, config.dimension, config.weight, &mut buf.scratch);
+            let inside: Real = buf.scratch.iter().map(|&(_, w)| w).sum();
+            if inside < 1.0 - OUTSIDE_TOLERANCE {
+                buf.outside.0 += (1.0 - inside).min(1.0) * q[NU];
+                buf.outside.1 += 1;
+            }
             let local = buf.q.len() as u32;
             for &(vol, w) in &buf.scratch {
                 let offset = self.centroid_offset(row, vol as usize);

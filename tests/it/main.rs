@@ -11,6 +11,7 @@ mod engine_fixtures;
 mod engine_flow;
 mod engine_lattice;
 mod engine_micro;
+mod engine_open;
 mod engine_output;
 mod engine_scenes;
 mod engine_spatial;

@@ -1,0 +1,275 @@
+//! Open, changing scenes from a real engine: LIGGGHTS' silo of `fixtures/liggghts/silo/`,
+//! filled by `fix insert/pack` while it discharges through its outlet out of an `f f f` box
+//! (the particle count rises and falls, ids have gaps, the first snapshots hold no contact),
+//! in two `run`s appending to the same dumps, with mesh walls. Every number is compared with
+//! the engine's own thermo output in `expected.json` or with a sum written out here.
+
+use crate::support::{average_fields, repo, tempdir, CsvRow};
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+fn silo() -> PathBuf {
+    repo().join("fixtures/liggghts/silo")
+}
+
+fn expected() -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(silo().join("expected.json")).unwrap()).unwrap()
+}
+
+fn file(name: &str) -> String {
+    silo().join(name).to_string_lossy().into_owned()
+}
+
+/// A region holding every particle of every snapshot: the box, reaching 2 cm lower (lost
+/// particles leave through z = −0.03 and are gone by the next step).
+const ENCLOSING: &str = "-0.03,0.03,-0.03,0.03,-0.05,0.15";
+const ENCLOSING_VOLUME: f64 = 0.06 * 0.06 * 0.2;
+
+/// The one row of `average --bins 1` over the snapshot(s) of TIMESTEPs `t0..=t1`.
+fn whole(extra: &[&str], t0: u64, t1: u64, name: &str) -> (CsvRow, serde_json::Value) {
+    let (t0, t1) = (t0.to_string(), t1.to_string());
+    let mut args = vec![
+        file("dump.particles"),
+        "--contacts".into(),
+        file("dump.contacts"),
+        "--bins".into(),
+        "1".into(),
+        "--dt".into(),
+        "1".into(),
+        "--t-min".into(),
+        t0,
+        "--t-max".into(),
+        t1,
+    ];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (rows, json) = average_fields(&args, &tempdir(name));
+    assert_eq!(rows.len(), 1);
+    (rows.into_iter().next().unwrap(), json)
+}
+
+fn warnings(json: &serde_json::Value) -> Vec<String> {
+    json["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap().to_string())
+        .collect()
+}
+
+fn num(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap()
+}
+
+/// The rows of a LIGGGHTS `dump local` by TIMESTEP.
+fn local_rows(path: &str) -> Vec<(u64, Vec<Vec<f64>>)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let mut out = Vec::new();
+    while let Some(l) = lines.next() {
+        if l.starts_with("ITEM: TIMESTEP") {
+            let t = lines.next().unwrap().trim().parse().unwrap();
+            lines.next();
+            let n: usize = lines.next().unwrap().trim().parse().unwrap();
+            for _ in 0..4 {
+                lines.next(); // BOX BOUNDS and its three lines
+            }
+            let head = lines.next().unwrap();
+            assert!(head.starts_with("ITEM: ENTRIES"), "{head}");
+            let rows = (0..n)
+                .map(|_| {
+                    let l = lines.next().unwrap();
+                    l.split_whitespace().map(|x| x.parse().unwrap()).collect()
+                })
+                .collect();
+            out.push((t, rows));
+        }
+    }
+    out
+}
+
+#[test]
+fn silo_filling_and_discharging_matches_the_engine_at_every_snapshot_and_on_average() {
+    let e = expected();
+    let snaps = e["snapshots"].as_array().unwrap();
+    assert_eq!(snaps.len(), 10);
+    let v = ENCLOSING_VOLUME;
+    let vp = 4.0 / 3.0 * PI * 0.002f64.powi(3);
+    let (mut mass_sum, mut ke_sum) = (0.0, 0.0);
+    let mut counts = Vec::new();
+    for s in snaps {
+        let t = s["timestep"].as_u64().unwrap();
+        let (row, json) = whole(&["--box", ENCLOSING], t, t, &format!("silo-{t}"));
+        let atoms = s["atoms"].as_u64().unwrap() as f64;
+        counts.push(atoms as u64);
+        let (mass, ke) = (num(&s["mass"]), num(&s["ke"]));
+        mass_sum += mass;
+        ke_sum += ke;
+        // every particle counted once, wherever it is: N, Σm and Σ½mv² are the engine's
+        assert!(
+            (row["nu"] * v / vp - atoms).abs() < 1e-12 * atoms.max(1.0),
+            "t {t}: N"
+        );
+        if atoms == 0.0 {
+            assert_eq!(row["nu"], 0.0);
+            continue;
+        }
+        assert!(
+            (row["rho"] * v - mass).abs() < 1e-14 * mass,
+            "t {t}: mass {} vs {mass}",
+            row["rho"] * v
+        );
+        assert!(
+            (row["ekin"] * v - ke).abs() < 1e-14 * ke,
+            "t {t}: ke {} vs {ke}",
+            row["ekin"] * v
+        );
+        // σ_ab V = P_ba V_box (pair contacts only; the engine's virial leaves the walls out)
+        let p: Vec<f64> = s["pressure_virial"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(num)
+            .collect();
+        let vol = num(&s["volume"]);
+        let scale = p.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300) * vol;
+        for (k, name) in [
+            "sigma_xx", "sigma_yy", "sigma_zz", "sigma_yx", "sigma_zx", "sigma_zy",
+        ]
+        .iter()
+        .enumerate()
+        {
+            let d = (row[*name] * v - p[k] * vol).abs();
+            assert!(
+                d < 1e-14 * scale + 1e-300,
+                "t {t}: {name} {} vs {}",
+                row[*name] * v,
+                p[k] * vol
+            );
+        }
+        assert!(
+            !warnings(&json)
+                .iter()
+                .any(|w| w.contains("outside the averaging volumes")),
+            "t {t}: {:?}",
+            warnings(&json)
+        );
+    }
+    // the scene really changes: filling, discharging, zero particles and zero contacts
+    assert_eq!(counts, [0, 110, 217, 208, 301, 405, 383, 456, 544, 503]);
+    // the time average over snapshots of different counts is the mean of the engine's totals
+    let n = snaps.len() as f64;
+    let (row, _) = whole(&["--box", ENCLOSING], 0, 36000, "silo-all");
+    assert!((row["rho"] * v - mass_sum / n).abs() < 1e-14 * mass_sum / n);
+    assert!((row["ekin"] * v - ke_sum / n).abs() < 1e-14 * ke_sum / n);
+}
+
+#[test]
+fn particles_outside_the_averaging_region_are_warned_about_with_their_share() {
+    // The dump's own box ends at z = −0.03, where discharged particles fall out of it: the
+    // part of a particle below counts in no cell. Per snapshot that part is the engine's mass
+    // minus granavg's (all particles have one radius, so volume and mass shares agree).
+    let e = expected();
+    let v_box = 0.06 * 0.06 * 0.18;
+    let mut worst = (0.0, 0);
+    let mut with_loss = Vec::new();
+    let (mut lost, mut total) = (0.0, 0.0);
+    for s in e["snapshots"].as_array().unwrap() {
+        let t = s["timestep"].as_u64().unwrap();
+        let mass = num(&s["mass"]);
+        if mass == 0.0 {
+            continue;
+        }
+        let (row, json) = whole(&[], t, t, &format!("silo-box-{t}"));
+        let share = (mass - row["rho"] * v_box) / mass;
+        let said = warnings(&json)
+            .iter()
+            .any(|w| w.contains("outside the averaging volumes"));
+        assert_eq!(
+            said,
+            share > 1e-12,
+            "t {t}: share {share}, {:?}",
+            warnings(&json)
+        );
+        if said {
+            with_loss.push(t);
+        }
+        if share > worst.0 {
+            worst = (share, t);
+        }
+        lost += share * mass;
+        total += mass;
+    }
+    assert_eq!(with_loss, [20000, 28000, 32000, 36000]);
+    let (_, json) = whole(&[], 0, 36000, "silo-box-all");
+    let w = warnings(&json);
+    let w = w
+        .iter()
+        .find(|w| w.contains("outside the averaging volumes"))
+        .unwrap();
+    let expect = format!(
+        "particles lie outside the averaging volumes in 4 of 10 snapshots (first at TIMESTEP 20000): {:.3e} of the particle volume over all snapshots used, at most {:.3e} at TIMESTEP {} (",
+        lost / total, worst.0, worst.1
+    );
+    assert!(w.starts_with(&expect), "{w}\nexpected: {expect}");
+}
+
+#[test]
+fn silo_mesh_walls_balance_the_engines_wall_force_and_add_their_stress() {
+    // Σ of the wall rows per mesh is minus the engine's force on that mesh (mesh/surface/stress)
+    let e = expected();
+    let snaps = e["snapshots"].as_array().unwrap();
+    let walls = local_rows(&file("dump.walls"));
+    assert_eq!(walls.len(), snaps.len());
+    let mut wall_sigma = [[0.0; 3]; 3];
+    for ((t, rows), s) in walls.iter().zip(snaps) {
+        assert_eq!(*t, s["timestep"].as_u64().unwrap());
+        for (mesh, key) in [(0.0, "force_on_sides"), (1.0, "force_on_bottom")] {
+            let f: Vec<f64> = s[key].as_array().unwrap().iter().map(num).collect();
+            for a in 0..3 {
+                let sum: f64 = rows
+                    .iter()
+                    .filter(|r| r[12] == mesh)
+                    .map(|r| r[15 + a])
+                    .sum();
+                assert!(
+                    (sum + f[a]).abs() < 1e-12,
+                    "t {t} {key}[{a}]: {sum} vs {}",
+                    f[a]
+                );
+            }
+        }
+        // −Σ f_a (x_c − x_p)_b: x_c columns 1–3, the particle centre 4–6, the force 16–18
+        for r in rows {
+            for a in 0..3 {
+                for b in 0..3 {
+                    wall_sigma[a][b] -= r[15 + a] * (r[b] - r[3 + b]) / ENCLOSING_VOLUME;
+                }
+            }
+        }
+    }
+    assert_eq!(walls.iter().map(|(_, r)| r.len()).sum::<usize>(), 87);
+    let n = snaps.len() as f64;
+    let (without, _) = whole(&["--box", ENCLOSING], 0, 36000, "silo-nowalls");
+    let (with, _) = whole(
+        &["--box", ENCLOSING, "--walls", &file("dump.walls")],
+        0,
+        36000,
+        "silo-walls",
+    );
+    let scale = wall_sigma
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, x| m.max(x.abs()))
+        / n;
+    for (a, ca) in ["x", "y", "z"].iter().enumerate() {
+        for (b, cb) in ["x", "y", "z"].iter().enumerate() {
+            let name = format!("sigma_{ca}{cb}");
+            let d = with[&name] - without[&name];
+            let want = wall_sigma[a][b] / n;
+            assert!((d - want).abs() < 1e-12 * scale, "{name}: {d} vs {want}");
+        }
+    }
+    // the wall's share is not small: the bottom carries the packing's weight
+    assert!(wall_sigma[2][2] / n > 0.1 * with["sigma_zz"]);
+}
