@@ -168,15 +168,24 @@ impl SnapshotStream {
         let ppath = self.particles.path().to_path_buf();
         if let Some((last, lpath)) = &self.last {
             if t <= *last {
-                return Err(ReadError::at_line(
-                    &ppath,
-                    self.particles.snapshot_line().max(1),
+                let msg = if t == *last {
+                    // A run continued from a restart into the same dump (LAMMPS/LIGGGHTS
+                    // `dump_modify append yes`) writes its first step again: which copy is
+                    // meant is the user's choice, and averaging both would count it twice.
+                    format!(
+                        "TIMESTEP {t} appears twice (before in {}): a run continued from a restart with `dump_modify append yes` writes its first step again; remove one of the two snapshots (granavg does not count a TIMESTEP twice, nor choose between them)",
+                        lpath.display()
+                    )
+                } else {
                     format!(
                         "TIMESTEP {t} does not follow TIMESTEP {last} (of {}): snapshots must be in increasing TIMESTEP order",
                         lpath.display()
-                    ),
-                )
-                .with_kind(ErrorKind::Pairing));
+                    )
+                };
+                return Err(
+                    ReadError::at_line(&ppath, self.particles.snapshot_line().max(1), msg)
+                        .with_kind(ErrorKind::Pairing),
+                );
             }
         }
         self.last = Some((t, ppath.clone()));

@@ -273,3 +273,140 @@ fn silo_mesh_walls_balance_the_engines_wall_force_and_add_their_stress() {
     // the wall's share is not small: the bottom carries the packing's weight
     assert!(wall_sigma[2][2] / n > 0.1 * with["sigma_zz"]);
 }
+
+#[test]
+fn a_restart_appended_to_the_dump_repeats_its_timestep_and_is_refused_not_counted_twice() {
+    // `read_restart` + `dump_modify append yes` writes the restart's step again (LAMMPS 29 Sep
+    // 2021 did so at step 16000 of a `fix pour` scene): here the silo's last snapshot, 36000,
+    // is appended once more, as such a continuation would.
+    let dir = tempdir("silo-restart");
+    let text = std::fs::read_to_string(silo().join("dump.particles")).unwrap();
+    let at = text.rfind("ITEM: TIMESTEP").unwrap();
+    let line = text[..at].lines().count() + 1 + text[at..].lines().count();
+    let path = dir.join("dump.particles");
+    std::fs::write(&path, format!("{text}{}", &text[at..])).unwrap();
+    let p = path.to_string_lossy().into_owned();
+    let err = crate::support::one_error_line(&[
+        "average",
+        &p,
+        "--quiet",
+        "--out",
+        &dir.join("out").to_string_lossy(),
+    ]);
+    assert_eq!(
+        err,
+        format!("{p}:{line}: TIMESTEP 36000 appears twice (before in {p}): a run continued from a restart with `dump_modify append yes` writes its first step again; remove one of the two snapshots (granavg does not count a TIMESTEP twice, nor choose between them)")
+    );
+    assert!(!dir.join("out/fields.csv").exists());
+}
+
+fn pour(name: &str) -> String {
+    repo()
+        .join("fixtures/lammps/pour-shrinkwrap")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// The one row of `average --bins 1` over the LAMMPS pour between TIMESTEPs `t0` and `t1`.
+fn pour_whole(extra: &[&str], t0: u64, t1: u64, name: &str) -> (CsvRow, serde_json::Value) {
+    let (t0, t1) = (t0.to_string(), t1.to_string());
+    let (p, c, s) = (
+        pour("dump.particles"),
+        pour("dump.contacts"),
+        pour("in.pour"),
+    );
+    let mut args = vec![
+        p.as_str(),
+        "--contacts",
+        &c,
+        "--input-script",
+        &s,
+        "--bins",
+        "1",
+        "--dt",
+        "1",
+        "--t-min",
+        &t0,
+        "--t-max",
+        &t1,
+    ];
+    args.extend_from_slice(extra);
+    let (rows, json) = average_fields(&args, &tempdir(name));
+    (rows.into_iter().next().unwrap(), json)
+}
+
+#[test]
+fn a_shrink_wrapped_lammps_box_matches_the_engine_and_its_own_box_cuts_particles_with_a_warning() {
+    // `boundary s s s`: the box of every snapshot is wrapped around the particle centres, so
+    // its volume changes at every snapshot and the outer particles stick half out of it.
+    let e: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(pour("expected.json")).unwrap()).unwrap();
+    let snaps = e["snapshots"].as_array().unwrap();
+    let v = 0.07 * 0.07 * 0.14;
+    let vp = 4.0 / 3.0 * PI * 0.002f64.powi(3);
+    let volumes: Vec<f64> = snaps.iter().map(|s| num(&s["volume"])).collect();
+    assert!(volumes.windows(2).all(|w| w[0] != w[1]), "{volumes:?}");
+    for s in &snaps[1..] {
+        let t = s["timestep"].as_u64().unwrap();
+        let box_ = ["--box", "-0.035,0.035,-0.035,0.035,-0.01,0.13"];
+        let (row, json) = pour_whole(&box_, t, t, &format!("pour-{t}"));
+        assert!(
+            (row["nu"] * v / vp - 150.0).abs() < 1e-12 * 150.0,
+            "t {t}: N"
+        );
+        let (mass, ke) = (num(&s["mass"]), num(&s["ke"]));
+        assert!((row["rho"] * v - mass).abs() < 1e-14 * mass, "t {t}: mass");
+        assert!((row["ekin"] * v - ke).abs() < 1e-14 * ke, "t {t}: ke");
+        // σ_ab V = P_ba V_box(t): the engine's virial pressure over its own shrink-wrapped box
+        let p: Vec<f64> = s["pressure_virial"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(num)
+            .collect();
+        let vol = num(&s["volume"]);
+        let scale = p.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300) * vol;
+        for (k, name) in [
+            "sigma_xx", "sigma_yy", "sigma_zz", "sigma_yx", "sigma_zx", "sigma_zy",
+        ]
+        .iter()
+        .enumerate()
+        {
+            let d = (row[*name] * v - p[k] * vol).abs();
+            assert!(
+                d < 1e-14 * scale + 1e-300,
+                "t {t}: {name} {} vs {}",
+                row[*name] * v,
+                p[k] * vol
+            );
+        }
+        assert!(!warnings(&json)
+            .iter()
+            .any(|w| w.contains("outside the averaging volumes")));
+    }
+    // The default region is the first snapshot's box: from TIMESTEP 4000 on, that box is
+    // wrapped around the centres and later ones grow past it. Every particle has the mass
+    // m = ρ V_p, so the share of particle volume outside, over the 7 snapshots, is
+    // 1 − ρ̄ V_4000 / (150 m) with ρ̄ granavg's mean density over the cells of the 4000 box.
+    let b = snaps[2]["box"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(num)
+        .collect::<Vec<_>>();
+    assert_eq!(snaps[2]["timestep"], 4000);
+    let v4000 = (b[1] - b[0]) * (b[3] - b[2]) * (b[5] - b[4]);
+    let (row, json) = pour_whole(&[], 4000, 16000, "pour-own-box");
+    let share = 1.0 - row["rho"] * v4000 / num(&snaps[2]["mass"]);
+    assert!(share > 0.1, "{share}");
+    let w = warnings(&json);
+    let w = w
+        .iter()
+        .find(|w| w.contains("outside the averaging volumes"))
+        .unwrap();
+    let expect = format!(
+        "particles lie outside the averaging volumes in 7 of 7 snapshots (first at TIMESTEP 4000): {share:.3e} of the particle volume over all snapshots used"
+    );
+    assert!(w.starts_with(&expect), "{w}\nexpected: {expect}");
+}
