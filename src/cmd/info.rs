@@ -247,6 +247,21 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     // files (ids, box) is one error line after every file's description, not in place of
     // them.
     let checked = cross_check(&mut files, &opts);
+    for f in &files {
+        // A run continued from a restart into the same dump writes its first step again;
+        // `average` refuses that (it would count the step twice), so `info` says it too.
+        for (i, w) in f.snapshots.windows(2).enumerate() {
+            if w[0].timestep == w[1].timestep {
+                eprintln!(
+                    "warning: {}: TIMESTEP {} appears twice (snapshots {} and {}): `average` refuses this; remove one of the two snapshots",
+                    f.path,
+                    w[0].timestep,
+                    i + 1,
+                    i + 2
+                );
+            }
+        }
+    }
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {

@@ -410,3 +410,23 @@ fn a_shrink_wrapped_lammps_box_matches_the_engine_and_its_own_box_cuts_particles
     );
     assert!(w.starts_with(&expect), "{w}\nexpected: {expect}");
 }
+
+#[test]
+fn info_says_when_a_timestep_appears_twice() {
+    let dir = tempdir("silo-restart-info");
+    let text = std::fs::read_to_string(silo().join("dump.particles")).unwrap();
+    let at = text.rfind("ITEM: TIMESTEP").unwrap();
+    let path = dir.join("dump.particles");
+    std::fs::write(&path, format!("{text}{}", &text[at..])).unwrap();
+    let p = path.to_string_lossy().into_owned();
+    let out = crate::support::run(&["info", &p]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        err.trim_end(),
+        format!("warning: {p}: TIMESTEP 36000 appears twice (snapshots 10 and 11): `average` refuses this; remove one of the two snapshots")
+    );
+    // and the file as written by the engine has no such warning
+    let out = crate::support::run(&["info", &file("dump.particles")]);
+    assert!(out.status.success() && out.stderr.is_empty());
+}
