@@ -151,6 +151,16 @@ pub fn detect_head(
                 f.kind == k || (k == Kind::Walls && f.kind == Kind::Contacts)
             })
     };
+    if ave_euler(head.bytes) {
+        // Points with a `radius` array, so it would pass for YADE spheres: refuse it by name.
+        return Err(ReadError::in_file(
+            head.path,
+            "a LIGGGHTS fix ave/euler cell file (cell averages at the cell centres: v_avg, \
+             volumefraction, radius, pressure), not particles or contacts: give the particle \
+             dumps (dump custom) and the contact dumps (pair/gran/local) instead",
+        )
+        .with_kind(ErrorKind::UnknownFormat));
+    }
     if let Some(f) = FORMATS.iter().find(|f| wanted(f) && (f.sniff)(head)) {
         return Ok(f);
     }
@@ -169,6 +179,16 @@ pub fn detect_head(
         format!("not {what} (known formats: {})", names.join(", ")),
     )
     .with_kind(ErrorKind::UnknownFormat))
+}
+
+/// LIGGGHTS `fix ave/euler` output (`LIGGGHTS mesh/VTK export`, POLYDATA of cell centres with
+/// the arrays `v_avg`, `volumefraction`, `radius`, `pressure`).
+fn ave_euler(h: &[u8]) -> bool {
+    let has = |s: &[u8]| h.windows(s.len()).any(|w| w == s);
+    h.starts_with(b"# vtk DataFile")
+        && has(b"DATASET POLYDATA")
+        && has(b"SCALARS volumefraction")
+        && has(b"VECTORS v_avg")
 }
 
 /// A file of a known format in the wrong place (a contact dump among the particle files,

@@ -43,6 +43,25 @@ pub struct InputScript {
     /// Every `pair_style` line, in script order: `p1`..`pN` of `compute pair/local` mean
     /// what the style in force defines.
     pub pair_styles: Vec<PairStyleDef>,
+    /// `pair_style`/`pair_coeff` lines that switch on a contact moment the contact forces do
+    /// not carry (LAMMPS `granular` `rolling`/`twisting` models, LIGGGHTS `rolling_friction`):
+    /// (line, what was set).
+    pub contact_moments: Vec<(u64, String)>,
+}
+
+/// A rolling or twisting model switched on by a `pair_style` or `pair_coeff` line: LAMMPS
+/// `pair granular` keywords `rolling <model>`/`twisting <model>` (not `none`), LIGGGHTS
+/// `rolling_friction <model>` (not `off`).
+fn contact_moment(words: &[String]) -> Option<String> {
+    words.windows(2).find_map(|w| {
+        let off = |m: &str| m == "none" || m == "off";
+        match w[0].as_str() {
+            "rolling" | "twisting" | "rolling_friction" if !off(&w[1]) => {
+                Some(format!("{} sets {} {}", words[0], w[0], w[1]))
+            }
+            _ => None,
+        }
+    })
 }
 
 /// The value names of a `pair/local` or `property/local` compute, without the optional
@@ -221,10 +240,17 @@ impl InputScript {
                         },
                     );
                 }
-                Some("pair_style") if words.len() >= 2 => s.pair_styles.push(PairStyleDef {
-                    words: words[1..].to_vec(),
-                    line: first_line,
-                }),
+                Some("pair_style" | "pair_coeff") => {
+                    if let Some(m) = contact_moment(&words) {
+                        s.contact_moments.push((first_line, m));
+                    }
+                    if words[0] == "pair_style" && words.len() >= 2 {
+                        s.pair_styles.push(PairStyleDef {
+                            words: words[1..].to_vec(),
+                            line: first_line,
+                        });
+                    }
+                }
                 Some("uncompute") if words.len() >= 2 => {
                     s.computes.remove(&words[1]);
                 }
@@ -240,6 +266,16 @@ impl InputScript {
             }
         }
         s
+    }
+
+    /// The warning for a script whose contacts carry moments of their own (rolling or
+    /// twisting resistance), which the couple stress does not include; `None` without any.
+    pub fn contact_moment_warning(&self) -> Option<String> {
+        let (line, what) = self.contact_moments.first()?;
+        Some(format!(
+            "{}:{line}: {what}: the couple stress (couple_*) and torque_resistance count only the moments l x f of the contact forces about the particle centres (the paper's M); the rolling/twisting torques the engine applies at the contacts are not in them",
+            self.path.display()
+        ))
     }
 
     /// The computes of a granular contact style (`pair/gran/local`, `wall/gran/local`).
@@ -487,6 +523,35 @@ mod tests {
             s.layout_for_header(&h).unwrap_err().0,
             "in.g:2: compute pl: pair/local value `p11`: pair_style gran/hooke/history has p1..p10 only, not p11 (pair_style on line 1)"
         );
+    }
+
+    #[test]
+    fn rolling_and_twisting_models_are_found_and_none_or_off_is_not() {
+        let moments = |t: &str| InputScript::parse("in.s", t).contact_moments;
+        assert_eq!(
+            moments("pair_style granular\npair_coeff * * hooke 1000 0 tangential linear_history 500 0 0.5 rolling sds 200 0 0.3 damping mass_velocity\n"),
+            vec![(2, "pair_coeff sets rolling sds".to_string())]
+        );
+        assert_eq!(
+            moments("pair_style gran model hertz tangential history rolling_friction cdt\n"),
+            vec![(1, "pair_style sets rolling_friction cdt".to_string())]
+        );
+        assert!(moments("pair_style gran model hertz tangential history rolling_friction off\npair_coeff * * hooke 1 0 tangential linear_nohistory 1 0.5 rolling none twisting none\n").is_empty());
+        let s = InputScript::parse(
+            "in.s",
+            "pair_coeff * * hooke 1 0 tangential mindlin NULL 1 0.5 twisting marshall\n",
+        );
+        assert_eq!(
+            s.contact_moment_warning()
+                .unwrap()
+                .split(": the couple")
+                .next()
+                .unwrap(),
+            "in.s:1: pair_coeff sets twisting marshall"
+        );
+        assert!(InputScript::parse("in.s", "pair_style granular\n")
+            .contact_moment_warning()
+            .is_none());
     }
 
     #[test]

@@ -444,3 +444,23 @@ fn a_file_in_the_wrong_place_is_told_where_it_goes() {
     );
     assert!(!out.join("fields.csv").exists(), "no output after an error");
 }
+
+/// LIGGGHTS' `fix ave/euler` VTK output (cell centres with a `radius` array) passed for YADE
+/// spheres: `average` made particles of the cells. It is now named for what it is, by `info`
+/// and `average`, in one line with status 1.
+#[test]
+fn a_liggghts_ave_euler_file_is_named_not_read_as_spheres() {
+    use crate::support::{one_error_line, repo};
+    let f = repo().join("fixtures/liggghts/ave-euler/euler400.vtk");
+    let f = f.to_str().unwrap();
+    let out = tempdir("bad-input-ave-euler");
+    let want = "euler400.vtk: a LIGGGHTS fix ave/euler cell file (cell averages at the cell centres: v_avg, volumefraction, radius, pressure), not particles or contacts: give the particle dumps (dump custom) and the contact dumps (pair/gran/local) instead";
+    for args in [
+        vec!["info", "--json", f],
+        vec!["average", f, "--quiet", "--out", out.to_str().unwrap()],
+    ] {
+        let err = one_error_line(&args);
+        assert!(err.ends_with(want), "{args:?}: {err}");
+    }
+    assert!(!out.join("fields.json").exists());
+}
