@@ -73,6 +73,7 @@ pub fn run(args: &AverageArgs) -> Result<()> {
     if args.every == 0 {
         bail!("--every 0: expected a positive integer");
     }
+    check_time_window(args)?;
     if !(args.height.is_finite() && args.height > 0.0) {
         bail!("--height {}: expected a positive number", args.height);
     }
@@ -212,6 +213,27 @@ fn read_options(args: &AverageArgs) -> Result<ReadOptions> {
     Ok(opts)
 }
 
+/// `--dt`, `--t-min` and `--t-max` that can select snapshots: a positive finite `--dt`, finite
+/// bounds and `--t-min` ≤ `--t-max` (an inverted window is refused, not averaged into NaN).
+fn check_time_window(args: &AverageArgs) -> Result<()> {
+    if let Some(dt) = args.dt {
+        if !(dt.is_finite() && dt > 0.0) {
+            bail!("--dt {dt}: expected a positive finite timestep length");
+        }
+    }
+    for (flag, t) in [("--t-min", args.t_min), ("--t-max", args.t_max)] {
+        if let Some(t) = t.filter(|t| !t.is_finite()) {
+            bail!("{flag} {t}: expected a finite time");
+        }
+    }
+    if let (Some(lo), Some(hi)) = (args.t_min, args.t_max) {
+        if lo > hi {
+            bail!("--t-min {lo} is after --t-max {hi}: the time window holds no time (expected --t-min <= --t-max)");
+        }
+    }
+    Ok(())
+}
+
 /// The snapshots `average` uses: `--t-min`, `--t-max`, `--dt`, `--every`.
 fn time_window(args: &AverageArgs) -> TimeWindow {
     TimeWindow {
@@ -292,6 +314,8 @@ fn average(
     // The box the cells follow now, where they follow it.
     let mut followed = None;
     let mut read = 0u64;
+    // The first and last snapshot read (TIMESTEP, time), for the error of an empty window.
+    let mut span: Option<(SnapshotAt, SnapshotAt)> = None;
     let path = |stream: &SnapshotStream| stream.particle_reader().path().display().to_string();
     let mut more = stream.next(&mut snap)?;
     phases.first_read = began.elapsed();
@@ -360,6 +384,8 @@ fn average(
         phases.read_ahead += read_ahead;
         phases.snapshots += 1;
         let used = used.map_err(|e| anyhow!("{here}: {e}"))?;
+        let this = (snap.timestep, av.time_of(&snap));
+        span = Some((span.map_or(this, |s| s.0), this));
         // Say so if the box moves among the snapshots used, where that moves the volumes.
         if used {
             let shape = shaping(&snap.sim_box, spec, snap.dimension);
@@ -382,7 +408,17 @@ fn average(
             args.particle_files.join(" ")
         );
     };
+    if av.snapshots_used() == 0 {
+        bail!("{}", empty_window(args, read, span));
+    }
     let mut warnings: Vec<String> = stream.warnings().to_vec();
+    if let Some(w) = opts
+        .input_script
+        .as_ref()
+        .and_then(|s| s.contact_moment_warning())
+    {
+        warnings.push(w);
+    }
     if let Some(t) = box_changed {
         warnings.push(if followed.is_some() {
             box_followed_warning(t)
@@ -410,6 +446,28 @@ fn average(
         inputs,
         spent: Spent(Box::new((stream, snap, ahead))),
     })
+}
+
+/// A snapshot's TIMESTEP and time (where known).
+type SnapshotAt = (u64, Option<f64>);
+
+/// The error of a time window that took none of the `read` snapshots (first and last in `span`).
+fn empty_window(args: &AverageArgs, read: u64, span: Option<(SnapshotAt, SnapshotAt)>) -> String {
+    let bound = |t: Option<f64>, none: &str| t.map_or(none.to_string(), |t| t.to_string());
+    let at = |(ts, t): SnapshotAt| match t {
+        Some(t) => format!("TIMESTEP {ts} (t = {t})"),
+        None => format!("TIMESTEP {ts}"),
+    };
+    let seen = match span {
+        Some((a, b)) => format!("the {read} snapshots run from {} to {}", at(a), at(b)),
+        None => "no snapshot was read".to_string(),
+    };
+    format!(
+        "{}: no snapshot in the time window [{}, {}]: {seen} (expected --t-min/--t-max/--dt to select at least one)",
+        args.particle_files.join(" "),
+        bound(args.t_min, "-inf"),
+        bound(args.t_max, "inf"),
+    )
 }
 
 /// What [`average`] gives: the fields, the volumes (for the VTK cells), the inputs read and

@@ -452,12 +452,26 @@ fn volume_warnings(
     no_binned_axis: bool,
     warnings: &mut Warnings,
 ) {
-    let empty: Vec<usize> = (0..vf.len())
-        .filter(|&v| vf[v].nu.is_nan() || vf[v].nu <= 0.0)
-        .collect();
-    if !empty.is_empty() {
+    let unmeasured: Vec<usize> = (0..vf.len()).filter(|&v| vf[v].nu.is_nan()).collect();
+    if !unmeasured.is_empty() {
         warnings.push(format!(
-            "{}: no particle in any snapshot (or zero measure): every field there is NaN",
+            "{}: zero measure (or no snapshot averaged): every field there is NaN",
+            volume_list(&unmeasured)
+        ));
+    }
+    let empty: Vec<usize> = (0..vf.len()).filter(|&v| vf[v].nu <= 0.0).collect();
+    if !empty.is_empty() {
+        // The densities of an empty volume are 0; only the ratios are undefined.
+        let all = if empty.len() == vf.len() {
+            " (no volume holds any particle: does the averaging region, --box or \
+             --center/--r-min/--r-max, lie where the particles are?)"
+        } else {
+            ""
+        };
+        warnings.push(format!(
+            "{}: no particle in any snapshot: the densities there (nu, rho, flux, mom, ekin, \
+             sigdyn, sigma, fabric, spin, couple, contacts) are 0, the ratios (v, omega, eps, \
+             kappa, the angles, the stiffnesses, the velocity gradient) NaN{all}",
             volume_list(&empty)
         ));
     }

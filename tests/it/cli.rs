@@ -226,3 +226,114 @@ fn an_input_truncated_while_mapped_is_one_error_line_not_a_signal() {
     assert!(mapped.len() > 1000);
     assert_eq!(mapped, csv(&["--no-mmap"], "read"));
 }
+
+/// A time window that can select nothing is one error line and status 1, never a run that
+/// writes complete-looking all-NaN fields: `--t-min` after `--t-max`, a window past every
+/// snapshot (the error says where the snapshots are), a zero, negative or NaN `--dt`, a NaN
+/// bound.
+#[test]
+fn time_window_mistakes_are_one_error_line_and_leave_no_output() {
+    use crate::support::{one_error_line, repo, tempdir};
+    let d = repo().join("fixtures/lammps/2d");
+    let (p, c, s) = (
+        d.join("dump.particles"),
+        d.join("dump.contacts"),
+        d.join("in.2d"),
+    );
+    let out = tempdir("cli-time-window");
+    let o = out.to_str().unwrap();
+    let base = [
+        "average",
+        p.to_str().unwrap(),
+        "--contacts",
+        c.to_str().unwrap(),
+        "--input-script",
+        s.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        o,
+    ];
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &["--dt", "1", "--t-min", "800", "--t-max", "200"],
+            "--t-min 800 is after --t-max 200: the time window holds no time (expected --t-min <= --t-max)",
+        ),
+        (
+            &["--dt", "1", "--t-min", "5000"],
+            "dump.particles: no snapshot in the time window [5000, inf]: the 11 snapshots run from TIMESTEP 0 (t = 0) to TIMESTEP 1000 (t = 1000) (expected --t-min/--t-max/--dt to select at least one)",
+        ),
+        (
+            &["--dt", "1", "--t-min", "150", "--t-max", "190"],
+            "no snapshot in the time window [150, 190]",
+        ),
+        (&["--dt", "0", "--t-min", "1"], "--dt 0: expected a positive finite timestep length"),
+        (&["--dt=-1e-5"], "--dt -0.00001: expected a positive finite timestep length"),
+        (&["--dt", "1", "--t-min=nan"], "--t-min NaN: expected a finite time"),
+    ];
+    for (extra, want) in cases {
+        let _ = std::fs::remove_dir_all(&out);
+        let mut args = base.to_vec();
+        args.extend_from_slice(extra);
+        let err = one_error_line(&args);
+        assert!(err.contains(want), "{extra:?}: {err}");
+        assert!(
+            !out.join("fields.json").exists(),
+            "{extra:?}: fields.json written"
+        );
+        assert!(
+            !out.join("fields.csv").exists(),
+            "{extra:?}: fields.csv written"
+        );
+    }
+}
+
+/// A `--box` where no particle is: the run succeeds (an empty region is data, not an error),
+/// its densities are 0 and its ratios NaN, and the warning says so and asks whether the
+/// region is where the particles are (it used to say "every field there is NaN" above rows of
+/// zeros).
+#[test]
+fn a_region_without_particles_is_zero_density_with_a_warning_that_says_so() {
+    use crate::support::{average_fields, repo, tempdir};
+    let d = repo().join("fixtures/lammps/2d");
+    let (p, c, s) = (
+        d.join("dump.particles"),
+        d.join("dump.contacts"),
+        d.join("in.2d"),
+    );
+    let (rows, json) = average_fields(
+        &[
+            p.to_str().unwrap(),
+            "--contacts",
+            c.to_str().unwrap(),
+            "--input-script",
+            s.to_str().unwrap(),
+            "--box",
+            "1,2,1,2",
+        ],
+        &tempdir("cli-empty-region"),
+    );
+    let r = &rows[0];
+    for z in ["nu", "rho", "sigma_xx", "fabric_xx", "ekin", "contacts"] {
+        assert_eq!(r[z], 0.0, "{z}");
+    }
+    for n in ["v_x", "omega_z", "eps_xx", "sigma_angle"] {
+        assert!(r[n].is_nan(), "{n}");
+    }
+    let w: Vec<&str> = json["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert!(
+        w.iter().any(|w| w
+            .starts_with("volume 0: no particle in any snapshot: the densities there")
+            && w.contains("are 0, the ratios")
+            && w.contains("no volume holds any particle")),
+        "{w:?}"
+    );
+    assert!(
+        !w.iter().any(|w| w.contains("every field there is NaN")),
+        "{w:?}"
+    );
+}
