@@ -6,6 +6,7 @@ mod bench_scripts;
 mod cli;
 mod deforming_cells;
 mod demo;
+mod engine_2d;
 mod engine_checks;
 mod engine_fixtures;
 mod engine_flow;
