@@ -274,3 +274,38 @@ fn local_gran_vtk_is_a_contact_format() {
         )
     );
 }
+
+/// `dump local/gran/vtk` of a `compute wall/gran/local` has a pair file's arrays, but `id1`,
+/// `id2` are the mesh and the triangle and no particle id is written: given as contacts or as
+/// walls it is refused (its points are not where the particle file has those ids), never
+/// averaged as pairs of unrelated particles.
+#[test]
+fn a_local_gran_vtk_of_wall_contacts_is_refused() {
+    let dir = crate::support::repo().join("fixtures/liggghts/wall2d");
+    let particles = dir.join("dump.particles");
+    let walls = dir.join("walls_200.vtk");
+    let out = crate::support::tempdir("liggghts-vtk-walls").join("out");
+    for flag in ["--contacts", "--walls"] {
+        let err = crate::support::one_error_line(&[
+            "average",
+            particles.to_str().unwrap(),
+            flag,
+            walls.to_str().unwrap(),
+            "--t-max",
+            "200",
+            "--allow-missing-contacts",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            err.starts_with(&format!("{}: contact ", walls.display()))
+                && err.contains("but the particle file has it at")
+                && err.contains(
+                    "cannot be read: dump its rows with dump local and give them to --walls"
+                ),
+            "{flag}: {err}"
+        );
+        assert!(!out.join("fields.csv").exists());
+    }
+}

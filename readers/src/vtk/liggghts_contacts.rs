@@ -88,6 +88,8 @@ struct Reader {
     data: VtkData,
     done: bool,
     columns: Vec<ColumnInfo>,
+    /// Points per contact (2, or 3 with the contact point), once read.
+    per_point: usize,
 }
 
 fn open(
@@ -126,6 +128,7 @@ fn open(
         data,
         done: false,
         columns,
+        per_point: 2,
     }))
 }
 
@@ -138,8 +141,59 @@ impl ContactReader for Reader {
         frame.clear();
         frame.path.clone_from(&self.path);
         frame.timestep = crate::yade::formats::timestep_from_name(&self.path).unwrap_or(0);
-        contacts_from(&self.path, &self.data, frame)?;
+        self.per_point = contacts_from(&self.path, &self.data, frame)?;
         Ok(true)
+    }
+    /// The file's x1 and x2 must be where the particle file has id1 and id2 (to the file's
+    /// 7 digits): a `local/gran/vtk` of a `compute wall/gran/local` has the same arrays, but
+    /// its `id1`, `id2` are the mesh and the triangle, and its points the wall point and the
+    /// particle; read as pairs it would join unrelated particles.
+    fn attach(
+        &mut self,
+        particles: &granavg_model::Snapshot,
+        frame: &mut ContactSnapshot,
+    ) -> Result<(), ReadError> {
+        let p = &particles.particles;
+        let mut index = granavg_model::IdIndex::default();
+        if index.rebuild(&p.id).is_err() {
+            return Ok(()); // the stream reports duplicate ids itself
+        }
+        let b = &particles.sim_box;
+        let scale = b
+            .lengths()
+            .amax()
+            .max(p.position.iter().fold(0.0, |m, x| m.max(x.amax())));
+        let c = &frame.contacts;
+        for (k, (&id1, partner)) in c.id1.iter().zip(&c.partner).enumerate() {
+            let Partner::Particle(id2) = *partner else {
+                continue;
+            };
+            for (end, id) in [(0, id1), (1, id2)] {
+                // Unknown ids are the stream's error, named with the TIMESTEP.
+                let Some(row) = index.get(id) else {
+                    continue;
+                };
+                let x = Vector::from(self.data.point(self.per_point * k + end));
+                let d = b.minimum_image(&(x - p.position[row]));
+                if d.amax() > 1e-5 * scale {
+                    return Err(ReadError::in_file(
+                        &self.path,
+                        format!(
+                            "contact {} puts id{} = {id} at ({}, {}, {}), but the particle file has it at ({}, {}, {}): not the pair contacts of this particle snapshot (a local/gran/vtk of compute wall/gran/local names the mesh and the triangle, not particles, and cannot be read: dump its rows with dump local and give them to --walls)",
+                            k + 1,
+                            end + 1,
+                            x.x,
+                            x.y,
+                            x.z,
+                            p.position[row].x,
+                            p.position[row].y,
+                            p.position[row].z
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
     fn path(&self) -> &Path {
         &self.path
@@ -153,12 +207,12 @@ impl ContactReader for Reader {
 }
 
 /// The contacts of `data` into `frame`: contact k is cell k (two points per contact) or
-/// cells 3k..3k+3 (three, the third point the contact point).
+/// cells 3k..3k+3 (three, the third point the contact point). Returns the points per contact.
 pub fn contacts_from(
     path: &Path,
     data: &VtkData,
     frame: &mut ContactSnapshot,
-) -> Result<(), ReadError> {
+) -> Result<usize, ReadError> {
     let (np, nc) = (data.n_points(), data.n_cells());
     let bad = |m: String| data.points_error(path, 0, m);
     if data.cell_kind != CellKind::Lines && nc > 0 {
@@ -254,7 +308,7 @@ pub fn contacts_from(
             .start()
             .extend((0..m).map(|k| Vector::from(data.point(3 * k + 2))));
     }
-    Ok(())
+    Ok(per_point)
 }
 
 #[cfg(test)]
