@@ -381,12 +381,6 @@ impl Averager {
         }
     }
 
-    /// Σ_p w_p Q^p V^p per volume (Eq. (1)): every particle's Q^p V^p and weights in
-    /// parallel, a wave of chunks at a time, each wave summed serially in particle order
-    /// (a fixed-order reduction, whatever the threads) while the next wave is computed.
-    /// Only two waves of Q rows exist at a time, in buffers reused from wave to wave:
-    /// a one-snapshot run used to fault in a fresh 14 MB table of every particle's Q,
-    /// and the serial sum then read it back from memory.
     /// Counts the particle volume of the snapshot just summed that no volume holds.
     fn note_outside(&mut self, snap: &Snapshot) {
         let (vol, count, total) = self.snap_outside;
@@ -406,6 +400,12 @@ impl Averager {
         }
     }
 
+    /// Σ_p w_p Q^p V^p per volume (Eq. (1)): every particle's Q^p V^p and weights in
+    /// parallel, a wave of chunks at a time, each wave summed serially in particle order
+    /// (a fixed-order reduction, whatever the threads) while the next wave is computed.
+    /// Only two waves of Q rows exist at a time, in buffers reused from wave to wave:
+    /// a one-snapshot run used to fault in a fresh 14 MB table of every particle's Q,
+    /// and the serial sum then read it back from memory.
     fn compute_and_accumulate(&mut self, snap: &Snapshot) {
         // Empty or a spare block after the last snapshot (see `Accumulator::add_vec`).
         self.sums.clear();
