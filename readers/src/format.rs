@@ -168,6 +168,9 @@ pub fn detect_head(
     if let Some(err) = kind.and_then(|k| misplaced(head, opts, k)) {
         return Err(err);
     }
+    if let Some(what) = companion(head) {
+        return Err(ReadError::in_file(head.path, what).with_kind(ErrorKind::UnknownFormat));
+    }
     let what = match (opts.engine, kind) {
         (Some(e), Some(k)) => format!("a {} {k} file", e.name()),
         (Some(e), None) => format!("a {} file", e.name()),
@@ -180,6 +183,31 @@ pub fn detect_head(
         format!("not {what} (known formats: {})", names.join(", ")),
     )
     .with_kind(ErrorKind::UnknownFormat))
+}
+
+/// Files the engines write beside their data, which granavg knows but does not average: what
+/// such a file is and what to give instead.
+fn companion(head: &Head) -> Option<&'static str> {
+    let name = head.path.file_name()?.to_str()?;
+    let vtk = head.bytes.starts_with(b"# vtk DataFile")
+        || head.bytes.trim_ascii_start().starts_with(b"<");
+    if vtk && (name.contains("periCell") || name.contains("pericell")) {
+        return Some(
+            "a YADE periodic cell file: granavg reads it by itself beside the spheres file of the \
+             same number (give the spheres file)",
+        );
+    }
+    if vtk && name.contains("_boundingBox_") {
+        return Some(
+            "a LIGGGHTS bounding box file: granavg reads it by itself beside the custom/vtk \
+             particle file of the same number (give the particle file)",
+        );
+    }
+    let b = head.bytes.trim_ascii_start();
+    if b.starts_with(b"solid") && b.windows(12).any(|w| w == b"facet normal") {
+        return Some("an STL mesh (a wall), not particles or contacts: give the wall contacts (wall/gran/local) with --walls");
+    }
+    None
 }
 
 /// LIGGGHTS `fix ave/euler` output (`LIGGGHTS mesh/VTK export`, POLYDATA of cell centres with

@@ -464,3 +464,19 @@ fn a_liggghts_ave_euler_file_is_named_not_read_as_spheres() {
     }
     assert!(!out.join("fields.json").exists());
 }
+
+/// Files the engines write beside their data (YADE's periodic cell, LIGGGHTS' bounding box of a
+/// custom/vtk dump, an STL wall) are named for what they are, with what to give instead.
+#[test]
+fn companion_files_are_named_for_what_they_are() {
+    let repo = crate::support::repo().join("fixtures");
+    for (file, says) in [
+        ("yade/iso/exp-periCell-00033076.vtk", "a YADE periodic cell file: granavg reads it by itself beside the spheres file of the same number (give the spheres file)"),
+        ("yade/iso/rec-pericell.33076.vtu", "a YADE periodic cell file: granavg reads it by itself beside the spheres file of the same number (give the spheres file)"),
+        ("liggghts_vtk/particles_boundingBox_2001.vtk", "a LIGGGHTS bounding box file: granavg reads it by itself beside the custom/vtk particle file of the same number (give the particle file)"),
+        ("liggghts/wall2d/bottom.stl", "an STL mesh (a wall), not particles or contacts: give the wall contacts (wall/gran/local) with --walls"),
+    ] {
+        let p = repo.join(file);
+        assert_eq!(fails(&[&p], &[]), format!("{}: {says}", p.display()));
+    }
+}
