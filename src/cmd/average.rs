@@ -264,6 +264,7 @@ fn config(args: &AverageArgs, dim: Dimension, spec: &GeometrySpec) -> AverageCon
     c.radius = args.radius;
     c.kt = args.kt;
     c.window = time_window(args);
+    c.warn_outside = matches!(spec, GeometrySpec::Cartesian { region: None, .. });
     c
 }
 

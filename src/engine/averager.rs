@@ -493,7 +493,7 @@ impl Averager {
                     .to_string(),
             );
         }
-        if outside.snapshots > 0 {
+        if outside.snapshots > 0 && config.warn_outside {
             let (fraction, t, count, n) = outside.worst;
             let mean = if outside.total > 0.0 {
                 outside.volume / outside.total

@@ -74,6 +74,12 @@ pub struct AverageConfig {
     pub window: TimeWindow,
     /// Number of blocks kept for standard errors (even; see `Accumulator`).
     pub blocks: usize,
+    /// Whether particle volume that no volume holds is warned about. `average` turns it off
+    /// where the user chose the region (`--box`, rings): what a chosen region leaves out is
+    /// the choice, while the snapshot's own box leaving particles out (an open or
+    /// shrink-wrapped box) is not.
+    #[serde(skip)]
+    pub warn_outside: bool,
 }
 
 impl AverageConfig {
@@ -93,6 +99,7 @@ impl AverageConfig {
                 ..TimeWindow::default()
             },
             blocks: 32,
+            warn_outside: true,
         }
     }
 

@@ -430,3 +430,27 @@ fn info_says_when_a_timestep_appears_twice() {
     let out = crate::support::run(&["info", &file("dump.particles")]);
     assert!(out.status.success() && out.stderr.is_empty());
 }
+
+/// A region the user chose (`--box`, or rings) leaves out what it leaves out: no warning
+/// there, where the snapshot's own box at the same TIMESTEP warns (the test above).
+#[test]
+fn a_chosen_region_is_not_warned_about() {
+    // The lower half of the silo's box only: most particles lie above it.
+    let (_, json) = whole(
+        &["--box", "-0.03,0.03,-0.03,0.03,-0.03,0.06"],
+        36000,
+        36000,
+        "silo-chosen-box",
+    );
+    assert!(
+        !warnings(&json)
+            .iter()
+            .any(|w| w.contains("outside the averaging volumes")),
+        "{:?}",
+        warnings(&json)
+    );
+    let (_, json) = whole(&[], 36000, 36000, "silo-own-box-36000");
+    assert!(warnings(&json)
+        .iter()
+        .any(|w| w.contains("outside the averaging volumes")));
+}
