@@ -25,6 +25,33 @@ fn file(name: &str) -> String {
 const ENCLOSING: &str = "-0.03,0.03,-0.03,0.03,-0.05,0.15";
 const ENCLOSING_VOLUME: f64 = 0.06 * 0.06 * 0.2;
 
+/// σ_ab V (granavg, one volume of measure `v`) = P_ba V_box (the engine's virial pressure of
+/// snapshot `s` times its box volume), to 1e-14 of the largest component.
+fn assert_virial_volume(row: &CsvRow, v: f64, s: &serde_json::Value, t: u64) {
+    let p: Vec<f64> = s["pressure_virial"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(num)
+        .collect();
+    let vol = num(&s["volume"]);
+    let scale = p.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300) * vol;
+    for (k, name) in [
+        "sigma_xx", "sigma_yy", "sigma_zz", "sigma_yx", "sigma_zx", "sigma_zy",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let d = (row[*name] * v - p[k] * vol).abs();
+        assert!(
+            d < 1e-14 * scale + 1e-300,
+            "t {t}: {name} {} vs {}",
+            row[*name] * v,
+            p[k] * vol
+        );
+    }
+}
+
 /// The one row of `average --bins 1` over the snapshot(s) of TIMESTEPs `t0..=t1`.
 fn whole(extra: &[&str], t0: u64, t1: u64, name: &str) -> (CsvRow, serde_json::Value) {
     let (t0, t1) = (t0.to_string(), t1.to_string());
@@ -125,28 +152,7 @@ fn silo_filling_and_discharging_matches_the_engine_at_every_snapshot_and_on_aver
             row["ekin"] * v
         );
         // σ_ab V = P_ba V_box (pair contacts only; the engine's virial leaves the walls out)
-        let p: Vec<f64> = s["pressure_virial"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(num)
-            .collect();
-        let vol = num(&s["volume"]);
-        let scale = p.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300) * vol;
-        for (k, name) in [
-            "sigma_xx", "sigma_yy", "sigma_zz", "sigma_yx", "sigma_zx", "sigma_zy",
-        ]
-        .iter()
-        .enumerate()
-        {
-            let d = (row[*name] * v - p[k] * vol).abs();
-            assert!(
-                d < 1e-14 * scale + 1e-300,
-                "t {t}: {name} {} vs {}",
-                row[*name] * v,
-                p[k] * vol
-            );
-        }
+        assert_virial_volume(&row, v, s, t);
         assert!(
             !warnings(&json)
                 .iter()
@@ -359,28 +365,7 @@ fn a_shrink_wrapped_lammps_box_matches_the_engine_and_its_own_box_cuts_particles
         assert!((row["rho"] * v - mass).abs() < 1e-14 * mass, "t {t}: mass");
         assert!((row["ekin"] * v - ke).abs() < 1e-14 * ke, "t {t}: ke");
         // σ_ab V = P_ba V_box(t): the engine's virial pressure over its own shrink-wrapped box
-        let p: Vec<f64> = s["pressure_virial"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(num)
-            .collect();
-        let vol = num(&s["volume"]);
-        let scale = p.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300) * vol;
-        for (k, name) in [
-            "sigma_xx", "sigma_yy", "sigma_zz", "sigma_yx", "sigma_zx", "sigma_zy",
-        ]
-        .iter()
-        .enumerate()
-        {
-            let d = (row[*name] * v - p[k] * vol).abs();
-            assert!(
-                d < 1e-14 * scale + 1e-300,
-                "t {t}: {name} {} vs {}",
-                row[*name] * v,
-                p[k] * vol
-            );
-        }
+        assert_virial_volume(&row, v, s, t);
         assert!(!warnings(&json)
             .iter()
             .any(|w| w.contains("outside the averaging volumes")));
