@@ -7,18 +7,9 @@ use granavg_readers::vtk::liggghts::{bounding_box_file_for, particles_from_liggg
 use granavg_readers::vtk::{read_vtk, VtkData};
 use granavg_readers::ReadOptions;
 
-#[test]
-fn custom_vtk_matches_the_text_dump_of_the_same_step() {
-    let dir = crate::support::repo().join("fixtures/liggghts_vtk");
-    let vtk = dir.join("particles_2001.vtk");
-    let f = detect(&vtk, &ReadOptions::default(), Some(Kind::Particles)).unwrap();
-    assert_eq!(f.name, "liggghts-dump-custom-vtk");
-    assert!(bounding_box_file_for(&vtk).is_some());
-    let mut data = VtkData::default();
-    read_vtk(&vtk, &mut Vec::new(), &mut data).unwrap();
-    let mut s = Snapshot::default();
-    particles_from_liggghts_vtk(&vtk, &data, &mut s).unwrap();
-    // The text dump: 9 header lines, then id type x y z vx vy vz fx fy fz ωx ωy ωz radius mass.
+/// The `%.17g` text dump of the same step (9 header lines, then id type x y z vx vy vz fx fy
+/// fz ωx ωy ωz radius mass), its text and its rows sorted by id.
+fn text_rows(dir: &std::path::Path) -> (String, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(dir.join("particles.txt")).unwrap();
     let mut rows: Vec<Vec<f64>> = text
         .lines()
@@ -30,6 +21,21 @@ fn custom_vtk_matches_the_text_dump_of_the_same_step() {
         })
         .collect();
     rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    (text, rows)
+}
+
+#[test]
+fn custom_vtk_matches_the_text_dump_of_the_same_step() {
+    let dir = crate::support::repo().join("fixtures/liggghts_vtk");
+    let vtk = dir.join("particles_2001.vtk");
+    let f = detect(&vtk, &ReadOptions::default(), Some(Kind::Particles)).unwrap();
+    assert_eq!(f.name, "liggghts-dump-custom-vtk");
+    assert!(bounding_box_file_for(&vtk).is_some());
+    let mut data = VtkData::default();
+    read_vtk(&vtk, &mut Vec::new(), &mut data).unwrap();
+    let mut s = Snapshot::default();
+    particles_from_liggghts_vtk(&vtk, &data, &mut s).unwrap();
+    let (text, rows) = text_rows(&dir);
     assert_eq!(s.particles.len(), 48);
     assert_eq!(rows.len(), 48);
     // The VTK file prints 6 significant digits (positions as float).
@@ -214,17 +220,7 @@ fn custom_vtk_xml_matches_the_text_dump_of_the_same_step() {
     assert_eq!(s.timestep, 2001);
     assert_eq!(s.sim_box.lo, Vector::new(0.0, 0.0, 0.0));
     assert_eq!(s.sim_box.hi, Vector::new(0.0075, 0.0075, 0.0075));
-    let text = std::fs::read_to_string(dir.join("particles.txt")).unwrap();
-    let mut rows: Vec<Vec<f64>> = text
-        .lines()
-        .skip(9)
-        .map(|l| {
-            l.split_ascii_whitespace()
-                .map(|t| t.parse().unwrap())
-                .collect()
-        })
-        .collect();
-    rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    let (_, rows) = text_rows(&dir);
     assert_eq!(s.particles.len(), 48);
     let p = &s.particles;
     for (i, r) in rows.iter().enumerate() {
