@@ -220,25 +220,25 @@ const POINT_ARRAYS: &[&str] = &[
 /// An XML UnstructuredGrid (`.vtu`) or PolyData (`.vtp`) whose first point array is one of
 /// LIGGGHTS' names.
 fn xml_sniff(b: &[u8]) -> bool {
+    xml_first_array(b, &["UnstructuredGrid", "PolyData"], "PointData")
+        .is_some_and(|n| POINT_ARRAYS.iter().any(|a| a.as_bytes() == n))
+}
+
+/// The name of the first DataArray in the `<section>` of an XML VTK file of one of `types`
+/// (LIGGGHTS' XML dumps carry no mark of their writer; their array names tell them apart).
+pub(crate) fn xml_first_array<'a>(b: &'a [u8], types: &[&str], section: &str) -> Option<&'a [u8]> {
     let find = |h: &[u8], s: &[u8]| h.windows(s.len()).position(|w| w == s);
-    let Some(v) = find(b, b"<VTKFile") else {
-        return false;
-    };
-    let b = &b[v..];
-    if find(b, b"type=\"UnstructuredGrid\"").is_none() && find(b, b"type=\"PolyData\"").is_none() {
-        return false;
+    let b = &b[find(b, b"<VTKFile")?..];
+    if !types
+        .iter()
+        .any(|t| find(b, format!("type=\"{t}\"").as_bytes()).is_some())
+    {
+        return None;
     }
-    let Some(start) = find(b, b"<PointData>") else {
-        return false;
-    };
-    let b = &b[start..];
-    let end = find(b, b"</PointData>").unwrap_or(b.len());
-    let Some(n) = find(&b[..end], b"Name=\"") else {
-        return false;
-    };
-    let name = &b[n + 6..end];
-    let close = name.iter().position(|&c| c == b'"').unwrap_or(0);
-    POINT_ARRAYS.iter().any(|a| a.as_bytes() == &name[..close])
+    let b = &b[find(b, format!("<{section}>").as_bytes())?..];
+    let end = find(b, format!("</{section}>").as_bytes()).unwrap_or(b.len());
+    let name = &b[find(&b[..end], b"Name=\"")? + 6..end];
+    Some(&name[..name.iter().position(|&c| c == b'"')?])
 }
 
 /// For a legacy polydata file written by LIGGGHTS, which cells it has: `VERTICES` (a
@@ -271,7 +271,7 @@ pub(crate) fn legacy_cells(h: &crate::format::Head) -> Option<CellKind> {
     Some(kind(&whole).unwrap_or(CellKind::None))
 }
 
-fn name_timestep(h: &crate::format::Head) -> Option<u64> {
+pub(crate) fn name_timestep(h: &crate::format::Head) -> Option<u64> {
     crate::yade::formats::timestep_from_name(h.path)
 }
 

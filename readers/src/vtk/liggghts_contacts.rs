@@ -30,7 +30,7 @@ pub const DUMP_LOCAL_GRAN_VTK: Format = Format {
     kind: Kind::Contacts,
     description: "LIGGGHTS dump local/gran/vtk (.vtk or .vtp): contacts as lines x1-x2 (+ contact point), cell arrays id1 id2 force force_normal force_tangential delta ...",
     sniff,
-    first_timestep: name_timestep,
+    first_timestep: super::liggghts::name_timestep,
     open: Open::Contacts(open),
 };
 
@@ -56,31 +56,8 @@ fn sniff(h: &Head) -> bool {
 /// An XML PolyData whose first cell array is one of LIGGGHTS' names (YADE's VTKRecorder
 /// writes `forceN`/`absForceT` there).
 fn xml_sniff(b: &[u8]) -> bool {
-    let Some(v) = find(b, b"<VTKFile") else {
-        return false;
-    };
-    let b = &b[v..];
-    if find(b, b"type=\"PolyData\"").is_none() {
-        return false;
-    }
-    let Some(c) = find(b, b"<CellData>") else {
-        return false;
-    };
-    let rest = &b[c..];
-    let Some(n) = find(rest, b"Name=\"") else {
-        return false;
-    };
-    let name = &rest[n + 6..];
-    let end = name.iter().position(|&c| c == b'"').unwrap_or(0);
-    ARRAY_NAMES.iter().any(|a| a.as_bytes() == &name[..end])
-}
-
-fn find(h: &[u8], s: &[u8]) -> Option<usize> {
-    h.windows(s.len()).position(|w| w == s)
-}
-
-fn name_timestep(h: &Head) -> Option<u64> {
-    crate::yade::formats::timestep_from_name(h.path)
+    super::liggghts::xml_first_array(b, &["PolyData"], "CellData")
+        .is_some_and(|n| ARRAY_NAMES.iter().any(|a| a.as_bytes() == n))
 }
 
 struct Reader {
