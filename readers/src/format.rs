@@ -152,24 +152,16 @@ pub fn detect_head(
                 f.kind == k || (k == Kind::Walls && f.kind == Kind::Contacts)
             })
     };
-    if ave_euler(head.bytes) {
-        // Points with a `radius` array, so it would pass for YADE spheres: refuse it by name.
-        return Err(ReadError::in_file(
-            head.path,
-            "a LIGGGHTS fix ave/euler cell file (cell averages at the cell centres: v_avg, \
-             volumefraction, radius, pressure), not particles or contacts: give the particle \
-             dumps (dump custom) and the contact dumps (pair/gran/local) instead",
-        )
-        .with_kind(ErrorKind::UnknownFormat));
+    // Before the formats: an ave/euler file has points with a `radius` array and would pass
+    // for YADE spheres.
+    if let Some(what) = companion(head) {
+        return Err(ReadError::in_file(head.path, what).with_kind(ErrorKind::UnknownFormat));
     }
     if let Some(f) = FORMATS.iter().find(|f| wanted(f) && (f.sniff)(head)) {
         return Ok(f);
     }
     if let Some(err) = kind.and_then(|k| misplaced(head, opts, k)) {
         return Err(err);
-    }
-    if let Some(what) = companion(head) {
-        return Err(ReadError::in_file(head.path, what).with_kind(ErrorKind::UnknownFormat));
     }
     let what = match (opts.engine, kind) {
         (Some(e), Some(k)) => format!("a {} {k} file", e.name()),
@@ -188,6 +180,13 @@ pub fn detect_head(
 /// Files the engines write beside their data, which granavg knows but does not average: what
 /// such a file is and what to give instead.
 fn companion(head: &Head) -> Option<&'static str> {
+    if ave_euler(head.bytes) {
+        return Some(
+            "a LIGGGHTS fix ave/euler cell file (cell averages at the cell centres: v_avg, \
+             volumefraction, radius, pressure), not particles or contacts: give the particle \
+             dumps (dump custom) and the contact dumps (pair/gran/local) instead",
+        );
+    }
     let name = head.path.file_name()?.to_str()?;
     let vtk = head.bytes.starts_with(b"# vtk DataFile")
         || head.bytes.trim_ascii_start().starts_with(b"<");
