@@ -251,6 +251,9 @@ impl ParticleReader for MultiParticles {
     fn format(&self) -> &'static str {
         self.format
     }
+    fn notes(&self) -> &[String] {
+        self.current.as_ref().map_or(&[], |r| r.notes())
+    }
 }
 
 /// Contact snapshots of several files, one file after the other.

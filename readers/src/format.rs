@@ -203,6 +203,12 @@ fn companion(head: &Head) -> Option<&'static str> {
         );
     }
     let b = head.bytes.trim_ascii_start();
+    if b.starts_with(b"MercuryDPM ") && b.windows(18).any(|w| w == b"particleDimensions") {
+        return Some(
+            "a MercuryDPM restart file: granavg reads its species' densities and periodic \
+             boundaries by itself beside the .data file of the same name (give the .data file)",
+        );
+    }
     if b.starts_with(b"solid") && b.windows(12).any(|w| w == b"facet normal") {
         return Some("an STL mesh (a wall), not particles or contacts: give the wall contacts (wall/gran/local) with --walls");
     }

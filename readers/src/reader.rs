@@ -46,6 +46,12 @@ pub trait ParticleReader: Send {
     fn columns(&self) -> &[ColumnInfo];
     /// The registered format name (see [`crate::format::FORMATS`]).
     fn format(&self) -> &'static str;
+    /// What the reader could not take from the files and left out, each said once
+    /// (MercuryDPM: a periodic boundary it cannot image); [`crate::SnapshotStream`] adds
+    /// them to its warnings.
+    fn notes(&self) -> &[String] {
+        &[]
+    }
     /// Goes on with `source`, the next file of a series in the same format, as a reader
     /// freshly opened on it would, but keeping this reader's buffers: a series of
     /// one-snapshot files then reuses them instead of faulting in fresh memory per file.

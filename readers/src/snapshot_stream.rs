@@ -164,6 +164,11 @@ impl SnapshotStream {
             }
             return Ok(false);
         }
+        for w in self.particles.notes() {
+            if !self.skipped.contains(w) {
+                self.skipped.push(w.clone());
+            }
+        }
         let t = snap.timestep;
         let ppath = self.particles.path().to_path_buf();
         if let Some((last, lpath)) = &self.last {

@@ -34,6 +34,9 @@ struct FileInfo {
     kind: Kind,
     snapshots: Vec<SnapshotInfo>,
     columns: Vec<ColumnInfo>,
+    /// Of a particle file: the axes its last snapshot's box is periodic along (`xz`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    periodic: Option<String>,
 }
 
 #[derive(Serialize)]
@@ -46,11 +49,20 @@ fn describe(path: PathBuf, opts: &ReadOptions) -> Result<FileInfo> {
     let set = FileSet::from_paths(vec![path.clone()], opts, None)?;
     let format = set.format;
     let mut snapshots = Vec::new();
+    let mut periodic = None;
     let (kind, columns) = match format.open {
         Open::Particles(_) => {
             let mut r = set.particles(opts)?;
             let mut snap = Snapshot::default();
             while r.next(&mut snap)? {
+                let axes: String = snap
+                    .sim_box
+                    .periodic()
+                    .iter()
+                    .zip("xyz".chars())
+                    .filter_map(|(&p, c)| p.then_some(c))
+                    .collect();
+                periodic = Some(axes);
                 snapshots.push(SnapshotInfo {
                     timestep: snap.timestep,
                     time: snap.time,
@@ -59,6 +71,9 @@ fn describe(path: PathBuf, opts: &ReadOptions) -> Result<FileInfo> {
                     particle_wall: None,
                     left_out: None,
                 });
+            }
+            for w in r.notes() {
+                eprintln!("warning: {w}");
             }
             (Kind::Particles, r.columns().to_vec())
         }
@@ -89,6 +104,7 @@ fn describe(path: PathBuf, opts: &ReadOptions) -> Result<FileInfo> {
         kind,
         snapshots,
         columns,
+        periodic: periodic.filter(|a| !a.is_empty()),
     })
 }
 
@@ -226,6 +242,9 @@ fn print_text(out: &mut impl Write, files: &[FileInfo]) -> std::io::Result<()> {
                     s.timestep, s.count
                 )?,
             }
+        }
+        if let Some(axes) = &f.periodic {
+            writeln!(out, "  periodic along {axes}")?;
         }
         writeln!(out, "  columns:")?;
         let w = f.columns.iter().map(|c| c.name.len()).max().unwrap_or(0);

@@ -343,8 +343,11 @@ impl Averager {
                 w.once("bad-mass", || format!("snapshot at TIMESTEP {t}: {bad} particle(s) with zero, negative or non-finite mass: rho, mom, ekin, sigdyn count them as such"));
             }
         }
+        if let (true, Some(rho)) = (p.mass.is_present(), config.density) {
+            w.once("density-unused", || format!("--density {rho} is not used: the snapshot at TIMESTEP {t} carries its particles' masses (a mass column, or for MercuryDPM the species' densities of the .restart file beside the .data file)"));
+        }
         if !p.mass.is_present() && config.density.is_none() && !p.is_empty() {
-            w.once("mass", || format!("snapshot at TIMESTEP {t} has no masses and no --density was given: rho, mom, ekin, sigdyn are NaN"));
+            w.once("mass", || format!("snapshot at TIMESTEP {t} has no masses and no --density was given (MercuryDPM: put the run's .restart file beside its .data file): rho, mom, ekin, sigdyn are NaN"));
         }
         if !p.omega.is_present() && !p.is_empty() {
             w.once("omega", || format!("snapshot at TIMESTEP {t} has no angular velocities: spin, omega, omega_star are NaN"));

@@ -325,3 +325,223 @@ fn fstat_bad_input_errors() {
         "m.fstat:4: contact names particle 7, but the .data snapshot at t = 0.5 has 2 particles"
     );
 }
+
+// ---- the `.restart` file beside the `.data` file: masses and periodic axes ----
+
+/// One `BaseParticle` line of a MercuryDPM `.restart` file, read by hand: (x, y, vx, vy,
+/// species, invMass).
+fn restart_particles(path: &Path) -> Vec<[f64; 6]> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let at = |w: &[&str], key: &str, k: usize| -> f64 {
+        let i = w.iter().position(|x| *x == key).unwrap();
+        w[i + 1 + k].parse().unwrap()
+    };
+    text.lines()
+        .filter(|l| l.starts_with("BaseParticle "))
+        .map(|l| {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            [
+                at(&w, "position", 0),
+                at(&w, "position", 1),
+                at(&w, "velocity", 0),
+                at(&w, "velocity", 1),
+                at(&w, "indSpecies", 0),
+                at(&w, "invMass", 0),
+            ]
+        })
+        .collect()
+}
+
+/// The 2D self-test's `.restart` holds the state at its last output, t = 0.5: 127 disks of
+/// species 0 (density 8) and 1 (density 1), each with MercuryDPM's own `invMass`. granavg,
+/// given only the `.data` file, must give every disk of the t = 0.5 snapshot the mass
+/// 1/invMass. The `.data` radii have 10 significant digits (the `.restart`'s 15), so
+/// m = ϱ 4/3 π r³ agrees to 3 · 5e-11: 1e-9 allows for it. Species 1 is 8 times lighter than
+/// species 0 at one radius, so a mix-up of the species fails by far.
+#[test]
+fn restart_densities_give_each_particle_the_mass_mercurydpm_gave_it() {
+    let Some(data) = mercury("PolydisperseInsertionBoundarySelfTest.data") else {
+        return;
+    };
+    let restart = restart_particles(&data.with_extension("restart"));
+    assert_eq!(restart.len(), 127);
+    assert!(restart.iter().any(|p| p[4] == 0.0) && restart.iter().any(|p| p[4] == 1.0));
+    let opts = granavg_readers::ReadOptions::default();
+    let set = granavg_readers::FileSet::from_paths(vec![data.clone()], &opts, None).unwrap();
+    let mut r = set.particles(&opts).unwrap();
+    let mut snap = Snapshot::default();
+    let mut last = None;
+    while r.next(&mut snap).unwrap() {
+        assert!(snap.particles.mass.is_present() || snap.particles.is_empty());
+        if snap.time == Some(0.5) {
+            last = Some(snap.clone());
+        }
+    }
+    let last = last.expect("a snapshot at t = 0.5");
+    let p = &last.particles;
+    assert_eq!(p.len(), 127);
+    let masses = p.mass.get().unwrap();
+    for q in &restart {
+        let row = (0..p.len())
+            .find(|&i| {
+                (p.position[i].x - q[0]).abs() < 1e-9 && (p.position[i].y - q[1]).abs() < 1e-9
+            })
+            .expect("every restart particle is in the last snapshot");
+        assert_eq!(
+            p.kind.get().unwrap()[row] as f64,
+            q[4],
+            "species of row {row}"
+        );
+        let rel = masses[row] * q[5] - 1.0;
+        assert!(
+            rel.abs() < 1e-9,
+            "row {row}: mass {} vs 1/invMass {}",
+            masses[row],
+            1.0 / q[5]
+        );
+    }
+}
+
+/// The same run averaged over the whole unit domain at t = 0.5 with centre weights (every
+/// centre is inside): ρ = Σ m / (1 × 1 × H), H = 1, and ϱv = Σ m v / A, from the `.restart`'s
+/// own invMass and velocities. Tolerance 1e-9: the `.data` radii's 10 digits, as above, and
+/// its 10-digit velocities (against the `.restart`'s 15) over Σ m |v|.
+#[test]
+fn restart_masses_give_mercurydpms_density_and_momentum_and_density_flag_is_warned_unused() {
+    let Some(data) = mercury("PolydisperseInsertionBoundarySelfTest.data") else {
+        return;
+    };
+    let restart = restart_particles(&data.with_extension("restart"));
+    let mass: f64 = restart.iter().map(|q| 1.0 / q[5]).sum();
+    let mom = [2, 3].map(|k| restart.iter().map(|q| q[k] / q[5]).sum::<f64>());
+    let scale: f64 = restart.iter().map(|q| q[2].hypot(q[3]) / q[5]).sum();
+    let fstat = data.with_extension("fstat");
+    for density in [None, Some("5")] {
+        let out = crate::support::tempdir(&format!("mercury-restart-{}", density.is_some()));
+        let mut args = vec![
+            data.to_str().unwrap(),
+            "--contacts",
+            fstat.to_str().unwrap(),
+            "--allow-missing-contacts",
+            "--bins",
+            "1",
+            "--weight",
+            "center",
+            "--t-min",
+            "0.5",
+        ];
+        if let Some(d) = density {
+            args.extend(["--density", d]);
+        }
+        let (csv, json) = crate::support::average_fields(&args, &out);
+        let row = &csv[0];
+        assert!(
+            (row["rho"] / mass - 1.0).abs() < 1e-9,
+            "rho {} vs {mass}",
+            row["rho"]
+        );
+        for (k, a) in ["x", "y"].iter().enumerate() {
+            let got = row[&format!("mom_{a}")];
+            assert!(
+                (got - mom[k]).abs() < 1e-9 * scale,
+                "mom_{a} {got} vs {}",
+                mom[k]
+            );
+        }
+        let warned = json["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().starts_with("--density 5 is not used"));
+        assert_eq!(warned, density.is_some(), "{}", json["warnings"]);
+    }
+}
+
+/// The 3D self-test's `.restart` has plain `PeriodicBoundary`s normal to x (0..3) and z
+/// (0..1) and a `TimeDependentPeriodicBoundary` normal to y, which shifts its images: x and
+/// z become periodic, y does not, and a warning names the boundary's line (17). `--periodic`
+/// still decides where it is given.
+#[test]
+fn restart_periodic_boundaries_make_their_axes_periodic() {
+    let Some(data) = mercury("TimeDependentPeriodicBoundary3DSelfTest.data") else {
+        return;
+    };
+    let d = data.to_str().unwrap();
+    let o = crate::support::run(&["info", "--json", d]);
+    assert!(o.status.success());
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["files"][0]["periodic"], "xz");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("TimeDependentPeriodicBoundary3DSelfTest.restart:17: TimeDependentPeriodicBoundary is a periodic boundary granavg cannot image"),
+        "{err}"
+    );
+    let o = crate::support::run(&["info", "--json", "--periodic", "y", d]);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["files"][0]["periodic"], "y");
+    // Without the restart file (a copy of the .data alone): no axis is periodic.
+    let dir = crate::support::tempdir("mercury-no-restart");
+    let copy = dir.join("TimeDependentPeriodicBoundary3DSelfTest.data");
+    std::fs::copy(&data, &copy).unwrap();
+    let o = crate::support::run(&["info", "--json", copy.to_str().unwrap()]);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(j["files"][0].get("periodic").is_none(), "{}", j["files"][0]);
+}
+
+/// A damaged or mismatched `.restart` is one error line naming it (or the `.data` row of a
+/// species it lacks); the `.restart` itself given as particles says where it goes.
+#[test]
+fn restart_errors_name_the_file_and_line() {
+    let Some(data) = mercury("PolydisperseInsertionBoundarySelfTest.data") else {
+        return;
+    };
+    let restart = std::fs::read_to_string(data.with_extension("restart")).unwrap();
+    let dir = crate::support::tempdir("mercury-bad-restart");
+    let copy = dir.join("run.data");
+    std::fs::copy(&data, &copy).unwrap();
+    let c = copy.to_str().unwrap();
+    let o = dir.join("out");
+    let o = o.to_str().unwrap();
+    std::fs::write(
+        dir.join("run.restart"),
+        restart.replace("id 1 density 1 ", "id 1 density one "),
+    )
+    .unwrap();
+    let e = crate::support::one_error_line(&["average", c, "--out", o, "--quiet"]);
+    assert!(
+        e.ends_with("run.restart:13: density is 'one', expected a finite number"),
+        "{e}"
+    );
+    // Species 1 removed: the first disk of species 1 is named by its .data line.
+    let only0: String = restart
+        .lines()
+        .filter(|l| !l.starts_with("LinearViscoelasticSpecies id 1 "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(dir.join("run.restart"), only0).unwrap();
+    let e = crate::support::one_error_line(&["average", c, "--out", o, "--quiet"]);
+    let text = std::fs::read_to_string(&data).unwrap();
+    let line = text
+        .lines()
+        .position(|l| {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            w.len() == 8 && w[7] == "1"
+        })
+        .unwrap()
+        + 1;
+    assert!(
+        e.contains(&format!("run.data:{line}: info (species) is 1, which ")),
+        "{e}"
+    );
+    assert!(
+        e.ends_with("does not define (species 0): give --density"),
+        "{e}"
+    );
+    let e = crate::support::one_error_line(&[
+        "average",
+        data.with_extension("restart").to_str().unwrap(),
+        "--out",
+        o,
+    ]);
+    assert!(e.ends_with("a MercuryDPM restart file: granavg reads its species' densities and periodic boundaries by itself beside the .data file of the same name (give the .data file)"), "{e}");
+}

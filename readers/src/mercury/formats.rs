@@ -1,13 +1,15 @@
 //! MercuryDPM's formats in the format table: streaming adapters of the `.data` and `.fstat`
 //! readers.
 
-use super::{attach_fstat, time_key, FstatSnapshot, MercuryDataReader, MercuryFstatReader};
+use super::{
+    attach_fstat, time_key, FstatSnapshot, MercuryDataReader, MercuryFstatReader, MercuryRestart,
+};
 use crate::error::ReadError;
 use crate::format::{Engine, Format, Head, Kind, Open};
 use crate::read_options::ReadOptions;
 use crate::reader::{ColumnInfo, ContactReader, ContactSnapshot, ParticleReader};
 use crate::source::Source;
-use granavg_model::{Dimension, Snapshot};
+use granavg_model::{Dimension, SimBox, Snapshot};
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
@@ -98,23 +100,101 @@ struct DataAdapter {
     inner: MercuryDataReader<Stream>,
     path: PathBuf,
     periodic: Option<[bool; 3]>,
+    /// The `.restart` beside the file: the species' densities and the periodic axes.
+    restart: Option<MercuryRestart>,
+    notes: Vec<String>,
     columns: Vec<ColumnInfo>,
 }
 
 fn open_data(src: Source, opts: &ReadOptions) -> Result<Box<dyn ParticleReader>, ReadError> {
     let (path, r) = src.into_parts();
+    let restart = match MercuryRestart::beside(&path) {
+        Some(p) => Some(MercuryRestart::open(&p)?),
+        None => None,
+    };
+    let mut notes = Vec::new();
+    if let Some(rs) = &restart {
+        for b in &rs.unused {
+            notes.push(format!(
+                "{}:{}: {} is a periodic boundary granavg cannot image (its images are shifted or turned): its axis is not periodic; contacts across it have wrong branch vectors",
+                rs.path.display(),
+                b.line,
+                b.kind
+            ));
+        }
+    }
     Ok(Box::new(DataAdapter {
         inner: MercuryDataReader::new(&path, BufReader::with_capacity(1 << 16, r)),
         path,
         periodic: opts.periodic,
+        restart,
+        notes,
         columns: Vec::new(),
     }))
+}
+
+impl DataAdapter {
+    /// The periodic axes of the restart file, their periods its boundaries' distances.
+    fn restart_periodic(rs: &MercuryRestart, snap: &mut Snapshot) {
+        if rs.periodic.iter().all(Option::is_none) {
+            return;
+        }
+        let (mut lo, mut hi) = snap.sim_box.bounding_box();
+        let mut axes = [false; 3];
+        for (a, p) in rs.periodic.iter().enumerate() {
+            if let Some((l, h)) = *p {
+                axes[a] = true;
+                lo[a] = l;
+                hi[a] = h;
+            }
+        }
+        snap.sim_box = SimBox::orthogonal(lo, hi, axes);
+    }
+
+    /// Each particle's mass: its species' density (the `info` column) times the volume
+    /// of its ball, as MercuryDPM gives it.
+    fn restart_masses(&self, rs: &MercuryRestart, snap: &mut Snapshot) -> Result<(), ReadError> {
+        let line = self.inner.snapshot_line();
+        let p = &mut snap.particles;
+        let Some(kinds) = p.kind.get() else {
+            return Err(ReadError::at_line(&self.path, line, format!(
+                "the info column of this snapshot is not a species index, so the densities of {} cannot be given to the particles: give --density",
+                rs.path.display()
+            )));
+        };
+        let radii = p.radius.get().unwrap_or(&[]);
+        let mut masses = std::mem::take(p.mass.start());
+        for (i, (&k, &r)) in kinds.iter().zip(radii).enumerate() {
+            let m = rs.mass(k, r).ok_or_else(|| {
+                ReadError::at_line(
+                    &self.path,
+                    line + 1 + i as u64,
+                    format!(
+                    "info (species) is {k}, which {} does not define (species {}): give --density",
+                    rs.path.display(),
+                    rs.species_list()
+                ),
+                )
+            })?;
+            masses.push(m);
+        }
+        *p.mass.start() = masses;
+        Ok(())
+    }
 }
 
 impl ParticleReader for DataAdapter {
     fn next(&mut self, snap: &mut Snapshot) -> Result<bool, ReadError> {
         let more = self.inner.next(snap)?;
         if more {
+            if let Some(rs) = self.restart.take() {
+                let done = self.restart_masses(&rs, snap);
+                if self.periodic.is_none() {
+                    Self::restart_periodic(&rs, snap);
+                }
+                self.restart = Some(rs);
+                done?;
+            }
             if let Some(p) = self.periodic {
                 snap.sim_box.set_periodic(p);
             }
@@ -153,6 +233,18 @@ impl ParticleReader for DataAdapter {
                     .enumerate()
                     .map(|(i, (n, m))| ColumnInfo::new(i + 1, *n, *m))
                     .collect();
+                if let Some(rs) = &self.restart {
+                    let info = self.columns.last_mut().expect("info is the last column");
+                    info.meaning = format!(
+                        "type (species index); mass = the species' density in {} × {}",
+                        rs.path.display(),
+                        match rs.particle_dimensions {
+                            1 => "2r",
+                            2 => "π r²",
+                            _ => "4/3 π r³",
+                        }
+                    );
+                }
             }
         }
         Ok(more)
@@ -168,6 +260,9 @@ impl ParticleReader for DataAdapter {
     }
     fn format(&self) -> &'static str {
         DATA.name
+    }
+    fn notes(&self) -> &[String] {
+        &self.notes
     }
 }
 

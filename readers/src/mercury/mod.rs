@@ -6,10 +6,12 @@ pub mod data_reader;
 pub mod formats;
 pub mod fstat_reader;
 pub(crate) mod line_source;
+pub mod restart;
 
 pub use data_reader::MercuryDataReader;
 pub use formats::{DATA, FSTAT};
 pub use fstat_reader::{attach_fstat, FstatSnapshot, MercuryFstatReader};
+pub use restart::MercuryRestart;
 
 /// The TIMESTEP granavg gives a MercuryDPM snapshot of time `t`, whose files carry none:
 /// `round(t · 1e9)`, the time in units of 1e-9, which orders like `t` and is equal for the
