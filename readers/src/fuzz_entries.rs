@@ -2,7 +2,9 @@
 //! corpus: each parses arbitrary bytes with one reader and throws the result away. Errors are
 //! fine; a panic is a bug.
 
-use crate::mercury::{attach_fstat, FstatSnapshot, MercuryDataReader, MercuryFstatReader};
+use crate::mercury::{
+    attach_fstat, FstatSnapshot, MercuryDataReader, MercuryFstatReader, MercuryRestart,
+};
 use crate::vtk::{liggghts::particles_from_liggghts_vtk, parse_vtk, VtkData};
 use crate::yade::{
     cell_from_vtk, interactions_from_exporter, interactions_from_recorder, read_text,
@@ -12,8 +14,15 @@ use granavg_model::{Contacts, Snapshot};
 use std::io::Cursor;
 use std::path::Path;
 
-/// MercuryDPM `.data`: every snapshot, then `.fstat`-pairing of a fixed contact list.
+/// MercuryDPM `.data`: every snapshot; and the same bytes as a `.restart` head, whose
+/// masses are then asked for.
 pub fn mercury_data(bytes: &[u8]) {
+    if let Ok(r) = MercuryRestart::read(Path::new("fuzz.restart"), Cursor::new(bytes)) {
+        for k in 0..4 {
+            let _ = r.mass(k, 0.5);
+        }
+        let _ = r.species_list();
+    }
     let mut r = MercuryDataReader::new(Path::new("fuzz.data"), Cursor::new(bytes));
     let mut s = Snapshot::default();
     let mut guard = 0;

@@ -119,6 +119,15 @@ fn mutated_real_files_never_panic_any_reader() {
     ] {
         inputs.push(repo.join(f));
     }
+    // MercuryDPM's own restart files, read beside every .data file, where ../shared is.
+    if let Some(shared) = crate::support::shared() {
+        for f in [
+            "PolydisperseInsertionBoundarySelfTest.restart",
+            "TimeDependentPeriodicBoundary3DSelfTest.restart",
+        ] {
+            inputs.push(shared.join("fixtures-public/mercurydpm").join(f));
+        }
+    }
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
     let mut n = 0;
     for f in &inputs {
