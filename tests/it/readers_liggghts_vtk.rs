@@ -305,3 +305,138 @@ fn a_local_gran_vtk_of_wall_contacts_is_refused() {
         assert!(!out.join("fields.csv").exists());
     }
 }
+
+/// LIGGGHTS run on 2 processes with a `.pvtu` name (fixtures/liggghts_vtk/parallel/): one
+/// `.vtu` piece per process and an index naming them. Read from the index, the snapshot is
+/// every piece's particles: the same 48 as the `%.17g` text dump of the same step, arrays
+/// bit-equal, points the text's doubles rounded to Float32 (what LIGGGHTS writes; checked
+/// exactly, not to a tolerance), TIMESTEP 2001 from the index's name and the box from
+/// `pp_boundingBox_2001.pvtr`.
+#[test]
+fn parallel_custom_vtk_is_every_piece_of_the_text_dump() {
+    let dir = crate::support::repo().join("fixtures/liggghts_vtk/parallel");
+    let index = dir.join("pp_2001.pvtu");
+    let f = detect(&index, &ReadOptions::default(), None).unwrap();
+    assert_eq!(f.name, "liggghts-dump-custom-vtk");
+    let granavg_readers::format::Open::Particles(open) = f.open else {
+        panic!("not a particle format")
+    };
+    let mut reader = open(
+        granavg_readers::Source::open(&index).unwrap(),
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    let mut s = Snapshot::default();
+    assert!(reader.next(&mut s).unwrap());
+    assert_eq!(s.timestep, 2001);
+    assert_eq!(s.sim_box.lo, Vector::new(0.0, 0.0, 0.0));
+    assert_eq!(s.sim_box.hi, Vector::new(0.0075, 0.0075, 0.0075));
+    // Both processes own particles, so both pieces count.
+    for piece in ["pp_2001_0.vtu", "pp_2001_1.vtu"] {
+        let t = std::fs::read_to_string(dir.join(piece)).unwrap();
+        assert!(!t.contains("NumberOfPoints=\"0\""), "{piece}");
+    }
+    let (_, rows) = text_rows(&dir);
+    assert_eq!(rows.len(), 48);
+    let p = &s.particles;
+    assert_eq!(p.len(), 48);
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(p.id[i], r[0] as u64);
+        for k in 0..3 {
+            assert_eq!(p.position[i][k], r[2 + k] as f32 as f64, "x {i} {k}");
+            assert_eq!(p.velocity.get().unwrap()[i][k], r[5 + k], "v {i} {k}");
+            assert_eq!(p.omega.get().unwrap()[i][k], r[8 + k], "omega {i} {k}");
+        }
+        assert_eq!(p.radius.get().unwrap()[i], r[11]);
+        assert_eq!(p.mass.get().unwrap()[i], r[12]);
+        assert_eq!(p.kind.get().unwrap()[i], r[1] as u32);
+    }
+}
+
+/// The parallel particles with the contacts of the same step (`dump local` of the 35-column
+/// `pair/gran/local`, %.17g): whole-box σ against LIGGGHTS' virial, σ_ab = P_ba. The points are
+/// Float32: each coordinate is off by at most 2^-24 |x|, which moves a contact's two branch
+/// vectors by at most that of x1 and x2, so σ by at most B = (1/V) Σ_c |f_c| (|x1| + |x2|)_1
+/// 2^-24 (1-norms of the positions), computed here from the contact rows.
+#[test]
+fn parallel_custom_vtk_with_its_contacts_gives_liggghts_pressure() {
+    let dir = crate::support::repo().join("fixtures/liggghts_vtk/parallel");
+    let p = last_virial(&dir.join("log.parallel"));
+    let text = std::fs::read_to_string(dir.join("contacts.txt")).unwrap();
+    let mut bound = 0.0;
+    for l in text.lines().skip(9) {
+        let v: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
+        let f = (v[15] * v[15] + v[16] * v[16] + v[17] * v[17]).sqrt();
+        let x: f64 = v[..6].iter().map(|c| c.abs()).sum();
+        bound += f * x * 2f64.powi(-24);
+    }
+    let volume = 0.0075f64.powi(3);
+    bound /= volume;
+    let out = crate::support::tempdir("liggghts-vtk-parallel").join("out");
+    let (rows, json) = crate::support::average_fields(
+        &[
+            dir.join("pp_2001.pvtu").to_str().unwrap(),
+            "--contacts",
+            dir.join("contacts.txt").to_str().unwrap(),
+            "--bins",
+            "1",
+            "--periodic",
+            "xyz",
+        ],
+        &out,
+    );
+    assert_eq!(json["inputs"][0]["format"], "liggghts-dump-custom-vtk");
+    let r = &rows[0];
+    assert_eq!(r["contacts"], 260.0);
+    for (c, want) in [
+        ("sigma_xx", p[0]),
+        ("sigma_yy", p[1]),
+        ("sigma_zz", p[2]),
+        ("sigma_yx", p[3]),
+        ("sigma_zx", p[4]),
+        ("sigma_zy", p[5]),
+    ] {
+        let e = (r[c] - want).abs();
+        assert!(
+            e <= bound + 1e-12 * want.abs(),
+            "{c}: {} vs {want}, bound {bound}",
+            r[c]
+        );
+    }
+    // Not vacuous: the Float32 points do move σ, by less than the bound.
+    assert!(
+        (r["sigma_xx"] - p[0]).abs() > 1e-12 * p[0],
+        "{}",
+        r["sigma_xx"]
+    );
+}
+
+/// A piece of a parallel dump given alone holds one process's particles, and the last
+/// number of its name is the rank: it is refused with the index to give. A missing piece is
+/// an error naming it.
+#[test]
+fn a_piece_of_a_parallel_dump_given_alone_is_refused() {
+    let dir = crate::support::repo().join("fixtures/liggghts_vtk/parallel");
+    let out = crate::support::tempdir("liggghts-vtk-piece");
+    let o = out.join("o");
+    let e = crate::support::one_error_line(&[
+        "average",
+        dir.join("pp_2001_1.vtu").to_str().unwrap(),
+        "--out",
+        o.to_str().unwrap(),
+    ]);
+    assert!(
+        e.ends_with("pp_2001_1.vtu: one piece (process 1) of LIGGGHTS' parallel dump pp_2001.pvtu: give that file, which names every piece"),
+        "{e}"
+    );
+    std::fs::copy(dir.join("pp_2001.pvtu"), out.join("pp_2001.pvtu")).unwrap();
+    std::fs::copy(dir.join("pp_2001_0.vtu"), out.join("pp_2001_0.vtu")).unwrap();
+    let e = crate::support::one_error_line(&[
+        "average",
+        out.join("pp_2001.pvtu").to_str().unwrap(),
+        "--out",
+        o.to_str().unwrap(),
+    ]);
+    assert!(e.contains("pp_2001_1.vtu: cannot read"), "{e}");
+    assert!(e.ends_with("(piece 2 of pp_2001.pvtu)"), "{e}");
+}

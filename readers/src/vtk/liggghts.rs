@@ -4,7 +4,11 @@
 //! `mass`, `v`, `f`, `radius`, `omega`, ...). With a `.vtu`/`.vtp` name: XML, `Float32` points,
 //! the same arrays with 17 digits. The box is in a second file, `<name>_boundingBox_<N>.vtk`
 //! (a RECTILINEAR_GRID of its two corners; `.vtr` for the XML forms), and the TIMESTEP is only
-//! in the file name. Verified with LIGGGHTS 3.8.0 (fixtures/liggghts_vtk/).
+//! in the file name. Run on several processes with a `.pvtu`/`.pvtp` name, LIGGGHTS writes one
+//! piece per process (`<name>_<N>_<rank>.vtu`) and an index `<name>_<N>.pvtu` naming them; the
+//! box is then `<name>_boundingBox_<N>.pvtr` (a RectilinearGrid written inline). granavg reads
+//! the index as one snapshot of every piece's particles, and refuses a piece given alone.
+//! Verified with LIGGGHTS 3.8.0 (fixtures/liggghts_vtk/, fixtures/liggghts_vtk/parallel/).
 
 use super::{CellKind, VtkArray, VtkData};
 use crate::error::ReadError;
@@ -88,12 +92,18 @@ pub fn particles_from_liggghts_vtk(
 }
 
 /// `particles_2001.vtk` → `particles_boundingBox_2001.vtk` (`.vtu`, `.vtp` →
-/// `_boundingBox_2001.vtr`), if it exists.
+/// `_boundingBox_2001.vtr`; `.pvtu`, `.pvtp` → `.pvtr`), if it exists.
 pub fn bounding_box_file_for(path: &Path) -> Option<PathBuf> {
     let name = path.file_name()?.to_str()?;
-    let (stem, ext) = [(".vtk", "vtk"), (".vtu", "vtr"), (".vtp", "vtr")]
-        .iter()
-        .find_map(|(suffix, ext)| Some((name.strip_suffix(suffix)?, *ext)))?;
+    let (stem, ext) = [
+        (".vtk", "vtk"),
+        (".vtu", "vtr"),
+        (".vtp", "vtr"),
+        (".pvtu", "pvtr"),
+        (".pvtp", "pvtr"),
+    ]
+    .iter()
+    .find_map(|(suffix, ext)| Some((name.strip_suffix(suffix)?, *ext)))?;
     let cut = stem.rfind(|c: char| !c.is_ascii_digit())? + 1;
     let (head, num) = stem.split_at(cut);
     let head = head.strip_suffix('_').unwrap_or(head);
@@ -194,7 +204,123 @@ pub fn box_from_bounding_box_file(path: &Path, text: &str) -> Result<SimBox, Rea
 }
 
 fn sniff(h: &crate::format::Head) -> bool {
-    matches!(legacy_cells(h), Some(c) if c != CellKind::Lines) || xml_sniff(h.bytes)
+    matches!(legacy_cells(h), Some(c) if c != CellKind::Lines)
+        || xml_sniff(h.bytes)
+        || parallel_sniff(h.bytes)
+}
+
+/// The index of a parallel dump: a PUnstructuredGrid or PPolyData whose first point array
+/// is one of LIGGGHTS' names.
+fn parallel_sniff(b: &[u8]) -> bool {
+    xml_first_array(b, &["PUnstructuredGrid", "PPolyData"], "PPointData")
+        .is_some_and(|n| POINT_ARRAYS.iter().any(|a| a.as_bytes() == n))
+}
+
+/// The `Source` of every `<Piece>` of a parallel index, in its order.
+fn piece_sources(path: &Path, text: &str) -> Result<Vec<PathBuf>, ReadError> {
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mut out = Vec::new();
+    for tag in text.split("<Piece").skip(1) {
+        let tag = tag.split('>').next().unwrap_or("");
+        let src = tag
+            .split_once("Source=\"")
+            .and_then(|(_, r)| r.split_once('"'))
+            .map(|(s, _)| s)
+            .filter(|s| !s.is_empty())
+            .ok_or_else(|| {
+                ReadError::in_file(
+                    path,
+                    format!("<Piece{}> names no Source file", tag.trim_end_matches('/')),
+                )
+            })?;
+        out.push(dir.join(src));
+    }
+    if out.is_empty() {
+        return Err(ReadError::in_file(
+            path,
+            "a parallel VTK index with no <Piece Source=...> (expected one piece per process)",
+        ));
+    }
+    Ok(out)
+}
+
+/// Every piece of a parallel index read into `data`, one after the other: their points and
+/// point arrays joined. The pieces must carry the same arrays.
+fn read_pieces(path: &Path, text: &str, data: &mut VtkData) -> Result<(), ReadError> {
+    let sources = piece_sources(path, text)?;
+    let index = path
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let mut bytes = Vec::new();
+    let mut piece = VtkData::default();
+    for (k, src) in sources.iter().enumerate() {
+        super::read_vtk(src, &mut bytes, &mut piece).map_err(|mut e| {
+            e.message = format!("{} (piece {} of {index})", e.message, k + 1);
+            e
+        })?;
+        if k == 0 {
+            std::mem::swap(data, &mut piece);
+            continue;
+        }
+        let same = piece.point_arrays().len() == data.point_arrays().len()
+            && piece
+                .point_arrays()
+                .iter()
+                .zip(data.point_arrays())
+                .all(|(a, b)| a.name == b.name && a.components == b.components);
+        if !same {
+            let names = |d: &VtkData| {
+                d.point_arrays()
+                    .iter()
+                    .map(|a| a.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            };
+            return Err(ReadError::in_file(
+                src,
+                format!(
+                    "piece {} of {index} has the point arrays '{}', the first piece '{}'",
+                    k + 1,
+                    names(&piece),
+                    names(data)
+                ),
+            ));
+        }
+        data.points.extend_from_slice(&piece.points);
+        for (a, b) in data.point_data.iter_mut().zip(piece.point_arrays()) {
+            a.values.extend_from_slice(&b.values);
+        }
+    }
+    Ok(())
+}
+
+/// A piece of a parallel dump given alone (`particles_2001_0.vtu` beside
+/// `particles_2001.pvtu`): it holds one process's particles, and its name's last number is
+/// the rank, not the TIMESTEP.
+fn refuse_piece(path: &Path) -> Result<(), ReadError> {
+    let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
+        return Ok(());
+    };
+    let Some((stem, ext)) = name.rsplit_once('.') else {
+        return Ok(());
+    };
+    let Some((head, rank)) = stem.rsplit_once('_') else {
+        return Ok(());
+    };
+    if rank.is_empty() || !rank.bytes().all(|b| b.is_ascii_digit()) {
+        return Ok(());
+    }
+    let index = path.with_file_name(format!("{head}.p{ext}"));
+    if index.is_file() {
+        return Err(ReadError::in_file(
+            path,
+            format!(
+                "one piece (process {rank}) of LIGGGHTS' parallel dump {}: give that file, which names every piece",
+                index.file_name().unwrap_or_default().to_string_lossy()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The point arrays LIGGGHTS' `custom/vtk` names after the dump's columns (one of which comes
@@ -280,7 +406,7 @@ pub const DUMP_CUSTOM_VTK: crate::format::Format = crate::format::Format {
     name: "liggghts-dump-custom-vtk",
     engines: &[crate::format::Engine::Liggghts],
     kind: crate::format::Kind::Particles,
-    description: "LIGGGHTS dump custom/vtk: legacy VTK 5.1 .vtk (FIELD arrays id type mass v f radius omega ...) or XML .vtu/.vtp; box from *_boundingBox_*.vtk/.vtr",
+    description: "LIGGGHTS dump custom/vtk: legacy VTK 5.1 .vtk (FIELD arrays id type mass v f radius omega ...), XML .vtu/.vtp, or the parallel index .pvtu/.pvtp of one piece per process; box from *_boundingBox_*.vtk/.vtr/.pvtr",
     sniff,
     first_timestep: name_timestep,
     open: crate::format::Open::Particles(open),
@@ -323,7 +449,14 @@ fn open(
     r.read_to_end(&mut bytes)
         .map_err(|e| ReadError::in_file(&path, format!("cannot read: {e}")))?;
     let mut data = VtkData::default();
-    super::parse_vtk(&path, &bytes, &mut data)?;
+    if parallel_sniff(&bytes) {
+        let text = std::str::from_utf8(&bytes)
+            .map_err(|_| ReadError::in_file(&path, "a parallel VTK index that is not text"))?;
+        read_pieces(&path, text, &mut data)?;
+    } else {
+        refuse_piece(&path)?;
+        super::parse_vtk(&path, &bytes, &mut data)?;
+    }
     let mut snap = Snapshot::default();
     particles_from_liggghts_vtk(&path, &data, &mut snap)?;
     snap.timestep = crate::yade::formats::timestep_from_name(&path).unwrap_or(0);
