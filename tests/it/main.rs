@@ -16,6 +16,7 @@ mod engine_open;
 mod engine_output;
 mod engine_scenes;
 mod engine_spatial;
+mod engine_yade_models;
 mod fixtures_engines;
 mod fuzz_corpus;
 mod hard_cases;

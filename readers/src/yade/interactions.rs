@@ -281,7 +281,31 @@ pub fn interactions_from_exporter(
         ));
     }
     fill_forces(path, fnv, ftv, ftot, &kept, names, data, out, warnings)?;
+    contact_moment_warning(path, data, warnings);
     Ok(left_out)
+}
+
+/// Cohesive and rolling-resistance laws (`Law2_ScGeom6D_CohFrictPhys_CohesionMoment`,
+/// Mindlin's `includeMoment`) apply moments at the contacts; exported (`moment_twist`,
+/// `moment_bending`, `momentBend`, ...) they say so, and the couple stress leaves them out, as
+/// it does LAMMPS' rolling and twisting torques (`InputScript::contact_moment_warning`).
+fn contact_moment_warning(path: &Path, data: &VtkData, warnings: &mut Vec<String>) {
+    let moments: Vec<&str> = data
+        .cell_arrays()
+        .iter()
+        .map(|a| a.name.as_str())
+        .filter(|n| {
+            let n = n.to_ascii_lowercase();
+            n.contains("moment") || n.contains("torque")
+        })
+        .collect();
+    if !moments.is_empty() {
+        warnings.push(format!(
+            "{}: {}: the interactions carry contact moments: the couple stress (couple_*) and torque_resistance count only the moments l x f of the contact forces about the particle centres (the paper's M); the moments the contact law applies at the contacts are not in them",
+            path.display(),
+            moments.join(", ")
+        ));
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -422,12 +446,19 @@ pub fn interactions_from_recorder(
         };
         eq(fna) && eq(fta)
     };
+    // Only YADE's periodic runs write the extra points of crossing interactions, so spheres
+    // without a cell are a spheres recorder without "pericell", not a different state.
+    let no_cell = if snap.sim_box.periodic().iter().any(|&q| q) {
+        ""
+    } else {
+        " (the spheres have no periodic cell: record \"pericell\" with them, so that its pericell.N.vtu is next to the spheres file)"
+    };
     let find_pt = |pt: usize, what: &str| -> Result<Match, ReadError> {
         let x = Vector::from(data.point(pt));
         matcher.find(&x).ok_or_else(|| {
             ReadError::in_file(
                 path,
-                format!("{what}: point {pt} ({}, {}, {}) is no sphere centre, nor a periodic image of one", x.x, x.y, x.z),
+                format!("{what}: point {pt} ({}, {}, {}) is no sphere centre, nor a periodic image of one{no_cell}", x.x, x.y, x.z),
             )
         })
     };

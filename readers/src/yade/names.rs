@@ -24,6 +24,8 @@ pub struct YadeNames {
     pub contact_point: Vec<String>,
     /// YADE's `geom.penetrationDepth` (a scalar): the overlap.
     pub overlap: Vec<String>,
+    /// `b.clumpId` (VTKRecorder's `clumpId` recorder): −1, or the clump a sphere belongs to.
+    pub clump: Vec<String>,
 }
 
 fn v(names: &[&str]) -> Vec<String> {
@@ -44,6 +46,7 @@ impl Default for YadeNames {
             unsigned_shear_force: v(&["absForceT"]),
             contact_point: v(&["contactPoint", "cp", "contact_point"]),
             overlap: v(&["penetrationDepth", "delta", "overlap"]),
+            clump: v(&["clumpId", "clump_id"]),
         }
     }
 }

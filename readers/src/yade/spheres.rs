@@ -93,6 +93,28 @@ pub fn spheres_from_vtk(
         }
         r.push(v);
     }
+    // The members of a YADE clump are spheres of their own in the files, but a rigid clump's
+    // stress has branch vectors to the clump's centre (getStress() takes those; the members'
+    // own centres miss the forces inside the clump: 6-14 % of sigma in fixtures/yade/models/
+    // clumps), and overlapping members count their overlap twice in nu and rho. Neither the
+    // clump's centre nor its mass is in the files, so a file that says it holds clumps is refused.
+    if let Some(a) = find(data, &names.clump) {
+        check(a, 1)?;
+        if let Some(i) = a.values.iter().position(|&c| c >= 0.0) {
+            let members = a.values.iter().filter(|&&c| c >= 0.0).count();
+            let message = format!(
+                    "array {}: sphere {} is a member of clump {}, and {members} of the {n} spheres are clump members: granavg averages spheres as independent particles, which for clumps gives sigma without the forces inside each clump (YADE's getStress() takes branch vectors to the clump centres) and counts overlapping members twice in nu and rho; clumps are not supported",
+                    a.name,
+                    i + 1,
+                    a.values[i]
+                );
+            // XML arrays have no line (0).
+            return Err(match a.line {
+                0 => ReadError::in_file(path, message),
+                line => ReadError::at_line(path, line, message),
+            });
+        }
+    }
     if let Some(a) = find(data, &names.mass) {
         check(a, 1)?;
         p.mass.start().extend_from_slice(&a.values);

@@ -25,7 +25,8 @@ enum Col {
 /// Reads a YADE text export into `snap.particles` (buffers reused; sorted by id). Formats:
 /// `x_y_z_r`, `x_y_z_r_matId` (matId → type), `id_x_y_z_r_matId`, and `x_y_z_r_attrs` whose
 /// last comment line `# x y z r <names>` names the columns (`id`, `mass`, `vx vy vz`,
-/// `wx wy wz` are understood, others ignored). Without an id column, ids are the row order
+/// `wx wy wz` are understood, others ignored). YADE writes that line only from the user's
+/// `comment=`; without it the columns after x y z r have no names and are ignored. Without an id column, ids are the row order
 /// (YADE's body ids only when every body is a sphere).
 pub fn read_text(path: &Path, text: &str, snap: &mut Snapshot) -> Result<(), ReadError> {
     let p = &mut snap.particles;
@@ -48,7 +49,7 @@ pub fn read_text(path: &Path, text: &str, snap: &mut Snapshot) -> Result<(), Rea
         "x_y_z_r" => vec![Col::X, Col::Y, Col::Z, Col::R],
         "x_y_z_r_matId" => vec![Col::X, Col::Y, Col::Z, Col::R, Col::Mat],
         "id_x_y_z_r_matId" => vec![Col::Id, Col::X, Col::Y, Col::Z, Col::R, Col::Mat],
-        "x_y_z_r_attrs" => Vec::new(),
+        "x_y_z_r_attrs" => vec![Col::X, Col::Y, Col::Z, Col::R],
         other => {
             return Err(ReadError::at_line(
                 path,
@@ -75,13 +76,6 @@ pub fn read_text(path: &Path, text: &str, snap: &mut Snapshot) -> Result<(), Rea
             }
             continue;
         }
-        if cols.is_empty() {
-            return Err(ReadError::at_line(
-                path,
-                lno,
-                "x_y_z_r_attrs needs a comment line '# x y z r <names>' before the rows",
-            ));
-        }
         if n_rows == 0 {
             let has = |c: Col| cols.contains(&c);
             if has(Col::Mat) {
@@ -103,7 +97,8 @@ pub fn read_text(path: &Path, text: &str, snap: &mut Snapshot) -> Result<(), Rea
         let mut id = n_rows;
         let mut seen = 0usize;
         for (k, tok) in t.split_ascii_whitespace().enumerate() {
-            let Some(&col) = cols.get(k) else {
+            let unnamed = format == "x_y_z_r_attrs" && header_line == 0;
+            let Some(&col) = cols.get(k).or(unnamed.then_some(&Col::Ignore)) else {
                 return Err(ReadError::at_line(
                     path,
                     lno,
@@ -232,5 +227,24 @@ mod tests {
             Vector::new(0.1, 0.2, 0.3)
         );
         assert!(s.particles.omega.get().is_none());
+    }
+
+    #[test]
+    fn attrs_format_without_its_names_line_reads_x_y_z_r() {
+        // The head of yade.export.textExt(format="x_y_z_r_attrs", attrs=["b.state.mass",
+        // "b.state.vel", "b.id"]) without comment= (YADE 2023.02a): no names line.
+        let t = "#format x_y_z_r_attrs\n0.000797399\t0.00344351\t0.00112631\t0.000718033\t4.03176e-06\t-9.3805e-05\t-1.61829e-05\t-1.37074e-05\t0\n0.00459127\t0.000550233\t0.00120934\t0.000714098\t3.96585e-06\t8.7293e-06\t2.67025e-05\t2.36616e-07\t1\n";
+        let mut s = Snapshot::default();
+        read_text(Path::new("a.txt"), t, &mut s).unwrap();
+        assert_eq!(s.particles.id, vec![0, 1]);
+        assert_eq!(
+            s.particles.radius.get().unwrap(),
+            &[0.000718033, 0.000714098]
+        );
+        assert_eq!(
+            s.particles.position[1],
+            Vector::new(0.00459127, 0.000550233, 0.00120934)
+        );
+        assert!(s.particles.mass.get().is_none() && s.particles.velocity.get().is_none());
     }
 }
