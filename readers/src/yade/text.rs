@@ -96,8 +96,8 @@ pub fn read_text(path: &Path, text: &str, snap: &mut Snapshot) -> Result<(), Rea
         let (mut v, mut w) = ([0.0; 3], [0.0; 3]);
         let mut id = n_rows;
         let mut seen = 0usize;
+        let unnamed = format == "x_y_z_r_attrs" && header_line == 0;
         for (k, tok) in t.split_ascii_whitespace().enumerate() {
-            let unnamed = format == "x_y_z_r_attrs" && header_line == 0;
             let Some(&col) = cols.get(k).or(unnamed.then_some(&Col::Ignore)) else {
                 return Err(ReadError::at_line(
                     path,
@@ -158,7 +158,7 @@ pub fn read_text(path: &Path, text: &str, snap: &mut Snapshot) -> Result<(), Rea
                 Col::Ignore => {}
             }
         }
-        if seen != cols.len() {
+        if seen < cols.len() || (seen > cols.len() && !unnamed) {
             return Err(ReadError::at_line(
                 path,
                 lno,
