@@ -227,6 +227,44 @@ impl ContactLayout {
         Some(out)
     }
 
+    /// Whether a `--contact-columns` spec names data arrays (`fn=normalForce`: a value that
+    /// starts with a letter or `_`), as the contract has it for VTK inputs, rather than
+    /// columns.
+    pub fn names_arrays(spec: &str) -> bool {
+        spec.split(',').any(|item| {
+            item.split_once('=').is_some_and(|(_, v)| {
+                v.trim()
+                    .starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
+            })
+        })
+    }
+
+    /// Checks a spec of array names (`fn=normalForce,ft=shearForce`): every item is
+    /// `NAME=ARRAY` with a known NAME and an array name, none a column number (a spec is one
+    /// or the other).
+    pub fn check_array_spec(spec: &str) -> Result<(), SpecError> {
+        for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            let (name, value) = item
+                .split_once('=')
+                .ok_or_else(|| SpecError(format!("`{item}` is not NAME=ARRAY")))?;
+            if ContactField::from_name(name.trim()).is_none() {
+                let names: Vec<&str> = ContactField::ALL.iter().map(|f| f.name()).collect();
+                return Err(SpecError(format!(
+                    "unknown contact column name `{}` (known: {})",
+                    name.trim(),
+                    names.join(" ")
+                )));
+            }
+            let v = value.trim();
+            if !v.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
+                return Err(SpecError(format!(
+                    "`{item}`: give either array names (VTK inputs: fn=normalForce) or column numbers (dump local: fn=19:21), not both"
+                )));
+            }
+        }
+        Ok(())
+    }
+
     /// Parses the contract's `--contact-columns` syntax, 1-based, ranges inclusive:
     /// `id1=13,id2=14,force=16:18,cp=33:35`.
     pub fn parse_spec(spec: &str, wall: bool) -> Result<ContactLayout, SpecError> {
@@ -251,6 +289,10 @@ impl ContactLayout {
             let parse = |s: &str| -> Result<usize, SpecError> {
                 match s.trim().parse::<usize>() {
                     Ok(k) if (1..=100_000).contains(&k) => Ok(k),
+                    _ if Self::names_arrays(item) => Err(SpecError(format!(
+                        "`{item}`: `{}` names a data array, which VTK contact files have; this file's columns are 1-based numbers (fn=19:21)",
+                        s.trim()
+                    ))),
                     _ => Err(SpecError(format!(
                         "`{item}`: column `{}` is not a 1-based column number",
                         s.trim()

@@ -14,9 +14,16 @@ pub fn read_options(args: &InputArgs) -> Result<ReadOptions> {
         FormatArg::Mercury => Some(Engine::Mercury),
     };
     // Check the specs once up front, so a typo is reported before any file is read.
+    // Values that are names (`fn=normalForce`) name VTK data arrays, which only the VTK
+    // contact readers know: those check them against the file's arrays.
     if let Some(spec) = &args.contact_columns {
-        ContactLayout::parse_spec(spec, false)
-            .map_err(|e| anyhow!("--contact-columns: {}", e.0))?;
+        if ContactLayout::names_arrays(spec) {
+            ContactLayout::check_array_spec(spec)
+                .map_err(|e| anyhow!("--contact-columns: {}", e.0))?;
+        } else {
+            ContactLayout::parse_spec(spec, false)
+                .map_err(|e| anyhow!("--contact-columns: {}", e.0))?;
+        }
     }
     if let Some(list) = &args.liggghts_keywords {
         ContactLayout::parse_liggghts_keywords(list, false)

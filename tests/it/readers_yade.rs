@@ -682,23 +682,26 @@ fn text_bad_input_errors() {
     );
 }
 
+/// Also with the contract's own example of `--contact-columns` for VTK inputs, which names
+/// the arrays (`fn=normalForce,ft=shearForce`, YADE's names, so the same numbers).
 #[test]
 fn granavg_average_on_yade_files_gives_minus_getstress() {
-    for name in ["iso", "sheared"] {
+    let named = ["--contact-columns", "fn=normalForce,ft=shearForce"];
+    for (name, extra) in [("iso", &[][..]), ("sheared", &[][..]), ("iso", &named[..])] {
         let dir = case(name);
         let ex = expected(&dir);
         let (snap, _) = read_state(&dir, "exp-periCell", "exp-spheres", "exp-intrs", false);
-        let out = crate::support::tempdir(&format!("yade-average-{name}"));
-        let (rows, _) = crate::support::average_fields(
-            &[
-                file_with(&dir, "exp-spheres").to_str().unwrap(),
-                "--contacts",
-                file_with(&dir, "exp-intrs").to_str().unwrap(),
-                "--bins",
-                "1",
-            ],
-            &out,
-        );
+        let out = crate::support::tempdir(&format!("yade-average-{name}-{}", extra.len()));
+        let mut args = vec![
+            file_with(&dir, "exp-spheres").to_str().unwrap().to_string(),
+            "--contacts".into(),
+            file_with(&dir, "exp-intrs").to_str().unwrap().to_string(),
+            "--bins".into(),
+            "1".into(),
+        ];
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (rows, _) = crate::support::average_fields(&args, &out);
         let col = |n: &str| rows[0][n];
         // The engine divides by the volume of the %g cell file (relative error ≤ 1.5e-5).
         let bound = rounding_bound(&snap, ex.volume);
@@ -958,4 +961,54 @@ fn an_xml_cell_error_names_no_line_zero() {
             d.join("rec-pericell.33076.vtu").display()
         )
     );
+}
+
+/// `--contact-columns` with array names: an array the file lacks is one error line naming
+/// the file; a name given to a text `dump local` says that it takes column numbers; names
+/// and numbers mixed are refused before any file is read.
+#[test]
+fn contact_columns_that_name_arrays_are_checked_where_they_apply() {
+    let dir = case("iso");
+    let spheres = file_with(&dir, "exp-spheres");
+    let intrs = file_with(&dir, "exp-intrs");
+    let out = crate::support::tempdir("yade-named-columns").join("o");
+    let o = out.to_str().unwrap();
+    let e = crate::support::one_error_line(&[
+        "average",
+        spheres.to_str().unwrap(),
+        "--contacts",
+        intrs.to_str().unwrap(),
+        "--contact-columns",
+        "fn=noSuchArray,ft=shearForce",
+        "--out",
+        o,
+    ]);
+    assert!(e.contains("exp-intrs-00033076.vtk"), "{e}");
+    assert!(e.contains("noSuchArray"), "{e}");
+    let lammps = crate::support::repo().join("fixtures/lammps/periodic3d");
+    let e = crate::support::one_error_line(&[
+        "average",
+        lammps.join("dump.particles").to_str().unwrap(),
+        "--contacts",
+        lammps.join("dump.contacts").to_str().unwrap(),
+        "--contact-columns",
+        "fn=normalForce,ft=shearForce",
+        "--out",
+        o,
+    ]);
+    assert!(
+        e.contains("`fn=normalForce`: `normalForce` names a data array, which VTK contact files have; this file's columns are 1-based numbers"),
+        "{e}"
+    );
+    let e = crate::support::one_error_line(&[
+        "average",
+        spheres.to_str().unwrap(),
+        "--contacts",
+        intrs.to_str().unwrap(),
+        "--contact-columns",
+        "fn=normalForce,ft=7:9",
+        "--out",
+        o,
+    ]);
+    assert_eq!(e, "--contact-columns: `ft=7:9`: give either array names (VTK inputs: fn=normalForce) or column numbers (dump local: fn=19:21), not both");
 }

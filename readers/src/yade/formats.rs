@@ -330,6 +330,20 @@ fn open_intrs(
                     format!("--contact-columns '{item}': for YADE files give fn=, ft=, force=, cp= or delta= with an array name"),
                 ));
             }
+            // A name the file lacks would leave its field unread, and the fields from it
+            // NaN, where the user asked for that array.
+            if data.cell_array(v.trim()).is_none() {
+                let have: Vec<&str> = data.cell_arrays().iter().map(|a| a.name.as_str()).collect();
+                return Err(ReadError::in_file(
+                    &path,
+                    format!(
+                        "--contact-columns '{}': the file has no cell array '{}' (its arrays: {})",
+                        item.trim(),
+                        v.trim(),
+                        have.join(" ")
+                    ),
+                ));
+            }
         }
     }
     let columns = data
