@@ -105,6 +105,16 @@ impl<T> Column<T> {
 }
 
 impl<T: Clone> Column<T> {
+    /// Appends `other`'s values (the next piece of one snapshot); `Err` where one of the two
+    /// carries the field and the other does not.
+    pub fn append(&mut self, other: &Column<T>) -> Result<(), ()> {
+        if self.present != other.present {
+            return Err(());
+        }
+        self.data.extend_from_slice(&other.data);
+        Ok(())
+    }
+
     /// Reorders by `perm` (new position `i` takes old element `perm[i]`).
     pub fn permute(&mut self, perm: &[usize], scratch: &mut Vec<T>) {
         if !self.present {

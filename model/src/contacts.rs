@@ -97,6 +97,38 @@ impl Contacts {
         ]
     }
 
+    /// Appends `other`'s contacts (the next piece of one snapshot, written by another MPI
+    /// rank); `Err` names the first field one of the two carries and the other not.
+    pub fn append(&mut self, other: &Contacts) -> Result<(), &'static str> {
+        self.id1.extend_from_slice(&other.id1);
+        self.partner.extend_from_slice(&other.partner);
+        let names = [
+            "force", "fn", "ft", "torque", "cp", "branch", "history", "pos1", "pos2", "vel1",
+            "vel2",
+        ];
+        let theirs = [
+            &other.force,
+            &other.force_normal,
+            &other.force_tangential,
+            &other.torque,
+            &other.contact_point,
+            &other.branch,
+            &other.history,
+            &other.pos1,
+            &other.pos2,
+            &other.vel1,
+            &other.vel2,
+        ];
+        for ((mine, theirs), name) in self.vector_columns_mut().into_iter().zip(theirs).zip(names) {
+            mine.append(theirs).map_err(|()| name)?;
+        }
+        self.overlap.append(&other.overlap).map_err(|()| "delta")?;
+        self.area.append(&other.area).map_err(|()| "area")?;
+        self.periodic
+            .append(&other.periodic)
+            .map_err(|()| "periodic")
+    }
+
     /// The total force on `id1` of contact `i`: the `force` column, or `fn + ft` where
     /// only the parts are given. `None` where neither is present.
     pub fn total_force(&self, i: usize) -> Option<Vector> {

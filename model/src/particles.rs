@@ -92,6 +92,24 @@ impl Particles {
         Ok(())
     }
 
+    /// Appends `other`'s particles (the next piece of one snapshot, written by another MPI
+    /// rank), unsorted; `Err` names the first field one of the two carries and the other not.
+    pub fn append(&mut self, other: &Particles) -> Result<(), &'static str> {
+        self.id.extend_from_slice(&other.id);
+        self.position.extend_from_slice(&other.position);
+        self.kind.append(&other.kind).map_err(|()| "type")?;
+        self.radius.append(&other.radius).map_err(|()| "radius")?;
+        self.mass.append(&other.mass).map_err(|()| "mass")?;
+        self.velocity
+            .append(&other.velocity)
+            .map_err(|()| "velocity")?;
+        self.omega.append(&other.omega).map_err(|()| "omega")?;
+        self.force.append(&other.force).map_err(|()| "force")?;
+        self.torque.append(&other.torque).map_err(|()| "torque")?;
+        self.image.append(&other.image).map_err(|()| "image")?;
+        self.fixed.append(&other.fixed).map_err(|()| "fixed")
+    }
+
     /// Sorts every column by particle id (the order readers hand out), reusing `perm`.
     /// Returns whether rows moved; then `perm[k]` is the row that sorted row `k` came from.
     pub fn sort_by_id(&mut self, perm: &mut Vec<usize>) -> bool {

@@ -3,6 +3,7 @@
 
 use crate::error::{ErrorKind, ReadError};
 use crate::format::{self, Format, Head, Kind, Open, HEAD_BYTES};
+use crate::pieces::{is_bare_rows, one_digit_run_apart, ContactPieces, ParticlePieces, Piece};
 use crate::read_options::ReadOptions;
 use crate::reader::{ColumnInfo, ContactReader, ContactSnapshot, ParticleReader};
 use crate::source::Source;
@@ -15,6 +16,15 @@ pub struct FileSet {
     pub format: &'static Format,
     /// Files with the TIMESTEP of their first snapshot where the format gives it.
     pub files: Vec<(PathBuf, Option<u64>)>,
+    /// Per file: whether it starts a snapshot or is another MPI rank's piece of the
+    /// snapshots of the file before it (LAMMPS-format files of one first TIMESTEP).
+    pub pieces: Vec<Piece>,
+}
+
+/// The formats whose files of one TIMESTEP are pieces of one snapshot: LAMMPS' and
+/// LIGGGHTS' text dumps, which MPI runs write one file per rank with `%` in the name.
+fn written_in_pieces(f: &Format) -> bool {
+    matches!(f.name, "lammps-dump-custom" | "lammps-dump-local")
 }
 
 /// Expands the patterns of a command line: a pattern naming an existing file is that
@@ -108,12 +118,17 @@ impl FileSet {
     ) -> Result<FileSet, ReadError> {
         let mut format: Option<&'static Format> = None;
         let mut files = Vec::with_capacity(paths.len());
+        let mut bare = Vec::new();
         for path in paths {
             let bytes = Source::head(&path, HEAD_BYTES)?;
             let head = Head {
                 path: &path,
                 bytes: &bytes,
             };
+            if is_bare_rows(&bytes) {
+                bare.push(path);
+                continue;
+            }
             let f = match format {
                 None => format::detect_head(&head, opts, kind)?,
                 Some(f) if (f.sniff)(&head) => f,
@@ -133,8 +148,24 @@ impl FileSet {
             files.push((path, t));
         }
         let Some(format) = format else {
-            return Err(ReadError::in_file("(no files)", "no input files given"));
+            return match bare.first() {
+                Some(p) => Err(no_header(p)),
+                None => Err(ReadError::in_file("(no files)", "no input files given")),
+            };
         };
+        // A rank's rows of a per-processor dump local join the file of rank 0 (its name with
+        // another rank number), which carries their header.
+        let mut is_bare = vec![false; files.len()];
+        for path in bare {
+            let header = files.iter().find(|(h, t)| {
+                format.name == "lammps-dump-local" && t.is_some() && one_digit_run_apart(h, &path)
+            });
+            let Some(&(_, t)) = header else {
+                return Err(no_header(&path));
+            };
+            files.push((path, t));
+            is_bare.push(true);
+        }
         // YADE's files carry no TIMESTEP inside; it is read from the digits of the name, and
         // several files without them cannot be put in order.
         if files.len() > 1 && format.engines == [crate::format::Engine::Yade] {
@@ -149,9 +180,46 @@ impl FileSet {
                 .with_kind(ErrorKind::Pairing));
             }
         }
-        // Stable: files without a TIMESTEP (or with equal ones) keep a natural name order.
-        files.sort_by_cached_key(|(p, t)| (*t, natural_key(p)));
-        Ok(FileSet { format, files })
+        // Stable: files without a TIMESTEP (or with equal ones) keep a natural name order,
+        // the bare pieces of a TIMESTEP after the file with their header.
+        let mut order: Vec<usize> = (0..files.len()).collect();
+        order.sort_by_cached_key(|&i| (files[i].1, is_bare[i], natural_key(&files[i].0)));
+        let files: Vec<_> = order.iter().map(|&i| files[i].clone()).collect();
+        let pieces = order
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| {
+                if is_bare[i] {
+                    Piece::Bare
+                } else if k > 0
+                    && written_in_pieces(format)
+                    && files[k].1.is_some()
+                    && files[k].1 == files[k - 1].1
+                {
+                    Piece::Next
+                } else {
+                    Piece::Start
+                }
+            })
+            .collect();
+        Ok(FileSet {
+            format,
+            files,
+            pieces,
+        })
+    }
+
+    /// The files in groups read side by side: each group's first file starts it, the
+    /// others are other ranks' pieces of its snapshots.
+    fn groups(&self) -> Vec<Vec<(PathBuf, Piece)>> {
+        let mut groups: Vec<Vec<(PathBuf, Piece)>> = Vec::new();
+        for ((path, _), &piece) in self.files.iter().zip(&self.pieces) {
+            match groups.last_mut() {
+                Some(g) if piece != Piece::Start => g.push((path.clone(), piece)),
+                _ => groups.push(vec![(path.clone(), piece)]),
+            }
+        }
+        groups
     }
 
     /// The particle stream over every file in order.
@@ -167,8 +235,9 @@ impl FileSet {
             .with_kind(ErrorKind::UnknownFormat));
         };
         Ok(Box::new(MultiParticles {
-            files: self.files.into_iter().map(|f| f.0).collect(),
-            next_file: 0,
+            first: self.files[0].0.clone(),
+            groups: self.groups(),
+            next_group: 0,
             open,
             opts: opts.clone(),
             current: None,
@@ -193,8 +262,9 @@ impl FileSet {
             .with_kind(ErrorKind::UnknownFormat));
         };
         Ok(Box::new(MultiContacts {
-            files: self.files.into_iter().map(|f| f.0).collect(),
-            next_file: 0,
+            first: self.files[0].0.clone(),
+            groups: self.groups(),
+            next_group: 0,
             open,
             opts: opts.clone(),
             wall,
@@ -204,13 +274,23 @@ impl FileSet {
     }
 }
 
-/// Particle snapshots of several files, one file after the other.
+/// A file of rows without a header that no file with a header claims.
+fn no_header(path: &Path) -> ReadError {
+    ReadError::in_file(
+        path,
+        "holds rows without a header (or nothing): LAMMPS writes the header of a per-processor dump local (`%` in the file name) only into the file of rank 0; give that file too (the same name with another rank number), or this is not a dump file",
+    )
+    .with_kind(ErrorKind::UnknownFormat)
+}
+
+/// Particle snapshots of several files, one group of pieces after the other.
 struct MultiParticles {
-    files: Vec<PathBuf>,
-    next_file: usize,
+    first: PathBuf,
+    groups: Vec<Vec<(PathBuf, Piece)>>,
+    next_group: usize,
     open: crate::format::ParticleOpener,
     opts: ReadOptions,
-    current: Option<Box<dyn ParticleReader>>,
+    current: Option<ParticlePieces>,
     format: &'static str,
 }
 
@@ -222,45 +302,43 @@ impl ParticleReader for MultiParticles {
                     return Ok(true);
                 }
             }
-            let Some(path) = self.files.get(self.next_file) else {
+            let Some(group) = self.groups.get(self.next_group) else {
                 return Ok(false);
             };
-            self.next_file += 1;
-            let source = Source::open_with(path, self.opts.map_files_from)?;
-            let source = match &mut self.current {
-                Some(r) => r.recycle(source),
-                None => Some(source),
-            };
-            if let Some(source) = source {
-                self.current = Some((self.open)(source, &self.opts)?);
-            }
+            self.next_group += 1;
+            let paths: Vec<PathBuf> = group.iter().map(|g| g.0.clone()).collect();
+            let old = self.current.take().map_or(Vec::new(), |r| r.into_readers());
+            self.current = Some(ParticlePieces::open(&paths, self.open, &self.opts, old)?);
         }
     }
     fn path(&self) -> &Path {
         match &self.current {
-            Some(r) => r.path(),
-            None => self.files.first().map_or(Path::new(""), |p| p.as_path()),
+            Some(r) => r.first().path(),
+            None => &self.first,
         }
     }
     fn snapshot_line(&self) -> u64 {
-        self.current.as_ref().map_or(0, |r| r.snapshot_line())
+        self.current
+            .as_ref()
+            .map_or(0, |r| r.first().snapshot_line())
     }
     fn columns(&self) -> &[ColumnInfo] {
-        self.current.as_ref().map_or(&[], |r| r.columns())
+        self.current.as_ref().map_or(&[], |r| r.first().columns())
     }
     fn format(&self) -> &'static str {
         self.format
     }
 }
 
-/// Contact snapshots of several files, one file after the other.
+/// Contact snapshots of several files, one group of pieces after the other.
 struct MultiContacts {
-    files: Vec<PathBuf>,
-    next_file: usize,
+    first: PathBuf,
+    groups: Vec<Vec<(PathBuf, Piece)>>,
+    next_group: usize,
     open: crate::format::ContactOpener,
     opts: ReadOptions,
     wall: bool,
-    current: Option<Box<dyn ContactReader>>,
+    current: Option<ContactPieces>,
     format: &'static str,
 }
 
@@ -272,18 +350,16 @@ impl ContactReader for MultiContacts {
                     return Ok(true);
                 }
             }
-            let Some(path) = self.files.get(self.next_file) else {
+            let Some(group) = self.groups.get(self.next_group) else {
                 return Ok(false);
             };
-            self.next_file += 1;
-            let source = Source::open_with(path, self.opts.map_files_from)?;
-            let source = match &mut self.current {
-                Some(r) => r.recycle(source, self.wall),
-                None => Some(source),
-            };
-            if let Some(source) = source {
-                self.current = Some((self.open)(source, &self.opts, self.wall)?);
-            }
+            self.next_group += 1;
+            let paths: Vec<PathBuf> = group.iter().map(|g| g.0.clone()).collect();
+            let pieces: Vec<Piece> = group.iter().map(|g| g.1).collect();
+            let old = self.current.take().map_or(Vec::new(), |r| r.into_readers());
+            self.current = Some(ContactPieces::open(
+                &paths, &pieces, self.open, &self.opts, self.wall, old,
+            )?);
         }
     }
     fn attach(
@@ -292,14 +368,14 @@ impl ContactReader for MultiContacts {
         frame: &mut ContactSnapshot,
     ) -> Result<(), ReadError> {
         match &mut self.current {
-            Some(r) => r.attach(particles, frame),
+            Some(r) => r.first_mut().attach(particles, frame),
             None => Ok(()),
         }
     }
     fn path(&self) -> &Path {
         match &self.current {
             Some(r) => r.path(),
-            None => self.files.first().map_or(Path::new(""), |p| p.as_path()),
+            None => &self.first,
         }
     }
     fn columns(&self) -> &[ColumnInfo] {
@@ -309,7 +385,9 @@ impl ContactReader for MultiContacts {
         self.format
     }
     fn is_wall(&self) -> bool {
-        self.current.as_ref().map_or(self.wall, |r| r.is_wall())
+        self.current
+            .as_ref()
+            .map_or(self.wall, |r| r.first().is_wall())
     }
 }
 

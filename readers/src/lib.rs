@@ -17,6 +17,7 @@ pub mod lammps;
 pub mod mapped_file;
 pub mod mercury;
 mod newlines;
+pub mod pieces;
 pub mod read_options;
 pub mod reader;
 pub mod snapshot_stream;

@@ -6,10 +6,11 @@ use anyhow::Result;
 use granavg_model::{Partner, Snapshot};
 use granavg_readers::file_set::expand;
 use granavg_readers::format::{Kind, Open};
+use granavg_readers::pieces;
 use granavg_readers::{ColumnInfo, ContactSnapshot, FileSet, ReadOptions, SnapshotStream};
 use serde::Serialize;
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Serialize)]
 struct SnapshotInfo {
@@ -92,6 +93,45 @@ fn describe(path: PathBuf, opts: &ReadOptions) -> Result<FileInfo> {
     })
 }
 
+/// [`describe`], or for a file of bare rows (another rank's piece of a per-processor dump
+/// local, whose header LAMMPS writes into rank 0's file only) its rows under the header of
+/// the file among `all` that carries it.
+fn describe_piece(path: &Path, all: &[PathBuf], opts: &ReadOptions) -> Result<FileInfo> {
+    let head = granavg_readers::Source::head(path, granavg_readers::format::HEAD_BYTES)?;
+    let header = all.iter().find(|h| {
+        pieces::is_bare_rows(&head)
+            && pieces::one_digit_run_apart(h, path)
+            && granavg_readers::Source::head(h, 64).is_ok_and(|b| !pieces::is_bare_rows(&b))
+    });
+    let Some(header) = header else {
+        return describe(path.to_path_buf(), opts);
+    };
+    let alone = describe(header.clone(), opts)?;
+    let both = FileSet::from_paths(vec![header.clone(), path.to_path_buf()], opts, None)?;
+    let mut r = both.contacts(opts, false)?;
+    let mut frame = ContactSnapshot::default();
+    let mut snapshots = Vec::new();
+    while r.next(&mut frame)? {
+        let before = alone
+            .snapshots
+            .get(snapshots.len())
+            .map_or(0, |s: &SnapshotInfo| s.count);
+        snapshots.push(SnapshotInfo {
+            timestep: frame.timestep,
+            time: frame.time,
+            count: frame.contacts.len() - before,
+            particle_particle: None,
+            particle_wall: None,
+            left_out: None,
+        });
+    }
+    Ok(FileInfo {
+        path: path.to_string_lossy().into_owned(),
+        snapshots,
+        ..alone
+    })
+}
+
 /// Files of one kind split into series that could each be one run's output: sorted by
 /// their first TIMESTEP, a file joins the first series of its format that ends before it
 /// begins. So one
@@ -112,6 +152,21 @@ fn series(files: &[FileInfo], kind: Kind) -> Vec<Vec<&FileInfo>> {
                 l.format == f.format && l.snapshots.last().is_some_and(|s| s.timestep < first)
             })
         };
+        // Other MPI ranks' pieces of the same snapshots (`dump ... %`): one series.
+        let piece_of = |g: &&mut Vec<&FileInfo>| {
+            g.last().is_some_and(|l| {
+                l.format == f.format
+                    && pieces::one_digit_run_apart(Path::new(&l.path), Path::new(&f.path))
+                    && l.snapshots
+                        .iter()
+                        .map(|s| s.timestep)
+                        .eq(f.snapshots.iter().map(|s| s.timestep))
+            })
+        };
+        if let Some(g) = groups.iter_mut().find(piece_of) {
+            g.push(f);
+            continue;
+        }
         match groups.iter_mut().find(ends_before) {
             Some(g) => g.push(f),
             None => groups.push(vec![f]),
@@ -156,13 +211,22 @@ fn cross_check(files: &mut [FileInfo], opts: &ReadOptions) -> Result<()> {
         } else {
             (Some(cs), None)
         };
+        let firsts: std::collections::HashSet<_> = c.iter().map(|p| p.as_path()).collect();
+        let pieced = firsts.len() < c.len()
+            || c.iter().any(|p| c.iter().any(|q| pieces::one_digit_run_apart(p, q) && {
+                let (a, b) = (files.iter().find(|f| Path::new(&f.path) == p), files.iter().find(|f| Path::new(&f.path) == q));
+                matches!((a, b), (Some(a), Some(b)) if a.snapshots.first().map(|s| s.timestep) == b.snapshots.first().map(|s| s.timestep))
+            }));
         let mut stream = SnapshotStream::new(ps, contacts, walls, true);
         let mut snap = Snapshot::default();
         while stream.next(&mut snap)? {
             let left = stream.left_out()[wall as usize];
             let list = if wall { &snap.walls } else { &snap.contacts };
+            // The counts of a snapshot merged from several ranks' files belong to none of
+            // them: each file keeps its own.
             let found = files
                 .iter_mut()
+                .filter(|_| !pieced)
                 .filter(|f| {
                     f.kind == kind
                         && c.iter()
@@ -240,8 +304,9 @@ fn print_text(out: &mut impl Write, files: &[FileInfo]) -> std::io::Result<()> {
 pub fn run(args: &InfoArgs) -> Result<()> {
     let opts = super::input::read_options(&args.input)?;
     let mut files = Vec::new();
-    for path in expand(&args.files)? {
-        files.push(describe(path, &opts)?);
+    let paths = expand(&args.files)?;
+    for path in &paths {
+        files.push(describe_piece(path, &paths, &opts)?);
     }
     // The counts of what `average` reads come from the cross-check; a mismatch between
     // files (ids, box) is one error line after every file's description, not in place of
