@@ -105,14 +105,14 @@ impl<T> Column<T> {
 }
 
 impl<T: Clone> Column<T> {
-    /// Appends `other`'s values (the next piece of one snapshot); `Err` where one of the two
-    /// carries the field and the other does not.
-    pub fn append(&mut self, other: &Column<T>) -> Result<(), ()> {
+    /// Appends `other`'s values (the next piece of one snapshot); false, appending nothing,
+    /// where one of the two carries the field and the other does not.
+    pub fn append(&mut self, other: &Column<T>) -> bool {
         if self.present != other.present {
-            return Err(());
+            return false;
         }
         self.data.extend_from_slice(&other.data);
-        Ok(())
+        true
     }
 
     /// Reorders by `perm` (new position `i` takes old element `perm[i]`).

@@ -120,13 +120,20 @@ impl Contacts {
             &other.vel2,
         ];
         for ((mine, theirs), name) in self.vector_columns_mut().into_iter().zip(theirs).zip(names) {
-            mine.append(theirs).map_err(|()| name)?;
+            if !mine.append(theirs) {
+                return Err(name);
+            }
         }
-        self.overlap.append(&other.overlap).map_err(|()| "delta")?;
-        self.area.append(&other.area).map_err(|()| "area")?;
-        self.periodic
-            .append(&other.periodic)
-            .map_err(|()| "periodic")
+        if !self.overlap.append(&other.overlap) {
+            return Err("delta");
+        }
+        if !self.area.append(&other.area) {
+            return Err("area");
+        }
+        if !self.periodic.append(&other.periodic) {
+            return Err("periodic");
+        }
+        Ok(())
     }
 
     /// The total force on `id1` of contact `i`: the `force` column, or `fn + ft` where

@@ -97,17 +97,34 @@ impl Particles {
     pub fn append(&mut self, other: &Particles) -> Result<(), &'static str> {
         self.id.extend_from_slice(&other.id);
         self.position.extend_from_slice(&other.position);
-        self.kind.append(&other.kind).map_err(|()| "type")?;
-        self.radius.append(&other.radius).map_err(|()| "radius")?;
-        self.mass.append(&other.mass).map_err(|()| "mass")?;
-        self.velocity
-            .append(&other.velocity)
-            .map_err(|()| "velocity")?;
-        self.omega.append(&other.omega).map_err(|()| "omega")?;
-        self.force.append(&other.force).map_err(|()| "force")?;
-        self.torque.append(&other.torque).map_err(|()| "torque")?;
-        self.image.append(&other.image).map_err(|()| "image")?;
-        self.fixed.append(&other.fixed).map_err(|()| "fixed")
+        if !self.kind.append(&other.kind) {
+            return Err("type");
+        }
+        if !self.radius.append(&other.radius) {
+            return Err("radius");
+        }
+        if !self.mass.append(&other.mass) {
+            return Err("mass");
+        }
+        if !self.velocity.append(&other.velocity) {
+            return Err("velocity");
+        }
+        if !self.omega.append(&other.omega) {
+            return Err("omega");
+        }
+        if !self.force.append(&other.force) {
+            return Err("force");
+        }
+        if !self.torque.append(&other.torque) {
+            return Err("torque");
+        }
+        if !self.image.append(&other.image) {
+            return Err("image");
+        }
+        if !self.fixed.append(&other.fixed) {
+            return Err("fixed");
+        }
+        Ok(())
     }
 
     /// Sorts every column by particle id (the order readers hand out), reusing `perm`.

@@ -14,6 +14,7 @@ mod engine_lattice;
 mod engine_micro;
 mod engine_open;
 mod engine_output;
+mod engine_ranks;
 mod engine_scenes;
 mod engine_spatial;
 mod fixtures_engines;
