@@ -335,3 +335,54 @@ fn info_counts_the_rows_of_each_rank_file() {
     assert_eq!(contacts as f64, t[3]);
     assert_eq!(particles as f64, t[1]);
 }
+
+#[test]
+fn liggghts_rank_files_merge_into_snapshots_whose_stress_is_the_virial() {
+    // LIGGGHTS 3.8 on 2 ranks (fixtures/liggghts/ranks): the contacts of rank 1 are bare
+    // rows; the 35 columns are inferred (all eleven keywords) and confirmed on the rows.
+    let d = repo().join("fixtures/liggghts/ranks");
+    let log = std::fs::read_to_string(d.join("log.liggghts")).unwrap();
+    for t in [200u64, 1000] {
+        // `step atoms ke vol v_nc c_pv[1..6] c_pf[1..6]`
+        let v: Vec<f64> = log
+            .lines()
+            .map(|l| {
+                l.split_whitespace()
+                    .filter_map(|x| x.parse().ok())
+                    .collect::<Vec<f64>>()
+            })
+            .filter(|v| v.len() == 17 && v[0] == t as f64)
+            .last()
+            .unwrap();
+        let out = tempdir(&format!("ranks-liggghts-{t}"));
+        let (p, c) = (
+            d.join(format!("multi/particles.{t}.*"))
+                .display()
+                .to_string(),
+            d.join(format!("multi/contacts.{t}.*"))
+                .display()
+                .to_string(),
+        );
+        let row = average_fields(&[&p, "--contacts", &c, "--bins", "1"], &out)
+            .0
+            .remove(0);
+        let scale = (5..11).map(|k| v[k].abs()).fold(0.0, f64::max);
+        for (col, k) in [
+            ("sigma_xx", 5),
+            ("sigma_yy", 6),
+            ("sigma_zz", 7),
+            ("sigma_yx", 8),
+            ("sigma_zx", 9),
+            ("sigma_zy", 10),
+        ] {
+            // 17-digit files (%.17g), 141 contacts: 1e-12 of the largest component.
+            assert!(
+                (row[col] - v[k]).abs() <= 1e-12 * scale,
+                "TIMESTEP {t}: {col} = {} but LIGGGHTS' virial gives {}",
+                row[col],
+                v[k]
+            );
+        }
+        assert_eq!(row["contacts"], 2.0 * v[4], "TIMESTEP {t}: contacts");
+    }
+}
