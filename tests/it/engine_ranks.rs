@@ -351,8 +351,7 @@ fn liggghts_rank_files_merge_into_snapshots_whose_stress_is_the_virial() {
                     .filter_map(|x| x.parse().ok())
                     .collect::<Vec<f64>>()
             })
-            .filter(|v| v.len() == 17 && v[0] == t as f64)
-            .last()
+            .rfind(|v| v.len() == 17 && v[0] == t as f64)
             .unwrap();
         let out = tempdir(&format!("ranks-liggghts-{t}"));
         let (p, c) = (
