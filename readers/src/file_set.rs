@@ -125,7 +125,13 @@ impl FileSet {
                 path: &path,
                 bytes: &bytes,
             };
-            if is_bare_rows(&bytes) {
+            // Rows without a header, which no format claims (MercuryDPM's `.data` starts
+            // with numbers too).
+            let claimed = match format {
+                None => format::detect_head(&head, opts, kind).is_ok(),
+                Some(f) => (f.sniff)(&head),
+            };
+            if !claimed && is_bare_rows(&bytes) {
                 bare.push(path);
                 continue;
             }

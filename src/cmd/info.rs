@@ -97,6 +97,10 @@ fn describe(path: PathBuf, opts: &ReadOptions) -> Result<FileInfo> {
 /// local, whose header LAMMPS writes into rank 0's file only) its rows under the header of
 /// the file among `all` that carries it.
 fn describe_piece(path: &Path, all: &[PathBuf], opts: &ReadOptions) -> Result<FileInfo> {
+    let described = describe(path.to_path_buf(), opts);
+    if described.is_ok() {
+        return described;
+    }
     let head = granavg_readers::Source::head(path, granavg_readers::format::HEAD_BYTES)?;
     let header = all.iter().find(|h| {
         pieces::is_bare_rows(&head)
@@ -104,7 +108,7 @@ fn describe_piece(path: &Path, all: &[PathBuf], opts: &ReadOptions) -> Result<Fi
             && granavg_readers::Source::head(h, 64).is_ok_and(|b| !pieces::is_bare_rows(&b))
     });
     let Some(header) = header else {
-        return describe(path.to_path_buf(), opts);
+        return described;
     };
     let alone = describe(header.clone(), opts)?;
     let both = FileSet::from_paths(vec![header.clone(), path.to_path_buf()], opts, None)?;
