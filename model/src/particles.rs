@@ -92,6 +92,41 @@ impl Particles {
         Ok(())
     }
 
+    /// Appends `other`'s particles (the next piece of one snapshot, written by another MPI
+    /// rank), unsorted; `Err` names the first field one of the two carries and the other not.
+    pub fn append(&mut self, other: &Particles) -> Result<(), &'static str> {
+        self.id.extend_from_slice(&other.id);
+        self.position.extend_from_slice(&other.position);
+        if !self.kind.append(&other.kind) {
+            return Err("type");
+        }
+        if !self.radius.append(&other.radius) {
+            return Err("radius");
+        }
+        if !self.mass.append(&other.mass) {
+            return Err("mass");
+        }
+        if !self.velocity.append(&other.velocity) {
+            return Err("velocity");
+        }
+        if !self.omega.append(&other.omega) {
+            return Err("omega");
+        }
+        if !self.force.append(&other.force) {
+            return Err("force");
+        }
+        if !self.torque.append(&other.torque) {
+            return Err("torque");
+        }
+        if !self.image.append(&other.image) {
+            return Err("image");
+        }
+        if !self.fixed.append(&other.fixed) {
+            return Err("fixed");
+        }
+        Ok(())
+    }
+
     /// Sorts every column by particle id (the order readers hand out), reusing `perm`.
     /// Returns whether rows moved; then `perm[k]` is the row that sorted row `k` came from.
     pub fn sort_by_id(&mut self, perm: &mut Vec<usize>) -> bool {
