@@ -204,6 +204,28 @@ pub const LIGGGHTS_KEYWORDS: [(&str, usize); 11] = [
     ("contactPoint", 3),
 ];
 
+/// History values of `tangential history`, the tangential spring ξ: what the `history`
+/// keyword writes for every model except those below.
+pub const HISTORY_TANGENTIAL: usize = 3;
+
+/// History values of `tangential history` with `rolling_friction epsd`, `epsd2` or `epsd3`,
+/// which keep a rolling spring torque after ξ (verified with LIGGGHTS 3.8.0: 38 columns with
+/// every keyword; fixtures/liggghts/models).
+pub const HISTORY_ROLLING_SPRING: usize = 6;
+
+/// The history size a LIGGGHTS `pair_style gran` line gives: its rolling models with a
+/// spring (`epsd`, `epsd2`, `epsd3`) add three values to the tangential spring's.
+pub fn liggghts_history_width(pair_style_words: &[String]) -> usize {
+    let spring = pair_style_words
+        .windows(2)
+        .any(|w| w[0] == "rolling_friction" && matches!(w[1].as_str(), "epsd" | "epsd2" | "epsd3"));
+    if spring {
+        HISTORY_ROLLING_SPRING
+    } else {
+        HISTORY_TANGENTIAL
+    }
+}
+
 impl ContactLayout {
     /// Number of columns the layout covers.
     pub fn width(&self) -> usize {
@@ -300,6 +322,17 @@ impl ContactLayout {
     /// The layout LIGGGHTS writes for the keyword list of `compute pair/gran/local`
     /// (`wall == false`) or `compute wall/gran/local` (`wall == true`).
     pub fn from_liggghts_keywords(list: &[&str], wall: bool) -> Result<ContactLayout, SpecError> {
+        Self::from_liggghts_keywords_with_history(list, wall, HISTORY_TANGENTIAL)
+    }
+
+    /// The same for a contact model whose history holds `history` values: `history` writes
+    /// the model's whole history, the tangential spring ξ first (the remaining values are
+    /// left unread, with a note saying what they are).
+    pub fn from_liggghts_keywords_with_history(
+        list: &[&str],
+        wall: bool,
+        history: usize,
+    ) -> Result<ContactLayout, SpecError> {
         let mut given = [false; LIGGGHTS_KEYWORDS.len()];
         for kw in list {
             let kw = kw.trim();
@@ -327,6 +360,7 @@ impl ContactLayout {
         let mut put = |layout: &mut ContactLayout, f: Option<ContactField>, n: usize| {
             for c in 0..n {
                 layout.columns.push(f.map(|f| (f, c as u8)));
+                layout.notes.push(None);
             }
             col += n;
         };
@@ -368,7 +402,7 @@ impl ContactLayout {
                 ("force_normal", _) => put(&mut layout, Some(F::Fn), 3),
                 ("force_tangential", _) => put(&mut layout, Some(F::Ft), 3),
                 ("torque", _) => put(&mut layout, Some(F::Torque), 3),
-                ("history", _) => put(&mut layout, Some(F::History), 3),
+                ("history", _) => put(&mut layout, Some(F::History), HISTORY_TANGENTIAL),
                 ("contactArea", _) => put(&mut layout, Some(F::Area), 1),
                 ("delta", _) => put(&mut layout, Some(F::Delta), 1),
                 // wall/gran/local writes zeros here (LIGGGHTS 3.8): the wall point of `pos` is the contact point.
@@ -378,7 +412,32 @@ impl ContactLayout {
             }
         }
         layout.check_complete().map_err(SpecError)?;
-        Ok(layout)
+        match history {
+            HISTORY_TANGENTIAL => Ok(layout),
+            _ => Ok(layout.with_history_width(history).unwrap_or(layout)),
+        }
+    }
+
+    /// A keyword layout with `history` history values instead of its own (3 more for a
+    /// rolling spring), the extra ones unread; `None` without a `history` keyword.
+    pub fn with_history_width(&self, history: usize) -> Option<ContactLayout> {
+        let last = self
+            .columns
+            .iter()
+            .rposition(|m| matches!(m, Some((ContactField::History, _))))?;
+        let mut l = self.clone();
+        l.notes.resize(l.columns.len(), None);
+        for k in HISTORY_TANGENTIAL..history {
+            l.columns.insert(last + 1 + k - HISTORY_TANGENTIAL, None);
+            l.notes.insert(
+                last + 1 + k - HISTORY_TANGENTIAL,
+                Some(format!(
+                    "history value {} of the contact model (rolling_friction epsd/epsd2/epsd3: its rolling spring torque)",
+                    k + 1
+                )),
+            );
+        }
+        Some(l)
     }
 
     /// Parses a comma- or space-separated keyword list (`--liggghts-keywords`).

@@ -1,7 +1,9 @@
 //! The compute and dump lines of a LAMMPS or LIGGGHTS input script, read to learn what the
 //! columns of `dump local` files mean.
 
-use crate::contact_layout::{ContactField, ContactLayout, SpecError};
+use crate::contact_layout::{
+    liggghts_history_width, ContactField, ContactLayout, SpecError, HISTORY_TANGENTIAL,
+};
 use crate::error::ReadError;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -291,8 +293,20 @@ impl InputScript {
             "pair/gran/local" | "wall/gran/local" => {
                 let wall = c.style == "wall/gran/local";
                 let kws: Vec<&str> = c.args.iter().map(String::as_str).collect();
-                let l = ContactLayout::from_liggghts_keywords(&kws, wall).map_err(|e| at(e.0))?;
-                Ok((l.columns.into_iter().map(|m| (m, None)).collect(), wall))
+                // The history size is the pair style's (in force where the compute is
+                // defined); wall contacts keep the wall fix's, which is not read here.
+                let history = match wall {
+                    false => self
+                        .pair_styles
+                        .iter()
+                        .rev()
+                        .find(|p| p.line < c.line)
+                        .map_or(HISTORY_TANGENTIAL, |p| liggghts_history_width(&p.words)),
+                    true => HISTORY_TANGENTIAL,
+                };
+                let l = ContactLayout::from_liggghts_keywords_with_history(&kws, wall, history)
+                    .map_err(|e| at(e.0))?;
+                Ok((l.columns.into_iter().zip(l.notes).collect(), wall))
             }
             "pair/local" => {
                 // The pair style in force where the compute is defined. LAMMPS asks the

@@ -8,7 +8,10 @@ use super::text::{
     uint_at, RowError,
 };
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
-use crate::contact_layout::{ContactField, ContactFields, ContactLayout, LIGGGHTS_KEYWORDS};
+use crate::contact_layout::{
+    ContactField, ContactFields, ContactLayout, HISTORY_ROLLING_SPRING, HISTORY_TANGENTIAL,
+    LIGGGHTS_KEYWORDS,
+};
 use crate::error::{ErrorKind, ReadError};
 use crate::read_options::ReadOptions;
 use crate::reader::{ColumnInfo, ContactReader, ContactSnapshot};
@@ -371,10 +374,16 @@ impl DumpLocalReader {
             },
         };
         // A layout from keywords must match the file exactly: a different count means the
-        // keywords are not the ones the file was written with.
+        // keywords are not the ones the file was written with, except for three more
+        // history values, which a rolling spring (rolling_friction epsd/epsd2/epsd3) keeps.
+        let spring = layout.width() + HISTORY_ROLLING_SPRING - HISTORY_TANGENTIAL;
+        let layout = match layout.with_history_width(HISTORY_ROLLING_SPRING) {
+            Some(l) if layout.origin == "--liggghts-keywords" && h.columns.len() == spring => l,
+            _ => layout,
+        };
         if layout.origin == "--liggghts-keywords" && layout.width() != h.columns.len() {
             return Err(at(format!(
-                "--liggghts-keywords give {} columns, the file has {}: the keywords differ from those the file was written with (or the history has another size): give --contact-columns",
+                "--liggghts-keywords give {} columns, the file has {}: the keywords differ from those the file was written with (or the history has a size other than 3, or 6 with a rolling spring): give --contact-columns",
                 layout.width(),
                 h.columns.len()
             ))
@@ -469,7 +478,7 @@ impl DumpLocalReader {
         self.columns = layout.describe(&h.columns);
         if prov == Provenance::Inferred {
             for c in &mut self.columns {
-                c.meaning.push_str(" [inferred from 35 columns]");
+                c.meaning.push_str(&format!(" [{}]", layout.origin));
             }
         }
         self.layout = layout;
@@ -652,12 +661,15 @@ fn abbreviate(cols: &[String]) -> String {
 }
 
 /// The one layout a header allows without being told: 35 columns `c_ID[1]`..`c_ID[35]`
-/// of one compute, which only the full LIGGGHTS keyword list produces.
+/// of one compute, which only the full LIGGGHTS keyword list produces, or 38, the same
+/// with a rolling spring's three more history values (rolling_friction epsd/epsd2/epsd3).
 fn infer(cols: &[String], wall: bool) -> Option<ContactLayout> {
     let full: usize = LIGGGHTS_KEYWORDS.iter().map(|k| k.1).sum();
-    if cols.len() != full {
-        return None;
-    }
+    let history = match cols.len() {
+        n if n == full => HISTORY_TANGENTIAL,
+        n if n == full + HISTORY_ROLLING_SPRING - HISTORY_TANGENTIAL => HISTORY_ROLLING_SPRING,
+        _ => return None,
+    };
     let id = cols.first()?.strip_prefix("c_")?.split_once('[')?.0;
     let all_one_compute = cols
         .iter()
@@ -667,8 +679,8 @@ fn infer(cols: &[String], wall: bool) -> Option<ContactLayout> {
         return None;
     }
     let kws: Vec<&str> = LIGGGHTS_KEYWORDS.iter().map(|k| k.0).collect();
-    let mut l = ContactLayout::from_liggghts_keywords(&kws, wall).ok()?;
-    l.origin = "inferred from 35 columns".into();
+    let mut l = ContactLayout::from_liggghts_keywords_with_history(&kws, wall, history).ok()?;
+    l.origin = format!("inferred from {} columns", cols.len());
     Some(l)
 }
 
@@ -740,7 +752,8 @@ impl ContactReader for DumpLocalReader {
                     &frame.path,
                     self.header.columns_line,
                     format!(
-                        "the 35 columns look like all keywords of pair/gran/local, but {why}: give --liggghts-keywords, --input-script or --contact-columns"
+                        "the {} columns look like all keywords of pair/gran/local, but {why}: give --liggghts-keywords, --input-script or --contact-columns",
+                        self.columns.len()
                     ),
                 )
                 .with_kind(ErrorKind::Ambiguous)
