@@ -49,6 +49,19 @@ pub struct InputScript {
     /// not carry (LAMMPS `granular` `rolling`/`twisting` models, LIGGGHTS `rolling_friction`):
     /// (line, what was set).
     pub contact_moments: Vec<(u64, String)>,
+    /// `fix ID group wall/gran ...` lines: particle–wall contacts that only a `--walls` file
+    /// (`compute wall/gran/local`, mesh walls only) brings into the fields.
+    pub wall_fixes: Vec<WallFix>,
+}
+
+/// One `fix ID group wall/gran ...` line of a LIGGGHTS script.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WallFix {
+    pub id: String,
+    /// A `primitive` wall (`zplane`, `zcylinder`, ...), which `compute wall/gran/local`
+    /// cannot output, rather than a `mesh` one.
+    pub primitive: bool,
+    pub line: u64,
 }
 
 /// A rolling or twisting model switched on by a `pair_style` or `pair_coeff` line: LAMMPS
@@ -253,6 +266,19 @@ impl InputScript {
                         });
                     }
                 }
+                Some("fix") if words.len() >= 4 && words[3] == "wall/gran" => {
+                    if let Some(m) = contact_moment(&words) {
+                        s.contact_moments.push((first_line, m));
+                    }
+                    s.wall_fixes.push(WallFix {
+                        id: words[1].clone(),
+                        primitive: words.iter().any(|w| w == "primitive"),
+                        line: first_line,
+                    });
+                }
+                Some("unfix") if words.len() >= 2 => {
+                    s.wall_fixes.retain(|f| f.id != words[1]);
+                }
                 Some("uncompute") if words.len() >= 2 => {
                     s.computes.remove(&words[1]);
                 }
@@ -277,6 +303,36 @@ impl InputScript {
         Some(format!(
             "{}:{line}: {what}: the couple stress (couple_*) and torque_resistance count only the moments l x f of the contact forces about the particle centres (the paper's M); the rolling/twisting torques the engine applies at the contacts are not in them",
             self.path.display()
+        ))
+    }
+
+    /// The warning for a script with granular walls, whose contacts the fields leave out
+    /// where no wall file is given (`walls_given == false`), or where the wall is primitive
+    /// (LIGGGHTS dumps only mesh walls); `None` without such walls.
+    pub fn wall_warning(&self, walls_given: bool) -> Option<String> {
+        let missing: Vec<&WallFix> = self
+            .wall_fixes
+            .iter()
+            .filter(|f| !walls_given || f.primitive)
+            .collect();
+        let first = missing.first()?;
+        let names: Vec<String> = missing
+            .iter()
+            .map(|f| {
+                let kind = if f.primitive { "primitive" } else { "mesh" };
+                format!("{} ({kind}, line {})", f.id, f.line)
+            })
+            .collect();
+        let hint = if missing.iter().all(|f| f.primitive) {
+            "LIGGGHTS cannot dump primitive-wall contacts (compute wall/gran/local takes mesh walls only)"
+        } else {
+            "give the dump local of a compute wall/gran/local with --walls"
+        };
+        Some(format!(
+            "{}:{}: fix wall/gran {}: the particle-wall contact forces are not in sigma, fabric, couple or contacts of the volumes those walls touch (not in the engine's pressure either); {hint}",
+            self.path.display(),
+            first.line,
+            names.join(", ")
         ))
     }
 

@@ -420,6 +420,13 @@ fn average(
     {
         warnings.push(w);
     }
+    if let Some(w) = opts
+        .input_script
+        .as_ref()
+        .and_then(|s| s.wall_warning(!args.walls.is_empty()))
+    {
+        warnings.push(w);
+    }
     if let Some(t) = box_changed {
         warnings.push(if followed.is_some() {
             box_followed_warning(t)

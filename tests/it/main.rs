@@ -11,6 +11,7 @@ mod engine_checks;
 mod engine_fixtures;
 mod engine_flow;
 mod engine_lattice;
+mod engine_liggghts_models;
 mod engine_micro;
 mod engine_open;
 mod engine_output;

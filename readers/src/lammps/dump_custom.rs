@@ -433,6 +433,11 @@ pub(crate) fn row_message(e: &RowError, names: &[String], what: &str) -> String 
             col + 1,
             name(*col)
         ),
+        RowError::Rounded { col, token } => format!(
+            "column {} ({}) holds `{token}`, an integer rounded to fewer digits than it has (as %g writes ids above 999999): which one it was is lost; write the dump with full precision (dump_modify format, e.g. %.17g for dump local)",
+            col + 1,
+            name(*col)
+        ),
         RowError::Item => format!("a new ITEM begins where {what} rows were expected: the snapshot has fewer rows than its header says"),
     }
 }

@@ -833,6 +833,18 @@ mod tests {
                         }),
                     };
                     let int = || {
+                        // An exponent form with fewer digits than the integer: %g's rounding.
+                        if let (Some((m, _)), Ok(f)) =
+                            (tok.split_once(['e', 'E']), tok.parse::<f64>())
+                        {
+                            let digits = m.trim_start_matches(['0', '.']).replace('.', "").len();
+                            if f >= 1.0 && digits < f.log10() as usize + 1 {
+                                return Err(RowError::Rounded {
+                                    col: j,
+                                    token: tok.to_string(),
+                                });
+                            }
+                        }
                         tok.parse::<u64>()
                             .ok()
                             .or_else(|| {

@@ -16,6 +16,9 @@ pub enum RowError {
     },
     /// Column `col` holds NaN or an infinity.
     NonFinite { col: usize, token: String },
+    /// Column `col` holds an integer in exponent form with fewer digits than the integer
+    /// has (`%g` writes 1000003 as `1e+06`): which integer it was is lost.
+    Rounded { col: usize, token: String },
     /// A header line where a data row was expected.
     Item,
 }
@@ -635,11 +638,32 @@ fn uint_at_slowly(line: &[u8], p: usize, col: usize) -> Result<(u64, usize), Row
         integer: true,
     };
     let (f, e) = float_at(line, p, col).map_err(|_| bad())?;
+    if rounded_integer(&line[p..e], f) {
+        return Err(RowError::Rounded {
+            col,
+            token: token_string(line, p),
+        });
+    }
     if f >= 0.0 && f.fract() == 0.0 && f < 9.007_199_254_740_992e15 {
         Ok((f as u64, e))
     } else {
         Err(bad())
     }
+}
+
+/// Whether `token`, an integral value `f` in exponent form, has fewer significant digits
+/// than `f` has integer digits: `%g`'s six digits turn every id from 999 995 to 1 000 004
+/// into `1e+06`, so the token does not say which id it was.
+pub fn rounded_integer(token: &[u8], f: f64) -> bool {
+    let Some(mark) = token.iter().position(|&b| b == b'e' || b == b'E') else {
+        return false;
+    };
+    let written = token[..mark]
+        .iter()
+        .filter(|b| b.is_ascii_digit())
+        .skip_while(|&&b| b == b'0')
+        .count();
+    f >= 1.0 && (written as f64) < f.log10().floor() + 1.0
 }
 
 /// Parses a signed integer token (image flags).
