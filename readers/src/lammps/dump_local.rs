@@ -383,7 +383,7 @@ impl DumpLocalReader {
         };
         if layout.origin == "--liggghts-keywords" && layout.width() != h.columns.len() {
             return Err(at(format!(
-                "--liggghts-keywords give {} columns, the file has {}: the keywords differ from those the file was written with (or the history has a size other than 3, or 6 with a rolling spring): give --contact-columns",
+                "--liggghts-keywords give {} columns, the file has {}: the keywords differ from those the file was written with (or the history has another size): give --contact-columns",
                 layout.width(),
                 h.columns.len()
             ))

@@ -739,7 +739,12 @@ mod tests {
         ));
         assert!(matches!(float_at(b"1.5x", 0, 0), Err(RowError::Bad { .. })));
         assert_eq!(uint_at(b"123 4", 0, 0), Ok((123, 3)));
-        assert_eq!(uint_at(b"1.23457e+06", 0, 0), Ok((1_234_570, 11)));
+        // %g's six digits of 1234567: any of 1234565..1234574, refused; all seven digits are exact.
+        assert!(matches!(
+            uint_at(b"1.23457e+06", 0, 0),
+            Err(RowError::Rounded { .. })
+        ));
+        assert_eq!(uint_at(b"1.234567e+06", 0, 0), Ok((1_234_567, 12)));
         assert!(uint_at(b"1.5", 0, 0).is_err());
         assert!(uint_at(b"-1", 0, 0).is_err());
         assert_eq!(int_at(b"-3", 0, 0), Ok((-3, 2)));
