@@ -1,7 +1,9 @@
 //! The compute and dump lines of a LAMMPS or LIGGGHTS input script, read to learn what the
 //! columns of `dump local` files mean.
 
-use crate::contact_layout::{ContactField, ContactLayout, SpecError};
+use crate::contact_layout::{
+    liggghts_history_width, ContactField, ContactLayout, SpecError, HISTORY_TANGENTIAL,
+};
 use crate::error::ReadError;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -47,6 +49,19 @@ pub struct InputScript {
     /// not carry (LAMMPS `granular` `rolling`/`twisting` models, LIGGGHTS `rolling_friction`):
     /// (line, what was set).
     pub contact_moments: Vec<(u64, String)>,
+    /// `fix ID group wall/gran ...` lines: particle–wall contacts that only a `--walls` file
+    /// (`compute wall/gran/local`, mesh walls only) brings into the fields.
+    pub wall_fixes: Vec<WallFix>,
+}
+
+/// One `fix ID group wall/gran ...` line of a LIGGGHTS script.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WallFix {
+    pub id: String,
+    /// A `primitive` wall (`zplane`, `zcylinder`, ...), which `compute wall/gran/local`
+    /// cannot output, rather than a `mesh` one.
+    pub primitive: bool,
+    pub line: u64,
 }
 
 /// A rolling or twisting model switched on by a `pair_style` or `pair_coeff` line: LAMMPS
@@ -251,6 +266,19 @@ impl InputScript {
                         });
                     }
                 }
+                Some("fix") if words.len() >= 4 && words[3] == "wall/gran" => {
+                    if let Some(m) = contact_moment(&words) {
+                        s.contact_moments.push((first_line, m));
+                    }
+                    s.wall_fixes.push(WallFix {
+                        id: words[1].clone(),
+                        primitive: words.iter().any(|w| w == "primitive"),
+                        line: first_line,
+                    });
+                }
+                Some("unfix") if words.len() >= 2 => {
+                    s.wall_fixes.retain(|f| f.id != words[1]);
+                }
                 Some("uncompute") if words.len() >= 2 => {
                     s.computes.remove(&words[1]);
                 }
@@ -278,6 +306,36 @@ impl InputScript {
         ))
     }
 
+    /// The warning for a script with granular walls, whose contacts the fields leave out
+    /// where no wall file is given (`walls_given == false`), or where the wall is primitive
+    /// (LIGGGHTS dumps only mesh walls); `None` without such walls.
+    pub fn wall_warning(&self, walls_given: bool) -> Option<String> {
+        let missing: Vec<&WallFix> = self
+            .wall_fixes
+            .iter()
+            .filter(|f| !walls_given || f.primitive)
+            .collect();
+        let first = missing.first()?;
+        let names: Vec<String> = missing
+            .iter()
+            .map(|f| {
+                let kind = if f.primitive { "primitive" } else { "mesh" };
+                format!("{} ({kind}, line {})", f.id, f.line)
+            })
+            .collect();
+        let hint = if missing.iter().all(|f| f.primitive) {
+            "LIGGGHTS cannot dump primitive-wall contacts (compute wall/gran/local takes mesh walls only)"
+        } else {
+            "give the dump local of a compute wall/gran/local with --walls"
+        };
+        Some(format!(
+            "{}:{}: fix wall/gran {}: the particle-wall contact forces are not in sigma, fabric, couple or contacts of the volumes those walls touch (not in the engine's pressure either); {hint}",
+            self.path.display(),
+            first.line,
+            names.join(", ")
+        ))
+    }
+
     /// The computes of a granular contact style (`pair/gran/local`, `wall/gran/local`).
     pub fn granular_computes(&self) -> impl Iterator<Item = &ComputeDef> {
         self.computes
@@ -291,8 +349,20 @@ impl InputScript {
             "pair/gran/local" | "wall/gran/local" => {
                 let wall = c.style == "wall/gran/local";
                 let kws: Vec<&str> = c.args.iter().map(String::as_str).collect();
-                let l = ContactLayout::from_liggghts_keywords(&kws, wall).map_err(|e| at(e.0))?;
-                Ok((l.columns.into_iter().map(|m| (m, None)).collect(), wall))
+                // The history size is the pair style's (in force where the compute is
+                // defined); wall contacts keep the wall fix's, which is not read here.
+                let history = match wall {
+                    false => self
+                        .pair_styles
+                        .iter()
+                        .rev()
+                        .find(|p| p.line < c.line)
+                        .map_or(HISTORY_TANGENTIAL, |p| liggghts_history_width(&p.words)),
+                    true => HISTORY_TANGENTIAL,
+                };
+                let l = ContactLayout::from_liggghts_keywords_with_history(&kws, wall, history)
+                    .map_err(|e| at(e.0))?;
+                Ok((l.columns.into_iter().zip(l.notes).collect(), wall))
             }
             "pair/local" => {
                 // The pair style in force where the compute is defined. LAMMPS asks the
