@@ -335,7 +335,7 @@ impl ParticleReader for MultiParticles {
         self.format
     }
     fn notes(&self) -> &[String] {
-        self.current.as_ref().map_or(&[], |r| r.notes())
+        self.current.as_ref().map_or(&[], |r| r.first().notes())
     }
 }
 
