@@ -101,22 +101,19 @@ fn every_rank_count_and_newton_setting_writes_each_contact_once_with_its_whole_f
 
 /// The fields of `particles` + `contacts` of granular-newton-off-np4 in 2 × 2 × 2 bins.
 fn binned(particles: &str, contacts: &str, name: &str) -> String {
-    let out = tempdir(&format!("ranks-binned-{name}"));
-    let (p, c, s) = (
-        path(&format!("granular-newton-off-np4/{particles}")),
-        path(&format!("granular-newton-off-np4/{contacts}")),
-        path("in.granular"),
-    );
+    fields_in_8_bins(
+        &path(&format!("granular-newton-off-np4/{particles}")),
+        &path(&format!("granular-newton-off-np4/{contacts}")),
+        &format!("ranks-binned-{name}"),
+    )
+}
+
+/// fields.csv of `p` + `c` (the `granular` input script's columns) in 2 × 2 × 2 bins.
+fn fields_in_8_bins(p: &str, c: &str, name: &str) -> String {
+    let out = tempdir(name);
+    let s = path("in.granular");
     average_fields(
-        &[
-            &p,
-            "--contacts",
-            &c,
-            "--input-script",
-            &s,
-            "--bins",
-            "2,2,2",
-        ],
+        &[p, "--contacts", c, "--input-script", &s, "--bins", "2,2,2"],
         &out,
     );
     std::fs::read_to_string(out.join("fields.csv")).unwrap()
@@ -191,25 +188,11 @@ fn rows_in_rank_order_average_as_rows_sorted_by_id() {
     assert_eq!(unsorted, 2, "both snapshots are in rank order");
     let dir = tempdir("ranks-sorted-input");
     std::fs::write(dir.join("dump.sorted"), sorted).unwrap();
-    let out = tempdir("ranks-sorted");
-    let (p, c, s) = (
-        dir.join("dump.sorted").display().to_string(),
-        path("granular-newton-off-np4/cdump.one.gz"),
-        path("in.granular"),
+    let by_id = fields_in_8_bins(
+        &dir.join("dump.sorted").display().to_string(),
+        &path("granular-newton-off-np4/cdump.one.gz"),
+        "ranks-sorted",
     );
-    average_fields(
-        &[
-            &p,
-            "--contacts",
-            &c,
-            "--input-script",
-            &s,
-            "--bins",
-            "2,2,2",
-        ],
-        &out,
-    );
-    let by_id = std::fs::read_to_string(out.join("fields.csv")).unwrap();
     assert_eq!(by_id, binned("dump.one.gz", "cdump.one.gz", "rank-order"));
 }
 

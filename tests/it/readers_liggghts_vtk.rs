@@ -24,6 +24,28 @@ fn text_rows(dir: &std::path::Path) -> (String, Vec<Vec<f64>>) {
     (text, rows)
 }
 
+/// The one snapshot of a LIGGGHTS `custom/vtk` file of `in.vtk`'s step 2001, read through the
+/// format table as `average` reads it; its TIMESTEP (from the name) and box (from the
+/// bounding-box file) checked.
+fn step_2001(path: &std::path::Path) -> Snapshot {
+    let f = detect(path, &ReadOptions::default(), None).unwrap();
+    assert_eq!(f.name, "liggghts-dump-custom-vtk");
+    let granavg_readers::format::Open::Particles(open) = f.open else {
+        panic!("not a particle format")
+    };
+    let mut reader = open(
+        granavg_readers::Source::open(path).unwrap(),
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    let mut s = Snapshot::default();
+    assert!(reader.next(&mut s).unwrap());
+    assert_eq!(s.timestep, 2001);
+    assert_eq!(s.sim_box.lo, Vector::new(0.0, 0.0, 0.0));
+    assert_eq!(s.sim_box.hi, Vector::new(0.0075, 0.0075, 0.0075));
+    s
+}
+
 #[test]
 fn custom_vtk_matches_the_text_dump_of_the_same_step() {
     let dir = crate::support::repo().join("fixtures/liggghts_vtk");
@@ -204,22 +226,7 @@ fn local_gran_vtk_contacts_give_liggghts_pressure() {
 fn custom_vtk_xml_matches_the_text_dump_of_the_same_step() {
     let dir = crate::support::repo().join("fixtures/liggghts_vtk");
     let vtu = dir.join("particles_2001.vtu");
-    let f = detect(&vtu, &ReadOptions::default(), None).unwrap();
-    assert_eq!(f.name, "liggghts-dump-custom-vtk");
-    let open = match f.open {
-        granavg_readers::format::Open::Particles(open) => open,
-        _ => panic!("not a particle format"),
-    };
-    let mut reader = open(
-        granavg_readers::Source::open(&vtu).unwrap(),
-        &ReadOptions::default(),
-    )
-    .unwrap();
-    let mut s = Snapshot::default();
-    assert!(reader.next(&mut s).unwrap());
-    assert_eq!(s.timestep, 2001);
-    assert_eq!(s.sim_box.lo, Vector::new(0.0, 0.0, 0.0));
-    assert_eq!(s.sim_box.hi, Vector::new(0.0075, 0.0075, 0.0075));
+    let s = step_2001(&vtu);
     let (_, rows) = text_rows(&dir);
     assert_eq!(s.particles.len(), 48);
     let p = &s.particles;
@@ -316,21 +323,7 @@ fn a_local_gran_vtk_of_wall_contacts_is_refused() {
 fn parallel_custom_vtk_is_every_piece_of_the_text_dump() {
     let dir = crate::support::repo().join("fixtures/liggghts_vtk/parallel");
     let index = dir.join("pp_2001.pvtu");
-    let f = detect(&index, &ReadOptions::default(), None).unwrap();
-    assert_eq!(f.name, "liggghts-dump-custom-vtk");
-    let granavg_readers::format::Open::Particles(open) = f.open else {
-        panic!("not a particle format")
-    };
-    let mut reader = open(
-        granavg_readers::Source::open(&index).unwrap(),
-        &ReadOptions::default(),
-    )
-    .unwrap();
-    let mut s = Snapshot::default();
-    assert!(reader.next(&mut s).unwrap());
-    assert_eq!(s.timestep, 2001);
-    assert_eq!(s.sim_box.lo, Vector::new(0.0, 0.0, 0.0));
-    assert_eq!(s.sim_box.hi, Vector::new(0.0075, 0.0075, 0.0075));
+    let s = step_2001(&index);
     // Both processes own particles, so both pieces count.
     for piece in ["pp_2001_0.vtu", "pp_2001_1.vtu"] {
         let t = std::fs::read_to_string(dir.join(piece)).unwrap();
