@@ -351,11 +351,34 @@ struct MultiContacts {
     format: &'static str,
 }
 
+impl MultiContacts {
+    /// A group of fewer (or more) per-processor files than the first: nothing in a rank's
+    /// file says how many ranks wrote, so a rank file left out would take its contacts out
+    /// of the fields without an error (a particle piece left out is caught by its contacts'
+    /// unknown ids). A restart on another number of ranks changes the count too: a warning.
+    fn piece_count_note(&self, k: usize) -> Option<String> {
+        let (first, group) = (self.groups.first()?, self.groups.get(k)?);
+        (k > 0 && group.len() != first.len()).then(|| {
+            format!(
+                "{}: {} per-processor file{} for this snapshot where {} has {}: if a rank's file is missing, its contacts are missing from every field",
+                group[0].0.display(),
+                group.len(),
+                if group.len() == 1 { "" } else { "s" },
+                first[0].0.display(),
+                first.len()
+            )
+        })
+    }
+}
+
 impl ContactReader for MultiContacts {
     fn next(&mut self, frame: &mut ContactSnapshot) -> Result<bool, ReadError> {
         loop {
             if let Some(r) = &mut self.current {
                 if r.next(frame)? {
+                    if let Some(w) = self.piece_count_note(self.next_group - 1) {
+                        frame.warnings.push(w);
+                    }
                     return Ok(true);
                 }
             }

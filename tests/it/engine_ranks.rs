@@ -368,3 +368,50 @@ fn liggghts_rank_files_merge_into_snapshots_whose_stress_is_the_virial() {
         assert_eq!(row["contacts"], 2.0 * v[4], "TIMESTEP {t}: contacts");
     }
 }
+
+/// A rank's contact file left out of one snapshot: no file says how many ranks wrote, so the
+/// snapshot is averaged without that rank's contacts, but with a warning that names the
+/// snapshot's group (3 files where the first snapshot has 4). With every file there is no
+/// such warning.
+#[test]
+fn a_snapshot_with_fewer_rank_files_than_the_first_is_warned_about() {
+    let src = crate::support::repo().join("fixtures/lammps/ranks/granular-newton-off-np4/ranks");
+    let dir = tempdir("ranks-missing-piece");
+    for e in std::fs::read_dir(&src).unwrap() {
+        let e = e.unwrap();
+        if e.file_name() != "cdump.1500.2" {
+            std::fs::copy(e.path(), dir.join(e.file_name())).unwrap();
+        }
+    }
+    let warned = |d: &std::path::Path, name: &str| -> Vec<String> {
+        let (p, c) = (d.join("dump.*.*"), d.join("cdump.*.*"));
+        let (_, json) = average_fields(
+            &[
+                p.to_str().unwrap(),
+                "--contacts",
+                c.to_str().unwrap(),
+                "--input-script",
+                &path("in.granular"),
+                "--bins",
+                "1",
+            ],
+            &tempdir(name),
+        );
+        json["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w.as_str().unwrap().to_string())
+            .filter(|w| w.contains("per-processor file"))
+            .collect()
+    };
+    let w = warned(&dir, "ranks-missing-piece-out");
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("cdump.1500.0: 3 per-processor files for this snapshot where"),
+        "{}",
+        w[0]
+    );
+    assert!(w[0].contains("cdump.500.0 has 4"), "{}", w[0]);
+    assert!(warned(&src, "ranks-all-pieces-out").is_empty());
+}
