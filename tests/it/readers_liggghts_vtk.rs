@@ -276,6 +276,22 @@ fn local_gran_vtk_is_a_contact_format() {
             c.display()
         )
     );
+    // Its arrays are LIGGGHTS' own: a --contact-columns spec would go unused, so it is
+    // refused rather than ignored.
+    let err = crate::support::one_error_line(&[
+        "average",
+        dir.join("particles.txt").to_str().unwrap(),
+        "--contacts",
+        c.to_str().unwrap(),
+        "--contact-columns",
+        "force=normalForce",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        err.ends_with("--contact-columns 'force=normalForce' does not apply to LIGGGHTS local/gran/vtk files, whose arrays LIGGGHTS names itself (force, force_normal, ...): leave it out"),
+        "{err}"
+    );
 }
 
 /// `dump local/gran/vtk` of a `compute wall/gran/local` has a pair file's arrays, but `id1`,

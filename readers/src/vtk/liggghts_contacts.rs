@@ -69,13 +69,18 @@ struct Reader {
     per_point: usize,
 }
 
-fn open(
-    src: Source,
-    _opts: &ReadOptions,
-    _wall: bool,
-) -> Result<Box<dyn ContactReader>, ReadError> {
+fn open(src: Source, opts: &ReadOptions, _wall: bool) -> Result<Box<dyn ContactReader>, ReadError> {
     use std::io::Read;
     let (path, mut r) = src.into_parts();
+    // LIGGGHTS names these arrays itself, one per keyword: a spec would go unused.
+    if let Some(spec) = &opts.contact_columns {
+        return Err(ReadError::in_file(
+            &path,
+            format!(
+                "--contact-columns '{spec}' does not apply to LIGGGHTS local/gran/vtk files, whose arrays LIGGGHTS names itself (force, force_normal, ...): leave it out"
+            ),
+        ));
+    }
     let mut bytes = Vec::new();
     r.read_to_end(&mut bytes)
         .map_err(|e| ReadError::in_file(&path, format!("cannot read: {e}")))?;
