@@ -3,7 +3,7 @@
 //! fields.json, the summary and `--quiet`, and the unit of every column (by scaling).
 
 use crate::engine_scenes::{hexagonal, Lcg};
-use crate::support::{run, tempdir};
+use crate::support::{run, tempdir, warnings};
 use granavg::engine::{AverageConfig, Averager, FieldTable};
 use granavg::model::{Dimension, Real, SimBox, Snapshot, Vector};
 use granavg::volumes::GeometrySpec;
@@ -63,15 +63,6 @@ fn column(json: &Value, name: &str) -> Vec<Real> {
         .unwrap()
         .iter()
         .map(|r| r[name].as_f64().unwrap_or(Real::NAN))
-        .collect()
-}
-
-fn warnings(json: &Value) -> Vec<String> {
-    json["warnings"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|w| w.as_str().unwrap().to_string())
         .collect()
 }
 

@@ -7,7 +7,10 @@
 //! the sum of `compute stress/atom`, the sum of the masses) or with a sum written out here from
 //! the dumps.
 
-use crate::support::{average_fields, one_error_line, repo, run, tempdir, CsvRow};
+use crate::support::{
+    assert_sigma_is_pressure, average_fields, num, one_error_line, repo, run, tempdir, warnings,
+    CsvRow, SIGMA_AS_PRESSURE,
+};
 use std::f64::consts::PI;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -18,10 +21,6 @@ fn dir(variant: &str) -> PathBuf {
 
 fn file(variant: &str, name: &str) -> String {
     dir(variant).join(name).to_string_lossy().into_owned()
-}
-
-fn num(v: &serde_json::Value) -> f64 {
-    v.as_f64().unwrap()
 }
 
 /// The engine's numbers of the snapshot at TIMESTEP `t`.
@@ -65,40 +64,19 @@ fn whole(variant: &str, contacts: Option<&str>, extra: &[&str], t: u64) -> (CsvR
         CALLS.fetch_add(1, Ordering::Relaxed)
     );
     let (rows, json) = average_fields(&args, &tempdir(&name));
-    let warnings = json["warnings"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|w| w.as_str().unwrap().to_string())
-        .collect();
-    (rows.into_iter().next().unwrap(), warnings)
+    (rows.into_iter().next().unwrap(), warnings(&json))
 }
 
-const SIGMA_VS_P: [(&str, &str); 6] = [
-    ("sigma_xx", "pxx"),
-    ("sigma_yy", "pyy"),
-    ("sigma_zz", "pzz"),
-    // P_xy = Σ Δx F_y / V = σ_yx (force index first in granavg): see fixtures/README.md.
-    ("sigma_yx", "pxy"),
-    ("sigma_zx", "pxz"),
-    ("sigma_zy", "pyz"),
-];
+/// The virial pressure tensor of an expected.json snapshot, pxx pyy pzz pxy pxz pyz.
+fn pressure(s: &serde_json::Value) -> [f64; 6] {
+    let p = &s["pressure_tensor"];
+    ["pxx", "pyy", "pzz", "pxy", "pxz", "pyz"].map(|k| num(&p[k]))
+}
 
 /// σ_ab of one volume holding the whole periodic box = the engine's virial P_ba, to `tol`
 /// of the largest component.
 fn assert_virial(row: &CsvRow, s: &serde_json::Value, tol: f64, what: &str) {
-    let p = &s["pressure_tensor"];
-    let scale = SIGMA_VS_P
-        .iter()
-        .fold(0.0f64, |m, (_, k)| m.max(num(&p[*k]).abs()));
-    for (sig, pk) in SIGMA_VS_P {
-        let (got, want) = (row[sig], num(&p[pk]));
-        assert!(
-            (got - want).abs() <= tol * scale,
-            "{what}: {sig} = {got}, LIGGGHTS {pk} = {want} (difference {:e} of {scale})",
-            (got - want).abs()
-        );
-    }
+    assert_sigma_is_pressure(row, pressure(s), tol, what);
 }
 
 /// The data rows of the first snapshot of a dump, split into numbers, and the box edges.
@@ -311,19 +289,18 @@ fn default_g_output_reads_and_sigma_is_the_virial_to_six_digits() {
     }
     bound /= v;
     let (row, _) = whole("g", None, &[], 0);
-    let p = &s["pressure_tensor"];
-    for (sig, pk) in SIGMA_VS_P {
-        let (got, want) = (row[sig], num(&p[pk]));
+    for (sig, want) in SIGMA_AS_PRESSURE.iter().zip(pressure(&s)) {
+        let got = row[*sig];
         assert!(
             (got - want).abs() <= bound,
-            "{sig} = {got}, LIGGGHTS {pk} = {want}: beyond the %g bound {bound}"
+            "{sig} = {got}, LIGGGHTS' pressure = {want}: beyond the %g bound {bound}"
         );
     }
     // And the bound is a real one: the full-precision run is 1e-14, the %g one not.
     let full = whole("sjkr", None, &[], 0).0;
-    let worst = SIGMA_VS_P
+    let worst = SIGMA_AS_PRESSURE
         .iter()
-        .map(|(sig, _)| (row[*sig] - full[*sig]).abs())
+        .map(|sig| (row[*sig] - full[*sig]).abs())
         .fold(0.0, f64::max);
     assert!(worst > 1e-9 * bound, "%g identical to %.17g?");
 }
@@ -451,13 +428,7 @@ fn granular_walls_in_the_input_script_are_warned_about_and_the_lid_rows_are_its_
         let mut args = base.to_vec();
         args.extend_from_slice(extra);
         let (rows, json) = average_fields(&args, &tempdir(name));
-        let w: Vec<String> = json["warnings"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|w| w.as_str().unwrap().to_string())
-            .collect();
-        (rows.into_iter().next().unwrap(), w)
+        (rows.into_iter().next().unwrap(), warnings(&json))
     };
     let wall_warning = |w: &[String]| {
         w.iter()

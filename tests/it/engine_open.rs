@@ -4,9 +4,16 @@
 //! in two `run`s appending to the same dumps, with mesh walls. Every number is compared with
 //! the engine's own thermo output in `expected.json` or with a sum written out here.
 
-use crate::support::{average_fields, repo, tempdir, CsvRow};
+use crate::support::{average_fields, num, repo, tempdir, warnings, CsvRow};
 use std::f64::consts::PI;
 use std::path::PathBuf;
+
+/// The warning about particles outside the averaging volumes, if fields.json has one.
+fn outside_warning(json: &serde_json::Value) -> Option<String> {
+    warnings(json)
+        .into_iter()
+        .find(|w| w.contains("outside the averaging volumes"))
+}
 
 fn silo() -> PathBuf {
     repo().join("fixtures/liggghts/silo")
@@ -75,19 +82,6 @@ fn whole(extra: &[&str], t0: u64, t1: u64, name: &str) -> (CsvRow, serde_json::V
     (rows.into_iter().next().unwrap(), json)
 }
 
-fn warnings(json: &serde_json::Value) -> Vec<String> {
-    json["warnings"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|w| w.as_str().unwrap().to_string())
-        .collect()
-}
-
-fn num(v: &serde_json::Value) -> f64 {
-    v.as_f64().unwrap()
-}
-
 /// The rows of a LIGGGHTS `dump local` by TIMESTEP.
 fn local_rows(path: &str) -> Vec<(u64, Vec<Vec<f64>>)> {
     let text = std::fs::read_to_string(path).unwrap();
@@ -154,9 +148,7 @@ fn silo_filling_and_discharging_matches_the_engine_at_every_snapshot_and_on_aver
         // σ_ab V = P_ba V_box (pair contacts only; the engine's virial leaves the walls out)
         assert_virial_volume(&row, v, s, t);
         assert!(
-            !warnings(&json)
-                .iter()
-                .any(|w| w.contains("outside the averaging volumes")),
+            outside_warning(&json).is_none(),
             "t {t}: {:?}",
             warnings(&json)
         );
@@ -188,9 +180,7 @@ fn particles_outside_the_averaging_region_are_warned_about_with_their_share() {
         }
         let (row, json) = whole(&[], t, t, &format!("silo-box-{t}"));
         let share = (mass - row["rho"] * v_box) / mass;
-        let said = warnings(&json)
-            .iter()
-            .any(|w| w.contains("outside the averaging volumes"));
+        let said = outside_warning(&json).is_some();
         assert_eq!(
             said,
             share > 1e-12,
@@ -208,11 +198,7 @@ fn particles_outside_the_averaging_region_are_warned_about_with_their_share() {
     }
     assert_eq!(with_loss, [20000, 28000, 32000, 36000]);
     let (_, json) = whole(&[], 0, 36000, "silo-box-all");
-    let w = warnings(&json);
-    let w = w
-        .iter()
-        .find(|w| w.contains("outside the averaging volumes"))
-        .unwrap();
+    let w = outside_warning(&json).expect("the outside-volumes warning");
     let expect = format!(
         "particles lie outside the averaging volumes in 4 of 10 snapshots (first at TIMESTEP 20000): {:.3e} of the particle volume over all snapshots used, at most {:.3e} at TIMESTEP {} (",
         lost / total, worst.0, worst.1
@@ -366,9 +352,7 @@ fn a_shrink_wrapped_lammps_box_matches_the_engine_and_its_own_box_cuts_particles
         assert!((row["ekin"] * v - ke).abs() < 1e-14 * ke, "t {t}: ke");
         // σ_ab V = P_ba V_box(t): the engine's virial pressure over its own shrink-wrapped box
         assert_virial_volume(&row, v, s, t);
-        assert!(!warnings(&json)
-            .iter()
-            .any(|w| w.contains("outside the averaging volumes")));
+        assert!(outside_warning(&json).is_none());
     }
     // The default region is the first snapshot's box: from TIMESTEP 4000 on, that box is
     // wrapped around the centres and later ones grow past it. Every particle has the mass
@@ -385,11 +369,7 @@ fn a_shrink_wrapped_lammps_box_matches_the_engine_and_its_own_box_cuts_particles
     let (row, json) = pour_whole(&[], 4000, 16000, "pour-own-box");
     let share = 1.0 - row["rho"] * v4000 / num(&snaps[2]["mass"]);
     assert!(share > 0.1, "{share}");
-    let w = warnings(&json);
-    let w = w
-        .iter()
-        .find(|w| w.contains("outside the averaging volumes"))
-        .unwrap();
+    let w = outside_warning(&json).expect("the outside-volumes warning");
     let expect = format!(
         "particles lie outside the averaging volumes in 7 of 7 snapshots (first at TIMESTEP 4000): {share:.3e} of the particle volume over all snapshots used"
     );
@@ -427,15 +407,7 @@ fn a_chosen_region_is_not_warned_about() {
         36000,
         "silo-chosen-box",
     );
-    assert!(
-        !warnings(&json)
-            .iter()
-            .any(|w| w.contains("outside the averaging volumes")),
-        "{:?}",
-        warnings(&json)
-    );
+    assert!(outside_warning(&json).is_none(), "{:?}", warnings(&json));
     let (_, json) = whole(&[], 36000, 36000, "silo-own-box-36000");
-    assert!(warnings(&json)
-        .iter()
-        .any(|w| w.contains("outside the averaging volumes")));
+    assert!(outside_warning(&json).is_some());
 }

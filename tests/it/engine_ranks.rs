@@ -3,7 +3,9 @@
 //! per-processor files (`dump ... %`, `dump_modify nfile 2`) are pieces of one snapshot,
 //! merged by TIMESTEP, and a TIMESTEP given twice is still refused.
 
-use crate::support::{average_fields, one_error_line, repo, run, tempdir, CsvRow};
+use crate::support::{
+    assert_sigma_is_pressure, average_fields, one_error_line, repo, run, tempdir, CsvRow,
+};
 use std::path::PathBuf;
 
 fn ranks() -> PathBuf {
@@ -39,49 +41,42 @@ fn thermo(run: &str, step: u64) -> [f64; 10] {
 /// Whole-box fields of one run's single-file dumps, both snapshots (500, 1500) averaged.
 fn whole_box(run: &str, extra: &[&str]) -> CsvRow {
     let style = run.split('-').next().unwrap();
-    let out = tempdir(&format!("ranks-{run}"));
-    let (p, c, s) = (
+    let (p, c) = (
         path(&format!("{run}/dump.one.gz")),
         path(&format!("{run}/cdump.one.gz")),
-        path(&format!("in.{style}")),
     );
-    let mut args = vec![
-        p.as_str(),
-        "--contacts",
-        &c,
-        "--input-script",
-        &s,
-        "--bins",
-        "1",
-    ];
+    let mut args = vec!["--bins", "1"];
     args.extend_from_slice(extra);
-    average_fields(&args, &out).0.remove(0)
+    average_run(&p, &c, style, &args, &format!("ranks-{run}"))
+        .0
+        .remove(0)
+}
+
+/// `average` of the particles `p` and contacts `c` of a run of the `style` input script
+/// (`granular`, `hooke`), with `args`, into the folder `name`.
+fn average_run(
+    p: &str,
+    c: &str,
+    style: &str,
+    args: &[&str],
+    name: &str,
+) -> (Vec<CsvRow>, serde_json::Value, PathBuf) {
+    let out = tempdir(name);
+    let s = path(&format!("in.{style}"));
+    let mut all = vec![p, "--contacts", c, "--input-script", &s];
+    all.extend_from_slice(args);
+    let (rows, json) = average_fields(&all, &out);
+    (rows, json, out)
 }
 
 /// σ over the whole periodic box against the mean of the engine's virial pressure at the two
 /// dumped steps: σ_aa = P_aa, σ_yx = pxy, σ_zx = pxz, σ_zy = pyz.
 fn assert_virial(row: &CsvRow, run: &str) {
     let (a, b) = (thermo(run, 500), thermo(run, 1500));
-    let mean = |k: usize| (a[k] + b[k]) / 2.0;
-    let scale = (4..10).map(|k| mean(k).abs()).fold(0.0, f64::max);
-    for (col, k) in [
-        ("sigma_xx", 4),
-        ("sigma_yy", 5),
-        ("sigma_zz", 6),
-        ("sigma_yx", 7),
-        ("sigma_zx", 8),
-        ("sigma_zy", 9),
-    ] {
-        // The files carry 17 digits (%.17g); summing ~310 contacts loses a few more: 1e-12
-        // of the largest component (seen: 2e-15).
-        let err = (row[col] - mean(k)).abs();
-        assert!(
-            err <= 1e-12 * scale,
-            "{run}: {col} = {} but the engine's virial gives {} (error {err:e})",
-            row[col],
-            mean(k)
-        );
-    }
+    // The files carry 17 digits (%.17g); summing ~310 contacts loses a few more: 1e-12
+    // of the largest component (seen: 2e-15).
+    let mean: [f64; 6] = std::array::from_fn(|k| (a[4 + k] + b[4 + k]) / 2.0);
+    assert_sigma_is_pressure(row, mean, 1e-12, run);
     // `contacts` counts each contact once for each of its two particles: 2 × ½ Σ
     // contact/atom, so a contact written twice (or by neither rank) shows.
     assert_eq!(row["contacts"], a[3] + b[3], "{run}: contacts");
@@ -110,12 +105,7 @@ fn binned(particles: &str, contacts: &str, name: &str) -> String {
 
 /// fields.csv of `p` + `c` (the `granular` input script's columns) in 2 × 2 × 2 bins.
 fn fields_in_8_bins(p: &str, c: &str, name: &str) -> String {
-    let out = tempdir(name);
-    let s = path("in.granular");
-    average_fields(
-        &[p, "--contacts", c, "--input-script", &s, "--bins", "2,2,2"],
-        &out,
-    );
+    let out = average_run(p, c, "granular", &["--bins", "2,2,2"], name).2;
     std::fs::read_to_string(out.join("fields.csv")).unwrap()
 }
 
@@ -129,15 +119,12 @@ fn per_processor_files_are_merged_into_the_snapshots_of_the_single_file() {
     assert_eq!(binned("nfile2/dump.*.*", "nfile2/cdump.*.*", "nfile2"), one);
     // And over the whole box, the engine's virial.
     let run = "granular-newton-off-np4";
-    let out = tempdir("ranks-whole-pieces");
-    let (p, c, s) = (
-        path(&format!("{run}/ranks/dump.*.*")),
-        path(&format!("{run}/ranks/cdump.*.*")),
-        path("in.granular"),
-    );
-    let (rows, json) = average_fields(
-        &[&p, "--contacts", &c, "--input-script", &s, "--bins", "1"],
-        &out,
+    let (rows, json, _) = average_run(
+        &path(&format!("{run}/ranks/dump.*.*")),
+        &path(&format!("{run}/ranks/cdump.*.*")),
+        "granular",
+        &["--bins", "1"],
+        "ranks-whole-pieces",
     );
     assert_virial(&rows[0], run);
     assert_eq!(json["snapshots_used"], 2);
@@ -348,23 +335,9 @@ fn liggghts_rank_files_merge_into_snapshots_whose_stress_is_the_virial() {
         let row = average_fields(&[&p, "--contacts", &c, "--bins", "1"], &out)
             .0
             .remove(0);
-        let scale = (5..11).map(|k| v[k].abs()).fold(0.0, f64::max);
-        for (col, k) in [
-            ("sigma_xx", 5),
-            ("sigma_yy", 6),
-            ("sigma_zz", 7),
-            ("sigma_yx", 8),
-            ("sigma_zx", 9),
-            ("sigma_zy", 10),
-        ] {
-            // 17-digit files (%.17g), 141 contacts: 1e-12 of the largest component.
-            assert!(
-                (row[col] - v[k]).abs() <= 1e-12 * scale,
-                "TIMESTEP {t}: {col} = {} but LIGGGHTS' virial gives {}",
-                row[col],
-                v[k]
-            );
-        }
+        // 17-digit files (%.17g), 141 contacts: 1e-12 of the largest component.
+        let p: [f64; 6] = std::array::from_fn(|k| v[5 + k]);
+        assert_sigma_is_pressure(&row, p, 1e-12, &format!("LIGGGHTS TIMESTEP {t}"));
         assert_eq!(row["contacts"], 2.0 * v[4], "TIMESTEP {t}: contacts");
     }
 }
@@ -385,23 +358,10 @@ fn a_snapshot_with_fewer_rank_files_than_the_first_is_warned_about() {
     }
     let warned = |d: &std::path::Path, name: &str| -> Vec<String> {
         let (p, c) = (d.join("dump.*.*"), d.join("cdump.*.*"));
-        let (_, json) = average_fields(
-            &[
-                p.to_str().unwrap(),
-                "--contacts",
-                c.to_str().unwrap(),
-                "--input-script",
-                &path("in.granular"),
-                "--bins",
-                "1",
-            ],
-            &tempdir(name),
-        );
-        json["warnings"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|w| w.as_str().unwrap().to_string())
+        let (p, c) = (p.to_str().unwrap(), c.to_str().unwrap());
+        let (_, json, _) = average_run(p, c, "granular", &["--bins", "1"], name);
+        crate::support::warnings(&json)
+            .into_iter()
             .filter(|w| w.contains("per-processor file"))
             .collect()
     };

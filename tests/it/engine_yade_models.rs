@@ -2,7 +2,7 @@
 //! make_models.py): Hertz-Mindlin, cohesive contacts that carry moments and tension, and
 //! clumps, against YADE's own numbers in each case's expected.json.
 
-use crate::support::{average_fields, one_error_line, repo, tempdir, CsvRow};
+use crate::support::{average_fields, num, one_error_line, repo, tempdir, warnings, CsvRow};
 use std::path::{Path, PathBuf};
 
 fn case(name: &str) -> PathBuf {
@@ -21,10 +21,6 @@ fn file_with(dir: &Path, prefix: &str) -> String {
 
 fn expected(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("expected.json")).unwrap()).unwrap()
-}
-
-fn num(v: &serde_json::Value) -> f64 {
-    v.as_f64().unwrap()
 }
 
 fn vec3(v: &serde_json::Value) -> [f64; 3] {
@@ -116,15 +112,6 @@ fn check_sigma_is_minus_get_stress(name: &str) -> (CsvRow, serde_json::Value) {
         "ekin V",
     );
     (row, json)
-}
-
-fn warnings(json: &serde_json::Value) -> Vec<String> {
-    json["warnings"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|w| w.as_str().unwrap().to_string())
-        .collect()
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! LIGGGHTS 3.8.0 `dump custom/vtk` (fixtures/liggghts_vtk/, made by its in.vtk) against the
 //! text `dump custom` LIGGGHTS wrote at the same step with %.17g.
 
+use crate::support::SIGMA_AS_PRESSURE;
 use granavg_model::{Snapshot, Vector};
 use granavg_readers::format::{detect, Kind};
 use granavg_readers::vtk::liggghts::{bounding_box_file_for, particles_from_liggghts_vtk};
@@ -168,17 +169,11 @@ fn whole_box_sigma_error(
     // 127 contacts, each counted for both particles.
     assert_eq!(r["contacts"], 254.0);
     let scale = p.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    [
-        ("sigma_xx", p[0]),
-        ("sigma_yy", p[1]),
-        ("sigma_zz", p[2]),
-        ("sigma_yx", p[3]),
-        ("sigma_zx", p[4]),
-        ("sigma_zy", p[5]),
-    ]
-    .iter()
-    .map(|(c, want)| (r[*c] - want).abs() / scale)
-    .fold(0.0, f64::max)
+    SIGMA_AS_PRESSURE
+        .iter()
+        .zip(p)
+        .map(|(c, want)| (r[*c] - want).abs() / scale)
+        .fold(0.0, f64::max)
 }
 
 /// LIGGGHTS `dump local/gran/vtk` contacts (XML `.vtp`, legacy `.vtk`, and the two-point
@@ -397,19 +392,12 @@ fn parallel_custom_vtk_with_its_contacts_gives_liggghts_pressure() {
     assert_eq!(json["inputs"][0]["format"], "liggghts-dump-custom-vtk");
     let r = &rows[0];
     assert_eq!(r["contacts"], 260.0);
-    for (c, want) in [
-        ("sigma_xx", p[0]),
-        ("sigma_yy", p[1]),
-        ("sigma_zz", p[2]),
-        ("sigma_yx", p[3]),
-        ("sigma_zx", p[4]),
-        ("sigma_zy", p[5]),
-    ] {
-        let e = (r[c] - want).abs();
+    for (c, want) in SIGMA_AS_PRESSURE.iter().zip(p) {
+        let e = (r[*c] - want).abs();
         assert!(
             e <= bound + 1e-12 * want.abs(),
             "{c}: {} vs {want}, bound {bound}",
-            r[c]
+            r[*c]
         );
     }
     // Not vacuous: the Float32 points do move σ, by less than the bound.

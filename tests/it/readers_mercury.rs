@@ -448,11 +448,9 @@ fn restart_masses_give_mercurydpms_density_and_momentum_and_density_flag_is_warn
                 mom[k]
             );
         }
-        let warned = json["warnings"]
-            .as_array()
-            .unwrap()
+        let warned = crate::support::warnings(&json)
             .iter()
-            .any(|w| w.as_str().unwrap().starts_with("--density 5 is not used"));
+            .any(|w| w.starts_with("--density 5 is not used"));
         assert_eq!(warned, density.is_some(), "{}", json["warnings"]);
     }
 }

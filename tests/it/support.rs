@@ -90,6 +90,43 @@ pub fn python(modules: &[&str]) -> bool {
     ok
 }
 
+/// The `warnings` of a fields.json, as strings.
+pub fn warnings(json: &serde_json::Value) -> Vec<String> {
+    json["warnings"]
+        .as_array()
+        .expect("fields.json has a warnings list")
+        .iter()
+        .map(|w| w.as_str().expect("a warning is a string").to_string())
+        .collect()
+}
+
+/// A JSON number (of an engine's expected.json, say).
+pub fn num(v: &serde_json::Value) -> f64 {
+    v.as_f64().expect("a number")
+}
+
+/// The σ columns that equal an engine's pressure tensor over one volume holding its whole
+/// periodic box, in the order LAMMPS and LIGGGHTS print the tensor (pxx pyy pzz pxy pxz pyz):
+/// σ_ab = P_ba, since P_xy = Σ Δx F_y / V and granavg puts the force index first.
+pub const SIGMA_AS_PRESSURE: [&str; 6] = [
+    "sigma_xx", "sigma_yy", "sigma_zz", "sigma_yx", "sigma_zx", "sigma_zy",
+];
+
+/// Asserts σ of `row` = the pressure tensor `p` (pxx pyy pzz pxy pxz pyz) to `tol` of its
+/// largest component.
+#[track_caller]
+pub fn assert_sigma_is_pressure(row: &CsvRow, p: [f64; 6], tol: f64, what: &str) {
+    let scale = p.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for (col, want) in SIGMA_AS_PRESSURE.iter().zip(p) {
+        let err = (row[*col] - want).abs();
+        assert!(
+            err <= tol * scale,
+            "{what}: {col} = {} but the engine's pressure gives {want} (error {err:e} of {scale})",
+            row[*col]
+        );
+    }
+}
+
 /// One row of fields.csv by column name (`NaN` read as NaN).
 pub type CsvRow = std::collections::HashMap<String, f64>;
 
