@@ -126,19 +126,20 @@ impl FileSet {
                 bytes: &bytes,
             };
             // Rows without a header, which no format claims (MercuryDPM's `.data` starts
-            // with numbers too).
+            // with numbers too). Each head is sniffed once.
             let claimed = match format {
-                None => format::detect_head(&head, opts, kind).is_ok(),
-                Some(f) => (f.sniff)(&head),
+                None => format::detect_head(&head, opts, kind).map_err(Unclaimed::Unknown),
+                Some(f) if (f.sniff)(&head) => Ok(f),
+                Some(f) => Err(Unclaimed::Unlike(f)),
             };
-            if !claimed && is_bare_rows(&bytes) {
+            if claimed.is_err() && is_bare_rows(&bytes) {
                 bare.push(path);
                 continue;
             }
-            let f = match format {
-                None => format::detect_head(&head, opts, kind)?,
-                Some(f) if (f.sniff)(&head) => f,
-                Some(f) => {
+            let f = match claimed {
+                Ok(f) => f,
+                Err(Unclaimed::Unknown(e)) => return Err(e),
+                Err(Unclaimed::Unlike(f)) => {
                     if let Some(err) = kind.and_then(|k| format::misplaced(&head, opts, k)) {
                         return Err(err);
                     }
@@ -278,6 +279,14 @@ impl FileSet {
             format: self.format.name,
         }))
     }
+}
+
+/// Why a file of a series is not read as the series' format.
+enum Unclaimed {
+    /// The first file: no format takes it.
+    Unknown(ReadError),
+    /// A later file: not of the format of the files before it.
+    Unlike(&'static Format),
 }
 
 /// A file of rows without a header that no file with a header claims.
