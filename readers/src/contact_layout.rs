@@ -269,14 +269,7 @@ impl ContactLayout {
             let (name, value) = item
                 .split_once('=')
                 .ok_or_else(|| SpecError(format!("`{item}` is not NAME=ARRAY")))?;
-            if ContactField::from_name(name.trim()).is_none() {
-                let names: Vec<&str> = ContactField::ALL.iter().map(|f| f.name()).collect();
-                return Err(SpecError(format!(
-                    "unknown contact column name `{}` (known: {})",
-                    name.trim(),
-                    names.join(" ")
-                )));
-            }
+            spec_field(name)?;
             let v = value.trim();
             if !v.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
                 return Err(SpecError(format!(
@@ -300,14 +293,7 @@ impl ContactLayout {
             let (name, range) = item
                 .split_once('=')
                 .ok_or_else(|| SpecError(format!("`{item}` is not NAME=COLUMN")))?;
-            let field = ContactField::from_name(name.trim()).ok_or_else(|| {
-                let names: Vec<&str> = ContactField::ALL.iter().map(|f| f.name()).collect();
-                SpecError(format!(
-                    "unknown contact column name `{}` (known: {})",
-                    name.trim(),
-                    names.join(" ")
-                ))
-            })?;
+            let field = spec_field(name)?;
             let parse = |s: &str| -> Result<usize, SpecError> {
                 match s.trim().parse::<usize>() {
                     Ok(k) if (1..=100_000).contains(&k) => Ok(k),
@@ -537,6 +523,18 @@ impl ContactLayout {
             })
             .collect()
     }
+}
+
+/// The field a `--contact-columns` item names (`id1`, `force`, ...), by the contract's names.
+fn spec_field(name: &str) -> Result<ContactField, SpecError> {
+    ContactField::from_name(name.trim()).ok_or_else(|| {
+        let names: Vec<&str> = ContactField::ALL.iter().map(|f| f.name()).collect();
+        SpecError(format!(
+            "unknown contact column name `{}` (known: {})",
+            name.trim(),
+            names.join(" ")
+        ))
+    })
 }
 
 #[cfg(test)]
