@@ -715,8 +715,9 @@ impl ParticleWork<'_> {
         for row in rows {
             // The partner sides of a particle's contacts lie anywhere in the 11 MB of
             // resolved contacts, and waiting for them was most of this loop: the contacts
-            // of the particle LOOK_AHEAD rows on are loaded now, while this one is
-            // computed, so that they are in cache when their turn comes.
+            // of the particle LOOK_AHEAD rows on are asked for now, while this one is
+            // computed, so that they are in cache when their turn comes (2 rows ahead
+            // gave less, 6 and 8 no more).
             if row + LOOK_AHEAD < n {
                 for e in self.entries_of(row + LOOK_AHEAD) {
                     self.pairs[e.pair()].touch();

@@ -63,12 +63,26 @@ pub struct ContactPair {
 }
 
 impl ContactPair {
-    /// Loads one number of each cache line of the pair, so that a later
-    /// [`ContactPair::side`] finds it in cache. The pair is 128 bytes (`repr(C)`) on a
-    /// line boundary: the numbers at bytes 0 and 120 lie in its two lines. A load, not a
-    /// hint: the values go to `black_box`, so the compiler cannot drop it.
+    /// Asks for both cache lines of the pair, so that a later [`ContactPair::side`] finds
+    /// them in cache. The pair is 128 bytes (`repr(C)`) on a line boundary, so bytes 0 and
+    /// 64 lie in its two lines. On x86-64 a prefetch hint: a load into `black_box` (what
+    /// this was, and still is elsewhere) made the loop wait for each line at the load
+    /// itself, and with a dozen misses per particle the core stalled there (a third of
+    /// the per-particle pass in the profile); a hint retires at once.
     #[inline]
     pub fn touch(&self) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let p = std::ptr::from_ref(self).cast::<i8>();
+            // SAFETY: a prefetch never faults and reads nothing into the program; both
+            // addresses lie inside `self`.
+            unsafe {
+                _mm_prefetch::<_MM_HINT_T0>(p);
+                _mm_prefetch::<_MM_HINT_T0>(p.add(64));
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
         std::hint::black_box((self.n1.x, self.l2.z));
     }
 
@@ -235,8 +249,8 @@ mod tests {
     use super::*;
     use std::mem::{align_of, offset_of, size_of};
 
-    /// `touch` reads the numbers at bytes 0 and 120 of a pair: one in each of its two
-    /// 64-byte lines only while the layout is this one.
+    /// `touch` asks for bytes 0 and 64 of a pair (elsewhere, loads bytes 0 and 120): one
+    /// in each of its two 64-byte lines only while the layout is this one.
     #[test]
     fn touch_reads_a_number_in_every_cache_line_of_a_pair() {
         assert_eq!(size_of::<ContactPair>(), 128);
