@@ -36,6 +36,8 @@ const LOOK_AHEAD: usize = 4;
 
 /// Contacts per parallel work item of the contact pass (fixed, like [`CHUNK`]).
 const CONTACT_CHUNK: usize = 4096;
+/// Contacts ahead whose particle rows the resolution asks for (see `resolve`).
+const RESOLVE_AHEAD: usize = 16;
 
 /// A particle whose weights sum to less than 1 − this lies partly outside the volumes
 /// (weights of a particle inside sum to 1 within rounding).
@@ -617,6 +619,11 @@ impl ContactTables {
                     .enumerate()
                     .with_min_len(CONTACT_CHUNK)
                     .map(|(k, &r)| {
+                        // Contacts come in the engine's order, not the particles': the
+                        // rows of the contact RESOLVE_AHEAD on are asked for now.
+                        if let Some(&ahead) = rows.get(k + RESOLVE_AHEAD) {
+                            data.prefetch_rows(ahead);
+                        }
                         let (l, i) = list(k);
                         data.resolve_at(l, i, r)
                     })

@@ -2,6 +2,7 @@
 
 use super::config::{AverageConfig, Branch};
 use super::imager::Imager;
+use super::prefetch::prefetch;
 use granavg_model::{Contacts, IdIndex, Partner, Real, Vector};
 
 /// Contact `c` as seen from particle `p`, in the global frame.
@@ -64,26 +65,10 @@ pub struct ContactPair {
 
 impl ContactPair {
     /// Asks for both cache lines of the pair, so that a later [`ContactPair::side`] finds
-    /// them in cache. The pair is 128 bytes (`repr(C)`) on a line boundary, so bytes 0 and
-    /// 64 lie in its two lines. On x86-64 a prefetch hint: a load into `black_box` (what
-    /// this was, and still is elsewhere) made the loop wait for each line at the load
-    /// itself, and with a dozen misses per particle the core stalled there (a third of
-    /// the per-particle pass in the profile); a hint retires at once.
+    /// them in cache. The pair is 128 bytes (`repr(C)`) on a line boundary: two lines.
     #[inline]
     pub fn touch(&self) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            let p = std::ptr::from_ref(self).cast::<i8>();
-            // SAFETY: a prefetch never faults and reads nothing into the program; both
-            // addresses lie inside `self`.
-            unsafe {
-                _mm_prefetch::<_MM_HINT_T0>(p);
-                _mm_prefetch::<_MM_HINT_T0>(p.add(64));
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        std::hint::black_box((self.n1.x, self.l2.z));
+        prefetch(self);
     }
 
     /// The contact seen from `side` (a wall contact has only [`Side::Wall`], a
@@ -133,6 +118,19 @@ impl ContactData<'_> {
     #[inline]
     fn radius(&self, row: usize) -> Real {
         self.radii.map_or(self.default_radius, |r| r[row])
+    }
+
+    /// Asks for what [`ContactData::resolve_at`] reads of the particles at `rows`.
+    #[inline]
+    pub fn prefetch_rows(&self, rows: [u32; 2]) {
+        for r in rows {
+            if let Some(x) = self.positions.get(r as usize) {
+                prefetch(x);
+                if let Some(a) = self.radii.and_then(|a| a.get(r as usize)) {
+                    prefetch(a);
+                }
+            }
+        }
     }
 
     /// The rows of the particles of contact `i` of `list` (the second [`NO_ROW`] for a
@@ -249,10 +247,10 @@ mod tests {
     use super::*;
     use std::mem::{align_of, offset_of, size_of};
 
-    /// `touch` asks for bytes 0 and 64 of a pair (elsewhere, loads bytes 0 and 120): one
-    /// in each of its two 64-byte lines only while the layout is this one.
+    /// A pair is two whole 64-byte lines, so that `touch` asks for two lines, not three,
+    /// only while the layout is this one.
     #[test]
-    fn touch_reads_a_number_in_every_cache_line_of_a_pair() {
+    fn a_pair_is_two_whole_cache_lines() {
         assert_eq!(size_of::<ContactPair>(), 128);
         assert_eq!(align_of::<ContactPair>(), 64);
         assert_eq!(offset_of!(ContactPair, n1), 0);

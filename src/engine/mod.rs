@@ -10,6 +10,7 @@ pub mod field_table;
 pub mod fields;
 pub mod imager;
 pub mod layout;
+pub mod prefetch;
 pub mod tensor;
 pub mod warnings;
 
