@@ -1,7 +1,6 @@
 //! `fields.csv`: a header of column names, one row per volume, `NaN` where undefined.
 
 use super::atomic_file::{AtomicFile, Closing};
-use super::display_f64::write_display;
 use super::error::OutputError;
 use super::parallel_rows::write_rows;
 use crate::engine::FieldTable;
@@ -34,14 +33,36 @@ pub fn write_csv_unplaced(table: &FieldTable, path: &Path) -> Result<Closing, Ou
     Ok(file.close_in_background())
 }
 
-/// Appends one row: each value as `{}` prints it (the shortest text that reads back to
-/// the same f64, `NaN` for NaN), separated by commas, ended by `\n`.
+/// Appends one row: each value in its shortest round-trip text (see [`write_value`]),
+/// separated by commas, ended by `\n`.
 fn write_row(row: &[f64], out: &mut Vec<u8>) {
     for (k, x) in row.iter().enumerate() {
         if k > 0 {
             out.push(b',');
         }
-        write_display(out, *x);
+        write_value(out, *x);
     }
     out.push(b'\n');
+}
+
+/// Appends `x` as fields.json writes it (serde_json's shortest round-trip text, an exponent
+/// below 1e-5 and from 1e16 on), but for an integral value, whose `.0` is left off (`3`,
+/// `-0`), and an undefined value, which is `NaN` (`inf`, `-inf` for the infinities no field
+/// should hold).
+///
+/// Until session 12 the digits were laid out as Rust's `{}` does, without an exponent:
+/// the same values, but 1e-20 took 26 characters, 1e-300 took 302, and the re-layout cost
+/// more than finding the digits.
+pub fn write_value(out: &mut Vec<u8>, x: f64) {
+    if !x.is_finite() {
+        out.extend_from_slice(match (x.is_nan(), x > 0.0) {
+            (true, _) => b"NaN".as_slice(),
+            (false, true) => b"inf",
+            (false, false) => b"-inf",
+        });
+        return;
+    }
+    let mut buf = zmij::Buffer::new();
+    let s = buf.format_finite(x).as_bytes();
+    out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
 }

@@ -4,7 +4,6 @@
 
 pub mod atomic_file;
 pub mod csv_writer;
-mod display_f64;
 pub mod error;
 pub mod figure;
 pub mod json_writer;

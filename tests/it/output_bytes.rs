@@ -1,5 +1,6 @@
-//! The exact bytes of the output files: fields.csv holds std's shortest round-trip `{}`
-//! text of every value, and no output file depends on the thread count.
+//! The exact bytes of the output files: fields.csv holds serde_json's shortest round-trip
+//! text of every value (an integral one without its `.0`), and no output file depends on
+//! the thread count.
 
 use crate::engine_scenes::{average, config, hexagonal};
 use crate::support::{repo, run, tempdir};
@@ -10,10 +11,11 @@ use granavg::volumes::GeometrySpec;
 use std::path::Path;
 
 /// More rows than one formatting batch (2048), on 1 and 3 threads: the file is the
-/// header line, then per row each value as `format!("{}")` gives it (`NaN` for an
-/// undefined value, as the contract says), joined by commas, ended by `\n`.
+/// header line, then per row each value as serde_json writes it, `.0` left off an integral
+/// one (`NaN` for an undefined value, as the contract says), joined by commas, ended by
+/// `\n`; and each reads back to the same bits.
 #[test]
-fn csv_bytes_are_std_shortest_round_trip_text_per_value() {
+fn csv_bytes_are_serde_json_shortest_round_trip_text_per_value() {
     let lat = hexagonal(20, 20, 1.0, 0.02, 1.0e3);
     let s = &lat.snap;
     let spec = GeometrySpec::cartesian(Some("60,50"), None).unwrap();
@@ -36,7 +38,7 @@ fn csv_bytes_are_std_shortest_round_trip_text_per_value() {
     want += "\n";
     let mut nans = 0;
     for row in &t.rows {
-        let cells: Vec<String> = row.iter().map(|x| x.to_string()).collect();
+        let cells: Vec<String> = row.iter().map(|&x| csv_text(x)).collect();
         nans += row.iter().filter(|x| x.is_nan()).count();
         want += &cells.join(",");
         want += "\n";
@@ -63,6 +65,41 @@ fn csv_bytes_are_std_shortest_round_trip_text_per_value() {
                 want.lines().nth(line)
             );
         }
+    }
+}
+
+/// The CSV text of `x` from serde_json's own formatting of an f64.
+fn csv_text(x: f64) -> String {
+    if x.is_nan() {
+        return "NaN".into();
+    }
+    let s = serde_json::to_string(&x).unwrap();
+    let s = s.strip_suffix(".0").map(str::to_string).unwrap_or(s);
+    assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{s}");
+    s
+}
+
+/// Values whose text has an exponent, a `-0`, or an integer, written as serde_json writes
+/// them and read back to the same bits.
+#[test]
+fn csv_numbers_take_an_exponent_where_json_does() {
+    use granavg::output::csv_writer::write_value;
+    for (x, want) in [
+        (1e-6, "1e-6"),
+        (1.5e-7, "1.5e-7"),
+        (0.000025, "0.000025"),
+        (1e16, "1e+16"),
+        (1e15, "1000000000000000"),
+        (5e-324, "5e-324"),
+        (-0.0, "-0"),
+        (3.0, "3"),
+        (-1175.5197579968924, "-1175.5197579968924"),
+        (f64::NAN, "NaN"),
+    ] {
+        let mut out = Vec::new();
+        write_value(&mut out, x);
+        assert_eq!(std::str::from_utf8(&out).unwrap(), want);
+        assert_eq!(csv_text(x), want);
     }
 }
 
