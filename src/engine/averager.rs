@@ -490,8 +490,12 @@ impl Averager {
             outside,
             first_time,
             last_time,
+            tables,
             ..
         } = self;
+        // The resolved contacts are spent: freed before the tables are built, so that the
+        // tables and the outputs' buffers take their pages (see `allocator`).
+        drop(tables);
         if used == 0 {
             warnings.push(
                 "no snapshot was averaged (none in the time window): every field is NaN"
