@@ -51,7 +51,7 @@ fn write_row(row: &[f64], out: &mut Vec<u8>) {
 /// should hold).
 ///
 /// Until session 12 the digits were laid out as Rust's `{}` does, without an exponent:
-/// the same values, but 1e-20 took 26 characters, 1e-300 took 302, and the re-layout cost
+/// the same values, but 1e-20 took 22 characters, 1e-300 took 302, and the re-layout cost
 /// more than finding the digits.
 pub fn write_value(out: &mut Vec<u8>, x: f64) {
     if !x.is_finite() {
