@@ -12,7 +12,10 @@ with slices weights) follow `average`; each build writes to its own folder under
 previous one is slower (free memory handed back to the host; bench/performance-notes.md,
 session 12), and that is how users run granavg.
 """
-import argparse, os, statistics, subprocess, sys, time
+import argparse, os, statistics, sys, time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from measure import timed  # noqa: E402  (the one way the bench times a command)
 
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 data = os.environ.get("BENCH_DATA", os.path.join(root, "target", "bench-data"))
@@ -42,12 +45,9 @@ for _ in range(a.rounds):
         if a.gap:
             time.sleep(a.gap)
         cmd = [binary, "average"] + extra + ["--threads", a.threads, "--quiet", "--out", f"/tmp/ab-{name}"]
-        t = time.perf_counter()
-        p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        _, status, ru = os.wait4(p.pid, 0)
-        w = time.perf_counter() - t
-        if status != 0:
-            sys.exit(f"ab.py: {name} failed: {p.stderr.read().decode(errors='replace').strip()}")
+        w, ru, rc, _, err = timed(cmd)
+        if rc != 0:
+            sys.exit(f"ab.py: {name} failed: {err.strip()}")
         wall[name].append(w * 1e3)
         cpu[name].append((ru.ru_utime + ru.ru_stime) * 1e3)
 

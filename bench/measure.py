@@ -25,23 +25,28 @@ import tempfile
 import time
 
 
+def timed(cmd):
+    """Runs `cmd`; returns its wall seconds, its rusage (from wait4), its exit code, its
+    stdout and its stderr."""
+    # The outputs go to files, not pipes: the process is reaped with wait4, for its rusage,
+    # rather than by communicate().
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        t0 = time.perf_counter()
+        p = subprocess.Popen(cmd, stdout=out, stderr=err)
+        _, status, ru = os.wait4(p.pid, 0)
+        wall = time.perf_counter() - t0
+        out.seek(0)
+        err.seek(0)
+        return wall, ru, os.waitstatus_to_exitcode(status), out.read(), err.read()
+
+
 def main():
     results, section, tool, nbytes = sys.argv[1:5]
     if sys.argv[5] != "--":
         sys.exit("usage: measure.py RESULTS SECTION TOOL BYTES -- COMMAND...")
     cmd = sys.argv[6:]
-    # The outputs go to files, not pipes: the process is reaped with wait4, for its rusage,
-    # rather than by communicate().
-    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
-        floor_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        t0 = time.perf_counter()
-        p = subprocess.Popen(cmd, stdout=out, stderr=err)
-        _, status, ru = os.wait4(p.pid, 0)
-        wall = time.perf_counter() - t0
-        p.returncode = os.waitstatus_to_exitcode(status)
-        out.seek(0)
-        err.seek(0)
-        stdout, stderr = out.read(), err.read()
+    floor_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    wall, ru, rc, stdout, stderr = timed(cmd)
 
     line = {
         "section": section,
@@ -53,7 +58,7 @@ def main():
         # Linux gives ru_maxrss in KiB, as /usr/bin/time -v printed it.
         "rss_kb": float(ru.ru_maxrss) if ru.ru_maxrss > floor_kb else None,
         "rss_floor_kb": floor_kb,
-        "rc": p.returncode,
+        "rc": rc,
         "command": cmd,
         "stderr_tail": (stderr.strip().splitlines() or [""])[-1][:300],
         "loadavg": os.getloadavg()[0],
@@ -70,7 +75,7 @@ def main():
         line["particle_steps_per_s"] = float(m.group(1))
     with open(results, "a") as f:
         f.write(json.dumps(line) + "\n")
-    status = "ok" if p.returncode == 0 else f"exit {p.returncode}: {line['stderr_tail']}"
+    status = "ok" if rc == 0 else f"exit {rc}: {line['stderr_tail']}"
     print(f"  {tool:28s} {wall:8.3f} s wall  {line['rss_kb'] or 0:9.0f} KB  {status}")
 
 

@@ -8,6 +8,7 @@ use super::field_table::FieldTable;
 use super::fields::Deriver;
 use super::imager::Imager;
 use super::layout::*;
+use super::prefetch::prefetch;
 use super::warnings::Warnings;
 use crate::volumes::Volumes;
 use granavg_model::{Dimension, IdIndex, Matrix, Partner, Real, Snapshot, Vector};
@@ -731,7 +732,7 @@ impl ParticleWork<'_> {
             // gave less, 6 and 8 no more).
             if row + LOOK_AHEAD < n {
                 for e in self.entries_of(row + LOOK_AHEAD) {
-                    self.pairs[e.pair()].touch();
+                    prefetch(&self.pairs[e.pair()]);
                 }
             }
             let a = radius(row);

@@ -64,13 +64,6 @@ pub struct ContactPair {
 }
 
 impl ContactPair {
-    /// Asks for both cache lines of the pair, so that a later [`ContactPair::side`] finds
-    /// them in cache. The pair is 128 bytes (`repr(C)`) on a line boundary: two lines.
-    #[inline]
-    pub fn touch(&self) {
-        prefetch(self);
-    }
-
     /// The contact seen from `side` (a wall contact has only [`Side::Wall`], a
     /// particle–particle contact [`Side::First`] and [`Side::Second`]).
     #[inline]
@@ -247,8 +240,8 @@ mod tests {
     use super::*;
     use std::mem::{align_of, offset_of, size_of};
 
-    /// A pair is two whole 64-byte lines, so that `touch` asks for two lines, not three,
-    /// only while the layout is this one.
+    /// A pair is two whole 64-byte lines, so that the per-particle pass's prefetch of a
+    /// pair asks for two lines, not three, only while the layout is this one.
     #[test]
     fn a_pair_is_two_whole_cache_lines() {
         assert_eq!(size_of::<ContactPair>(), 128);

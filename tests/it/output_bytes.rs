@@ -76,7 +76,22 @@ fn csv_text(x: f64) -> String {
     let s = serde_json::to_string(&x).unwrap();
     let s = s.strip_suffix(".0").map(str::to_string).unwrap_or(s);
     assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{s}");
+    // Shortest: as many significant digits as std's own shortest `{:e}` (serde_json's text
+    // comes from zmij, as granavg's does; std's from its own algorithm).
+    assert_eq!(
+        significant_digits(&s),
+        significant_digits(&format!("{x:e}")),
+        "{s}"
+    );
     s
+}
+
+/// The digits of a number's text from its first non-zero one to its last non-zero one.
+fn significant_digits(text: &str) -> usize {
+    let mantissa = text.split(['e', 'E']).next().unwrap();
+    let digits: String = mantissa.chars().filter(char::is_ascii_digit).collect();
+    let digits = digits.trim_start_matches('0').trim_end_matches('0');
+    digits.len().max(1)
 }
 
 /// Values whose text has an exponent, a `-0`, or an integer, written as serde_json writes

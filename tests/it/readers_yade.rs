@@ -972,43 +972,32 @@ fn contact_columns_that_name_arrays_are_checked_where_they_apply() {
     let spheres = file_with(&dir, "exp-spheres");
     let intrs = file_with(&dir, "exp-intrs");
     let out = crate::support::tempdir("yade-named-columns").join("o");
-    let o = out.to_str().unwrap();
-    let e = crate::support::one_error_line(&[
-        "average",
-        spheres.to_str().unwrap(),
-        "--contacts",
-        intrs.to_str().unwrap(),
-        "--contact-columns",
-        "fn=noSuchArray,ft=shearForce",
-        "--out",
-        o,
-    ]);
+    // The one error line of `average particles --contacts contacts --contact-columns spec`.
+    let refused = |particles: &Path, contacts: &Path, spec: &str| {
+        crate::support::one_error_line(&[
+            "average",
+            particles.to_str().unwrap(),
+            "--contacts",
+            contacts.to_str().unwrap(),
+            "--contact-columns",
+            spec,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let e = refused(&spheres, &intrs, "fn=noSuchArray,ft=shearForce");
     assert!(e.contains("exp-intrs-00033076.vtk"), "{e}");
     assert!(e.contains("noSuchArray"), "{e}");
     let lammps = crate::support::repo().join("fixtures/lammps/periodic3d");
-    let e = crate::support::one_error_line(&[
-        "average",
-        lammps.join("dump.particles").to_str().unwrap(),
-        "--contacts",
-        lammps.join("dump.contacts").to_str().unwrap(),
-        "--contact-columns",
+    let e = refused(
+        &lammps.join("dump.particles"),
+        &lammps.join("dump.contacts"),
         "fn=normalForce,ft=shearForce",
-        "--out",
-        o,
-    ]);
+    );
     assert!(
         e.contains("`fn=normalForce`: `normalForce` names a data array, which VTK contact files have; this file's columns are 1-based numbers"),
         "{e}"
     );
-    let e = crate::support::one_error_line(&[
-        "average",
-        spheres.to_str().unwrap(),
-        "--contacts",
-        intrs.to_str().unwrap(),
-        "--contact-columns",
-        "fn=normalForce,ft=7:9",
-        "--out",
-        o,
-    ]);
+    let e = refused(&spheres, &intrs, "fn=normalForce,ft=7:9");
     assert_eq!(e, "--contact-columns: `ft=7:9`: give either array names (VTK inputs: fn=normalForce) or column numbers (dump local: fn=19:21), not both");
 }
