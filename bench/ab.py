@@ -4,15 +4,17 @@ compare.sh's best-of-few: many rounds, the builds taking turns, each run's wall 
 child CPU (user + system) reported as 10th percentile / 25th percentile / median, which a
 noisy host moves less than a mean.
 
-    bench/ab.py [--rounds N] [--gap S] [--threads T] NAME=BINARY [NAME=BINARY ...] [-- ARGS...]
+    bench/ab.py [--rounds N] [--gap S] [--threads T] [--phases] NAME=BINARY [NAME=BINARY ...] [-- ARGS...]
 
 ARGS (default: the bench work of compare.sh's avg section, every field in 10x10x10 cells
 with slices weights) follow `average`; each build writes to its own folder under /tmp.
 --gap S sleeps S seconds before every run: on this VM a run that starts seconds after the
 previous one is slower (free memory handed back to the host; bench/performance-notes.md,
 session 12), and that is how users run granavg.
+--phases also reports the phases `average` prints under GRANAVG_PROFILE=1 (first read,
+add_snapshot, finish, outputs, total: its own clock, without process start and exit).
 """
-import argparse, os, statistics, sys, time
+import argparse, os, re, statistics, sys, time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from measure import timed  # noqa: E402  (the one way the bench times a command)
@@ -30,6 +32,7 @@ ap = argparse.ArgumentParser()
 ap.add_argument("--rounds", type=int, default=40)
 ap.add_argument("--gap", type=float, default=0.0)
 ap.add_argument("--threads", default="2")
+ap.add_argument("--phases", action="store_true")
 ap.add_argument("builds", nargs="+", metavar="NAME=BINARY")
 a = ap.parse_args(argv)
 if not extra:
@@ -40,6 +43,12 @@ if any(len(b) != 2 for b in builds):
     sys.exit("ab.py: give each build as NAME=BINARY")
 wall = {n: [] for n, _ in builds}
 cpu = {n: [] for n, _ in builds}
+PHASES = [("read", r"first read ([0-9.]+) s"), ("add", r"add_snapshot ([0-9.]+) s"),
+          ("finish", r"finish ([0-9.]+) s"), ("out", r"outputs ([0-9.]+) s"),
+          ("total", r"total ([0-9.]+) s")]
+phases = {n: {k: [] for k, _ in PHASES} for n, _ in builds}
+if a.phases:
+    os.environ["GRANAVG_PROFILE"] = "1"
 for _ in range(a.rounds):
     for name, binary in builds:
         if a.gap:
@@ -50,6 +59,14 @@ for _ in range(a.rounds):
             sys.exit(f"ab.py: {name} failed: {err.strip()}")
         wall[name].append(w * 1e3)
         cpu[name].append((ru.ru_utime + ru.ru_stime) * 1e3)
+        if a.phases:
+            line = next((l for l in err.splitlines() if l.startswith("phases")), None)
+            if line is None:
+                sys.exit(f"ab.py: {name} printed no phases (a build without GRANAVG_PROFILE?)")
+            for k, pat in PHASES:
+                m = re.search(pat, line)
+                if m:
+                    phases[name][k].append(float(m.group(1)) * 1e3)
 
 
 def q(x, f):
@@ -62,3 +79,6 @@ for name, _ in builds:
     w, c = wall[name], cpu[name]
     print(f"{name:12s} wall {q(w, .1):.1f} / {q(w, .25):.1f} / {statistics.median(w):.1f}"
           f"   cpu {q(c, .1):.1f} / {q(c, .25):.1f} / {statistics.median(c):.1f}")
+    if a.phases:
+        print(f"{'':12s} " + "  ".join(f"{k} {statistics.median(v):.1f}/{min(v):.1f}"
+                                          for k, v in phases[name].items() if v) + "  (median/min)")
