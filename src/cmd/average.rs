@@ -132,7 +132,7 @@ pub fn run(args: &AverageArgs) -> Result<()> {
 
 /// Formats every output of `table` side by side, syncs each on a thread of its own and
 /// renames them into place, fields.json last, so that it marks a complete output; releases
-/// `spent` meanwhile.
+/// `spent` while the files sync and are renamed.
 fn write_outputs(
     args: &AverageArgs,
     table: &FieldTable,
@@ -165,17 +165,25 @@ fn write_outputs(
             )
         },
     );
-    // Every output is formatted and syncs on a thread of its own: the threads of the
-    // pool are free to release what the run no longer needs.
-    rayon::join(|| drop(spent), crate::allocator::release_free_pages);
-    // The first error in the order csv, vtk, plots, json.
-    let (csv, vtk) = (csv?, vtk?.1);
-    plotted?;
-    let json = json?;
-    csv.commit()?;
-    vtk.commit()?;
-    json.commit()?;
-    Ok(())
+    // Every output is formatted and syncs on a thread of its own: while one pool thread
+    // waits for the syncs and renames the files, the other releases what the run no longer
+    // needs. The release (unmapping 70 MB of inputs, handing back the heaps' free pages:
+    // 4–7 ms on the bench snapshot) used to come first, and often outlasted the syncs.
+    let commit = || -> Result<()> {
+        // The first error in the order csv, vtk, plots, json.
+        let (csv, vtk) = (csv?, vtk?.1);
+        plotted?;
+        let json = json?;
+        csv.commit()?;
+        vtk.commit()?;
+        json.commit()?;
+        Ok(())
+    };
+    let (committed, ()) = rayon::join(commit, || {
+        drop(spent);
+        crate::allocator::release_free_pages();
+    });
+    committed
 }
 
 /// The contact fields the engine uses (`engine::contact_geometry` and `Averager`): the pair,
