@@ -415,6 +415,8 @@ def plot(pts, path):
     try:
         import matplotlib
         matplotlib.use("Agg")
+        # Fixed element ids: the same results give the same bytes, not a diff per rendering.
+        matplotlib.rcParams["svg.hashsalt"] = "granavg"
         import matplotlib.pyplot as plt
     except ImportError:
         return False
