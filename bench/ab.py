@@ -21,7 +21,8 @@ from measure import timed  # noqa: E402  (the one way the bench times a command)
 
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 data = os.environ.get("BENCH_DATA", os.path.join(root, "target", "bench-data"))
-keywords = "pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint"
+with open(os.path.join(root, "bench", "keywords")) as f:
+    keywords = f.read().strip()  # the bench snapshot's pair/gran/local keywords, as compare.sh
 
 argv = sys.argv[1:]
 extra = []

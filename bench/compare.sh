@@ -42,7 +42,8 @@ if [ "${sections[*]}" != sim ]; then
 fi
 P="$data/big.particles"; C="$data/big.contacts"
 bytes=$(( $(stat -c %s "$P" 2>/dev/null || echo 0) + $(stat -c %s "$C" 2>/dev/null || echo 0) ))
-keywords=pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint
+# the pair/gran/local keywords of the bench snapshot's dump local (bench/make_big_snapshot.sh)
+keywords=$(cat "$root/bench/keywords")
 have_ovito=0; python3 -c "import ovito" 2>/dev/null && have_ovito=1
 
 # `granavg average` on the big files, or why not

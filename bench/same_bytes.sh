@@ -12,7 +12,7 @@ set -uo pipefail
 [ $# -eq 2 ] || { echo "usage: bench/same_bytes.sh BUILD_A BUILD_B" >&2; exit 2; }
 root="$(cd "$(dirname "$0")/.." && pwd)"
 data="${BENCH_DATA:-$root/target/bench-data}"
-keywords=pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint
+keywords=$(cat "$root/bench/keywords")
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 same=0
