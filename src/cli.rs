@@ -16,6 +16,12 @@ use std::path::PathBuf;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Wait until every output file, and its name in the folder, is on disk before
+    /// reporting success (fsync), so that the outputs survive a crash of the operating
+    /// system. Without it, every file still appears whole or not at all while the system
+    /// runs (written under a temporary name and renamed into place).
+    #[arg(long, global = true)]
+    pub sync: bool,
 }
 
 #[derive(Debug, Subcommand)]

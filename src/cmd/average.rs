@@ -130,9 +130,9 @@ pub fn run(args: &AverageArgs) -> Result<()> {
     Ok(())
 }
 
-/// Formats every output of `table` side by side, syncs each on a thread of its own and
-/// renames them into place, fields.json last, so that it marks a complete output; releases
-/// `spent` while the files sync and are renamed.
+/// Formats every output of `table` side by side, closes (with `--sync`, syncs) each on a
+/// thread of its own and renames them into place, fields.json last, so that it marks a
+/// complete output; releases `spent` while the files close and are renamed.
 fn write_outputs(
     args: &AverageArgs,
     table: &FieldTable,
@@ -140,8 +140,8 @@ fn write_outputs(
     prov: &Provenance,
     spent: Spent,
 ) -> Result<()> {
-    // fields.json, the largest, is formatted first: on one thread its sync then overlaps
-    // the formatting of the others.
+    // fields.json, the largest, is formatted first: on one thread its close (and sync)
+    // then overlaps the formatting of the others.
     let (json, (csv, (vtk, plotted))) = rayon::join(
         || {
             let path = args.out.join("fields.json");
@@ -165,10 +165,11 @@ fn write_outputs(
             )
         },
     );
-    // Every output is formatted and syncs on a thread of its own: while one pool thread
-    // waits for the syncs and renames the files, the other releases what the run no longer
-    // needs. The release (unmapping 70 MB of inputs, handing back the heaps' free pages:
-    // 4–7 ms on the bench snapshot) used to come first, and often outlasted the syncs.
+    // Every output is formatted and closes on a thread of its own: while one pool thread
+    // waits for the closes (and syncs) and renames the files, the other releases what the
+    // run no longer needs. The release (unmapping 70 MB of inputs, handing back the heaps'
+    // free pages: 4–7 ms on the bench snapshot) used to come first, and often outlasted the
+    // syncs.
     let commit = || -> Result<()> {
         // The first error in the order csv, vtk, plots, json.
         let (csv, vtk) = (csv?, vtk?.1);
@@ -498,7 +499,7 @@ struct Averaged {
 /// What the run no longer needs once the fields are derived: the mapped inputs and the
 /// snapshot buffers. Unmapping and freeing them at the end of [`average`] took 3–6 ms on one
 /// thread while the other waited; kept until every output is formatted, they are released
-/// while the outputs sync (docs/performance.md).
+/// while the outputs close (docs/performance.md).
 struct Spent(#[allow(dead_code)] Box<(SnapshotStream, Snapshot, Snapshot)>);
 
 /// The parts of `b` that shape the volumes of `spec` for `dim`-dimensional data, the rest

@@ -2,9 +2,72 @@
 
 use super::error::OutputError;
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
+
+/// Whether a file is on disk before it is renamed into place (`--sync`). Off by default:
+/// the rename alone already makes every file appear whole or not at all to every reader,
+/// and a failed run leaves nothing that looks complete. What the sync adds is durability
+/// across a crash of the operating system, and it costs a flush of the disk's cache
+/// (`fsync`: 15–40 ms per run on the AMD host of session 14, where a whole one-snapshot run
+/// takes ~100 ms; more on cluster file systems). Outputs can be made again from their
+/// inputs, so granavg does what pandas, VTK and the engines' own writers do, and leaves the
+/// sync to those who ask for it.
+static SYNC: AtomicBool = AtomicBool::new(false);
+
+/// Makes every [`AtomicFile`] of the process sync its data before its rename, and its folder
+/// after it (the `--sync` flag of the command line, set once before any output).
+pub fn set_sync(on: bool) {
+    SYNC.store(on, Ordering::Relaxed);
+}
+
+fn sync_wanted() -> bool {
+    SYNC.load(Ordering::Relaxed)
+}
+
+/// Ends a written file: its buffer flushed (a write error there is the run's), synced if
+/// [`set_sync`] asked for it, then closed with the result of `close` checked. Rust's `File`
+/// drops that result, but a network file system (NFS, CIFS, FUSE) reports the errors of its
+/// deferred writes (quota, space) there, and such a file must not be renamed into place as
+/// complete. Local file systems report those errors at `write`.
+fn finish(w: BufWriter<File>, tmp: &Path) -> Result<(), OutputError> {
+    let file = w
+        .into_inner()
+        .map_err(|e| OutputError::io(tmp, e.into_error()))?;
+    if sync_wanted() {
+        file.sync_all().map_err(|e| OutputError::io(tmp, e))?;
+    }
+    close_checked(file).map_err(|e| OutputError::io(tmp, e))
+}
+
+fn close_checked(file: File) -> io::Result<()> {
+    use std::os::fd::IntoRawFd;
+    let fd = file.into_raw_fd();
+    // SAFETY: `into_raw_fd` gave up the only owner of `fd`: nothing else closes it.
+    if unsafe { libc::close(fd) } == 0 {
+        Ok(())
+    } else {
+        Err(io::Error::last_os_error())
+    }
+}
+
+/// Renames `tmp` to `path`; with [`set_sync`], then syncs the folder, so that the new name is
+/// on disk too.
+fn place(tmp: &Path, path: &Path) -> Result<(), OutputError> {
+    std::fs::rename(tmp, path).map_err(|e| OutputError::io(path, e))?;
+    if sync_wanted() {
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        File::open(dir)
+            .and_then(|d| d.sync_all())
+            .map_err(|e| OutputError::io(dir, e))?;
+    }
+    Ok(())
+}
 
 /// A file written under a temporary name in the same folder and renamed into place by
 /// [`AtomicFile::commit`]. Dropped without commit, the temporary file is removed.
@@ -35,34 +98,31 @@ impl AtomicFile {
         self.writer.as_mut().expect("not committed")
     }
 
-    /// Flushes, syncs and renames the file into place.
+    /// Flushes and closes the file (syncing it where [`set_sync`] asks) and renames it
+    /// into place.
     pub fn commit(mut self) -> Result<(), OutputError> {
         let w = self.writer.take().expect("not committed");
-        let file = w
-            .into_inner()
-            .map_err(|e| OutputError::io(&self.tmp, e.into_error()))?;
-        file.sync_all().map_err(|e| OutputError::io(&self.tmp, e))?;
-        drop(file);
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| OutputError::io(&self.path, e))
+        let done = finish(w, &self.tmp).and_then(|()| place(&self.tmp, &self.path));
+        if done.is_err() {
+            // Gone already where only the folder's sync failed.
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        done
     }
 
-    /// Flushes and syncs the file on a thread of its own, so that the caller (a thread of
-    /// the pool that formats the other outputs) does not wait for the disk; the returned
-    /// [`Closing`] renames it into place. `sync_all` took 2.5–5 ms per output file here,
-    /// time in which a worker could format instead.
+    /// Flushes and closes the file on a thread of its own, so that the caller (a thread of
+    /// the pool that formats the other outputs) does not wait for the file system; the
+    /// returned [`Closing`] renames it into place. With [`set_sync`], the sync (2.5–5 ms per
+    /// output file on the Intel host, 15–40 on the AMD one) overlaps the other outputs'
+    /// formatting; without it, a close on a network file system waits for its writes.
     pub fn close_in_background(mut self) -> Closing {
         let w = self.writer.take().expect("not committed");
         let tmp = self.tmp.clone();
-        let sync = std::thread::spawn(move || {
-            let file = w
-                .into_inner()
-                .map_err(|e| OutputError::io(&tmp, e.into_error()))?;
-            file.sync_all().map_err(|e| OutputError::io(&tmp, e))
-        });
+        let closed = std::thread::spawn(move || finish(w, &tmp));
         Closing {
             path: std::mem::take(&mut self.path),
             tmp: std::mem::take(&mut self.tmp),
-            sync: Some(sync),
+            closed: Some(closed),
         }
     }
 
@@ -76,28 +136,32 @@ impl AtomicFile {
     }
 }
 
-/// A file of [`AtomicFile::close_in_background`]: being flushed and synced under its
-/// temporary name. Dropped without [`Closing::commit`], the temporary file is removed.
+/// A file of [`AtomicFile::close_in_background`]: being flushed and closed (and synced,
+/// with [`set_sync`]) under its temporary name. Dropped without [`Closing::commit`], the temporary file is removed.
 pub struct Closing {
     path: PathBuf,
     tmp: PathBuf,
-    sync: Option<JoinHandle<Result<(), OutputError>>>,
+    closed: Option<JoinHandle<Result<(), OutputError>>>,
 }
 
 impl Closing {
-    /// Waits for the sync, then renames the file into place; on a failed sync the
-    /// temporary file is removed.
+    /// Waits for the close (and sync), then renames the file into place; where they
+    /// failed the temporary file is removed.
     pub fn commit(mut self) -> Result<(), OutputError> {
         self.wait()?;
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| OutputError::io(&self.path, e))
+        let done = place(&self.tmp, &self.path);
+        if done.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        done
     }
 
     fn wait(&mut self) -> Result<(), OutputError> {
-        let sync = self.sync.take().expect("not committed");
-        let done = sync.join().unwrap_or_else(|_| {
+        let closed = self.closed.take().expect("not committed");
+        let done = closed.join().unwrap_or_else(|_| {
             Err(OutputError::format(
                 &self.tmp,
-                "the thread syncing it panicked",
+                "the thread closing it panicked",
             ))
         });
         if done.is_err() {
@@ -109,7 +173,7 @@ impl Closing {
 
 impl Drop for Closing {
     fn drop(&mut self) {
-        if self.sync.is_some() {
+        if self.closed.is_some() {
             let _ = self.wait();
             let _ = std::fs::remove_file(&self.tmp);
         }

@@ -337,3 +337,49 @@ fn a_region_without_particles_is_zero_density_with_a_warning_that_says_so() {
         "{w:?}"
     );
 }
+
+/// `--sync` (before or after the verb) waits for the disk and changes no byte: the same
+/// fields.csv, fields.vtr and fields.json rows as a run without it, and in each folder the
+/// three files alone, no temporary name left.
+#[test]
+fn sync_changes_no_byte_of_the_outputs() {
+    let d = crate::support::repo().join("fixtures/liggghts/periodic3d");
+    let dir = crate::support::tempdir("cli-sync");
+    let average = |before: &[&str], after: &[&str], out: &str| {
+        let o = crate::support::granavg()
+            .args(before)
+            .args(["average", "--quiet", "--bins", "2", "--liggghts-keywords"])
+            .arg("pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint")
+            .arg(d.join("dump.particles"))
+            .arg("--contacts")
+            .arg(d.join("dump.contacts"))
+            .args(after)
+            .arg("--out")
+            .arg(dir.join(out))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut names: Vec<String> = std::fs::read_dir(dir.join(out))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["fields.csv", "fields.json", "fields.vtr"], "{out}");
+        let read = |name: &str| std::fs::read(dir.join(out).join(name)).unwrap();
+        let json: serde_json::Value = serde_json::from_slice(&read("fields.json")).unwrap();
+        (read("fields.csv"), read("fields.vtr"), json["rows"].clone())
+    };
+    let plain = average(&[], &[], "plain");
+    assert!(
+        plain.2.as_array().is_some_and(|r| r.len() == 2),
+        "two volumes"
+    );
+    assert!(
+        plain == average(&[], &["--sync"], "after"),
+        "average --sync"
+    );
+    assert!(
+        plain == average(&["--sync"], &[], "before"),
+        "granavg --sync average"
+    );
+}
