@@ -50,7 +50,7 @@ pub fn configure() {}
 ///
 /// glibc keeps what a run frees in its heaps, and the kernel frees those pages when the
 /// process exits: serially, after the last output is in place, 2–3 ms on the bench
-/// snapshot. `average` calls this on a second thread while the outputs sync, when no
+/// snapshot. `average` calls this on a second thread while the outputs close, when no
 /// thread has work left, so that the exit finds them gone.
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 pub fn release_free_pages() {
