@@ -329,12 +329,14 @@ fn simulate_run(job: &Job, threads: usize, reuse: bool) -> Result<SimOutcome> {
             }
         }
         let stats = run_to_dir(&mut sim, end, &job.dir, false)?;
-        std::fs::write(
-            job.dir.join(TIMING),
-            json!({"seconds": stats.seconds, "particle_steps_per_second": stats.particle_steps_per_second()})
+        // Through a temporary name, as the run's own files (and synced with them under
+        // `--sync`): the marker says the run is complete.
+        granavg_sim::liggghts_output::write_file(
+            &job.dir.join(TIMING),
+            &json!({"seconds": stats.seconds, "particle_steps_per_second": stats.particle_steps_per_second()})
                 .to_string(),
         )?;
-        std::fs::write(&marker_path, marker)?;
+        granavg_sim::liggghts_output::write_file(&marker_path, &marker)?;
         Ok(SimOutcome {
             seconds: stats.seconds,
             rate: stats.particle_steps_per_second(),

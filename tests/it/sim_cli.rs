@@ -133,3 +133,47 @@ fn an_unknown_scene_is_one_line_with_status_1() {
     let err = crate::support::one_error_line(&["simulate", "no-such-scene", "--out", "/tmp/x"]);
     assert!(err.starts_with("no-such-scene:"), "{err}");
 }
+
+/// `--sync` makes `simulate` wait for the disk and changes no byte of what it writes: the
+/// same files, with the same bytes, as a run without it, and no temporary name left.
+#[test]
+fn simulate_with_sync_writes_the_same_files() {
+    let files = |sync: bool| {
+        let dir = tempdir(if sync {
+            "sim_cli_sync"
+        } else {
+            "sim_cli_nosync"
+        });
+        let mut args = vec!["simulate", "couette-quick", "--out", dir.to_str().unwrap()];
+        args.extend(["--steps", "500", "--threads", "1", "--quiet"]);
+        if sync {
+            args.push("--sync");
+        }
+        let out = run(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+            .into_iter()
+            .map(|n| {
+                let bytes = std::fs::read(dir.join(&n)).unwrap();
+                (n, bytes)
+            })
+            .collect::<Vec<_>>()
+    };
+    let plain = files(false);
+    assert!(
+        plain.iter().any(|(n, _)| n == "dump.500"),
+        "{:?}",
+        plain.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    assert!(plain.iter().all(|(n, _)| !n.ends_with(".partial")));
+    assert!(plain == files(true), "simulate --sync");
+}

@@ -207,8 +207,12 @@ pub fn run(args: &AccuracyArgs) -> Result<()> {
     Ok(())
 }
 
+/// Through a temporary name (and synced under `--sync`), as every output of granavg.
 fn write(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))
+    Ok(granavg::output::AtomicFile::write_all(
+        path,
+        text.as_bytes(),
+    )?)
 }
 
 fn markdown(rows: &[Row], notes: &[String], quick: bool) -> String {
