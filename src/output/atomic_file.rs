@@ -137,7 +137,8 @@ impl AtomicFile {
 }
 
 /// A file of [`AtomicFile::close_in_background`]: being flushed and closed (and synced,
-/// with [`set_sync`]) under its temporary name. Dropped without [`Closing::commit`], the temporary file is removed.
+/// with [`set_sync`]) under its temporary name. Dropped without [`Closing::commit`], the
+/// temporary file is removed.
 pub struct Closing {
     path: PathBuf,
     tmp: PathBuf,
@@ -222,6 +223,27 @@ mod tests {
         closing.commit().unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
         assert_eq!(names(&dir), ["out.txt"]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// With `--sync` (the file synced, then the folder), both ways of committing still
+    /// place each file whole under its name and leave no temporary name. Other tests of
+    /// this binary that write meanwhile only sync too.
+    #[test]
+    fn synced_files_appear_whole_on_commit() {
+        let dir = folder("synced");
+        set_sync(true);
+        let text = "y".repeat(50_000);
+        AtomicFile::write_all(&dir.join("a.txt"), text.as_bytes()).unwrap();
+        let mut f = AtomicFile::create(&dir.join("b.txt")).unwrap();
+        f.writer().write_all(text.as_bytes()).unwrap();
+        let done = f.close_in_background().commit();
+        set_sync(false);
+        done.unwrap();
+        for name in ["a.txt", "b.txt"] {
+            assert_eq!(std::fs::read_to_string(dir.join(name)).unwrap(), text);
+        }
+        assert_eq!(names(&dir), ["a.txt", "b.txt"]);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
