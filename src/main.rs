@@ -63,8 +63,7 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 }
 
 fn run(cli: Cli) -> Result<()> {
-    granavg::output::atomic_file::set_sync(cli.sync);
-    granavg_sim::liggghts_output::set_sync(cli.sync);
+    granavg_readers::placed_file::set_sync(cli.sync);
     match cli.command {
         Command::Average(args) => cmd::average::run(&args),
         Command::Simulate(args) => cmd::simulate::run(args),

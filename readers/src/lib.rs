@@ -18,6 +18,7 @@ pub mod mapped_file;
 pub mod mercury;
 mod newlines;
 pub mod pieces;
+pub mod placed_file;
 pub mod read_options;
 pub mod reader;
 pub mod snapshot_stream;

@@ -10,9 +10,9 @@
 
 use granavg_model::Snapshot;
 use granavg_readers::lammps::{ContactDumpWriter, DumpWriter, PAIR_GRAN_LOCAL_KEYWORDS};
+use granavg_readers::placed_file;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The keywords of the contact computes, in LIGGGHTS' column order.
 pub const KEYWORDS: &str = PAIR_GRAN_LOCAL_KEYWORDS;
@@ -90,39 +90,17 @@ pub fn write_snapshot(dir: &Path, s: &Snapshot, buf: &mut Vec<u8>) -> std::io::R
     write_bytes(&wall_file(dir, s.timestep), buf)
 }
 
-/// Whether the files the simulator writes are on disk before their rename (the command
-/// line's `--sync`, as for the outputs of `average`: see `granavg::output::atomic_file`).
-static SYNC: AtomicBool = AtomicBool::new(false);
-
-/// Makes [`write_bytes`] sync each file before its rename and its folder after it.
-pub fn set_sync(on: bool) {
-    SYNC.store(on, Ordering::Relaxed);
-}
-
 /// Writes through a temporary name and renames, so no half-written file looks complete.
 pub fn write_file(path: &Path, text: &str) -> std::io::Result<()> {
     write_bytes(path, text.as_bytes())
 }
 
-/// See [`write_file`]; with [`set_sync`], the file and then its folder are synced.
+/// See [`write_file`]; placed (and with `--sync` synced) as every file granavg writes:
+/// [`granavg_readers::placed_file`].
 pub fn write_bytes(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let tmp = path.with_extension("partial");
-    let sync = SYNC.load(Ordering::Relaxed);
-    {
-        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-        f.write_all(bytes)?;
-        let f = f.into_inner().map_err(|e| e.into_error())?;
-        if sync {
-            f.sync_all()?;
-        }
-    }
-    std::fs::rename(&tmp, path)?;
-    if sync {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => Path::new("."),
-        };
-        std::fs::File::open(dir)?.sync_all()?;
-    }
-    Ok(())
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+    f.write_all(bytes)?;
+    placed_file::finish(f)?;
+    placed_file::place(&tmp, path).map_err(|(_, e)| e)
 }

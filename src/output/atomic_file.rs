@@ -1,72 +1,22 @@
-//! Files that appear complete or not at all.
+//! Files that appear complete or not at all (placed as `granavg_readers::placed_file`
+//! places every file granavg writes).
 
 use super::error::OutputError;
 use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 
-/// Whether a file is on disk before it is renamed into place (`--sync`). Off by default:
-/// the rename alone already makes every file appear whole or not at all to every reader,
-/// and a failed run leaves nothing that looks complete. What the sync adds is durability
-/// across a crash of the operating system, and it costs a flush of the disk's cache
-/// (`fsync`: 15–40 ms per run on the AMD host of session 14, where a whole one-snapshot run
-/// takes ~100 ms; more on cluster file systems). Outputs can be made again from their
-/// inputs, so granavg does what pandas, VTK and the engines' own writers do, and leaves the
-/// sync to those who ask for it.
-static SYNC: AtomicBool = AtomicBool::new(false);
+use granavg_readers::placed_file::{finish as finish_file, place as place_file};
 
-/// Makes every [`AtomicFile`] of the process sync its data before its rename, and its folder
-/// after it (the `--sync` flag of the command line, set once before any output).
-pub fn set_sync(on: bool) {
-    SYNC.store(on, Ordering::Relaxed);
-}
-
-fn sync_wanted() -> bool {
-    SYNC.load(Ordering::Relaxed)
-}
-
-/// Ends a written file: its buffer flushed (a write error there is the run's), synced if
-/// [`set_sync`] asked for it, then closed with the result of `close` checked. Rust's `File`
-/// drops that result, but a network file system (NFS, CIFS, FUSE) reports the errors of its
-/// deferred writes (quota, space) there, and such a file must not be renamed into place as
-/// complete. Local file systems report those errors at `write`.
+/// [`finish_file`] with the error naming `tmp`.
 fn finish(w: BufWriter<File>, tmp: &Path) -> Result<(), OutputError> {
-    let file = w
-        .into_inner()
-        .map_err(|e| OutputError::io(tmp, e.into_error()))?;
-    if sync_wanted() {
-        file.sync_all().map_err(|e| OutputError::io(tmp, e))?;
-    }
-    close_checked(file).map_err(|e| OutputError::io(tmp, e))
+    finish_file(w).map_err(|e| OutputError::io(tmp, e))
 }
 
-fn close_checked(file: File) -> io::Result<()> {
-    use std::os::fd::IntoRawFd;
-    let fd = file.into_raw_fd();
-    // SAFETY: `into_raw_fd` gave up the only owner of `fd`: nothing else closes it.
-    if unsafe { libc::close(fd) } == 0 {
-        Ok(())
-    } else {
-        Err(io::Error::last_os_error())
-    }
-}
-
-/// Renames `tmp` to `path`; with [`set_sync`], then syncs the folder, so that the new name is
-/// on disk too.
+/// [`place_file`] with the error naming the path it concerns.
 fn place(tmp: &Path, path: &Path) -> Result<(), OutputError> {
-    std::fs::rename(tmp, path).map_err(|e| OutputError::io(path, e))?;
-    if sync_wanted() {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => Path::new("."),
-        };
-        File::open(dir)
-            .and_then(|d| d.sync_all())
-            .map_err(|e| OutputError::io(dir, e))?;
-    }
-    Ok(())
+    place_file(tmp, path).map_err(|(p, e)| OutputError::io(p, e))
 }
 
 /// A file written under a temporary name in the same folder and renamed into place by
@@ -98,7 +48,7 @@ impl AtomicFile {
         self.writer.as_mut().expect("not committed")
     }
 
-    /// Flushes and closes the file (syncing it where [`set_sync`] asks) and renames it
+    /// Flushes and closes the file (syncing it where `--sync` asks) and renames it
     /// into place.
     pub fn commit(mut self) -> Result<(), OutputError> {
         let w = self.writer.take().expect("not committed");
@@ -112,7 +62,7 @@ impl AtomicFile {
 
     /// Flushes and closes the file on a thread of its own, so that the caller (a thread of
     /// the pool that formats the other outputs) does not wait for the file system; the
-    /// returned [`Closing`] renames it into place. With [`set_sync`], the sync (2.5–5 ms per
+    /// returned [`Closing`] renames it into place. With `--sync`, the sync (2.5–5 ms per
     /// output file on the Intel host, 15–40 on the AMD one) overlaps the other outputs'
     /// formatting; without it, a close on a network file system waits for its writes.
     pub fn close_in_background(mut self) -> Closing {
@@ -137,7 +87,7 @@ impl AtomicFile {
 }
 
 /// A file of [`AtomicFile::close_in_background`]: being flushed and closed (and synced,
-/// with [`set_sync`]) under its temporary name. Dropped without [`Closing::commit`], the
+/// with `--sync`) under its temporary name. Dropped without [`Closing::commit`], the
 /// temporary file is removed.
 pub struct Closing {
     path: PathBuf,
@@ -232,13 +182,13 @@ mod tests {
     #[test]
     fn synced_files_appear_whole_on_commit() {
         let dir = folder("synced");
-        set_sync(true);
+        granavg_readers::placed_file::set_sync(true);
         let text = "y".repeat(50_000);
         AtomicFile::write_all(&dir.join("a.txt"), text.as_bytes()).unwrap();
         let mut f = AtomicFile::create(&dir.join("b.txt")).unwrap();
         f.writer().write_all(text.as_bytes()).unwrap();
         let done = f.close_in_background().commit();
-        set_sync(false);
+        granavg_readers::placed_file::set_sync(false);
         done.unwrap();
         for name in ["a.txt", "b.txt"] {
             assert_eq!(std::fs::read_to_string(dir.join(name)).unwrap(), text);

@@ -1,6 +1,7 @@
 //! The command line surface of the contract.
 
 use crate::support::run;
+use granavg_readers::lammps::PAIR_GRAN_LOCAL_KEYWORDS;
 
 #[test]
 fn help_lists_all_five_verbs() {
@@ -100,7 +101,7 @@ fn granavg_profile_prints_the_phases_of_a_run() {
     let out = crate::support::granavg()
         .env("GRANAVG_PROFILE", "1")
         .args(["average", "--quiet", "--bins", "2", "--liggghts-keywords"])
-        .arg("pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint")
+        .arg(PAIR_GRAN_LOCAL_KEYWORDS.replace(' ', ","))
         .arg(d.join("dump.particles"))
         .arg("--contacts")
         .arg(d.join("dump.contacts"))
@@ -349,7 +350,7 @@ fn sync_changes_no_byte_of_the_outputs() {
         let o = crate::support::granavg()
             .args(before)
             .args(["average", "--quiet", "--bins", "2", "--liggghts-keywords"])
-            .arg("pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint")
+            .arg(PAIR_GRAN_LOCAL_KEYWORDS.replace(' ', ","))
             .arg(d.join("dump.particles"))
             .arg("--contacts")
             .arg(d.join("dump.contacts"))
