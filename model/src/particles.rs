@@ -153,6 +153,12 @@ impl Particles {
         self.fixed.permute(p, &mut Vec::new());
         true
     }
+
+    /// The first id that stands in two rows next to each other: after [`Self::sort_by_id`],
+    /// the smallest id given to more than one particle.
+    pub fn repeated_id(&self) -> Option<u64> {
+        self.id.windows(2).find(|w| w[0] == w[1]).map(|w| w[0])
+    }
 }
 
 fn permute_vec<T: Clone>(v: &mut Vec<T>, perm: &[usize], scratch: &mut Vec<T>) {

@@ -17,6 +17,7 @@ pub mod lammps;
 pub mod mapped_file;
 pub mod mercury;
 mod newlines;
+mod one_snapshot;
 pub mod pieces;
 pub mod placed_file;
 pub mod read_options;

@@ -1,6 +1,7 @@
 //! Lattices under uniform overlap: ν, F, σ, ε and the mean-field stiffness, exactly.
 
 use crate::engine_scenes::*;
+use crate::support::positions_by_id;
 use granavg::engine::{AverageConfig, Branch, Coordinates};
 use granavg::model::{Dimension, Partner, Real, SimBox, Snapshot, Vector};
 use std::f64::consts::PI;
@@ -93,13 +94,7 @@ fn contact_points_from_the_file_give_the_same_stress() {
         &[&lat.snap],
     );
     let s = &mut lat.snap;
-    let pos: std::collections::HashMap<u64, Vector> = s
-        .particles
-        .id
-        .iter()
-        .copied()
-        .zip(s.particles.position.iter().copied())
-        .collect();
+    let pos = positions_by_id(s);
     let cps: Vec<Vector> = (0..s.contacts.len())
         .map(|i| {
             let Partner::Particle(id2) = s.contacts.partner[i] else {

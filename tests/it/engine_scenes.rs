@@ -3,6 +3,7 @@
 
 #![allow(dead_code)]
 
+use crate::support::positions_by_id;
 use granavg::engine::{AverageConfig, Averager, Coordinates, FieldTable};
 use granavg::model::{Dimension, Matrix, Partner, Real, SimBox, Snapshot, Vector};
 use granavg::volumes::{Volumes, WeightScheme};
@@ -290,13 +291,7 @@ pub fn fcc(n: usize, a: Real, delta: Real, k: Real) -> Lattice {
 
 /// f = −k δ n on id1, n from id1 towards its partner (minimum image).
 fn fill_forces(s: &mut Snapshot, k: Real, delta: Real) {
-    let pos: HashMap<u64, Vector> = s
-        .particles
-        .id
-        .iter()
-        .copied()
-        .zip(s.particles.position.iter().copied())
-        .collect();
+    let pos = positions_by_id(s);
     let forces: Vec<Vector> = (0..s.contacts.len())
         .map(|i| {
             let Partner::Particle(id2) = s.contacts.partner[i] else {

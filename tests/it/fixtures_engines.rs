@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use crate::support::repo;
+use crate::support::{nums, repo};
 
 const EPS: f64 = f64::EPSILON;
 
@@ -491,12 +491,7 @@ fn liggghts_wall2d_pair_virial_wall_forces_and_force_balance() {
     let e = expected("liggghts/wall2d");
     let gamma = e["model"]["viscous_gamma"].as_f64().unwrap();
     let dt = e["model"]["dt"].as_f64().unwrap();
-    let g: Vec<f64> = e["model"]["gravity"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let g = nums(&e["model"]["gravity"]);
     let cs = parse_dump(&fixture("liggghts/wall2d/dump.contacts"));
     let ws = parse_dump(&fixture("liggghts/wall2d/dump.walls"));
     let ps = parse_dump(&fixture("liggghts/wall2d/dump.particles"));
@@ -515,12 +510,7 @@ fn liggghts_wall2d_pair_virial_wall_forces_and_force_balance() {
         // in 2D the z components are 0 on both sides; only xx, yy, xy carry information
         assert_virial_is_engine_pressure(sj, wv, tol);
         // walls: the rows' forces are on the particles; the mesh feels minus their sum
-        let bottom: Vec<f64> = sj["wall_force_bottom"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_f64().unwrap())
-            .collect();
+        let bottom = nums(&sj["wall_force_bottom"]);
         for k in 0..3 {
             let sum: f64 = w.rows.iter().map(|r| r[15 + k]).sum();
             let scale: f64 = w.rows.iter().map(|r| r[15 + k].abs()).sum();

@@ -1,7 +1,7 @@
 //! The LAMMPS-family readers against files the engines wrote (fixtures/), checked against
 //! the engines' own numbers (expected.json: pressure tensors, counts, wall forces).
 
-use crate::support::repo;
+use crate::support::{nums, repo};
 use granavg_model::{Contacts, Dimension, Matrix, Snapshot, Vector};
 use granavg_readers::lammps::PAIR_GRAN_LOCAL_KEYWORDS;
 use granavg_readers::{
@@ -263,12 +263,7 @@ fn liggghts_2d_with_wall_contacts() {
             assert_eq!(walls.partner[i], granavg_model::Partner::Wall(0));
             sum += walls.force.get().unwrap()[i];
         }
-        let fb: Vec<f64> = w["wall_force_bottom"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
+        let fb = nums(&w["wall_force_bottom"]);
         for a in 0..3 {
             assert!(
                 (sum[a] + fb[a]).abs() <= 1e-9 * fb[1].abs(),

@@ -105,6 +105,26 @@ pub fn num(v: &serde_json::Value) -> f64 {
     v.as_f64().expect("a number")
 }
 
+/// A JSON array of numbers (an engine's vector in expected.json, say).
+pub fn nums(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .expect("an array of numbers")
+        .iter()
+        .map(num)
+        .collect()
+}
+
+/// Each particle's position by its id.
+pub fn positions_by_id(
+    s: &granavg_model::Snapshot,
+) -> std::collections::HashMap<u64, granavg_model::Vector> {
+    let p = &s.particles;
+    p.id.iter()
+        .copied()
+        .zip(p.position.iter().copied())
+        .collect()
+}
+
 /// The σ columns that equal an engine's pressure tensor over one volume holding its whole
 /// periodic box, in the order LAMMPS and LIGGGHTS print the tensor (pxx pyy pzz pxy pxz pyz):
 /// σ_ab = P_ba, since P_xy = Σ Δx F_y / V and granavg puts the force index first.

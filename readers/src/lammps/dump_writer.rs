@@ -12,6 +12,16 @@ use std::io::{self, Write};
 pub const PAIR_GRAN_LOCAL_KEYWORDS: &str =
     "pos vel id force force_normal force_tangential torque history contactArea delta contactPoint";
 
+/// Hands the rows buffered so far to `out` once they pass 64 KiB, so that no buffer holds
+/// a whole snapshot's text.
+fn spill<W: Write>(out: &mut W, b: &mut String) -> io::Result<()> {
+    if b.len() > 1 << 16 {
+        out.write_all(b.as_bytes())?;
+        b.clear();
+    }
+    Ok(())
+}
+
 fn invalid(msg: String) -> io::Error {
     io::Error::new(io::ErrorKind::InvalidInput, msg)
 }
@@ -146,10 +156,7 @@ impl<W: Write> DumpWriter<W> {
                 }
             }
             b.push('\n');
-            if b.len() > 1 << 16 {
-                self.out.write_all(b.as_bytes())?;
-                b.clear();
-            }
+            spill(&mut self.out, b)?;
         }
         self.out.write_all(b.as_bytes())
     }
@@ -368,10 +375,7 @@ impl<W: Write> ContactDumpWriter<W> {
                 vec3(b, &c.contact_point.get().map_or(Vector::zeros(), |v| v[i]));
             }
             b.push('\n');
-            if b.len() > 1 << 16 {
-                self.out.write_all(b.as_bytes())?;
-                b.clear();
-            }
+            spill(&mut self.out, b)?;
         }
         self.out.write_all(b.as_bytes())
     }

@@ -206,23 +206,7 @@ pub fn parse_legacy(path: &Path, text: &str, out: &mut VtkData) -> Result<(), Re
                         }
                     }
                 }
-                let a = if is_point {
-                    out.push_point_array()
-                } else {
-                    out.push_cell_array()
-                };
-                a.name.push_str(&name);
-                a.components = comps;
-                a.line = line;
-                let mut values = std::mem::take(&mut a.values);
-                let r = read_numbers(&mut tok, path, comps * n, &mut values, &name, line);
-                let a = if is_point {
-                    &mut out.point_data[out.n_point_data - 1]
-                } else {
-                    &mut out.cell_data[out.n_cell_data - 1]
-                };
-                a.values = values;
-                r?;
+                read_array(&mut tok, path, out, (is_point, n), &name, comps, line)?;
             }
             "FIELD" => {
                 let (is_point, n) = section
@@ -241,23 +225,7 @@ pub fn parse_legacy(path: &Path, text: &str, out: &mut VtkData) -> Result<(), Re
                             format!("FIELD array {name}: {comps} components × {tuples} tuples, expected 1..9 × {n}"),
                         ));
                     }
-                    let a = if is_point {
-                        out.push_point_array()
-                    } else {
-                        out.push_cell_array()
-                    };
-                    a.name.push_str(&name);
-                    a.components = comps;
-                    a.line = l;
-                    let mut values = std::mem::take(&mut a.values);
-                    let r = read_numbers(&mut tok, path, comps * n, &mut values, &name, l);
-                    let a = if is_point {
-                        &mut out.point_data[out.n_point_data - 1]
-                    } else {
-                        &mut out.cell_data[out.n_cell_data - 1]
-                    };
-                    a.values = values;
-                    r?;
+                    read_array(&mut tok, path, out, (is_point, n), &name, comps, l)?;
                 }
             }
             "METADATA" => {
@@ -320,6 +288,30 @@ fn int_token(tok: &mut Tokens<'_>, path: &Path, what: &str) -> Result<(usize, u6
 
 fn count(tok: &mut Tokens<'_>, path: &Path, what: &str) -> Result<usize, ReadError> {
     int_token(tok, path, &format!("the count after {what}")).map(|(v, _)| v)
+}
+
+/// Reads the values of one data array, `comps` per tuple, into a recycled point- or
+/// cell-data array of `out` (`section`: whether the section is POINT_DATA, and its tuple
+/// count), named `name`, its header at `line`. SCALARS/VECTORS/NORMALS/TENSORS and each
+/// array of a FIELD land here alike.
+fn read_array(
+    tok: &mut Tokens<'_>,
+    path: &Path,
+    out: &mut VtkData,
+    (is_point, n): (bool, usize),
+    name: &str,
+    comps: usize,
+    line: u64,
+) -> Result<(), ReadError> {
+    let a = if is_point {
+        out.push_point_array()
+    } else {
+        out.push_cell_array()
+    };
+    a.name.push_str(name);
+    a.components = comps;
+    a.line = line;
+    read_numbers(tok, path, comps * n, &mut a.values, name, line)
 }
 
 /// Reads `n` finite numbers; the buffer grows as values arrive, never from the header count.

@@ -82,10 +82,10 @@ pub fn particles_from_liggghts_vtk(
         }
     }
     p.sort_by_id(&mut Vec::new());
-    if let Some(w) = p.id.windows(2).find(|w| w[0] == w[1]) {
+    if let Some(id) = p.repeated_id() {
         return Err(ReadError::in_file(
             path,
-            format!("duplicate particle id {}", w[0]),
+            format!("duplicate particle id {id}"),
         ));
     }
     Ok(())
@@ -412,33 +412,6 @@ pub const DUMP_CUSTOM_VTK: crate::format::Format = crate::format::Format {
     open: crate::format::Open::Particles(open),
 };
 
-struct One {
-    snap: Option<Snapshot>,
-    path: PathBuf,
-    columns: Vec<crate::reader::ColumnInfo>,
-}
-
-impl crate::reader::ParticleReader for One {
-    fn next(&mut self, snap: &mut Snapshot) -> Result<bool, ReadError> {
-        match self.snap.take() {
-            Some(s) => {
-                *snap = s;
-                Ok(true)
-            }
-            None => Ok(false),
-        }
-    }
-    fn path(&self) -> &Path {
-        &self.path
-    }
-    fn columns(&self) -> &[crate::reader::ColumnInfo] {
-        &self.columns
-    }
-    fn format(&self) -> &'static str {
-        DUMP_CUSTOM_VTK.name
-    }
-}
-
 fn open(
     src: crate::source::Source,
     opts: &crate::read_options::ReadOptions,
@@ -483,9 +456,10 @@ fn open(
         };
         columns.push(crate::reader::ColumnInfo::new(i + 1, a.name.clone(), m));
     }
-    Ok(Box::new(One {
+    Ok(Box::new(crate::one_snapshot::OneSnapshot {
         snap: Some(snap),
         path,
         columns,
+        format: DUMP_CUSTOM_VTK.name,
     }))
 }

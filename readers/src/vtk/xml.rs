@@ -68,6 +68,34 @@ impl<'a> Base64Chars<'a> {
     }
 }
 
+/// How a file lays out its binary arrays: the `VTKFile` element's `byte_order`,
+/// `header_type` and `compressor`.
+#[derive(Debug, Clone, Copy)]
+struct Encoding {
+    little_endian: bool,
+    header_u64: bool,
+    compressed: bool,
+}
+
+impl Default for Encoding {
+    fn default() -> Encoding {
+        Encoding {
+            little_endian: true,
+            header_u64: false,
+            compressed: false,
+        }
+    }
+}
+
+/// Buffers kept from array to array of one file: a cell section's connectivity and
+/// offsets (which come as two arrays and are checked together), and the decoded bytes.
+#[derive(Default)]
+struct ArrayBuffers {
+    conn: Vec<f64>,
+    offs: Vec<f64>,
+    scratch: Vec<u8>,
+}
+
 #[derive(Default)]
 struct ArrayTag {
     ty: String,
@@ -118,16 +146,12 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
         None => None,
     };
 
-    let mut little_endian = true;
-    let mut header_u64 = false;
-    let mut compressed = false;
+    let mut enc = Encoding::default();
     let mut pieces = 0usize;
     let mut n_points: Option<usize> = None;
     let mut stack: Vec<String> = Vec::new();
     let mut current: Option<ArrayTag> = None;
-    let mut conn: Vec<f64> = Vec::new();
-    let mut offs: Vec<f64> = Vec::new();
-    let mut scratch: Vec<u8> = Vec::new();
+    let mut bufs = ArrayBuffers::default();
     let mut pos = 0usize;
     let h = header.as_bytes();
     while pos < h.len() {
@@ -172,18 +196,7 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
             }
             if name == "DataArray" && !stack.iter().any(|s| s == "DataArray") {
                 if let Some(a) = current.take() {
-                    finish_array(
-                        path,
-                        a,
-                        raw.as_ref(),
-                        little_endian,
-                        header_u64,
-                        compressed,
-                        out,
-                        &mut conn,
-                        &mut offs,
-                        &mut scratch,
-                    )?;
+                    finish_array(path, a, raw.as_ref(), enc, out, &mut bufs)?;
                 }
             }
             continue;
@@ -196,9 +209,9 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
                 if let Some(t) = attr(tag, "type") {
                     out.dataset.push_str(t);
                 }
-                little_endian = attr(tag, "byte_order") != Some("BigEndian");
-                header_u64 = attr(tag, "header_type") == Some("UInt64");
-                compressed = match attr(tag, "compressor") {
+                enc.little_endian = attr(tag, "byte_order") != Some("BigEndian");
+                enc.header_u64 = attr(tag, "header_type") == Some("UInt64");
+                enc.compressed = match attr(tag, "compressor") {
                     None | Some("") => false,
                     Some("vtkZLibDataCompressor") => true,
                     Some(c) => {
@@ -233,18 +246,7 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
                     text: String::new(),
                 };
                 if self_closing {
-                    finish_array(
-                        path,
-                        a,
-                        raw.as_ref(),
-                        little_endian,
-                        header_u64,
-                        compressed,
-                        out,
-                        &mut conn,
-                        &mut offs,
-                        &mut scratch,
-                    )?;
+                    finish_array(path, a, raw.as_ref(), enc, out, &mut bufs)?;
                 } else {
                     current = Some(a);
                 }
@@ -274,30 +276,17 @@ pub fn parse_xml(path: &Path, bytes: &[u8], out: &mut VtkData) -> Result<(), Rea
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
 fn finish_array(
     path: &Path,
     a: ArrayTag,
     raw: Option<&Appended>,
-    little_endian: bool,
-    header_u64: bool,
-    compressed: bool,
+    enc: Encoding,
     out: &mut VtkData,
-    conn: &mut Vec<f64>,
-    offs: &mut Vec<f64>,
-    scratch: &mut Vec<u8>,
+    bufs: &mut ArrayBuffers,
 ) -> Result<(), ReadError> {
     let mut values = Vec::new();
-    decode(
-        path,
-        &a,
-        raw,
-        little_endian,
-        header_u64,
-        compressed,
-        &mut values,
-        scratch,
-    )?;
+    decode(path, &a, raw, enc, &mut values, &mut bufs.scratch)?;
+    let ArrayBuffers { conn, offs, .. } = bufs;
     let err = |msg: String| ReadError::in_file(path, msg);
     match a.section.as_str() {
         "Points" => out.points = values,
@@ -359,17 +348,19 @@ fn finish_array(
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
 fn decode(
     path: &Path,
     a: &ArrayTag,
     raw: Option<&Appended>,
-    little_endian: bool,
-    header_u64: bool,
-    compressed: bool,
+    enc: Encoding,
     values: &mut Vec<f64>,
     scratch: &mut Vec<u8>,
 ) -> Result<(), ReadError> {
+    let Encoding {
+        little_endian,
+        header_u64,
+        compressed,
+    } = enc;
     let err = |msg: String| ReadError::in_file(path, format!("array {}: {msg}", a.name));
     let width = match a.ty.as_str() {
         "Int8" | "UInt8" => 1,

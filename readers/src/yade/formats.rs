@@ -12,6 +12,7 @@ use super::{
 };
 use crate::error::ReadError;
 use crate::format::{Engine, Format, Head, Kind, Open};
+use crate::one_snapshot::OneSnapshot;
 use crate::read_options::ReadOptions;
 use crate::reader::{ColumnInfo, ContactReader, ContactSnapshot, ParticleReader};
 use crate::source::Source;
@@ -137,34 +138,6 @@ pub fn cell_file_for(spheres: &Path) -> Option<PathBuf> {
         }
     }
     None
-}
-
-struct OneSnapshot {
-    snap: Option<Snapshot>,
-    path: PathBuf,
-    columns: Vec<ColumnInfo>,
-    format: &'static str,
-}
-
-impl ParticleReader for OneSnapshot {
-    fn next(&mut self, snap: &mut Snapshot) -> Result<bool, ReadError> {
-        match self.snap.take() {
-            Some(s) => {
-                *snap = s;
-                Ok(true)
-            }
-            None => Ok(false),
-        }
-    }
-    fn path(&self) -> &Path {
-        &self.path
-    }
-    fn columns(&self) -> &[ColumnInfo] {
-        &self.columns
-    }
-    fn format(&self) -> &'static str {
-        self.format
-    }
 }
 
 fn bounding_box(snap: &mut Snapshot, periodic: Option<[bool; 3]>) {

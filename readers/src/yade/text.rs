@@ -180,10 +180,10 @@ pub fn read_text(path: &Path, text: &str, snap: &mut Snapshot) -> Result<(), Rea
         p.radius.start();
     }
     p.sort_by_id(&mut Vec::new());
-    if let Some(w) = p.id.windows(2).find(|w| w[0] == w[1]) {
+    if let Some(id) = p.repeated_id() {
         return Err(ReadError::in_file(
             path,
-            format!("duplicate particle id {}", w[0]),
+            format!("duplicate particle id {id}"),
         ));
     }
     Ok(())
