@@ -174,6 +174,12 @@ pub struct AverageArgs {
     /// Also write DIR/plots/*.svg.
     #[arg(long)]
     pub plots: bool,
+    /// Also write DIR/series.csv: every column of fields.csv but the `_sem` ones, for each
+    /// snapshot used averaged on its own (one row per snapshot and volume, after the columns
+    /// snapshot, timestep, time): stress against time, say. Costs a second pass of the
+    /// averaging per snapshot.
+    #[arg(long)]
+    pub series: bool,
     /// Worker threads (default: all cores); results do not depend on N.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,

@@ -5,6 +5,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use granavg::engine::{AverageConfig, Averager, Branch, Coordinates, FieldTable, TimeWindow};
 use granavg::model::{Boundary, Dimension, SimBox, Snapshot};
 use granavg::output::json_writer::{InputInfo, Provenance};
+use granavg::output::series_writer::SeriesWriter;
 use granavg::output::{csv_writer, json_writer, plots, vtk_writer, StaleOutputs};
 use granavg::volumes::{GeometrySpec, Volumes, WeightScheme};
 use granavg_readers::{ContactField, ContactFields, FileSet, Kind, ReadOptions, SnapshotStream};
@@ -13,7 +14,13 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// The files `average` writes; removed first, so a failed run leaves none of them.
-const OUTPUTS: [&str; 4] = ["fields.csv", "fields.json", "fields.vtr", "fields.vtu"];
+const OUTPUTS: [&str; 5] = [
+    "fields.csv",
+    "fields.json",
+    "fields.vtr",
+    "fields.vtu",
+    "series.csv",
+];
 
 /// Wall time per phase, printed to stderr when `GRANAVG_PROFILE` is set (as the simulator's
 /// `GRANAVG_SIM_PROFILE`): where a run's time goes, without a profiler.
@@ -95,15 +102,19 @@ pub fn run(args: &AverageArgs) -> Result<()> {
             table,
             volumes,
             inputs,
+            series,
             spent,
         } = average(args, &opts, &spec, began, &mut phases)?;
         let prov = Provenance {
             command: std::env::args().collect(),
             inputs,
             geometry: spec.to_json(),
+            series: series
+                .as_ref()
+                .map(|s| serde_json::json!({"path": "series.csv", "snapshots": s.snapshots()})),
         };
         let writing = Instant::now();
-        let written = write_outputs(args, &table, volumes.as_ref(), &prov, spent);
+        let written = write_outputs(args, &table, volumes.as_ref(), &prov, series, spent);
         phases.outputs = writing.elapsed();
         Ok((table, written))
     };
@@ -122,7 +133,7 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         return Err(e);
     }
     if !args.quiet {
-        summary(&table, &args.out);
+        summary(&table, &args.out, args.series);
     }
     if std::env::var_os("GRANAVG_PROFILE").is_some() {
         phases.print(began.elapsed());
@@ -138,8 +149,11 @@ fn write_outputs(
     table: &FieldTable,
     volumes: &dyn Volumes,
     prov: &Provenance,
+    series: Option<SeriesWriter>,
     spent: Spent,
 ) -> Result<()> {
+    // Written as the snapshots went: it closes while the others are formatted.
+    let series = series.map(SeriesWriter::close);
     // fields.json, the largest, is formatted first: on one thread its close (and sync)
     // then overlaps the formatting of the others.
     let (json, (csv, (vtk, plotted))) = rayon::join(
@@ -177,6 +191,9 @@ fn write_outputs(
         let json = json?;
         csv.commit()?;
         vtk.commit()?;
+        if let Some(series) = series {
+            series.commit()?;
+        }
         json.commit()?;
         Ok(())
     };
@@ -311,6 +328,11 @@ fn average(
     stream.excuse_unpaired(move |timestep, time| {
         window.holds(window.time_of(timestep, time)) == Some(false)
     });
+    let mut series = if args.series {
+        Some(SeriesWriter::create(&args.out.join("series.csv"))?)
+    } else {
+        None
+    };
     let bar = progress(args.quiet);
     // Two snapshots: while one is averaged, the next is read (the engine's serial steps and
     // the readers' then overlap); the first error in file order is still the one reported.
@@ -394,6 +416,11 @@ fn average(
         phases.read_ahead += read_ahead;
         phases.snapshots += 1;
         let used = used.map_err(|e| anyhow!("{here}: {e}"))?;
+        if let (true, Some(series), Some(cells)) = (used, series.as_mut(), built_from.as_ref()) {
+            let alone =
+                averaged_alone(args, spec, &snap, cells).map_err(|e| anyhow!("{here}: {e}"))?;
+            series.append(snap.timestep, av.time_of(&snap), &alone)?;
+        }
         let this = (snap.timestep, av.time_of(&snap));
         span = Some((span.map_or(this, |s| s.0), this));
         // Say so if the box moves among the snapshots used, where that moves the volumes.
@@ -452,6 +479,10 @@ fn average(
     let mut table = av.finish();
     phases.finish = finishing.elapsed();
     warnings.append(&mut table.warnings);
+    if let Some(s) = &series {
+        let single = s.warnings(&warnings);
+        warnings.extend(single);
+    }
     table.warnings = warnings;
     // Every input contributed one snapshot to each paired snapshot read.
     for i in &mut inputs {
@@ -461,8 +492,38 @@ fn average(
         table,
         volumes,
         inputs,
+        series,
         spent: Spent(Box::new((stream, snap, ahead))),
     })
+}
+
+/// `snap` averaged on its own, for series.csv: over the cells the run averages it over (its
+/// own box's where the cells follow a changing periodic box, else those built from `cells`),
+/// with every setting of the run but the time window, and without standard errors.
+fn averaged_alone(
+    args: &AverageArgs,
+    spec: &GeometrySpec,
+    snap: &Snapshot,
+    cells: &SimBox,
+) -> Result<FieldTable> {
+    let cells = if follows_the_box(spec, &snap.sim_box) {
+        &snap.sim_box
+    } else {
+        cells
+    };
+    let volumes = spec
+        .build(cells, snap.dimension)
+        .map_err(|e| anyhow!("{e}"))?;
+    let mut config = config(args, snap.dimension, spec);
+    config.window = TimeWindow {
+        dt: config.window.dt,
+        every: 1,
+        ..TimeWindow::default()
+    };
+    config.standard_errors = false;
+    let mut one = Averager::new(volumes, config);
+    one.add_snapshot(snap).map_err(|e| anyhow!("{e}"))?;
+    Ok(one.finish())
 }
 
 /// A snapshot's TIMESTEP and time (where known).
@@ -493,6 +554,7 @@ struct Averaged {
     table: FieldTable,
     volumes: Box<dyn Volumes>,
     inputs: Vec<InputInfo>,
+    series: Option<SeriesWriter>,
     spent: Spent,
 }
 
@@ -594,12 +656,17 @@ fn progress(quiet: bool) -> ProgressBar {
     bar
 }
 
-fn summary(table: &FieldTable, out: &Path) {
+fn summary(table: &FieldTable, out: &Path, series: bool) {
     eprintln!(
-        "averaged {} snapshots into {} volumes: {}",
+        "averaged {} snapshots into {} volumes: {}{}",
         table.meta.snapshots_used,
         table.rows.len(),
-        out.display()
+        out.display(),
+        if series {
+            " (each snapshot on its own in series.csv)"
+        } else {
+            ""
+        }
     );
     for w in &table.warnings {
         eprintln!("warning: {w}");

@@ -80,6 +80,11 @@ pub struct AverageConfig {
     /// shrink-wrapped box) is not.
     #[serde(skip)]
     pub warn_outside: bool,
+    /// Whether the `_sem` columns are wanted: `average --series` averages each snapshot on
+    /// its own as well, and for those one-snapshot tables the warning that every `_sem` is
+    /// NaN would only repeat itself (series.csv leaves those columns out).
+    #[serde(skip)]
+    pub standard_errors: bool,
 }
 
 impl AverageConfig {
@@ -100,6 +105,7 @@ impl AverageConfig {
             },
             blocks: 32,
             warn_outside: true,
+            standard_errors: true,
         }
     }
 

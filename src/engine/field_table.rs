@@ -384,7 +384,7 @@ impl FieldTable {
                 values
             })
             .collect();
-        if blocks.len() < 2 {
+        if blocks.len() < 2 && config.standard_errors {
             warnings.push(format!(
                 "only {} complete block(s) of snapshots: every _sem column is NaN (standard errors need at least 2)",
                 blocks.len()

@@ -23,6 +23,8 @@ pub struct Provenance {
     pub inputs: Vec<InputInfo>,
     /// The geometry as the command line set it up.
     pub geometry: Value,
+    /// `{"path": "series.csv", "snapshots": n}` where `--series` wrote one.
+    pub series: Option<Value>,
 }
 
 fn number(x: f64) -> Value {
@@ -39,7 +41,7 @@ pub fn head_json(table: &FieldTable, prov: &Provenance) -> Value {
         );
     }
     let cfg = &table.meta.config;
-    json!({
+    let mut head = json!({
         "granavg": env!("CARGO_PKG_VERSION"),
         "command": prov.command,
         "inputs": prov.inputs,
@@ -53,7 +55,11 @@ pub fn head_json(table: &FieldTable, prov: &Provenance) -> Value {
         "standard_errors": {"blocks": table.meta.blocks, "snapshots_per_block": table.meta.block_len},
         "columns": columns,
         "warnings": table.warnings,
-    })
+    });
+    if let (Some(series), Some(head)) = (&prov.series, head.as_object_mut()) {
+        head.insert("series".into(), series.clone());
+    }
+    head
 }
 
 /// Appends `x` as serde_json writes an f64 (shortest round trip; NaN and ±∞ as `null`),

@@ -9,6 +9,7 @@ pub mod figure;
 pub mod json_writer;
 mod parallel_rows;
 pub mod plots;
+pub mod series_writer;
 pub mod stale_outputs;
 pub mod vtk_writer;
 

@@ -3,7 +3,7 @@
 //! the same fractions of its own box and per its own cell measure. Checked by hand on a
 //! growing cube, and against YADE's own `getStress()` on a deforming periodic packing.
 
-use crate::support::{average_fields, repo, tempdir, CsvRow};
+use crate::support::{average_fields, num, repo, series_csv, tempdir, CsvRow};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -95,6 +95,45 @@ fn the_cells_follow_a_periodic_box_that_grows() {
     assert_eq!(second, 0.0);
 }
 
+/// `--series` on the growing cube: each snapshot is averaged over its own cells, so the rows
+/// of series.csv give the cell bounds of that snapshot's box (x from 0 to L/2, then to L in
+/// the box of side 2L) and its own ν: V_p/(L³/2), then V_p/(8 L³/2); their mean is
+/// fields.csv's 9/8 V_p/L³.
+#[test]
+fn a_series_follows_the_growing_cube_snapshot_by_snapshot() {
+    let d = tempdir("deforming-grow-series");
+    let (l, a) = (1.0, 0.05);
+    let vp = 4.0 / 3.0 * PI * a * a * a;
+    let files = grow_cube(&d, "pp pp pp", a, (0.5 * l, l, l));
+    let out = d.join("out");
+    let (rows, _) = average(
+        &files,
+        &["--bins", "2,1,1", "--weight", "center", "--series"],
+        &out,
+    );
+    let series = series_csv(&out);
+    assert_eq!(series.len(), 4, "two snapshots × two cells");
+    let cell0 = |k: usize| &series[2 * k];
+    for (k, (step, side)) in [(0.0, l), (100.0, 2.0 * l)].into_iter().enumerate() {
+        let r = cell0(k);
+        assert_eq!(
+            (r["snapshot"], r["timestep"], r["bin"]),
+            (k as f64, step, 0.0)
+        );
+        assert_eq!((r["x_lo"], r["x_hi"]), (0.0, side / 2.0), "snapshot {k}");
+        let nu = vp / (side * side * side / 2.0);
+        assert!(
+            (r["nu"] - nu).abs() <= 1e-15 * nu,
+            "snapshot {k}: nu {} vs {nu}",
+            r["nu"]
+        );
+        assert_eq!(series[2 * k + 1]["nu"], 0.0);
+    }
+    let mean = (cell0(0)["nu"] + cell0(1)["nu"]) / 2.0;
+    assert!((mean - rows[0]["nu"]).abs() <= 1e-15 * mean);
+    assert!((rows[0]["nu"] - 9.0 / 8.0 * vp).abs() <= 1e-15 * vp);
+}
+
 /// Without a periodic axis the box is no material cell (a shrink-wrapped or growing open
 /// box): the cells stay fixed in space, as before, and the warning says so.
 #[test]
@@ -154,9 +193,10 @@ fn a_deforming_yade_cell_averages_to_the_mean_of_getstress() {
         assert_eq!((spheres.len(), intrs.len()), (3, 3), "{case}");
         let mut extra: Vec<String> = vec!["--contacts".into()];
         extra.extend(intrs.iter().map(|p| p.to_string_lossy().into_owned()));
-        extra.extend(["--bins".into(), "1".into()]);
+        extra.extend(["--bins".into(), "1".into(), "--series".into()]);
         let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
-        let (rows, _) = average(&spheres, &extra, &tempdir(&format!("deforming-{case}")));
+        let out = tempdir(&format!("deforming-{case}"));
+        let (rows, _) = average(&spheres, &extra, &out);
         let col = |n: &str| rows[0][n];
         let mean = |f: &dyn Fn(&serde_json::Value) -> f64| ex.iter().map(f).sum::<f64>() / 3.0;
         let g = |s: &serde_json::Value, a: usize, b: usize| s["getStress"][a][b].as_f64().unwrap();
@@ -173,13 +213,35 @@ fn a_deforming_yade_cell_averages_to_the_mean_of_getstress() {
                 );
             }
         }
-        let nu = mean(&|s| {
-            s["sum_sphere_volume"].as_f64().unwrap() / s["cell_volume"].as_f64().unwrap()
-        });
+        let nu_of = |s: &serde_json::Value| num(&s["sum_sphere_volume"]) / num(&s["cell_volume"]);
+        let nu = mean(&nu_of);
         assert!(
             (col("nu") - nu).abs() <= 1.5e-5 * nu,
             "{case}: nu {} vs {nu}",
             col("nu")
         );
+        // series.csv: each iteration on its own, over its own cell, is −getStress of that
+        // iteration, and ν its Σ V_p / V_cell.
+        let series = series_csv(&out);
+        assert_eq!(series.len(), 3, "{case}: one row per snapshot");
+        for (row, s) in series.iter().zip(ex) {
+            let it = num(&s["iter"]);
+            assert_eq!(
+                row["timestep"], it,
+                "{case}: the iteration from the file name"
+            );
+            let scale = (0..3).map(|a| g(s, a, a).abs()).fold(0.0, f64::max);
+            for (a, x) in ["x", "y", "z"].iter().enumerate() {
+                for (b, y) in ["x", "y", "z"].iter().enumerate() {
+                    let (got, want) = (row[&format!("sigma_{x}{y}")], -g(s, a, b));
+                    assert!(
+                        (got - want).abs() <= 1.5e-5 * scale,
+                        "{case}, iteration {it}: sigma_{x}{y} = {got}, -getStress = {want}"
+                    );
+                }
+            }
+            let nu = nu_of(s);
+            assert!((row["nu"] - nu).abs() <= 1.5e-5 * nu, "{case}, {it}: nu");
+        }
     }
 }

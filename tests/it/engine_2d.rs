@@ -3,7 +3,7 @@
 //! the standard errors by hand from the per-step pressures, and ν, ρ, spin and couple stress
 //! by hand from the dumps (2D masses with and without `set density/disc`).
 
-use crate::support::{average_fields, repo, tempdir, CsvRow};
+use crate::support::{average_fields, repo, series_csv, tempdir, CsvRow};
 use std::collections::HashMap;
 use std::path::PathBuf;
 
@@ -188,6 +188,70 @@ fn time_windows_are_lammps_fix_ave_time_and_sems_are_those_of_the_steps() {
         mean(&th, "c_pv[1]", &steps),
         1e-13,
     );
+}
+
+/// `--series`: each row of series.csv is one dumped step averaged alone, and over one volume
+/// holding the periodic box it is LAMMPS' own pressure at that step (virial and kinetic);
+/// the time window and `--every` pick the same steps as for fields.csv, `time` is TIMESTEP ×
+/// `--dt`, and the mean of the rows is fields.csv's value (ν, σ: sums over snapshots of
+/// one fixed volume).
+#[test]
+fn series_rows_are_lammps_pressures_of_each_dumped_step() {
+    let th = thermo();
+    let out = "e2d_series";
+    let (f, json) = whole_box("", &["--series"], out);
+    // whole_box's folder (tempdir would empty it).
+    let rows = series_csv(&PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(out));
+    assert_eq!(rows.len(), 11, "one row per snapshot (one volume)");
+    assert_eq!(json["series"]["path"], "series.csv");
+    assert_eq!(json["series"]["snapshots"], 11);
+    for (k, (row, step)) in rows.iter().zip(ALL).enumerate() {
+        assert_eq!((row["snapshot"], row["timestep"]), (k as f64, step as f64));
+        assert!(row["time"].is_nan(), "no --dt and no time in the files");
+        let at = th.iter().find(|r| r["Step"] == step as f64).unwrap();
+        for (g, e) in [("xx", 1), ("yy", 2), ("yx", 4)] {
+            let (s, d) = (format!("sigma_{g}"), format!("sigdyn_{g}"));
+            close(
+                &format!("step {step}: {s}"),
+                row[&s],
+                at[&format!("c_pv[{e}]")],
+                1e-13,
+            );
+            close(
+                &format!("step {step}: {d}"),
+                row[&d],
+                at[&format!("c_pk[{e}]")],
+                1e-13,
+            );
+        }
+        assert!(
+            !row.contains_key("sigma_xx_sem"),
+            "no standard errors per snapshot"
+        );
+    }
+    for c in ["nu", "rho", "sigma_xx", "sigma_yx", "fabric_xx", "ekin"] {
+        let mean = rows.iter().map(|r| r[c]).sum::<f64>() / 11.0;
+        close(&format!("mean of series {c}"), mean, f[c], 1e-13);
+    }
+    let out = "e2d_series_window";
+    let (_, json) = whole_box(
+        "",
+        &[
+            "--series", "--dt", "1e-5", "--t-min", "0.002", "--every", "2",
+        ],
+        out,
+    );
+    // whole_box's folder (tempdir would empty it).
+    let rows = series_csv(&PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(out));
+    assert_eq!(json["series"]["snapshots"], 5);
+    let steps = [200u64, 400, 600, 800, 1000];
+    for (row, step) in rows.iter().zip(steps) {
+        assert_eq!(row["timestep"], step as f64);
+        close("time", row["time"], step as f64 * 1e-5, 1e-15);
+        let at = th.iter().find(|r| r["Step"] == step as f64).unwrap();
+        close("sigma_yy", row["sigma_yy"], at["c_pv[2]"], 1e-13);
+    }
+    assert_eq!(rows.len(), 5);
 }
 
 /// One snapshot block of a dump: the column names and rows.

@@ -397,6 +397,58 @@ fn a_failed_run_leaves_no_complete_looking_output() {
     assert_eq!(names_in(&out), ["dump.bad"]);
 }
 
+/// `--series` writes series.csv as the snapshots go: a run that fails at a later snapshot
+/// leaves neither it nor its temporary name, and a later run without `--series` removes the
+/// series.csv of an earlier one, which would otherwise seem to belong to it.
+#[test]
+fn a_series_goes_with_its_run() {
+    let out = tempdir("engine_cli_series_failure");
+    let snap = |step: u64, x: &str| {
+        format!("ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ATOMS id x y z radius\n1 {x} 0.5 0.5 0.1\n")
+    };
+    let dump = out.join("dump.all");
+    std::fs::write(&dump, snap(0, "0.5") + &snap(100, "0.5x")).unwrap();
+    let err = crate::support::one_error_line(&[
+        "average",
+        dump.to_str().unwrap(),
+        "--series",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(err.contains("dump.all") && err.contains("0.5x"), "{err}");
+    assert_eq!(names_in(&out), ["dump.all"]);
+
+    std::fs::write(&dump, snap(0, "0.5") + &snap(100, "0.25")).unwrap();
+    let args = |series: bool| {
+        let mut a = vec![
+            "average",
+            dump.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend(["--quiet", "--bins", "2,1,1", "--weight", "center"]);
+        if series {
+            a.push("--series");
+        }
+        crate::support::run(&a)
+    };
+    assert!(args(true).status.success());
+    let series = crate::support::series_csv(&out);
+    // The sphere in cell 1, then in cell 0: ν = V_p / (1/2) where it is.
+    let vp = 4.0 / 3.0 * std::f64::consts::PI * 1e-3;
+    let nu: Vec<f64> = series.iter().map(|r| r["nu"]).collect();
+    assert_eq!(nu.len(), 4);
+    for (got, want) in nu.iter().zip([0.0, 2.0 * vp, 2.0 * vp, 0.0]) {
+        assert!((got - want).abs() <= 1e-15, "{nu:?}");
+    }
+    assert!(args(false).status.success());
+    assert_eq!(
+        names_in(&out),
+        ["dump.all", "fields.csv", "fields.json", "fields.vtr"]
+    );
+}
+
 /// The names in `dir`, sorted.
 fn names_in(dir: &std::path::Path) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir)

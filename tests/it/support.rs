@@ -152,7 +152,17 @@ pub type CsvRow = std::collections::HashMap<String, f64>;
 
 /// The rows of `dir/fields.csv`, by column name.
 pub fn fields_csv(dir: &std::path::Path) -> Vec<CsvRow> {
-    let text = std::fs::read_to_string(dir.join("fields.csv")).unwrap();
+    csv_rows(&dir.join("fields.csv"))
+}
+
+/// The rows of `dir/series.csv` (`average --series`), by column name.
+pub fn series_csv(dir: &std::path::Path) -> Vec<CsvRow> {
+    csv_rows(&dir.join("series.csv"))
+}
+
+/// The rows of a CSV file of numbers with a header, by column name.
+pub fn csv_rows(path: &std::path::Path) -> Vec<CsvRow> {
+    let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
     let head: Vec<&str> = lines.next().unwrap().split(',').collect();
     lines
