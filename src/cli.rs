@@ -3,6 +3,33 @@
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
+/// A flag value that granavg refuses once clap has parsed it (`--bins 0`, `--every 0`, a
+/// malformed `--contact-columns`): a bad command line, exit status 2 as for clap's own
+/// errors (the contract: 1 for bad input or a failed run, 2 for a bad command line).
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// Returns a [`UsageError`] made as `format!` makes its text (`bail!` for a bad flag value).
+macro_rules! usage {
+    ($($arg:tt)*) => {
+        return Err(anyhow::Error::new($crate::cli::UsageError(format!($($arg)*))))
+    };
+}
+pub(crate) use usage;
+
+/// A [`UsageError`] of `message`, for `map_err`.
+pub fn usage_error(message: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::Error::new(UsageError(message.to_string()))
+}
+
 #[derive(Debug, Parser)]
 #[command(
     name = "granavg",
@@ -145,7 +172,7 @@ pub struct AverageArgs {
     #[arg(long, value_name = "T", allow_hyphen_values = true)]
     pub t_max: Option<f64>,
     /// Timestep length, to turn TIMESTEPs into times where files carry no time.
-    #[arg(long, value_name = "DT")]
+    #[arg(long, value_name = "DT", allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// Use every K-th snapshot of the window.
     #[arg(long, value_name = "K", default_value_t = 1)]

@@ -20,6 +20,11 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+        Err(e) if e.chain().any(|c| c.is::<cli::UsageError>()) => {
+            let msg = format!("{e:#}").replace('\n', " ");
+            let _ = writeln!(io::stderr(), "{msg} (see granavg --help)");
+            ExitCode::from(2)
+        }
         Err(e) => {
             let msg = format!("{e:#}").replace('\n', " ");
             let _ = writeln!(io::stderr(), "{msg}");
@@ -44,11 +49,20 @@ fn clap_exit(e: clap::Error) -> ExitCode {
             }
         }
         _ => {
+            // clap's message runs to the first blank line (a missing argument is named on the
+            // line after "the following required arguments were not provided:").
             let text = e.render().to_string();
-            let first = text
+            let message: Vec<&str> = text
                 .lines()
-                .find(|l| !l.trim().is_empty())
-                .unwrap_or("bad command line");
+                .map(str::trim)
+                .skip_while(|l| l.is_empty())
+                .take_while(|l| !l.is_empty())
+                .collect();
+            let first = if message.is_empty() {
+                "bad command line".to_string()
+            } else {
+                message.join(" ")
+            };
             let _ = writeln!(io::stderr(), "{first} (see granavg --help)");
             ExitCode::from(2)
         }

@@ -115,6 +115,13 @@ impl<T: Clone> Column<T> {
         true
     }
 
+    /// Keeps the values whose `keep` is true, in order (nothing to do where absent).
+    pub fn retain_rows(&mut self, keep: &[bool]) {
+        if self.present {
+            retain_rows(&mut self.data, keep);
+        }
+    }
+
     /// Reorders by `perm` (new position `i` takes old element `perm[i]`).
     pub fn permute(&mut self, perm: &[usize], scratch: &mut Vec<T>) {
         if !self.present {
@@ -124,6 +131,12 @@ impl<T: Clone> Column<T> {
         scratch.extend(perm.iter().map(|&i| self.data[i].clone()));
         std::mem::swap(&mut self.data, scratch);
     }
+}
+
+/// Keeps the elements of `v` whose `keep` is true, in order.
+pub(crate) fn retain_rows<T>(v: &mut Vec<T>, keep: &[bool]) {
+    let mut k = keep.iter();
+    v.retain(|_| *k.next().unwrap_or(&true));
 }
 
 #[cfg(test)]

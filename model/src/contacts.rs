@@ -136,6 +136,18 @@ impl Contacts {
         Ok(())
     }
 
+    /// Keeps the contacts whose `keep` is true, in order, in every column.
+    pub fn retain_rows(&mut self, keep: &[bool]) {
+        crate::column::retain_rows(&mut self.id1, keep);
+        crate::column::retain_rows(&mut self.partner, keep);
+        for c in self.vector_columns_mut() {
+            c.retain_rows(keep);
+        }
+        self.overlap.retain_rows(keep);
+        self.area.retain_rows(keep);
+        self.periodic.retain_rows(keep);
+    }
+
     /// The total force on `id1` of contact `i`: the `force` column, or `fn + ft` where
     /// only the parts are given. `None` where neither is present.
     pub fn total_force(&self, i: usize) -> Option<Vector> {

@@ -246,7 +246,21 @@ impl SnapshotStream {
                     self.skipped.push(w);
                 }
             }
-            complete(snap, &self.index, &mut side.frame, &ppath)?;
+            let untouching = complete(snap, &self.index, &mut side.frame, &ppath)?;
+            if untouching > 0 {
+                let path = side.frame.path.display().to_string();
+                if !self
+                    .skipped
+                    .iter()
+                    .any(|w| w.starts_with(&format!("{path}: ")) && w.contains(UNTOUCHING))
+                {
+                    self.skipped.push(format!(
+                        "{path}: rows of {UNTOUCHING} are left out as no contacts, first at TIMESTEP {} ({untouching} of {} rows; LAMMPS `compute pair/local` without `cutoff radius` writes every pair of the neighbour list)",
+                        snap.timestep,
+                        untouching + side.frame.contacts.len(),
+                    ));
+                }
+            }
             let target = if is_walls {
                 &mut snap.walls
             } else {
@@ -313,13 +327,18 @@ pub fn check_box(
     .with_kind(ErrorKind::Inconsistent))
 }
 
-/// Checks that contacts name known particles and fills the branch vector where absent.
+/// What the warning calls the rows [`leave_out_untouching`] leaves out.
+const UNTOUCHING: &str = "pairs that do not touch (zero force, centres at least r1 + r2 apart)";
+
+/// Checks that contacts name known particles, leaves out the rows of particle pairs that do
+/// not touch ([`leave_out_untouching`]; returns how many) and fills the branch vector where
+/// absent.
 pub fn complete(
     snap: &Snapshot,
     index: &IdIndex,
     frame: &mut ContactSnapshot,
     ppath: &std::path::Path,
-) -> Result<(), ReadError> {
+) -> Result<usize, ReadError> {
     let c = &frame.contacts;
     let unknown = |row: usize, id: u64| {
         frame
@@ -351,6 +370,8 @@ pub fn complete(
         };
         return Err(unknown(i, id));
     }
+    let untouching = leave_out_untouching(snap, index, &mut frame.contacts);
+    let c = &frame.contacts;
     let all_particles = !c.partner.par_iter().any(|p| matches!(p, Partner::Wall(_)));
     if frame.branch_unimaged {
         frame.branch_unimaged = false;
@@ -362,7 +383,68 @@ pub fn complete(
     } else if !frame.contacts.branch.is_present() && all_particles {
         fill_branch(&mut frame.contacts, snap, index);
     }
-    Ok(())
+    Ok(untouching)
+}
+
+/// Leaves out the rows of particle pairs that do not touch: exactly zero force and centres
+/// (minimum image) at least r1 + r2 apart. LAMMPS' `compute pair/local` writes a row for
+/// every pair of the neighbour list unless given `cutoff radius`, all zeros for the pairs
+/// apart; counted as contacts they made the fabric 47 % too large, ε of the wrong sign and
+/// the contact count 1.5 times the real one (an acceptance probe, session 15). A row with a
+/// force, or of overlapping particles, is a contact whatever its values (cohesive laws pull
+/// across a gap); without radii nothing is left out. Returns how many rows it left out.
+fn leave_out_untouching(snap: &Snapshot, index: &IdIndex, c: &mut Contacts) -> usize {
+    let Some(radius) = snap.particles.radius.get() else {
+        return 0;
+    };
+    let zero = Vector::zeros();
+    // One pass that reads only the forces finds out whether any row can be such a pair.
+    let zero_force: Vec<bool> = match (
+        c.force.get(),
+        c.force_normal.get(),
+        c.force_tangential.get(),
+    ) {
+        (Some(f), _, _) => {
+            if !f.par_iter().any(|f| *f == zero) {
+                return 0;
+            }
+            f.iter().map(|f| *f == zero).collect()
+        }
+        (None, Some(n), Some(t)) => {
+            if !n.par_iter().zip(t).any(|(n, t)| *n == zero && *t == zero) {
+                return 0;
+            }
+            n.iter()
+                .zip(t)
+                .map(|(n, t)| *n == zero && *t == zero)
+                .collect()
+        }
+        _ => return 0,
+    };
+    let x = &snap.particles.position;
+    let keep: Vec<bool> = zero_force
+        .iter()
+        .enumerate()
+        .map(|(i, &z)| {
+            let Partner::Particle(id2) = c.partner[i] else {
+                return true;
+            };
+            if !z {
+                return true;
+            }
+            match (index.get(c.id1[i]), index.get(id2)) {
+                (Some(p), Some(q)) => {
+                    snap.sim_box.minimum_image(&(x[p] - x[q])).norm() < radius[p] + radius[q]
+                }
+                _ => true,
+            }
+        })
+        .collect();
+    let left_out = keep.iter().filter(|&&k| !k).count();
+    if left_out > 0 {
+        c.retain_rows(&keep);
+    }
+    left_out
 }
 
 /// The minimum image of every x1 − x2 a reader left in `branch`: what [`fill_branch`]
@@ -400,5 +482,53 @@ fn fill_branch(c: &mut Contacts, snap: &Snapshot, index: &IdIndex) {
                 b.minimum_image(&(x[i] - x[j]))
             }));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three particles of radius 1 on the x axis of a periodic box 10 long, at 0, 1.5 and
+    /// 8.5 (so 0 and 8.5 touch across the boundary), and one row per case.
+    #[test]
+    fn only_forceless_rows_of_pairs_apart_are_left_out() {
+        let mut snap = Snapshot {
+            sim_box: SimBox::orthogonal(Vector::zeros(), Vector::repeat(10.0), [true; 3]),
+            ..Snapshot::default()
+        };
+        let p = &mut snap.particles;
+        p.id.extend([1, 2, 3]);
+        p.position
+            .extend([0.0, 1.5, 8.5].map(|x| Vector::new(x, 5.0, 5.0)));
+        p.radius.start().extend([1.0; 3]);
+        let mut index = IdIndex::default();
+        index.rebuild(&snap.particles.id).unwrap();
+        let f = Vector::new(1.0, 0.0, 0.0);
+        let zero = Vector::zeros();
+        let rows = [
+            (1, Partner::Particle(2), zero), // overlapping, no force: kept
+            (2, Partner::Particle(3), zero), // 3 apart (the image of 7): left out
+            (1, Partner::Particle(3), zero), // 1.5 apart across the boundary: kept
+            (2, Partner::Particle(3), f),    // apart with a force (cohesion): kept
+            (2, Partner::Wall(0), zero),     // a wall: kept
+        ];
+        let mut c = Contacts::default();
+        c.force.start();
+        for (id1, partner, force) in rows {
+            c.id1.push(id1);
+            c.partner.push(partner);
+            c.force.push(force);
+        }
+        assert_eq!(leave_out_untouching(&snap, &index, &mut c), 1);
+        assert_eq!(c.id1, [1, 1, 2, 2]);
+        assert_eq!(c.force.get().unwrap()[2], f);
+        // Without radii nothing can be decided, and nothing is left out.
+        snap.particles.radius.set_absent();
+        let before = c.clone();
+        c.force.get_mut().unwrap()[2] = zero;
+        let mut d = c.clone();
+        assert_eq!(leave_out_untouching(&snap, &index, &mut d), 0);
+        assert_eq!(d.id1, before.id1);
     }
 }

@@ -1,6 +1,8 @@
 //! `granavg average`: read particle (+ contact) snapshots, average them, write the fields.
 
-use crate::cli::{AverageArgs, BranchArg, DimensionArg, GeometryArg, WeightArg};
+use crate::cli::{
+    usage, usage_error, AverageArgs, BranchArg, DimensionArg, GeometryArg, WeightArg,
+};
 use anyhow::{anyhow, bail, Context, Result};
 use granavg::engine::{AverageConfig, Averager, Branch, Coordinates, FieldTable, TimeWindow};
 use granavg::model::{Boundary, Dimension, SimBox, Snapshot};
@@ -72,17 +74,17 @@ pub fn run(args: &AverageArgs) -> Result<()> {
             args.r_max,
         ),
     }
-    .map_err(|e| anyhow!("{e}"))?;
+    .map_err(usage_error)?;
     if let GeometrySpec::Cartesian { region, .. } = &spec {
         opts.region.clone_from(region);
     }
     opts.need_periodic_cell = true;
     if args.every == 0 {
-        bail!("--every 0: expected a positive integer");
+        usage!("--every 0: expected a positive integer");
     }
     check_time_window(args)?;
     if !(args.height.is_finite() && args.height > 0.0) {
-        bail!("--height {}: expected a positive number", args.height);
+        usage!("--height {}: expected a positive number", args.height);
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
@@ -90,7 +92,7 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         .map_err(|(p, e)| anyhow!("{}: cannot replace it: {e}", p.display()))?;
 
     let pool = match args.threads {
-        Some(0) => bail!("--threads 0: expected a positive integer"),
+        Some(0) => usage!("--threads 0: expected a positive integer"),
         Some(n) => Some(rayon::ThreadPoolBuilder::new().num_threads(n).build()?),
         None => None,
     };
@@ -244,17 +246,17 @@ fn read_options(args: &AverageArgs) -> Result<ReadOptions> {
 fn check_time_window(args: &AverageArgs) -> Result<()> {
     if let Some(dt) = args.dt {
         if !(dt.is_finite() && dt > 0.0) {
-            bail!("--dt {dt}: expected a positive finite timestep length");
+            usage!("--dt {dt}: expected a positive finite timestep length");
         }
     }
     for (flag, t) in [("--t-min", args.t_min), ("--t-max", args.t_max)] {
         if let Some(t) = t.filter(|t| !t.is_finite()) {
-            bail!("{flag} {t}: expected a finite time");
+            usage!("{flag} {t}: expected a finite time");
         }
     }
     if let (Some(lo), Some(hi)) = (args.t_min, args.t_max) {
         if lo > hi {
-            bail!("--t-min {lo} is after --t-max {hi}: the time window holds no time (expected --t-min <= --t-max)");
+            usage!("--t-min {lo} is after --t-max {hi}: the time window holds no time (expected --t-min <= --t-max)");
         }
     }
     Ok(())

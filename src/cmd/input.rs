@@ -1,7 +1,7 @@
 //! The input options shared by `average` and `info`, turned into the readers' options.
 
-use crate::cli::{FormatArg, InputArgs};
-use anyhow::{anyhow, Result};
+use crate::cli::{usage_error, FormatArg, InputArgs};
+use anyhow::Result;
 use granavg_readers::{ContactFields, ContactLayout, Engine, InputScript, ReadOptions};
 
 /// The readers' options for `args`; a malformed option is an error naming it.
@@ -19,22 +19,22 @@ pub fn read_options(args: &InputArgs) -> Result<ReadOptions> {
     if let Some(spec) = &args.contact_columns {
         if ContactLayout::names_arrays(spec) {
             ContactLayout::check_array_spec(spec)
-                .map_err(|e| anyhow!("--contact-columns: {}", e.0))?;
+                .map_err(|e| usage_error(format!("--contact-columns: {}", e.0)))?;
         } else {
             ContactLayout::parse_spec(spec, false)
-                .map_err(|e| anyhow!("--contact-columns: {}", e.0))?;
+                .map_err(|e| usage_error(format!("--contact-columns: {}", e.0)))?;
         }
     }
     if let Some(list) = &args.liggghts_keywords {
         ContactLayout::parse_liggghts_keywords(list, false)
-            .map_err(|e| anyhow!("--liggghts-keywords: {}", e.0))?;
+            .map_err(|e| usage_error(format!("--liggghts-keywords: {}", e.0)))?;
     }
     let input_script = match &args.input_script {
         Some(p) => Some(InputScript::read(p)?),
         None => None,
     };
     let periodic = match &args.periodic {
-        Some(s) => Some(ReadOptions::parse_periodic(s).map_err(|e| anyhow!("{}", e.0))?),
+        Some(s) => Some(ReadOptions::parse_periodic(s).map_err(|e| usage_error(e.0))?),
         None => None,
     };
     Ok(ReadOptions {

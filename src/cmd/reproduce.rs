@@ -48,7 +48,7 @@ struct SimOutcome {
 
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     if args.paper != "luding2001" {
-        bail!(
+        crate::cli::usage!(
             "reproduce {}: unknown paper (known: luding2001)",
             args.paper
         );
@@ -61,11 +61,11 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         .collect();
     for n in &names {
         if !["A", "B", "C"].contains(&n.as_str()) {
-            bail!("--runs {}: `{n}` is not one of A, B, C", args.runs);
+            crate::cli::usage!("--runs {}: `{n}` is not one of A, B, C", args.runs);
         }
     }
     if !(args.dump_every.is_finite() && args.dump_every > 0.0) {
-        bail!("--dump-every {}: expected a positive time", args.dump_every);
+        crate::cli::usage!("--dump-every {}: expected a positive time", args.dump_every);
     }
     let say = |s: String| {
         if !args.quiet {
@@ -91,7 +91,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let t_min = args.t_min.unwrap_or(180.0);
     let t_max = args.t_max.unwrap_or(239.0);
     if !(0.0 <= t_min && t_min <= t_max && t_max <= t_end) {
-        bail!("averaging window {t_min}..{t_max} s: expected 0 <= t-min <= t-max <= t-end = {t_end} s");
+        crate::cli::usage!("averaging window {t_min}..{t_max} s: expected 0 <= t-min <= t-max <= t-end = {t_end} s");
     }
     for j in &mut jobs {
         // Only the window is written: the dumps before it are never averaged.
@@ -105,7 +105,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     if cores == 0 {
-        bail!("--threads 0: expected a positive integer");
+        crate::cli::usage!("--threads 0: expected a positive integer");
     }
     let per_run = (cores / jobs.len()).max(1);
     say(format!(

@@ -1,7 +1,7 @@
 //! `granavg simulate`: run a built-in scene or a scene file into an output folder.
 
 use crate::cli::SimulateArgs;
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use granavg_sim::builtin::{self, SCENES};
 use granavg_sim::runner::run_to_dir;
 use granavg_sim::Simulation;
@@ -16,12 +16,12 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         return Ok(());
     }
     let (Some(name), Some(out)) = (args.scene.as_deref(), args.out.as_deref()) else {
-        bail!("granavg simulate needs a SCENE and --out DIR (or --list)");
+        crate::cli::usage!("granavg simulate needs a SCENE and --out DIR (or --list)");
     };
     let mut scene = builtin::load(name)?;
     if let Some(t) = args.t_end {
         if t.is_nan() || t < 0.0 {
-            bail!("--t-end {t}: expected a time >= 0");
+            crate::cli::usage!("--t-end {t}: expected a time >= 0");
         }
         scene.scene.t_end = t;
     }

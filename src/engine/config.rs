@@ -38,6 +38,14 @@ pub struct TimeWindow {
     pub every: usize,
 }
 
+/// How far (relative) a snapshot's time may fall outside an end of the window and still be
+/// in it. A time is TIMESTEP × dt in binary, or an engine's own such product printed to 16
+/// or 17 digits: 21000 × 2e-6 is 0.041999999999999996 and LAMMPS writes 0.03999999999999999
+/// for step 20000 at dt 2e-6, so `--t-min 0.042` (`0.04`) would drop the snapshot that
+/// starts the window. Those products are off by a few units in the last place (~1e-16);
+/// two snapshots 1e-12 apart in relative time would be a trillion steps apart.
+pub const WINDOW_EDGE: Real = 1e-12;
+
 impl TimeWindow {
     /// The time of a snapshot at TIMESTEP `timestep`: its own `time` where the file gives
     /// one, else TIMESTEP × dt.
@@ -45,14 +53,19 @@ impl TimeWindow {
         time.or_else(|| self.dt.map(|dt| timestep as Real * dt))
     }
 
-    /// Whether a snapshot at time `t` lies in the window (both ends inclusive); `None`
-    /// where the window has an end and the snapshot no time.
+    /// Whether a snapshot at time `t` lies in the window (both ends inclusive, to
+    /// [`WINDOW_EDGE`] of the larger of the time and the end); `None` where the window has
+    /// an end and the snapshot no time.
     pub fn holds(&self, t: Option<Real>) -> Option<bool> {
         if self.t_min.is_none() && self.t_max.is_none() {
             return Some(true);
         }
         let t = t?;
-        Some(self.t_min.map_or(true, |lo| t >= lo) && self.t_max.map_or(true, |hi| t <= hi))
+        let not_below = |a: Real, b: Real| a >= b || b - a <= WINDOW_EDGE * a.abs().max(b.abs());
+        Some(
+            self.t_min.map_or(true, |lo| not_below(t, lo))
+                && self.t_max.map_or(true, |hi| not_below(hi, t)),
+        )
     }
 }
 
@@ -115,5 +128,33 @@ impl AverageConfig {
             Dimension::Two => self.height,
             Dimension::Three => 1.0,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The products of the probe that found the edge case (LAMMPS at dt 2e-6, LIGGGHTS at
+    /// 4e-6, and LAMMPS' own `ITEM: TIME`), just below the ends they name, and neighbours
+    /// one step away, which stay out.
+    #[test]
+    fn ends_hold_their_own_binary_products() {
+        let w = |lo: f64, hi: f64| TimeWindow {
+            t_min: Some(lo),
+            t_max: Some(hi),
+            dt: None,
+            every: 1,
+        };
+        let product = |steps: f64, dt: f64| std::hint::black_box(steps) * dt;
+        assert!(product(21000.0, 2e-6) < 0.042 && product(17000.0, 4e-6) < 0.068);
+        assert_eq!(w(0.042, 0.045).holds(Some(21000.0 * 2e-6)), Some(true));
+        assert_eq!(w(0.068, 0.07).holds(Some(17000.0 * 4e-6)), Some(true));
+        assert_eq!(w(0.04, 0.05).holds(Some(0.03999999999999999)), Some(true));
+        assert_eq!(w(0.0, 0.009).holds(Some(900.0 * 1e-5)), Some(true));
+        assert_eq!(w(0.042, 0.045).holds(Some(20999.0 * 2e-6)), Some(false));
+        assert_eq!(w(0.0, 0.009).holds(Some(901.0 * 1e-5)), Some(false));
+        assert_eq!(w(0.0, 0.0).holds(Some(0.0)), Some(true));
+        assert_eq!(w(0.0, 0.0).holds(Some(1e-300)), Some(false));
     }
 }

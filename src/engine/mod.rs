@@ -16,6 +16,6 @@ pub mod warnings;
 
 pub use accumulator::Accumulator;
 pub use averager::Averager;
-pub use config::{AverageConfig, Branch, Coordinates, TimeWindow};
+pub use config::{AverageConfig, Branch, Coordinates, TimeWindow, WINDOW_EDGE};
 pub use error::EngineError;
 pub use field_table::{ColumnSpec, FieldTable, TableMeta};

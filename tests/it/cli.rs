@@ -234,7 +234,7 @@ fn an_input_truncated_while_mapped_is_one_error_line_not_a_signal() {
 /// bound.
 #[test]
 fn time_window_mistakes_are_one_error_line_and_leave_no_output() {
-    use crate::support::{one_error_line, repo, tempdir};
+    use crate::support::{error_line, repo, tempdir};
     let d = repo().join("fixtures/lammps/2d");
     let (p, c, s) = (
         d.join("dump.particles"),
@@ -254,28 +254,34 @@ fn time_window_mistakes_are_one_error_line_and_leave_no_output() {
         "--out",
         o,
     ];
-    let cases: [(&[&str], &str); 6] = [
+    // Status 2 where the flags alone are wrong (a bad command line), 1 where they select
+    // nothing of these files.
+    let cases: [(&[&str], &str, i32); 7] = [
         (
             &["--dt", "1", "--t-min", "800", "--t-max", "200"],
             "--t-min 800 is after --t-max 200: the time window holds no time (expected --t-min <= --t-max)",
+            2,
         ),
         (
             &["--dt", "1", "--t-min", "5000"],
             "dump.particles: no snapshot in the time window [5000, inf]: the 11 snapshots run from TIMESTEP 0 (t = 0) to TIMESTEP 1000 (t = 1000) (expected --t-min/--t-max/--dt to select at least one)",
+            1,
         ),
         (
             &["--dt", "1", "--t-min", "150", "--t-max", "190"],
             "no snapshot in the time window [150, 190]",
+            1,
         ),
-        (&["--dt", "0", "--t-min", "1"], "--dt 0: expected a positive finite timestep length"),
-        (&["--dt=-1e-5"], "--dt -0.00001: expected a positive finite timestep length"),
-        (&["--dt", "1", "--t-min=nan"], "--t-min NaN: expected a finite time"),
+        (&["--dt", "0", "--t-min", "1"], "--dt 0: expected a positive finite timestep length", 2),
+        (&["--dt=-1e-5"], "--dt -0.00001: expected a positive finite timestep length", 2),
+        (&["--dt", "-1e-5"], "--dt -0.00001: expected a positive finite timestep length", 2),
+        (&["--dt", "1", "--t-min=nan"], "--t-min NaN: expected a finite time", 2),
     ];
-    for (extra, want) in cases {
+    for (extra, want, code) in cases {
         let _ = std::fs::remove_dir_all(&out);
         let mut args = base.to_vec();
         args.extend_from_slice(extra);
-        let err = one_error_line(&args);
+        let err = error_line(&args, code);
         assert!(err.contains(want), "{extra:?}: {err}");
         assert!(
             !out.join("fields.json").exists(),

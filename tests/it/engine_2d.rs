@@ -254,6 +254,43 @@ fn series_rows_are_lammps_pressures_of_each_dumped_step() {
     assert_eq!(rows.len(), 5);
 }
 
+/// A window's ends hold the steps they name, although TIMESTEP × dt is a binary product:
+/// 900 × 1e-5 is 0.009000000000000001, above `--t-max 0.009`, and step 900 was left out
+/// (alone, the window was empty and the run an error) until the ends got a tolerance of
+/// 1e-12 of the time.
+#[test]
+fn window_ends_hold_the_steps_they_name_despite_binary_rounding() {
+    assert!(
+        std::hint::black_box(900.0) * 1e-5 > 0.009,
+        "the product this test is about"
+    );
+    let th = thermo();
+    let (f, json) = whole_box(
+        "",
+        &["--dt", "1e-5", "--t-min", "0.009", "--t-max", "0.009"],
+        "e2d_edge_one",
+    );
+    assert_eq!(json["snapshots_used"], 1);
+    close(
+        "sigma_xx at step 900",
+        f["sigma_xx"],
+        mean(&th, "c_pv[1]", &[900]),
+        1e-13,
+    );
+    let (f, json) = whole_box(
+        "",
+        &["--dt", "1e-5", "--t-min", "0.007", "--t-max", "0.009"],
+        "e2d_edge_three",
+    );
+    assert_eq!(json["snapshots_used"], 3);
+    close(
+        "sigma_xx over 700..900",
+        f["sigma_xx"],
+        mean(&th, "c_pv[1]", &[700, 800, 900]),
+        1e-13,
+    );
+}
+
 /// One snapshot block of a dump: the column names and rows.
 struct Block {
     cols: Vec<String>,

@@ -108,6 +108,64 @@ fn lammps_periodic_and_triclinic_box_stress_is_the_pressure_tensor() {
     }
 }
 
+/// LAMMPS' `compute pair/local` without `cutoff radius` (fixtures/lammps/neighbour-pairs/)
+/// writes a row for every pair of the neighbour list: 190 rows a step, of which 137 touch.
+/// The rows of pairs apart (zero force, centres at least r1 + r2 apart) are no contacts:
+/// each snapshot's `contacts` is twice LAMMPS' own count (`compute contact/atom`), σ its
+/// pressure tensor, and every field is the one of the same run's `cutoff radius` dump, to
+/// the byte. Counted as contacts, they had made the fabric (and ε, and the count) wrong.
+#[test]
+fn lammps_neighbour_pairs_that_do_not_touch_are_no_contacts() {
+    let d = repo().join("fixtures/lammps");
+    let particles = d.join("periodic3d/dump.particles");
+    let script = d.join("neighbour-pairs/in.neighbour-pairs");
+    let run_on = |contacts: &Path, name: &str| {
+        let out = tempdir(name);
+        let (_, json) = average_row(
+            &[
+                particles.to_str().unwrap(),
+                "--contacts",
+                contacts.to_str().unwrap(),
+                "--input-script",
+                script.to_str().unwrap(),
+                "--bins",
+                "1",
+                "--series",
+            ],
+            &out,
+        );
+        (out, json)
+    };
+    let (all, json) = run_on(&d.join("neighbour-pairs/dump.all-pairs"), "np_all_pairs");
+    let (cut, _) = run_on(&d.join("periodic3d/dump.contacts"), "np_cutoff_radius");
+    let series = crate::support::series_csv(&all);
+    let snaps = fixture_snapshots("lammps/periodic3d");
+    assert_eq!(series.len(), snaps.len());
+    for (row, snap) in series.iter().zip(&snaps) {
+        assert_eq!(row["timestep"], snap["timestep"].as_f64().unwrap());
+        let n = snap["n_contacts"].as_f64().unwrap();
+        assert_eq!(row["contacts"], 2.0 * n, "LAMMPS counts {n} contacts");
+        let row: Value = row
+            .iter()
+            .map(|(k, v)| (k.clone(), Value::from(*v)))
+            .collect::<serde_json::Map<_, _>>()
+            .into();
+        check_stress(&row, &snap["pressure_tensor"], "all pairs, one snapshot");
+    }
+    for name in ["fields.csv", "series.csv"] {
+        let read = |dir: &Path| std::fs::read(dir.join(name)).unwrap();
+        assert!(
+            read(&all) == read(&cut),
+            "{name} differs from the cutoff radius run"
+        );
+    }
+    let warned = crate::support::warnings(&json).iter().any(|w| {
+        w.contains("dump.all-pairs: rows of pairs that do not touch")
+            && w.contains("(53 of 190 rows")
+    });
+    assert!(warned, "{:?}", json["warnings"]);
+}
+
 #[test]
 fn lammps_gran_pair_styles_by_input_script_stress_is_the_pressure_tensor() {
     // `compute pair/local dist fx fy fz p1 ... p10` under the gran/* styles: p1-p3 are the

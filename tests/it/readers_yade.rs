@@ -972,19 +972,25 @@ fn contact_columns_that_name_arrays_are_checked_where_they_apply() {
     let spheres = file_with(&dir, "exp-spheres");
     let intrs = file_with(&dir, "exp-intrs");
     let out = crate::support::tempdir("yade-named-columns").join("o");
-    // The one error line of `average particles --contacts contacts --contact-columns spec`.
-    let refused = |particles: &Path, contacts: &Path, spec: &str| {
-        crate::support::one_error_line(&[
-            "average",
-            particles.to_str().unwrap(),
-            "--contacts",
-            contacts.to_str().unwrap(),
-            "--contact-columns",
-            spec,
-            "--out",
-            out.to_str().unwrap(),
-        ])
+    // The one error line of `average particles --contacts contacts --contact-columns spec`,
+    // which fails with status `code` (2 where the spec alone is wrong).
+    let refused_with = |particles: &Path, contacts: &Path, spec: &str, code: i32| {
+        crate::support::error_line(
+            &[
+                "average",
+                particles.to_str().unwrap(),
+                "--contacts",
+                contacts.to_str().unwrap(),
+                "--contact-columns",
+                spec,
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            code,
+        )
     };
+    let refused =
+        |particles: &Path, contacts: &Path, spec: &str| refused_with(particles, contacts, spec, 1);
     let e = refused(&spheres, &intrs, "fn=noSuchArray,ft=shearForce");
     assert!(e.contains("exp-intrs-00033076.vtk"), "{e}");
     assert!(e.contains("noSuchArray"), "{e}");
@@ -998,6 +1004,6 @@ fn contact_columns_that_name_arrays_are_checked_where_they_apply() {
         e.contains("`fn=normalForce`: `normalForce` names a data array, which VTK contact files have; this file's columns are 1-based numbers"),
         "{e}"
     );
-    let e = refused(&spheres, &intrs, "fn=normalForce,ft=7:9");
-    assert_eq!(e, "--contact-columns: `ft=7:9`: give either array names (VTK inputs: fn=normalForce) or column numbers (dump local: fn=19:21), not both");
+    let e = refused_with(&spheres, &intrs, "fn=normalForce,ft=7:9", 2);
+    assert_eq!(e, "--contact-columns: `ft=7:9`: give either array names (VTK inputs: fn=normalForce) or column numbers (dump local: fn=19:21), not both (see granavg --help)");
 }

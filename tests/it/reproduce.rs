@@ -105,6 +105,7 @@ fn a_short_run_of_b_gives_the_papers_counts_and_every_file() {
 
 #[test]
 fn bad_arguments_are_one_line_errors() {
+    // Flags granavg refuses are a bad command line: status 2.
     for (args, needle) in [
         (vec!["reproduce", "nature1999"], "unknown paper"),
         (
@@ -117,7 +118,7 @@ fn bad_arguments_are_one_line_errors() {
         ),
     ] {
         let o = run(&args);
-        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(
             err.contains(needle) && err.trim().lines().count() == 1,

@@ -15,12 +15,23 @@ pub fn run(args: &[&str]) -> Output {
     granavg().args(args).output().expect("granavg runs")
 }
 
-/// Runs granavg with `args`, which must fail with status 1 and one stderr line (no panic);
-/// returns that line.
+/// Runs granavg with `args`, which must fail with status 1 (bad input, a failed run) and one
+/// stderr line (no panic); returns that line.
 pub fn one_error_line(args: &[&str]) -> String {
+    error_line(args, 1)
+}
+
+/// Runs granavg with `args`, a bad command line (a flag value refused before any file is
+/// read), which must fail with status 2 and one stderr line; returns that line.
+pub fn one_usage_error(args: &[&str]) -> String {
+    error_line(args, 2)
+}
+
+/// The one stderr line of a run of `args` that fails with status `code`.
+pub fn error_line(args: &[&str], code: i32) -> String {
     let out = run(args);
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(1), "stderr: {err}");
+    assert_eq!(out.status.code(), Some(code), "{args:?}: stderr: {err}");
     assert_eq!(err.lines().count(), 1, "one line: {err}");
     assert!(!err.contains("panicked"), "{err}");
     err.trim_end().to_string()
