@@ -348,6 +348,8 @@ fn average(
     // The box the cells follow now, where they follow it.
     let mut followed = None;
     let mut read = 0u64;
+    // The first snapshot read that carries its own time (which `--dt` then does not replace).
+    let mut own_time: Option<u64> = None;
     // The first and last snapshot read (TIMESTEP, time), for the error of an empty window.
     let mut span: Option<(SnapshotAt, SnapshotAt)> = None;
     let path = |stream: &SnapshotStream| stream.particle_reader().path().display().to_string();
@@ -355,6 +357,9 @@ fn average(
     phases.first_read = began.elapsed();
     while more {
         read += 1;
+        if snap.time.is_some() && own_time.is_none() {
+            own_time = Some(snap.timestep);
+        }
         // The file of this snapshot, named before the stream moves on to the next one.
         let here = path(&stream);
         if args.contacts.is_empty() && args.walls.is_empty() {
@@ -464,6 +469,11 @@ fn average(
         .and_then(|s| s.wall_warning(!args.walls.is_empty()))
     {
         warnings.push(w);
+    }
+    if let (Some(dt), Some(t)) = (args.dt, own_time) {
+        warnings.push(format!(
+            "--dt {dt} is not used where a snapshot carries its own time (the first at TIMESTEP {t}): times are the files' own, TIMESTEP x dt only for snapshots without one"
+        ));
     }
     if let Some(t) = box_changed {
         warnings.push(if followed.is_some() {

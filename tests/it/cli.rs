@@ -390,3 +390,26 @@ fn sync_changes_no_byte_of_the_outputs() {
         "granavg --sync average"
     );
 }
+
+/// `--dt` turns TIMESTEPs into times only where the files carry none: with LAMMPS'
+/// `dump_modify time yes` (`ITEM: TIME`) it is not used, and a warning says so; the times
+/// in fields.json stay the file's (0 to 0.003 over TIMESTEPs 0 to 300, not 0 to 300).
+#[test]
+fn dt_beside_the_files_own_times_is_warned_about() {
+    use crate::support::{average_fields, repo, tempdir, warnings};
+    let d = repo().join("fixtures/lammps/reader-cases");
+    for (file, own) in [("dump.x", true), ("dump.xu", false)] {
+        let path = d.join(file);
+        let (_, json) = average_fields(
+            &[path.to_str().unwrap(), "--dt", "1", "--bins", "1"],
+            &tempdir(&format!("cli-dt-{file}")),
+        );
+        let warned = warnings(&json)
+            .iter()
+            .any(|w| w.starts_with("--dt 1 is not used where a snapshot carries its own time (the first at TIMESTEP 0)"));
+        assert_eq!(warned, own, "{file}: {:?}", json["warnings"]);
+        let end = json["time_window"][1].as_f64().unwrap();
+        let want = if own { 3e-3 } else { 300.0 };
+        assert!((end - want).abs() <= 1e-12 * want, "{file}: {end}");
+    }
+}

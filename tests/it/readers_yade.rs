@@ -400,7 +400,7 @@ fn exporter_interaction_naming_no_sphere_is_an_error() {
     let intrs = format!("{INTRS_HEAD}POINTS 2 double\n0.3 0.1 0\n0.9 0.3 0\nLINES 1 3\n2 0 1\n");
     assert_eq!(
         exporter_rows(&intrs).0.unwrap_err(),
-        "i.vtk:7: interaction 0: neither endpoint, (0.3, 0.1, 0) nor (0.9, 0.3, 0), is a sphere centre or a periodic image of one (expected the spheres file of the same state)"
+        "i.vtk:7: interaction 0: neither endpoint, (0.3, 0.1, 0) nor (0.9, 0.3, 0), is a sphere centre or a periodic image of one (expected the spheres file of the same state; the spheres have no periodic cell, so no image could be tried: an interaction across the cell needs the periCell file of the same state beside the spheres file)"
     );
 }
 

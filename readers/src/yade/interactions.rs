@@ -257,11 +257,17 @@ pub fn interactions_from_exporter(
             }
             (None, None) => {
                 let (x, y) = (point(0), point(1));
+                // Without a periodic cell no image can be found: the likelier cause then.
+                let hint = if snap.sim_box.periodic().iter().any(|&p| p) {
+                    ""
+                } else {
+                    "; the spheres have no periodic cell, so no image could be tried: an interaction across the cell needs the periCell file of the same state beside the spheres file"
+                };
                 return Err(data.points_error(
                     path,
                     1 + cell[0] as u64,
                     format!(
-                        "interaction {c}: neither endpoint, ({}, {}, {}) nor ({}, {}, {}), is a sphere centre or a periodic image of one (expected the spheres file of the same state)",
+                        "interaction {c}: neither endpoint, ({}, {}, {}) nor ({}, {}, {}), is a sphere centre or a periodic image of one (expected the spheres file of the same state{hint})",
                         x.x, x.y, x.z, y.x, y.y, y.z
                     ),
                 ));
