@@ -170,9 +170,15 @@ pub fn detect_head(
         (None, None) => "a file of a known format".to_string(),
     };
     let names: Vec<&str> = FORMATS.iter().map(|f| f.name).collect();
+    // An editor's byte order mark before the engine's first line hides the format.
+    let bom = if head.bytes.starts_with(b"\xEF\xBB\xBF") {
+        "; the file starts with a UTF-8 byte order mark (bytes EF BB BF), which no engine writes: remove it"
+    } else {
+        ""
+    };
     Err(ReadError::in_file(
         head.path,
-        format!("not {what} (known formats: {})", names.join(", ")),
+        format!("not {what} (known formats: {}){bom}", names.join(", ")),
     )
     .with_kind(ErrorKind::UnknownFormat))
 }

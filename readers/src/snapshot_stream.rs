@@ -202,10 +202,13 @@ impl SnapshotStream {
             let Some(side) = side else { continue };
             side.fill()?;
             while side.ahead && side.frame.timestep < t {
+                // The particle snapshot named is where a particle file out of TIMESTEP order
+                // shows itself (it is checked only when its next snapshot is read).
                 let msg = format!(
-                    "{} snapshot at TIMESTEP {} has no particle snapshot of the same TIMESTEP",
+                    "{} snapshot at TIMESTEP {} has no particle snapshot of the same TIMESTEP (the particle snapshot read next is TIMESTEP {t} of {})",
                     if side.wall { "wall" } else { "contact" },
-                    side.frame.timestep
+                    side.frame.timestep,
+                    ppath.display()
                 );
                 if !self.allow_missing_contacts {
                     return Err(

@@ -445,6 +445,84 @@ fn a_file_in_the_wrong_place_is_told_where_it_goes() {
     assert!(!out.join("fields.csv").exists(), "no output after an error");
 }
 
+/// A particle file whose snapshots are out of TIMESTEP order, beside contacts in order: the
+/// pairing fails before the particle reader's own order check, so its error names the
+/// particle snapshot read next (an acceptance probe found it blaming the contact file alone).
+#[test]
+fn a_particle_file_out_of_order_is_named_by_the_pairing_error() {
+    use crate::support::{one_error_line, repo};
+    let dir = repo().join("fixtures/lammps/2d");
+    let text = std::fs::read_to_string(dir.join("dump.particles")).unwrap();
+    let blocks: Vec<&str> = text
+        .split("ITEM: TIMESTEP\n")
+        .filter(|b| !b.is_empty())
+        .collect();
+    assert_eq!(blocks.len(), 11);
+    let mut order = blocks.clone();
+    order.swap(0, 1);
+    let swapped: String = order
+        .iter()
+        .map(|b| format!("ITEM: TIMESTEP\n{b}"))
+        .collect();
+    let d = tempdir("bad-input-particles-out-of-order");
+    let f = d.join("dump.swapped");
+    std::fs::write(&f, swapped).unwrap();
+    let c = dir.join("dump.contacts");
+    let s = dir.join("in.2d");
+    let out = d.join("out");
+    let err = one_error_line(&[
+        "average",
+        f.to_str().unwrap(),
+        "--contacts",
+        c.to_str().unwrap(),
+        "--input-script",
+        s.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("contact snapshot at TIMESTEP 0 has no particle snapshot of the same TIMESTEP (the particle snapshot read next is TIMESTEP 100 of ")
+            && err.contains("dump.swapped)"),
+        "{err}"
+    );
+}
+
+/// A dump that an editor saved with a UTF-8 byte order mark before `ITEM: TIMESTEP`: one
+/// error line that names the mark (an acceptance probe found only "not a file of a known
+/// format"), and the same file without it reads.
+#[test]
+fn a_byte_order_mark_is_named() {
+    use crate::support::{one_error_line, repo};
+    let d = tempdir("bad-input-bom");
+    let text = std::fs::read(repo().join("fixtures/lammps/reader-cases/dump.xu")).unwrap();
+    let f = d.join("dump.bom");
+    std::fs::write(&f, [&b"\xEF\xBB\xBF"[..], &text].concat()).unwrap();
+    let out = d.join("out");
+    let err = one_error_line(&[
+        "average",
+        f.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        err.contains("dump.bom: not a particles file of a known format")
+            && err.ends_with("the file starts with a UTF-8 byte order mark (bytes EF BB BF), which no engine writes: remove it"),
+        "{err}"
+    );
+    std::fs::write(&f, &text).unwrap();
+    assert!(run(&[
+        "average",
+        f.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap()
+    ])
+    .status
+    .success());
+}
+
 /// LIGGGHTS' `fix ave/euler` VTK output (cell centres with a `radius` array) passed for YADE
 /// spheres: `average` made particles of the cells. It is now named for what it is, by `info`
 /// and `average`, in one line with status 1.
