@@ -31,7 +31,7 @@ pub const SCENES: &[(&str, &str)] = &[
     ("couette-A", "the paper's 2D Couette cell, run A: 2511 small + 400 large discs, nu = 0.8084, 240 s"),
     ("couette-B", "the paper's 2D Couette cell, run B: 2545 small + 394 large discs, nu = 0.8149, 240 s"),
     ("couette-C", "the paper's 2D Couette cell, run C: 2555 small + 399 large discs, nu = 0.8194, 240 s"),
-    ("couette-quick", "a small 2D Couette cell (350 discs, 2 s) that runs in seconds"),
+    ("couette-quick", "a small 2D Couette cell (350 free discs and 15 glued to the walls, 2 s) that runs in seconds"),
     ("couette-bench", "benchmark: dense sheared packing of 2900 discs, 7.42/8.99 mm, k_n 1e4, k_t 5e3, mu 0.45, dt 2e-5"),
     ("lattice-hex-2d", "periodic hexagonal lattice of equal discs under a known overlap (1% of d), at rest"),
     ("lattice-fcc-3d", "periodic FCC lattice of equal spheres under a known overlap (1% of d), at rest"),
