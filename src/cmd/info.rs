@@ -328,13 +328,27 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     let opts = super::input::read_options(&args.input)?;
     let mut files = Vec::new();
     let paths = expand(&args.files)?;
+    // A file that cannot be described (a contact file whose columns nothing says) is the one
+    // error line; in text the other files are still described, as that is what `info` is
+    // for. `--json` stays all or nothing: a report without one of the files asked for would
+    // read as complete.
+    let mut failed = None;
     for path in &paths {
-        files.push(describe_piece(path, &paths, &opts)?);
+        match describe_piece(path, &paths, &opts) {
+            Ok(f) => files.push(f),
+            Err(e) if !args.json => {
+                failed.get_or_insert(e);
+            }
+            Err(e) => return Err(e),
+        }
     }
     // The counts of what `average` reads come from the cross-check; a mismatch between
     // files (ids, box) is one error line after every file's description, not in place of
     // them.
-    let checked = cross_check(&mut files, &opts);
+    let checked = match failed {
+        Some(e) => Err(e),
+        None => cross_check(&mut files, &opts),
+    };
     for f in &files {
         // A run continued from a restart into the same dump writes its first step again;
         // `average` refuses that (it would count the step twice), so `info` says it too.

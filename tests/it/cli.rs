@@ -413,3 +413,34 @@ fn dt_beside_the_files_own_times_is_warned_about() {
         assert!((end - want).abs() <= 1e-12 * want, "{file}: {end}");
     }
 }
+
+/// `info` on a particle file and a contact file whose columns nothing explains: the error is
+/// the one stderr line (status 1), and in text the particle file is still described; `--json`
+/// writes nothing rather than a report that lacks a file.
+#[test]
+fn info_describes_the_files_it_can_beside_one_it_cannot() {
+    let d = crate::support::repo().join("fixtures/lammps/periodic3d");
+    let (p, c) = (d.join("dump.particles"), d.join("dump.contacts"));
+    let (p, c) = (p.to_str().unwrap(), c.to_str().unwrap());
+    let o = run(&["info", c, p]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("dump.contacts:9: cannot tell what the 18 columns"),
+        "{err}"
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("dump.particles: lammps-dump-custom (particles), 3 snapshots")
+            && !text.contains("dump.contacts:"),
+        "{text}"
+    );
+    let o = run(&["info", "--json", c, p]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        o.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+}
