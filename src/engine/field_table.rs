@@ -494,5 +494,17 @@ fn volume_warnings(
     }
     if no_binned_axis {
         warnings.push("no axis has more than one volume: the velocity gradient (gradv, D, W, omega_c, omega_star) is NaN".to_string());
+    } else {
+        // A volume with particles whose fit over its neighbours is undetermined: a neighbour
+        // without a velocity (empty), or neighbours that do not span the binned axes.
+        let no_gradient: Vec<usize> = (0..vf.len())
+            .filter(|&v| vf[v].nu > 0.0 && vf[v].gradv.iter().any(|x| x.is_nan()))
+            .collect();
+        if !no_gradient.is_empty() {
+            warnings.push(format!(
+                "{}: a neighbour along a binned axis holds no particle (or the neighbours do not span the binned axes): the velocity gradient there (gradv, D, W, omega_c, omega_star) is NaN",
+                volume_list(&no_gradient)
+            ));
+        }
     }
 }

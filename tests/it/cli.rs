@@ -444,3 +444,46 @@ fn info_describes_the_files_it_can_beside_one_it_cannot() {
         String::from_utf8_lossy(&o.stdout)
     );
 }
+
+/// Three cells along x of a closed box, particles (v_x = 1, then 2) in the first two: the
+/// first cell's gradient is the one-sided difference (2 − 1)/(1.5 − 0.5) = 1; the middle
+/// cell's neighbour on the right is empty, so its gradient is NaN, and a warning says why
+/// (before, only the empty cell was explained).
+#[test]
+fn a_gradient_left_undefined_by_an_empty_neighbour_is_explained() {
+    use crate::support::{average_fields, tempdir, warnings};
+    let d = tempdir("cli-gradient-empty-neighbour");
+    let dump = d.join("dump.0");
+    std::fs::write(
+        &dump,
+        "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n0 3\n0 1\n-0.5 0.5\nITEM: ATOMS id type x y z vx vy vz radius mass\n1 1 0.5 0.5 0 1 0 0 0.1 1\n2 1 1.5 0.5 0 2 0 0 0.1 1\n",
+    )
+    .unwrap();
+    let (rows, json) = average_fields(
+        &[
+            dump.to_str().unwrap(),
+            "--bins",
+            "3,1",
+            "--weight",
+            "center",
+        ],
+        &d.join("out"),
+    );
+    assert!(
+        (rows[0]["gradv_xx"] - 1.0).abs() <= 1e-15,
+        "{}",
+        rows[0]["gradv_xx"]
+    );
+    assert!(rows[1]["gradv_xx"].is_nan() && rows[2]["gradv_xx"].is_nan());
+    let w = warnings(&json);
+    assert!(
+        w.iter()
+            .any(|w| w.starts_with("volume 1: a neighbour along a binned axis holds no particle")),
+        "{w:?}"
+    );
+    assert!(
+        w.iter()
+            .any(|w| w.starts_with("volume 2: no particle in any snapshot")),
+        "{w:?}"
+    );
+}
