@@ -192,7 +192,8 @@ pub struct AverageArgs {
     /// Particle radius where files carry none.
     #[arg(long, value_name = "R")]
     pub radius: Option<f64>,
-    /// Tangential contact stiffness, so that κ can use ξ = F_t / k_t where files carry no history.
+    /// Tangential contact stiffness: ξ = −F_t / k_t (F_t the tangential force on the particle)
+    /// in place of the files' history, for ε and κ; needed where files carry no history.
     #[arg(long, value_name = "KT")]
     pub kt: Option<f64>,
     /// Output folder (created; files inside replaced atomically).
