@@ -1007,3 +1007,78 @@ fn contact_columns_that_name_arrays_are_checked_where_they_apply() {
     let e = refused_with(&spheres, &intrs, "fn=normalForce,ft=7:9", 2);
     assert_eq!(e, "--contact-columns: `ft=7:9`: give either array names (VTK inputs: fn=normalForce) or column numbers (dump local: fn=19:21), not both (see granavg --help)");
 }
+
+/// A VTKExporter spheres file whose periCell file is not beside it: `--periodic` and `--box`
+/// give the cell, as for a text export (an acceptance probe found them ignored: the box was
+/// the spheres' bounding box, ν 12 % off, and the interactions across the cell matched no
+/// sphere). Over the cell from `--box`, σ = −getStress() and ν = Σ V_p / V_cell.
+#[test]
+fn a_spheres_file_without_its_cell_takes_the_cell_from_periodic_and_box() {
+    let dir = case("iso");
+    let tmp = crate::support::tempdir("yade-no-cell");
+    for prefix in ["exp-spheres", "exp-intrs"] {
+        let f = file_with(&dir, prefix);
+        std::fs::copy(&f, tmp.join(f.file_name().unwrap())).unwrap();
+    }
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("expected.json")).unwrap()).unwrap();
+    let h: Vec<f64> = (0..3).map(|k| j["hSize"][k][k].as_f64().unwrap()).collect();
+    let cell = format!("--box=0,{},0,{},0,{}", h[0], h[1], h[2]);
+    let (s, c) = (file_with(&tmp, "exp-spheres"), file_with(&tmp, "exp-intrs"));
+    let (s, c) = (s.to_str().unwrap(), c.to_str().unwrap());
+    let out = tmp.join("out");
+    let (rows, _) = crate::support::average_fields(
+        &[
+            s,
+            "--contacts",
+            c,
+            "--periodic",
+            "xyz",
+            &cell,
+            "--bins",
+            "1",
+        ],
+        &out,
+    );
+    let row = &rows[0];
+    let text = std::fs::read_to_string(dir.join("text-x_y_z_r.txt")).unwrap();
+    let vs: f64 = text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split_whitespace().nth(3).unwrap().parse::<f64>().unwrap())
+        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
+        .sum();
+    let nu = vs / j["cell_volume"].as_f64().unwrap();
+    // The VTK spheres file holds the radii to 6 digits.
+    assert!(
+        (row["nu"] / nu - 1.0).abs() < 2e-5,
+        "nu {} vs {nu}",
+        row["nu"]
+    );
+    let g = &j["getStress"];
+    let scale = (0..3)
+        .map(|a| g[a][a].as_f64().unwrap().abs())
+        .fold(0.0, f64::max);
+    for (a, x) in ["x", "y", "z"].iter().enumerate() {
+        for (b, y) in ["x", "y", "z"].iter().enumerate() {
+            let (got, want) = (row[&format!("sigma_{x}{y}")], -g[a][b].as_f64().unwrap());
+            assert!(
+                (got - want).abs() <= 1e-5 * scale,
+                "sigma_{x}{y} = {got}, -getStress {want}"
+            );
+        }
+    }
+    // Without the flags the interactions across the cell cannot be placed: one error line
+    // that says the periCell file is missing.
+    let err = crate::support::one_error_line(&[
+        "average",
+        s,
+        "--contacts",
+        c,
+        "--bins",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(err.contains("needs the periCell file"), "{err}");
+}

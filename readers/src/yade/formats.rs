@@ -157,12 +157,18 @@ fn bounding_box(snap: &mut Snapshot, periodic: Option<[bool; 3]>) {
     snap.sim_box = SimBox::orthogonal(lo, hi, periodic.unwrap_or([false; 3]));
 }
 
-/// The box of a text export, which holds none. Along `--periodic` axes it is the cell, and
-/// YADE writes the unwrapped `state.pos`: the spheres' bounding box would then be taken as
-/// the period, a wrong volume (ν 15 % off in the acceptance run), so the cell has to come
-/// from `--box` and the positions are wrapped into it; without `--box` that is an error
-/// where the numbers depend on it (`average`). Other axes keep the bounding box.
-fn text_box(path: &Path, snap: &mut Snapshot, opts: &ReadOptions) -> Result<(), ReadError> {
+/// The box of spheres whose file holds no cell (a text export, a VTK spheres file without its
+/// periCell file; `what` says which). Along `--periodic` axes it is the cell, and YADE writes
+/// the unwrapped `state.pos`: the spheres' bounding box would then be taken as the period, a
+/// wrong volume (ν 15 % off in the acceptance run), so the cell has to come from `--box` and
+/// the positions are wrapped into it; without `--box` that is an error where the numbers
+/// depend on it (`average`). Other axes keep the bounding box.
+fn box_without_cell(
+    path: &Path,
+    snap: &mut Snapshot,
+    opts: &ReadOptions,
+    what: &str,
+) -> Result<(), ReadError> {
     let per = opts.periodic.unwrap_or([false; 3]);
     if !per.iter().any(|&p| p) {
         bounding_box(snap, opts.periodic);
@@ -187,7 +193,7 @@ fn text_box(path: &Path, snap: &mut Snapshot, opts: &ReadOptions) -> Result<(), 
         return Err(ReadError::in_file(
             path,
             format!(
-                "a YADE text export holds unwrapped positions and no periodic cell, so --periodic {} needs the cell along {missing} as --box xlo,xhi,ylo,yhi,zlo,zhi (O.cell.hSize, orthogonal cells only), or average the VTKExporter/VTKRecorder files, which carry the cell",
+                "{what} holds unwrapped positions and no periodic cell, so --periodic {} needs the cell along {missing} as --box xlo,xhi,ylo,yhi,zlo,zhi (O.cell.hSize, orthogonal cells only), or average the VTKExporter/VTKRecorder files with their periCell files, which carry the cell",
                 axes(0)
             ),
         ));
@@ -242,7 +248,14 @@ fn open_spheres(src: Source, opts: &ReadOptions) -> Result<Box<dyn ParticleReade
             read_vtk(&cell, &mut Vec::new(), &mut cd)?;
             snap.sim_box = cell_from_vtk(&cell, &cd)?;
         }
-        None => bounding_box(&mut snap, opts.periodic),
+        // No periCell file beside it: the cell comes from `--periodic` and `--box`, as for a
+        // text export (an acceptance probe found `--periodic` ignored here, ν 12 % off).
+        None => box_without_cell(
+            &path,
+            &mut snap,
+            opts,
+            "a YADE spheres file without its periCell file",
+        )?,
     }
     Ok(Box::new(OneSnapshot {
         snap: Some(snap),
@@ -260,7 +273,7 @@ fn open_text(src: Source, opts: &ReadOptions) -> Result<Box<dyn ParticleReader>,
     read_text(&path, &text, &mut snap)?;
     // As for YADE's VTK files: the export carries no iteration, users put it in the name.
     snap.timestep = timestep_from_name(&path).unwrap_or(0);
-    text_box(&path, &mut snap, opts)?;
+    box_without_cell(&path, &mut snap, opts, "a YADE text export")?;
     let first = text.lines().next().unwrap_or("").to_string();
     Ok(Box::new(OneSnapshot {
         snap: Some(snap),
