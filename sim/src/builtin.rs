@@ -491,19 +491,13 @@ pub fn load(name_or_path: &str) -> Result<Scene, SimError> {
     if let Some(s) = scene(name_or_path) {
         return Ok(s);
     }
-    let path = std::path::Path::new(name_or_path);
-    if !path.exists() {
-        let names: Vec<&str> = SCENES.iter().map(|s| s.0).collect();
-        return Err(SimError::Scene {
-            file: name_or_path.to_string(),
-            line: 0,
-            message: format!(
-                "neither a built-in scene ({}) nor a scene file",
-                names.join(", ")
-            ),
-        });
-    }
-    let text = std::fs::read_to_string(path).map_err(|e| SimError::io(path, e))?;
+    let text = std::fs::read_to_string(name_or_path).map_err(|e| SimError::NoScene {
+        name: name_or_path.to_string(),
+        reason: match e.kind() {
+            std::io::ErrorKind::NotFound => "no such file".to_string(),
+            _ => e.to_string(),
+        },
+    })?;
     Scene::from_toml(&text, name_or_path)
 }
 

@@ -13,6 +13,28 @@ pub enum SimError {
         line: usize,
         message: String,
     },
+    /// A number of a scene file outside its physical range; `line` is that of its key where
+    /// the file spells it.
+    #[error("{file}{}: {message}", line_suffix(.line))]
+    BadValue {
+        file: String,
+        line: Option<usize>,
+        message: String,
+    },
+    /// A SCENE argument that names no built-in scene and no file that can be read.
+    #[error("{name}: neither a built-in scene (see `granavg simulate --list`) nor a readable scene file ({reason})")]
+    NoScene { name: String, reason: String },
+    /// A particle whose position or velocity stopped being finite: the run is unstable.
+    #[error("{scene}: step {step} (t = {time} s): particle {id} has a non-finite {what}{}; the run is stopped (an unstable contact law or time step: check k_n, k_t, the damping and dt)", others_suffix(*.others))]
+    NonFinite {
+        scene: String,
+        step: u64,
+        time: f64,
+        id: u64,
+        what: &'static str,
+        /// Other particles non-finite at the same step.
+        others: usize,
+    },
     /// A scene that parses but cannot be simulated as given.
     #[error("{scene}: {message}")]
     Invalid { scene: String, message: String },
@@ -32,7 +54,53 @@ pub enum SimError {
     Restart { path: PathBuf, message: String },
 }
 
+fn line_suffix(line: &Option<usize>) -> String {
+    line.map(|l| format!(":{l}")).unwrap_or_default()
+}
+
+fn others_suffix(others: usize) -> String {
+    match others {
+        0 => String::new(),
+        n => format!(" (and {n} more particles)"),
+    }
+}
+
 impl SimError {
+    /// The error with `source` (the scene file the user named) in place of the scene's
+    /// own name, which a file may share with a built-in scene.
+    pub fn in_file(self, source: &str) -> SimError {
+        match self {
+            SimError::Invalid { message, .. } => SimError::Invalid {
+                scene: source.to_string(),
+                message,
+            },
+            SimError::UnstableDt {
+                dt, limit, safe, ..
+            } => SimError::UnstableDt {
+                scene: source.to_string(),
+                dt,
+                limit,
+                safe,
+            },
+            SimError::NonFinite {
+                step,
+                time,
+                id,
+                what,
+                others,
+                ..
+            } => SimError::NonFinite {
+                scene: source.to_string(),
+                step,
+                time,
+                id,
+                what,
+                others,
+            },
+            e => e,
+        }
+    }
+
     pub(crate) fn invalid(scene: &str, message: impl Into<String>) -> Self {
         SimError::Invalid {
             scene: scene.to_string(),

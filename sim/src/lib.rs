@@ -36,6 +36,7 @@ pub mod simulation;
 pub mod stepper;
 pub mod team;
 pub mod timestep;
+pub mod validate;
 
 pub use error::SimError;
 pub use scene::Scene;

@@ -361,6 +361,11 @@ impl Scene {
             }
         })?;
         crate::effect_registry::check_sections(text, file)?;
+        scene.check().map_err(|bad| crate::SimError::BadValue {
+            file: file.to_string(),
+            line: crate::validate::line_of(text, &bad.path),
+            message: bad.to_string(),
+        })?;
         Ok(scene)
     }
 

@@ -43,6 +43,9 @@ trait Engine: Send {
     fn phase_seconds(&self) -> [f64; 4];
     fn pair_count(&self) -> usize;
     fn set_team_patience(&mut self, spin: std::time::Duration, yield_for: std::time::Duration);
+    /// The lowest id whose position, velocity or spin is not finite, what of it, and how
+    /// many other particles are not finite.
+    fn non_finite(&self) -> Option<(u64, &'static str, usize)>;
 }
 
 /// A scene being simulated.
@@ -73,6 +76,10 @@ impl Simulation {
     /// [`Simulation::warnings`]) above the safe one.
     pub fn new(scene: &Scene) -> Result<Simulation, SimError> {
         let name = scene.scene.name.clone();
+        // Scenes built in code (and built-ins) get the checks a scene file gets when read.
+        scene
+            .check()
+            .map_err(|bad| SimError::invalid(&name, bad.to_string()))?;
         let fx = EffectSet::of(scene);
         let dim = match scene.scene.dimension {
             2 => Dimension::Two,
@@ -226,6 +233,18 @@ impl Simulation {
                 return Err(SimError::invalid(
                     &name,
                     format!("species `{}` needs radius > 0 and density > 0", s.name),
+                ));
+            }
+        }
+        for (k, s) in scene.species.iter().enumerate() {
+            let m = mass_of(k);
+            if !(m.is_finite() && m > 0.0) {
+                return Err(SimError::invalid(
+                    &name,
+                    format!(
+                        "species `{}`: mass = {m:e} kg from radius {} m and density {} kg/m³ (expected > 0 and finite)",
+                        s.name, s.radius, s.density
+                    ),
                 ));
             }
         }
@@ -393,6 +412,18 @@ impl Simulation {
                 ))
             }
         };
+        // A step count that does not fit in the 53 bits of a time is no run anyone waits for,
+        // and `step_of` would saturate.
+        let steps = scene.scene.t_end / dt;
+        if steps > MAX_STEPS {
+            return Err(SimError::invalid(
+                &name,
+                format!(
+                    "scene.t_end = {} s is {steps:e} steps of dt = {dt:e} s (expected at most {MAX_STEPS:e})",
+                    scene.scene.t_end
+                ),
+            ));
+        }
         let smallest = seeds
             .iter()
             .map(|s| scene.species[s.species].radius)
@@ -532,6 +563,58 @@ impl Simulation {
     pub fn advance(&mut self, n: u64) {
         self.engine.advance(n)
     }
+
+    /// The first particle (lowest id) whose position, velocity or spin is not finite.
+    pub fn non_finite(&self) -> Option<(u64, &'static str)> {
+        self.engine.non_finite().map(|(id, what, _)| (id, what))
+    }
+
+    /// Advances n steps like [`Simulation::advance`], then checks that every particle's
+    /// state is finite. Where one is not, the n steps are replayed one by one from the
+    /// state before them (bit-identically, as a restart is), and the error names the first
+    /// step and particle that went non-finite; the simulation is left at the end of the n
+    /// steps. The check is one pass over the particles per call, so call it with blocks
+    /// of many steps.
+    pub fn advance_checked(&mut self, n: u64) -> Result<(), SimError> {
+        let mut before = ByteWriter::new();
+        self.engine.save(&mut before);
+        self.engine.advance(n);
+        if self.engine.non_finite().is_none() {
+            return Ok(());
+        }
+        let before = before.finish();
+        let mut replay = Simulation::new(&self.scene)?;
+        replay
+            .engine
+            .load(&mut ByteReader::new(&before))
+            .map_err(|m| SimError::invalid(&self.scene.scene.name, m))?;
+        let found = loop {
+            replay.engine.advance(1);
+            if let Some(bad) = replay.engine.non_finite() {
+                break Some((replay.step(), bad));
+            }
+            if replay.step() >= self.step() {
+                break None;
+            }
+        };
+        // The replay agrees with the run; if it somehow did not, the end of the block is
+        // still a step at which the state is not finite.
+        let (step, (id, what, others)) = match found {
+            Some(f) => f,
+            None => (
+                self.step(),
+                self.engine.non_finite().expect("checked above"),
+            ),
+        };
+        Err(SimError::NonFinite {
+            scene: self.scene.scene.name.clone(),
+            step,
+            time: step as Real * self.dt(),
+            id,
+            what,
+            others,
+        })
+    }
     /// The step count at which time t is reached (rounded to the nearest step).
     pub fn step_of(&self, t: Real) -> u64 {
         (t / self.engine.dt()).round().max(0.0) as u64
@@ -656,6 +739,9 @@ impl Simulation {
         Ok(sim)
     }
 }
+
+/// The most steps a scene may ask for: 2^53, beyond which step counts and times part.
+const MAX_STEPS: f64 = 9_007_199_254_740_992.0;
 
 fn v3(v: &[f64]) -> Vector {
     Vector::new(
@@ -830,6 +916,26 @@ impl<D: Dim, L: ContactLaw<D>> Engine for Stepper<D, L> {
     }
     fn set_team_patience(&mut self, spin: std::time::Duration, yield_for: std::time::Duration) {
         self.team_patience = crate::team::Patience { spin, yield_for };
+    }
+    fn non_finite(&self) -> Option<(u64, &'static str, usize)> {
+        let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
+        let mut first = None;
+        let mut count = 0;
+        for &pos in &self.pos_of_id {
+            let i = pos as usize;
+            let what = if !finite(&D::to_model(&self.x[i])) {
+                "position"
+            } else if !finite(&D::to_model(&self.v[i])) {
+                "velocity"
+            } else if !finite(&D::ang_to_model(&self.w[i])) {
+                "angular velocity"
+            } else {
+                continue;
+            };
+            count += 1;
+            first.get_or_insert((self.id[i], what));
+        }
+        first.map(|(id, what)| (id, what, count - 1))
     }
 
     fn fill(&self, s: &mut Snapshot, kinds: &[u32]) {

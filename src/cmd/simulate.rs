@@ -18,11 +18,27 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     let (Some(name), Some(out)) = (args.scene.as_deref(), args.out.as_deref()) else {
         crate::cli::usage!("granavg simulate needs a SCENE and --out DIR (or --list)");
     };
-    let mut scene = builtin::load(name)?;
     if let Some(t) = args.t_end {
-        if t.is_nan() || t < 0.0 {
-            crate::cli::usage!("--t-end {t}: expected a time >= 0");
+        if !(t.is_finite() && t >= 0.0) {
+            crate::cli::usage!("--t-end {t}: expected a finite time >= 0");
         }
+    }
+    // 0 would be rayon's "all cores", which is what leaving the flag out means.
+    if args.threads == Some(0) {
+        crate::cli::usage!("--threads 0: expected a positive integer");
+    }
+    let mut scene = builtin::load(name)?;
+    // A scene file's errors name the file, not the scene's own name (which may well be a
+    // built-in's, copied from `scene.toml`).
+    let from_file = builtin::scene(name).is_none();
+    let named = |e: granavg_sim::SimError| {
+        if from_file {
+            e.in_file(name)
+        } else {
+            e
+        }
+    };
+    if let Some(t) = args.t_end {
         scene.scene.t_end = t;
     }
     let threads = args.threads.unwrap_or(0);
@@ -35,9 +51,9 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             Some(path) => {
                 let bytes = std::fs::read(path)
                     .with_context(|| format!("{}: cannot read the restart file", path.display()))?;
-                Simulation::resume(&scene, &bytes, path)?
+                Simulation::resume(&scene, &bytes, path).map_err(named)?
             }
-            None => Simulation::new(&scene)?,
+            None => Simulation::new(&scene).map_err(named)?,
         };
         for w in sim.warnings() {
             eprintln!("warning: {w}");
@@ -49,7 +65,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 end = sim.step() + n;
             }
         }
-        let stats = run_to_dir(&mut sim, end, out, !args.quiet)?;
+        let stats = run_to_dir(&mut sim, end, out, !args.quiet).map_err(named)?;
         let mut o = std::io::stdout().lock();
         if !args.quiet {
             writeln!(

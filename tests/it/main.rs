@@ -40,5 +40,6 @@ mod sim_determinism;
 mod sim_liggghts;
 mod sim_paths;
 mod sim_timestep;
+mod simulate_bad_input;
 mod support;
 mod volumes;
