@@ -157,10 +157,10 @@ pub struct AverageArgs {
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
     pub center: Option<String>,
     /// Cylindrical: inner radius of the radial range.
-    #[arg(long, value_name = "R")]
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
     pub r_min: Option<f64>,
     /// Cylindrical: outer radius of the radial range.
-    #[arg(long, value_name = "R")]
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
     pub r_max: Option<f64>,
     /// How a particle is shared among volumes.
     #[arg(long, value_enum, default_value = "slices")]
@@ -184,17 +184,22 @@ pub struct AverageArgs {
     #[arg(long, value_enum, default_value = "auto")]
     pub dimension: DimensionArg,
     /// 2D only: disk height; particle volume V = π a² H.
-    #[arg(long, value_name = "H", default_value_t = 1.0)]
+    #[arg(
+        long,
+        value_name = "H",
+        default_value_t = 1.0,
+        allow_hyphen_values = true
+    )]
     pub height: f64,
     /// Material density where files carry no mass.
-    #[arg(long, value_name = "RHO")]
+    #[arg(long, value_name = "RHO", allow_hyphen_values = true)]
     pub density: Option<f64>,
     /// Particle radius where files carry none.
-    #[arg(long, value_name = "R")]
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
     pub radius: Option<f64>,
     /// Tangential contact stiffness: ξ = −F_t / k_t (F_t the tangential force on the particle)
     /// in place of the files' history, for ε and κ; needed where files carry no history.
-    #[arg(long, value_name = "KT")]
+    #[arg(long, value_name = "KT", allow_hyphen_values = true)]
     pub kt: Option<f64>,
     /// Output folder (created; files inside replaced atomically).
     #[arg(long, value_name = "DIR", default_value = "granavg-out")]

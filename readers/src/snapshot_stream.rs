@@ -364,10 +364,20 @@ pub fn complete(
         .zip(&c.partner)
         .enumerate()
         .find_first(|(_, (&id1, p))| {
-            !known(id1) || matches!(**p, Partner::Particle(id2) if !known(id2))
+            !known(id1) || matches!(**p, Partner::Particle(id2) if !known(id2) || id2 == id1)
         });
     if let Some((i, (&id1, p))) = bad {
         let id = match *p {
+            // A particle in contact with itself: no engine writes one; counted, it would
+            // add a force with no reaction and a branch of zero length (σ silently off).
+            Partner::Particle(id2) if id2 == id1 && known(id1) => {
+                return Err(frame
+                    .row_error(
+                        i,
+                        format!("contact joins particle id {id1} with itself (expected two different particles)"),
+                    )
+                    .with_kind(ErrorKind::Inconsistent));
+            }
             Partner::Particle(id2) if known(id1) => id2,
             _ => id1,
         };

@@ -5,7 +5,7 @@ use crate::cli::{
 };
 use anyhow::{anyhow, bail, Context, Result};
 use granavg::engine::{AverageConfig, Averager, Branch, Coordinates, FieldTable, TimeWindow};
-use granavg::model::{Boundary, Dimension, SimBox, Snapshot};
+use granavg::model::{Boundary, Dimension, Real, SimBox, Snapshot};
 use granavg::output::json_writer::{InputInfo, Provenance};
 use granavg::output::series_writer::SeriesWriter;
 use granavg::output::{csv_writer, json_writer, plots, vtk_writer, StaleOutputs};
@@ -79,6 +79,7 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         opts.region.clone_from(region);
     }
     opts.need_periodic_cell = true;
+    check_volume_count(args, &spec)?;
     if args.every == 0 {
         usage!("--every 0: expected a positive integer");
     }
@@ -86,8 +87,20 @@ pub fn run(args: &AverageArgs) -> Result<()> {
     if !(args.height.is_finite() && args.height > 0.0) {
         usage!("--height {}: expected a positive number", args.height);
     }
+    // What only multiplies or divides: a zero, negative or non-finite value would give
+    // negative densities, ε of the wrong sign or NaN fields without a word.
+    for (flag, value) in [
+        ("--density", args.density),
+        ("--radius", args.radius),
+        ("--kt", args.kt),
+    ] {
+        if let Some(x) = value.filter(|x| !(x.is_finite() && *x > 0.0)) {
+            usage!("{flag} {x}: expected a positive finite number");
+        }
+    }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
+    refuse_inputs_among_outputs(args)?;
     let stale = StaleOutputs::clear(&args.out, &OUTPUTS)
         .map_err(|(p, e)| anyhow!("{}: cannot replace it: {e}", p.display()))?;
 
@@ -140,6 +153,48 @@ pub fn run(args: &AverageArgs) -> Result<()> {
     if std::env::var_os("GRANAVG_PROFILE").is_some() {
         phases.print(began.elapsed());
     }
+    Ok(())
+}
+
+/// Refuses a run whose output folder holds one of its inputs under an output's name
+/// (`average out/fields.csv --out out`): the earlier outputs are put out of the way before
+/// anything is read, so the input would be gone before its first byte was read. Compared by
+/// the file they are (device and inode, through symbolic links), not by their spelling.
+#[cfg(unix)]
+fn refuse_inputs_among_outputs(args: &AverageArgs) -> Result<()> {
+    use std::os::unix::fs::MetadataExt;
+    let id = |p: &Path| std::fs::metadata(p).ok().map(|m| (m.dev(), m.ino()));
+    let outputs: Vec<_> = OUTPUTS
+        .iter()
+        .filter_map(|name| {
+            let path = args.out.join(name);
+            id(&path).map(|i| (i, path))
+        })
+        .collect();
+    if outputs.is_empty() {
+        return Ok(());
+    }
+    let mut inputs = Vec::new();
+    for patterns in [&args.particle_files, &args.contacts, &args.walls] {
+        // A pattern that matches nothing is the readers' error to report, later.
+        inputs.extend(granavg_readers::file_set::expand(patterns).unwrap_or_default());
+    }
+    inputs.extend(args.input.input_script.iter().cloned());
+    for input in &inputs {
+        if let Some((_, out)) = outputs.iter().find(|(i, _)| Some(*i) == id(input)) {
+            usage!(
+                "--out {}: {} is an input of this run (given as {}), and the run replaces its outputs there; give another --out, or move the input",
+                args.out.display(),
+                out.display(),
+                input.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+#[cfg(not(unix))]
+fn refuse_inputs_among_outputs(_: &AverageArgs) -> Result<()> {
     Ok(())
 }
 
@@ -239,6 +294,80 @@ fn read_options(args: &AverageArgs) -> Result<ReadOptions> {
         DimensionArg::Three => Some(Dimension::Three),
     };
     Ok(opts)
+}
+
+/// Rings in a box periodic along x or y share each particle at its images
+/// (`CylindricalRings`), from the lattice of the box they were built with (`built`): a box
+/// that changes in the xy plane would move the images.
+fn check_rings_in_periodic_box(spec: &GeometrySpec, snap: &Snapshot, built: &SimBox) -> Result<()> {
+    if !matches!(spec, GeometrySpec::Cylindrical { .. }) {
+        return Ok(());
+    }
+    let plane = |b: &SimBox| {
+        let (l, p) = (b.lengths(), b.periodic());
+        let xy = [p[0], p[1]];
+        (xy, (xy != [false; 2]).then_some([l.x, l.y, b.tilt[0]]))
+    };
+    if plane(built) != plane(&snap.sim_box) && plane(&snap.sim_box).1.is_some() {
+        bail!("the periodic box changes in the xy plane from that of the first snapshot averaged: rings in a periodic box take the particles' images, and need one box (average the snapshots of each box on their own)");
+    }
+    Ok(())
+}
+
+/// Rings that reach past a side of the box that is not periodic: no particle is there, so
+/// ν, ϱ and the stress densities of those rings are diluted by the empty part. Said, not
+/// refused: the rings of a Couette cell may well touch its box.
+fn rings_outside_box(spec: &GeometrySpec, b: &SimBox) -> Option<String> {
+    let GeometrySpec::Cylindrical { center, r_max, .. } = spec else {
+        return None;
+    };
+    let (lo, hi) = b.bounding_box();
+    let per = b.periodic();
+    let reach = (0..2)
+        .filter(|&k| !per[k])
+        .map(|k| (center[k] - lo[k]).min(hi[k] - center[k]))
+        .fold(Real::INFINITY, Real::min);
+    (*r_max > reach).then(|| {
+        format!(
+            "the rings reach past the box: beyond r = {reach} from the axis they lie partly outside the box's non-periodic sides ({} to {} in x, {} to {} in y), where no particle is, so nu, rho and the stress densities of those rings count the empty part too",
+            lo.x, hi.x, lo.y, hi.y
+        )
+    })
+}
+
+/// Memory a volume takes through a run: its sums, the derived fields, the rows and their
+/// text (measured: 4.07 GB of peak RSS for a million volumes).
+const BYTES_PER_VOLUME: u64 = 4096;
+
+/// Refuses more volumes than the volume indices hold, or than the machine's memory: an
+/// allocation that fails aborts the process (`--bins 1000,1000,100` asked for 56 GB and
+/// ended in a backtrace).
+fn check_volume_count(args: &AverageArgs, spec: &GeometrySpec) -> Result<()> {
+    let flag = args.bins.as_deref().unwrap_or("1");
+    let n = spec.volume_count().unwrap_or(u64::MAX);
+    if n > u64::from(u32::MAX) {
+        usage!("--bins {flag}: {n} volumes; granavg numbers them in 32 bits (at most {}); give fewer bins", u32::MAX);
+    }
+    let need = n.saturating_mul(BYTES_PER_VOLUME);
+    if let Some(have) = total_memory() {
+        if need > have {
+            let gb = |b: u64| b as f64 / 1e9;
+            usage!(
+                "--bins {flag}: {n} volumes need about {:.3} GB of memory (about {BYTES_PER_VOLUME} bytes each), more than this machine's {:.3} GB; give fewer bins",
+                gb(need),
+                gb(have)
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The machine's memory in bytes (`MemTotal` of /proc/meminfo), where it says.
+fn total_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
 }
 
 /// `--dt`, `--t-min` and `--t-max` that can select snapshots: a positive finite `--dt`, finite
@@ -348,6 +477,9 @@ fn average(
     // The box the cells follow now, where they follow it.
     let mut followed = None;
     let mut read = 0u64;
+    // The box whose periodic lattice the rings were built with (see `check_rings_in_periodic_box`).
+    let mut rings_lattice: Option<SimBox> = None;
+    let mut rings_outside: Option<String> = None;
     // The first snapshot read that carries its own time (which `--dt` then does not replace).
     let mut own_time: Option<u64> = None;
     // The first and last snapshot read (TIMESTEP, time), for the error of an empty window.
@@ -379,6 +511,8 @@ fn average(
             }
         };
         if rebuild {
+            rings_lattice = Some(snap.sim_box.clone());
+            rings_outside = rings_outside_box(spec, &snap.sim_box);
             let dim = snap.dimension;
             let volumes = spec.build(&snap.sim_box, dim).map_err(|e| anyhow!("{e}"))?;
             averager = Some(Averager::new(volumes, config(args, dim, spec)));
@@ -399,6 +533,12 @@ fn average(
                 followed = Some(shape);
             }
         }
+        check_rings_in_periodic_box(
+            spec,
+            &snap,
+            rings_lattice.get_or_insert_with(|| snap.sim_box.clone()),
+        )
+        .map_err(|e| anyhow!("{here}: snapshot at TIMESTEP {}: {e}", snap.timestep))?;
         if snap.dimension != av.config().dimension {
             bail!(
                 "{here}: snapshot at TIMESTEP {} is {}D but the first snapshot was {}D (give --dimension)",
@@ -475,6 +615,7 @@ fn average(
             "--dt {dt} is not used where a snapshot carries its own time (the first at TIMESTEP {t}): times are the files' own, TIMESTEP x dt only for snapshots without one"
         ));
     }
+    warnings.extend(rings_outside);
     if let Some(t) = box_changed {
         warnings.push(if followed.is_some() {
             box_followed_warning(t)
@@ -643,13 +784,14 @@ fn box_changed_warning(timestep: u64, spec: &GeometrySpec) -> String {
 }
 
 fn input_info(set: &FileSet) -> InputInfo {
+    let paths: Vec<String> = set
+        .files
+        .iter()
+        .map(|(p, _)| p.display().to_string())
+        .collect();
     InputInfo {
-        path: set
-            .files
-            .iter()
-            .map(|(p, _)| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(" "),
+        path: paths.join(" "),
+        paths,
         format: set.format.name.to_string(),
         snapshots: 0,
     }

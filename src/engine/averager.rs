@@ -95,8 +95,15 @@ struct ChunkBuf {
     q: Vec<[Real; PARTICLE_WIDTH]>,
     weights: Vec<Share>,
     scratch: Vec<(u32, Real)>,
+    /// The positions the volumes share the particle at ([`Volumes::images`]).
+    images: Vec<Vector>,
+    /// Volume of the chunk's particles (once each, whatever their images).
+    volume: Real,
     /// Largest overlap over radius δ/a seen from a particle of the chunk, and its id.
     worst_overlap: (Real, u64),
+    /// Largest distance of a contact beyond a particle's surface, in its radii (see
+    /// [`particle_q`]), and the particle's id.
+    worst_apart: (Real, u64),
     /// Particle volume of the chunk outside every averaging volume, and how many of its
     /// particles lie at least partly outside.
     outside: (Real, u64),
@@ -136,6 +143,8 @@ pub struct Averager {
     waves: [Vec<ChunkBuf>; 2],
     /// Largest δ/a of the last snapshot, and its particle's id (the first in row order).
     worst_overlap: (Real, u64),
+    /// The same for the distance of a contact beyond the particle's surface.
+    worst_apart: (Real, u64),
     sums: Vec<Real>,
     /// The cells of the snapshot being averaged, where they follow a changing box
     /// ([`Averager::follow_box`]).
@@ -171,6 +180,7 @@ impl Averager {
             tables: ContactTables::default(),
             waves: [Vec::new(), Vec::new()],
             worst_overlap: (0.0, 0),
+            worst_apart: (0.0, 0),
             sums: Vec::new(),
             moved: None,
             outside: Outside::default(),
@@ -280,7 +290,12 @@ impl Averager {
             ..
         } = *self;
         let (checked, ()) = rayon::join(
-            || Self::check_radii(config, snap).map(|()| Self::note_missing(config, warnings, snap)),
+            || {
+                Self::check_radii(config, snap)?;
+                Self::check_masses(snap)?;
+                Self::note_missing(config, warnings, snap);
+                Ok(())
+            },
             || tables.resolve(config, index, snap),
         );
         checked?;
@@ -289,6 +304,13 @@ impl Averager {
         }
         self.periodic = snap.sim_box.periodic();
         self.compute_and_accumulate(snap);
+        // The readers refuse non-finite numbers: an infinite sum is an overflow (masses of
+        // 1e300 times velocities of 1e10), and the mean of the snapshots then NaN. (NaN
+        // sums are those of quantities a file does not carry, warned about already.)
+        if self.sums.iter().any(|x| x.is_infinite()) {
+            let t = snap.timestep;
+            self.warnings.once("overflow", || format!("snapshot at TIMESTEP {t}: sums over the particles or contacts overflowed (beyond 1.8e308, the range of a double): the fields that depend on them are NaN"));
+        }
         self.note_overlaps(snap);
         self.note_outside(snap);
         if let Some(moved) = &self.moved {
@@ -303,6 +325,21 @@ impl Averager {
             self.last_time = Some(t);
         }
         Ok(true)
+    }
+
+    /// A negative mass is no particle (ρ and ekin would come out negative without a word);
+    /// a zero mass is allowed (a tracer, a hand-made file) and said in a warning.
+    fn check_masses(snap: &Snapshot) -> Result<(), EngineError> {
+        if let Some(m) = snap.particles.mass.get() {
+            if let Some(row) = m.iter().position(|m| !(m.is_finite() && *m >= 0.0)) {
+                return Err(EngineError::BadMass {
+                    timestep: snap.timestep,
+                    id: snap.particles.id[row],
+                    mass: m[row],
+                });
+            }
+        }
+        Ok(())
     }
 
     fn check_radii(config: &AverageConfig, snap: &Snapshot) -> Result<(), EngineError> {
@@ -341,9 +378,9 @@ impl Averager {
             w.once("velocity", || format!("snapshot at TIMESTEP {t} has no velocities: flux, v, mom, ekin, sigdyn, gradv, D, W, omega_c, omega_star are NaN"));
         }
         if let Some(m) = p.mass.get() {
-            let bad = m.iter().filter(|m| !(m.is_finite() && **m > 0.0)).count();
+            let bad = m.iter().filter(|m| **m == 0.0).count();
             if bad > 0 {
-                w.once("bad-mass", || format!("snapshot at TIMESTEP {t}: {bad} particle(s) with zero, negative or non-finite mass: rho, mom, ekin, sigdyn count them as such"));
+                w.once("bad-mass", || format!("snapshot at TIMESTEP {t}: {bad} particle(s) with zero mass: they add their volume to nu but nothing to rho, mom, ekin, sigdyn"));
             }
         }
         if let (true, Some(rho)) = (p.mass.is_present(), config.density) {
@@ -383,7 +420,12 @@ impl Averager {
         let (ratio, id) = self.worst_overlap;
         if ratio > 1.0 {
             let t = snap.timestep;
-            self.warnings.once("overlap", || format!("snapshot at TIMESTEP {t}: a contact of particle id {id} overlaps by {ratio:.3} times its radius (overlap larger than the radius): check the radii and units; eps and kappa of its volumes are unreliable"));
+            self.warnings.once("overlap", || format!("snapshot at TIMESTEP {t}: a contact of particle id {id} overlaps by {} times its radius (overlap larger than the radius): check the radii and units; eps and kappa of its volumes are unreliable", short(ratio)));
+        }
+        let (ratio, id) = self.worst_apart;
+        if ratio > APART {
+            let t = snap.timestep;
+            self.warnings.once("apart", || format!("snapshot at TIMESTEP {t}: a contact of particle id {id} lies {} radii beyond its surface (a gap to its partner, or a contact point off the particle): a cohesive bond can do that; otherwise the contact rows belong to another particle snapshot, or a column (positions, contact point, radius) is not what it was taken for, and sigma, fabric and eps are wrong", short(ratio)));
         }
     }
 
@@ -417,6 +459,7 @@ impl Averager {
         self.sums.clear();
         self.sums.resize(self.acc.width(), 0.0);
         self.worst_overlap = (0.0, 0);
+        self.worst_apart = (0.0, 0);
         self.snap_outside = (0.0, 0, 0.0);
         let n = snap.particles.len();
         let nwaves = n.div_ceil(WAVE);
@@ -443,15 +486,19 @@ impl Averager {
         };
         let sums = &mut self.sums;
         let worst = &mut self.worst_overlap;
+        let apart = &mut self.worst_apart;
         let outside = &mut self.snap_outside;
         let mut sum = |bufs: &[ChunkBuf]| {
             for buf in bufs {
                 if buf.worst_overlap.0 > worst.0 {
                     *worst = buf.worst_overlap;
                 }
+                if buf.worst_apart.0 > apart.0 {
+                    *apart = buf.worst_apart;
+                }
                 outside.0 += buf.outside.0;
                 outside.1 += buf.outside.1;
-                outside.2 += buf.q.iter().map(|q| q[NU]).sum::<Real>();
+                outside.2 += buf.volume;
                 for c in &buf.weights {
                     let q = &buf.q[c.row as usize];
                     let vol = c.vol as usize;
@@ -539,6 +586,21 @@ impl Averager {
         table
     }
 }
+
+/// A ratio for a warning: three decimals, or three digits and an exponent where it is
+/// large (an overlap of 1e200 radii took 200 digits).
+fn short(x: Real) -> String {
+    if x.abs() < 1e4 {
+        format!("{x:.3}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// How far beyond its particle's surface, in radii, a contact may lie before it is warned
+/// about: half a radius is far more than any elastic contact reaches, little enough to
+/// catch contact rows of another snapshot.
+const APART: Real = 0.5;
 
 /// The cells of a box that changed, for [`Averager::follow_box`].
 struct MovedCells {
@@ -722,7 +784,9 @@ impl ParticleWork<'_> {
         buf.weights.clear();
         buf.q.clear();
         buf.worst_overlap = (0.0, 0);
+        buf.worst_apart = (0.0, 0);
         buf.outside = (0.0, 0);
+        buf.volume = 0.0;
         let n = p.len();
         for row in rows {
             // The partner sides of a particle's contacts lie anywhere in the 11 MB of
@@ -737,47 +801,73 @@ impl ParticleWork<'_> {
             }
             let a = radius(row);
             let es = self.entries_of(row);
-            let mut worst = 0.0;
-            let sides = es.iter().map(|e| self.pairs[e.pair()].side(e.side()));
-            let q = particle_q(self.snap, row, a, sides, config, self.volumes, &mut worst);
-            if worst > buf.worst_overlap.0 {
-                buf.worst_overlap = (worst, p.id[row]);
-            }
             let x = if self.any_periodic {
                 self.imager.wrap(&p.position[row])
             } else {
                 p.position[row]
             };
-            self.volumes
-                .weights(&x, a, config.dimension, config.weight, &mut buf.scratch);
-            let inside: Real = buf.scratch.iter().map(|&(_, w)| w).sum();
+            self.volumes.images(&x, a, &mut buf.images);
+            // Each image of the particle the volumes share it at has a row of its own, in
+            // its own frame; nearly always there is one.
+            let mut inside = 0.0;
+            let mut nu = 0.0;
+            for k in 0..buf.images.len() {
+                let at = buf.images[k];
+                let mut worst = [0.0; 2];
+                let sides = es.iter().map(|e| self.pairs[e.pair()].side(e.side()));
+                let q = particle_q(
+                    self.snap,
+                    row,
+                    &at,
+                    a,
+                    sides,
+                    config,
+                    self.volumes,
+                    &mut worst,
+                );
+                if k == 0 {
+                    if worst[0] > buf.worst_overlap.0 {
+                        buf.worst_overlap = (worst[0], p.id[row]);
+                    }
+                    if worst[1] > buf.worst_apart.0 {
+                        buf.worst_apart = (worst[1], p.id[row]);
+                    }
+                    nu = q[NU];
+                }
+                self.volumes
+                    .weights(&at, a, config.dimension, config.weight, &mut buf.scratch);
+                inside += buf.scratch.iter().map(|&(_, w)| w).sum::<Real>();
+                let local = buf.q.len() as u32;
+                for &(vol, w) in &buf.scratch {
+                    let offset = self.centroid_offset(row, &at, vol as usize);
+                    buf.weights.push(Share {
+                        row: local,
+                        vol,
+                        w,
+                        centroid: [0, 1, 2].map(|a| w * q[NU] * offset[a]),
+                    });
+                }
+                buf.q.push(q);
+            }
+            buf.volume += nu;
             if inside < 1.0 - OUTSIDE_TOLERANCE {
-                buf.outside.0 += (1.0 - inside).min(1.0) * q[NU];
+                buf.outside.0 += (1.0 - inside).min(1.0) * nu;
                 buf.outside.1 += 1;
             }
-            let local = buf.q.len() as u32;
-            for &(vol, w) in &buf.scratch {
-                let offset = self.centroid_offset(row, vol as usize);
-                buf.weights.push(Share {
-                    row: local,
-                    vol,
-                    w,
-                    centroid: [0, 1, 2].map(|a| w * q[NU] * offset[a]),
-                });
-            }
-            buf.q.push(q);
         }
     }
 
     /// Particle position relative to the centre of volume `vol`, in the volume's
     /// coordinates (x, y, z or r, φ, z), taking the periodic image nearest the volume.
-    fn centroid_offset(&self, row: usize, vol: usize) -> Vector {
+    /// `at` is the image of the particle the volumes share (rings in a periodic box take
+    /// images themselves); Cartesian volumes take the image nearest the volume here.
+    fn centroid_offset(&self, row: usize, at: &Vector, vol: usize) -> Vector {
         let snap = self.snap;
-        let x = snap.particles.position[row];
         let c = self.centres[vol];
         match self.config.coordinates {
-            Coordinates::Cartesian => self.imager.image(&(x - c)),
+            Coordinates::Cartesian => self.imager.image(&(snap.particles.position[row] - c)),
             Coordinates::Cylindrical { center } => {
+                let x = at;
                 let (dx, dy) = (x.x - center[0], x.y - center[1]);
                 let r = dx.hypot(dy);
                 let mut dphi = dy.atan2(dx) - c.y;
@@ -796,19 +886,22 @@ impl ParticleWork<'_> {
 }
 
 /// V^p Q^p of every row of Eq. (1) and tables 1–3 for particle `row`, in the volume
-/// frame at the particle's centre, from its contacts as `sides` (in entry order: the
-/// sums run in that order); raises `worst_overlap` to the largest δ/a of its contacts.
+/// frame at `at` (the particle's centre, or the image of it the volumes share), from its contacts as `sides` (in entry order: the
+/// sums run in that order); raises `worst[0]` to the largest δ/a of its contacts and
+/// `worst[1]` to the farthest any of them lies beyond its surface, in radii: the gap to the
+/// partner (−δ/a) or the contact point's distance past the surface (|l|/a − 1).
+#[allow(clippy::too_many_arguments)]
 fn particle_q(
     snap: &Snapshot,
     row: usize,
+    at: &Vector,
     a: Real,
     sides: impl ExactSizeIterator<Item = ContactSide>,
     cfg: &AverageConfig,
     volumes: &dyn Volumes,
-    worst_overlap: &mut Real,
+    worst: &mut [Real; 2],
 ) -> [Real; PARTICLE_WIDTH] {
     let p = &snap.particles;
-    let x = p.position[row];
     let vp = match cfg.dimension {
         Dimension::Two => PI * a * a * cfg.height,
         Dimension::Three => 4.0 / 3.0 * PI * a * a * a,
@@ -828,8 +921,13 @@ fn particle_q(
     let mut ldl = Matrix::zeros();
     let count = sides.len();
     for s in sides {
-        if s.delta > *worst_overlap * a {
-            *worst_overlap = s.delta / a;
+        if s.delta > worst[0] * a {
+            worst[0] = s.delta / a;
+        }
+        // Compared squared: a root only for the rare contact that is off its particle.
+        let far = s.l.norm_squared();
+        if -s.delta > worst[1] * a || far > (1.0 + worst[1]) * (1.0 + worst[1]) * a * a {
+            worst[1] = worst[1].max(-s.delta / a).max(far.sqrt() / a - 1.0);
         }
         nn += s.n * s.n.transpose();
         fl += s.f * s.l.transpose();
@@ -845,7 +943,7 @@ fn particle_q(
     // Cartesian frames are the identity: skip the rotations there.
     let r = match cfg.coordinates {
         Coordinates::Cartesian => None,
-        Coordinates::Cylindrical { .. } => Some(volumes.frame(&x)),
+        Coordinates::Cylindrical { .. } => Some(volumes.frame(at)),
     };
     let rot = |t: &Matrix| match &r {
         Some(r) => r * t * r.transpose(),

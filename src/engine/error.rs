@@ -16,6 +16,8 @@ pub enum EngineError {
     NoRadius { timestep: u64 },
     #[error("snapshot at TIMESTEP {timestep}: particle id {id} has radius {radius} (need a positive, finite radius)")]
     BadRadius { timestep: u64, id: u64, radius: f64 },
+    #[error("snapshot at TIMESTEP {timestep}: particle id {id} has mass {mass} (need a mass of zero or more)")]
+    BadMass { timestep: u64, id: u64, mass: f64 },
     #[error(
         "snapshot at TIMESTEP {timestep}: no time in the file (need --dt for --t-min/--t-max)"
     )]

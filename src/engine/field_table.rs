@@ -412,6 +412,8 @@ impl FieldTable {
             )
             .collect();
         volume_warnings(&vf, config, volumes.binned_axes().is_empty(), warnings);
+        let mut rows = rows;
+        overflow_to_nan(&columns, &mut rows, warnings);
         FieldTable {
             columns,
             leading,
@@ -443,6 +445,42 @@ impl FieldTable {
     /// Column names in order.
     pub fn names(&self) -> Vec<&str> {
         self.columns.iter().map(|c| c.name.as_str()).collect()
+    }
+}
+
+/// Fields beyond the range of a double. The readers refuse non-finite numbers, so an
+/// infinite field can only come from an overflow (a spring displacement of 1e200 in ε's
+/// deviator): it is then undefined, written NaN and said so, never written as infinity
+/// (contract).
+fn overflow_to_nan(columns: &[ColumnSpec], rows: &mut [Vec<Real>], warnings: &mut Warnings) {
+    let mut hit: Vec<(usize, usize, usize)> = Vec::new(); // column, count, first volume
+    for (v, row) in rows.iter_mut().enumerate() {
+        for (c, x) in row.iter_mut().enumerate() {
+            if x.is_infinite() {
+                *x = Real::NAN;
+                match hit.iter_mut().find(|h| h.0 == c) {
+                    Some(h) => h.1 += 1,
+                    None => hit.push((c, 1, v)),
+                }
+            }
+        }
+    }
+    if !hit.is_empty() {
+        hit.sort_unstable();
+        let names: Vec<String> = hit
+            .iter()
+            .take(8)
+            .map(|&(c, k, v)| format!("{} ({k} volume(s), first volume {v})", columns[c].name))
+            .collect();
+        let more = if hit.len() > 8 {
+            format!(" and {} more columns", hit.len() - 8)
+        } else {
+            String::new()
+        };
+        warnings.push(format!(
+            "{}{more}: beyond the range of a double (an overflow: the particle or contact values are too large), written NaN",
+            names.join(", ")
+        ));
     }
 }
 

@@ -137,10 +137,12 @@ pub fn norm_of(t: &Matrix, rows: &[usize], cols: &[usize]) -> Real {
     s.sqrt()
 }
 
-/// `a / b` where that is a finite number, NaN otherwise (0/0, x/0, NaN inputs).
+/// `a / b`; NaN where it is undefined (0/0, x/0, NaN or infinite inputs). A quotient of
+/// finite numbers beyond the range of a double stays infinite, so that the table, which
+/// writes every infinity as NaN, says that it overflowed (`FieldTable::build`).
 pub fn ratio(a: Real, b: Real) -> Real {
     let r = a / b;
-    if r.is_finite() {
+    if r.is_finite() || (r.is_infinite() && a.is_finite() && b.is_finite() && b != 0.0) {
         r
     } else {
         Real::NAN
@@ -200,10 +202,12 @@ mod tests {
     }
 
     #[test]
-    fn ratio_is_never_infinite() {
+    fn ratio_is_nan_where_undefined_and_infinite_only_where_it_overflows() {
         assert!(ratio(1.0, 0.0).is_nan());
         assert!(ratio(0.0, 0.0).is_nan());
+        assert!(ratio(Real::INFINITY, 2.0).is_nan());
         assert_eq!(ratio(1.0, 4.0), 0.25);
+        assert_eq!(ratio(1e300, -1e-10), Real::NEG_INFINITY);
     }
 
     trait CosSin {

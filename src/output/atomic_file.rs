@@ -35,7 +35,9 @@ impl AtomicFile {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "out".into());
         let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-        let file = File::create(&tmp).map_err(|e| OutputError::io(&tmp, e))?;
+        // Named by the output it would become: the hidden temporary name is ours, not the
+        // user's.
+        let file = File::create(&tmp).map_err(|e| OutputError::io(path, e))?;
         Ok(AtomicFile {
             path: path.to_path_buf(),
             tmp,

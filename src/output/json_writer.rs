@@ -11,7 +11,10 @@ use std::path::Path;
 /// One input file, as the contract's `inputs` lists it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct InputInfo {
+    /// The files of the input, separated by spaces (the contract's field; ambiguous where a
+    /// name holds a space, so `paths` lists them one by one).
     pub path: String,
+    pub paths: Vec<String>,
     pub format: String,
     pub snapshots: u64,
 }

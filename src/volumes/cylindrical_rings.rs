@@ -23,6 +23,13 @@
 //!
 //! In z the shells are unbounded: the parts of a particle above or below the box are
 //! counted (they belong to the box in a periodic z, and are walls otherwise).
+//!
+//! In a box periodic along x or y the rings are drawn in the periodic tiling: a particle
+//! is shared among them at every one of its images that reaches a ring
+//! ([`Volumes::images`]), each with its own weights and local frame, so that rings reaching
+//! past the box's edge hold the images that are there, once each. (An acceptance probe found
+//! ν a third too low in rings past the edge of a periodic box, when only the stored
+//! positions were used.)
 
 use super::{disk_geometry, slab_fraction, sphere_geometry, Volumes, VolumesError, WeightScheme};
 use granavg_model::{Dimension, Matrix, Real, SimBox, Vector};
@@ -32,6 +39,62 @@ use std::f64::consts::PI;
 /// the rings are curved on the scale of the particle and straight cuts over-weight the
 /// innermost rings (a disk centred on the axis gave ν = 3.1 in a ring of width 0.4 a).
 const NEAR_AXIS: Real = 3.0;
+
+/// The periodic lattice of a box in the xy plane: the edge vectors a = (Lx, 0) and
+/// b = (xy, Ly) along the axes that are periodic.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PlaneLattice {
+    a: Option<[Real; 2]>,
+    b: Option<[Real; 2]>,
+}
+
+impl PlaneLattice {
+    fn of(sim_box: &SimBox) -> Option<PlaneLattice> {
+        let per = sim_box.periodic();
+        let l = sim_box.lengths();
+        let a = (per[0] && l.x > 0.0).then_some([l.x, 0.0]);
+        let b = (per[1] && l.y > 0.0).then_some([sim_box.tilt[0], l.y]);
+        (a.is_some() || b.is_some()).then_some(PlaneLattice { a, b })
+    }
+
+    /// Lattice vectors i a + j b for i, j in −1..=1 (0 along an axis that is not periodic).
+    fn neighbours(&self) -> impl Iterator<Item = [Real; 2]> + '_ {
+        let steps = |v: Option<[Real; 2]>| if v.is_some() { -1..=1 } else { 0..=0 };
+        steps(self.b).flat_map(move |j| {
+            steps(self.a).map(move |i| {
+                let (a, b) = (self.a.unwrap_or([0.0; 2]), self.b.unwrap_or([0.0; 2]));
+                let (i, j) = (i as Real, j as Real);
+                [i * a[0] + j * b[0], i * a[1] + j * b[1]]
+            })
+        })
+    }
+
+    /// The image of offset `d` nearest the origin: rounded into the cell, then the nearest
+    /// of that image and its eight neighbours (rounding alone is not the nearest in a
+    /// tilted cell). The first of equals wins, so the choice is deterministic.
+    fn nearest(&self, d: [Real; 2]) -> [Real; 2] {
+        let [mut x, mut y] = d;
+        if let Some(b) = self.b {
+            let n = (y / b[1]).round();
+            x -= n * b[0];
+            y -= n * b[1];
+        }
+        if let Some(a) = self.a {
+            x -= (x / a[0]).round() * a[0];
+        }
+        let mut best = [x, y];
+        let mut best_d = x.hypot(y);
+        for s in self.neighbours() {
+            let c = [x + s[0], y + s[1]];
+            let dc = c[0].hypot(c[1]);
+            if dc < best_d {
+                best = c;
+                best_d = dc;
+            }
+        }
+        best
+    }
+}
 
 /// Rings of equal width about an axis along z.
 #[derive(Debug, Clone)]
@@ -45,6 +108,8 @@ pub struct CylindricalRings {
     height: Real,
     z_mid: Real,
     dim: Dimension,
+    /// The box's periodic lattice in the xy plane, where it has one.
+    lattice: Option<PlaneLattice>,
 }
 
 impl CylindricalRings {
@@ -89,6 +154,7 @@ impl CylindricalRings {
             height,
             z_mid,
             dim,
+            lattice: PlaneLattice::of(sim_box),
         })
     }
 
@@ -103,9 +169,16 @@ impl CylindricalRings {
         (lo, hi)
     }
 
-    /// Distance of `x` from the axis, from coordinates local to the axis.
+    /// Offset of `x` from the axis in the xy plane (of `x` itself: images are the
+    /// engine's, through [`Volumes::images`]).
+    fn offset(&self, x: &Vector) -> [Real; 2] {
+        [x.x - self.center[0], x.y - self.center[1]]
+    }
+
+    /// Distance of `x` from the axis.
     fn distance(&self, x: &Vector) -> Real {
-        (x.x - self.center[0]).hypot(x.y - self.center[1])
+        let [dx, dy] = self.offset(x);
+        dx.hypot(dy)
     }
 
     /// Ring index of radius `r` (clamped into `0..n`).
@@ -199,8 +272,7 @@ impl Volumes for CylindricalRings {
 
     /// Rows e_r, e_φ, e_z at `x`; on the axis e_r = x̂.
     fn frame(&self, x: &Vector) -> Matrix {
-        let dx = x.x - self.center[0];
-        let dy = x.y - self.center[1];
+        let [dx, dy] = self.offset(x);
         let d = dx.hypot(dy);
         let (c, s) = if d > 0.0 && d.is_finite() {
             (dx / d, dy / d)
@@ -208,6 +280,50 @@ impl Volumes for CylindricalRings {
             (1.0, 0.0)
         };
         Matrix::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
+    }
+
+    /// Every image of the particle within r_max + a of the axis, the one nearest the axis
+    /// first (the only one while r_max + a stays within half the box's shortest period);
+    /// the nearest alone where none reaches, so that the engine still counts the particle
+    /// as outside the rings.
+    fn images(&self, x: &Vector, a: Real, out: &mut Vec<Vector>) {
+        out.clear();
+        let Some(l) = &self.lattice else {
+            out.push(*x);
+            return;
+        };
+        if !(x.x.is_finite() && x.y.is_finite()) {
+            out.push(*x);
+            return;
+        }
+        let d0 = l.nearest(self.offset(x));
+        let at = |d: [Real; 2]| Vector::new(self.center[0] + d[0], self.center[1] + d[1], x.z);
+        out.push(at(d0));
+        let reach = self.r_max + a.max(0.0);
+        // Steps along b cover the reach in y; steps along a the reach in x plus the tilt
+        // those steps bring.
+        let steps = |len: Real, extra: Real| ((reach + extra) / len).ceil() as i64 + 1;
+        let kb = l.b.map_or(0, |b| steps(b[1], 0.0));
+        let ka = l.a.map_or(0, |a| {
+            let tilt = l.b.map_or(0.0, |b| kb as Real * b[0].abs());
+            steps(a[0], tilt)
+        });
+        let (va, vb) = (l.a.unwrap_or([0.0; 2]), l.b.unwrap_or([0.0; 2]));
+        for j in -kb..=kb {
+            for i in -ka..=ka {
+                if i == 0 && j == 0 {
+                    continue;
+                }
+                let (fi, fj) = (i as Real, j as Real);
+                let d = [
+                    d0[0] + fi * va[0] + fj * vb[0],
+                    d0[1] + fi * va[1] + fj * vb[1],
+                ];
+                if d[0].hypot(d[1]) <= reach {
+                    out.push(at(d));
+                }
+            }
+        }
     }
 
     fn axis_names(&self) -> [&'static str; 3] {

@@ -152,6 +152,17 @@ impl GeometrySpec {
         })
     }
 
+    /// How many volumes the spec makes (in 2D the z count of `--bins`, if given, is
+    /// dropped later; counted here all the same); `None` beyond `u64`.
+    pub fn volume_count(&self) -> Option<u64> {
+        match self {
+            GeometrySpec::Cartesian { bins, .. } => {
+                bins.iter().try_fold(1u64, |n, &b| n.checked_mul(b as u64))
+            }
+            GeometrySpec::Cylindrical { rings, .. } => Some(*rings as u64),
+        }
+    }
+
     /// The volumes for a snapshot with box `sim_box` and dimension `dim`.
     pub fn build(
         &self,

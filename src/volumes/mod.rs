@@ -68,6 +68,16 @@ pub trait Volumes: Send + Sync {
     /// cylindrical rings (rows are the unit vectors e_r, e_φ, e_z).
     fn frame(&self, x: &Vector) -> Matrix;
 
+    /// The positions at which a particle at `x` (radius `a`) is shared among the volumes:
+    /// `x` itself, but for volumes that take periodic images themselves (rings in a box
+    /// periodic along x or y: every image of the particle that reaches a ring). The engine
+    /// asks [`Volumes::weights`] and [`Volumes::frame`] at each; `out` is cleared first and
+    /// never left empty.
+    fn images(&self, x: &Vector, _a: Real, out: &mut Vec<Vector>) {
+        out.clear();
+        out.push(*x);
+    }
+
     /// Names of the frame's axes: `["x","y","z"]` or `["r","phi","z"]`.
     fn axis_names(&self) -> [&'static str; 3];
 

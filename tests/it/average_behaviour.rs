@@ -207,6 +207,10 @@ fn time_window_and_every_on_the_command_line_and_provenance() {
     assert_eq!(inputs.len(), 1);
     assert_eq!(inputs[0]["path"], dump.to_str().unwrap());
     assert_eq!(
+        inputs[0]["paths"],
+        serde_json::json!([dump.to_str().unwrap()])
+    );
+    assert_eq!(
         inputs[0]["snapshots"], 2,
         "both were read, one was in the window"
     );

@@ -649,7 +649,8 @@ fn triclinic_box_of_the_same_lattice_gives_the_same_fields() {
 }
 
 /// Degenerate particles: a zero or negative radius is an error naming the particle and
-/// the snapshot; an overlap larger than the smaller radius and a zero mass are warnings;
+/// the snapshot, and so is a negative mass; an overlap larger than the smaller radius and a
+/// zero mass are warnings;
 /// an empty snapshot averages to NaN fields with the "no particle" warning.
 #[test]
 fn degenerate_particles_get_a_clear_error_or_warning() {
@@ -679,11 +680,25 @@ fn degenerate_particles_get_a_clear_error_or_warning() {
     assert!(
         t.warnings
             .iter()
-            .any(|w| w.contains("zero, negative or non-finite mass")),
+            .any(|w| w.contains("1 particle(s) with zero mass")),
         "{:?}",
         t.warnings
     );
     assert!(t.get(0, "rho").unwrap().is_finite());
+    // A negative mass is no particle: ρ and ekin would come out negative. One error naming
+    // the particle and the snapshot.
+    let mut s = star(Dimension::Two, &[Vector::x(), Vector::y()]);
+    s.particles.mass.buffer_mut()[2] = -0.5;
+    s.timestep = 7;
+    let mut av = Averager::new(whole_box(&s), AverageConfig::new(Dimension::Two));
+    let e = av.add_snapshot(&s).unwrap_err().to_string();
+    let id = s.particles.id[2];
+    assert_eq!(
+        e,
+        format!(
+            "snapshot at TIMESTEP 7: particle id {id} has mass -0.5 (need a mass of zero or more)"
+        )
+    );
     // Empty snapshot.
     let e = bare(Dimension::Two, Vector::new(4.0, 4.0, 1.0), [false; 3]);
     let t = average(whole_box(&e), AverageConfig::new(Dimension::Two), &[&e]);

@@ -2,6 +2,7 @@
 
 mod accuracy;
 mod average_behaviour;
+mod average_guards;
 mod bench_scripts;
 mod cli;
 mod deforming_cells;

@@ -182,10 +182,13 @@ fn rings_vtu_is_read_by_meshio_and_vtk_with_the_csv_numbers_and_ring_outlines() 
         return;
     }
     let lat = lattice();
-    let s = &lat.snap;
+    // In a closed box (in the periodic one the rings would hold the lattice's images) the
+    // outer rings reach past the lattice's corners, so some are empty (NaN velocity).
+    let mut closed = lat.snap.clone();
+    closed.sim_box.boundary = [[granavg::model::Boundary::Fixed; 2]; 3];
+    let s = &closed;
     let l = s.sim_box.lengths();
     let center = [0.5 * l.x, 0.5 * l.y];
-    // The outer rings reach past the lattice's corners, so some are empty (NaN velocity).
     let (r_min, r_max, n) = (1.0, 1.5 * l.x, 9);
     let spec = GeometrySpec::Cylindrical {
         center,

@@ -288,6 +288,14 @@ fn read_box(r: &mut LineReader, flags: &[u8], h: &mut DumpHeader) -> Result<(), 
         if p < l.len() {
             return Err(r.error(format!("BOX BOUNDS line has more than {want} values")));
         }
+        if vals[1] < vals[0] {
+            return Err(r.error(format!(
+                "BOX BOUNDS along {}: lo {} is above hi {}, expected lo <= hi",
+                ["x", "y", "z"][k],
+                vals[0],
+                vals[1]
+            )));
+        }
         lo[k] = vals[0];
         hi[k] = vals[1];
         tilt[k] = vals[2];

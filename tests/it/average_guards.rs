@@ -1,0 +1,547 @@
+//! What `average` refuses or warns about rather than write a wrong number, and rings in
+//! periodic boxes (acceptance probe 11): each case on a hand-made file whose answer is worked
+//! out in the test.
+
+use crate::support::{average_fields, error_line, one_usage_error, tempdir, warnings};
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+/// One particle of a hand-made dump: id, position, velocity, radius, mass.
+struct P {
+    id: u64,
+    x: [f64; 3],
+    v: [f64; 3],
+    r: f64,
+    m: f64,
+}
+
+fn p(id: u64, x: [f64; 3], r: f64, m: f64) -> P {
+    P {
+        id,
+        x,
+        v: [0.0; 3],
+        r,
+        m,
+    }
+}
+
+/// A LAMMPS `dump custom` of one snapshot at TIMESTEP 100.
+fn dump(path: &Path, flags: &str, bounds: [[f64; 2]; 3], ps: &[P]) -> PathBuf {
+    let mut s = format!(
+        "ITEM: TIMESTEP\n100\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS {flags}\n",
+        ps.len()
+    );
+    for [lo, hi] in bounds {
+        s += &format!("{lo:?} {hi:?}\n");
+    }
+    s += "ITEM: ATOMS id type x y z vx vy vz radius mass\n";
+    for q in ps {
+        s += &format!(
+            "{} 1 {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}\n",
+            q.id, q.x[0], q.x[1], q.x[2], q.v[0], q.v[1], q.v[2], q.r, q.m
+        );
+    }
+    std::fs::write(path, s).unwrap();
+    path.to_path_buf()
+}
+
+/// A `dump local` of pair rows `id1 id2` then the given columns, at TIMESTEP 100.
+fn pairs(path: &Path, columns: &str, rows: &[&str]) -> PathBuf {
+    let mut s = format!(
+        "ITEM: TIMESTEP\n100\nITEM: NUMBER OF ENTRIES\n{}\nITEM: BOX BOUNDS ff ff ff\n0 4\n0 4\n0 4\nITEM: ENTRIES {columns}\n",
+        rows.len()
+    );
+    for r in rows {
+        s += r;
+        s += "\n";
+    }
+    std::fs::write(path, s).unwrap();
+    path.to_path_buf()
+}
+
+const CUBE: [[f64; 2]; 3] = [[0.0, 4.0], [0.0, 4.0], [0.0, 4.0]];
+
+fn two_spheres(dir: &Path) -> PathBuf {
+    dump(
+        &dir.join("two.dump"),
+        "ff ff ff",
+        CUBE,
+        &[
+            p(1, [1.0, 1.0, 1.0], 0.5, 0.5),
+            p(2, [1.9, 1.0, 1.0], 0.5, 0.5),
+        ],
+    )
+}
+
+/// An input that sits in the output folder under an output's name was deleted before its
+/// first byte was read (the earlier outputs are put aside first). Now the run is refused
+/// with status 2 and the input is untouched, also where it is the same file under another
+/// name (a hard link).
+#[test]
+fn an_input_among_the_outputs_is_refused_and_kept() {
+    let dir = tempdir("guards-input-in-out");
+    let input = two_spheres(&dir);
+    let text = std::fs::read(&input).unwrap();
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let named = out.join("fields.csv");
+    std::fs::copy(&input, &named).unwrap();
+    let (n, o) = (named.to_str().unwrap(), out.to_str().unwrap());
+    let e = one_usage_error(&["average", n, "--out", o, "--allow-missing-contacts"]);
+    assert_eq!(
+        e,
+        format!("--out {o}: {n} is an input of this run (given as {n}), and the run replaces its outputs there; give another --out, or move the input (see granavg --help)")
+    );
+    assert_eq!(std::fs::read(&named).unwrap(), text);
+    // The same file under another name: fields.json is a hard link to the input.
+    std::fs::remove_file(&named).unwrap();
+    std::fs::hard_link(&input, out.join("fields.json")).unwrap();
+    let i = input.to_str().unwrap();
+    let e = one_usage_error(&["average", i, "--out", o, "--allow-missing-contacts"]);
+    assert!(e.contains("fields.json is an input of this run"), "{e}");
+    assert_eq!(std::fs::read(&input).unwrap(), text);
+}
+
+/// A contact of a particle with itself adds a force without its reaction (σ_xx was 0
+/// where it is 0.140625 without the row): an error at its line, and no outputs.
+#[test]
+fn a_particle_in_contact_with_itself_is_an_error_at_its_line() {
+    let dir = tempdir("guards-self-contact");
+    let d = two_spheres(&dir);
+    let c = pairs(
+        &dir.join("self.contacts"),
+        "c_p[1] c_p[2] c_f[1] c_f[2] c_f[3]",
+        &["1 2 -10 0 0", "2 2 -10 0 0"],
+    );
+    let out = dir.join("out");
+    let e = error_line(
+        &[
+            "average",
+            d.to_str().unwrap(),
+            "--contacts",
+            c.to_str().unwrap(),
+            "--contact-columns",
+            "id1=1,id2=2,force=3:5",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        1,
+    );
+    assert_eq!(
+        e,
+        format!(
+            "{}:11: contact joins particle id 2 with itself (expected two different particles)",
+            c.display()
+        )
+    );
+    assert!(!out.join("fields.csv").exists() && !out.join("fields.json").exists());
+}
+
+/// A field beyond the range of a double is undefined: NaN with a warning naming it, never
+/// `inf`. Forces of 1e300 on overlaps of 1e-12 make σ of order 1e298 (a double) and ε of
+/// order 1e-12, so the bulk stiffness tr σ / tr ε is beyond 1.8e308; masses of 1e300 moving
+/// at 1e10 make the momentum sums overflow themselves.
+#[test]
+fn fields_beyond_a_double_are_nan_with_a_warning() {
+    let dir = tempdir("guards-overflow");
+    // Three partners along x, y and z (a fabric that can be inverted), each 1e-12 deep.
+    let t = 1.0 - 1e-12;
+    let d = dump(
+        &dir.join("star.dump"),
+        "ff ff ff",
+        CUBE,
+        &[
+            p(1, [2.0, 2.0, 2.0], 0.5, 0.5),
+            p(2, [2.0 + t, 2.0, 2.0], 0.5, 0.5),
+            p(3, [2.0, 2.0 + t, 2.0], 0.5, 0.5),
+            p(4, [2.0, 2.0, 2.0 + t], 0.5, 0.5),
+        ],
+    );
+    let c = pairs(
+        &dir.join("big.contacts"),
+        "c_p[1] c_p[2] c_f[1] c_f[2] c_f[3]",
+        &["1 2 -1e300 0 0", "1 3 0 -1e300 0", "1 4 0 0 -1e300"],
+    );
+    let out = dir.join("out");
+    let (rows, json) = average_fields(
+        &[
+            d.to_str().unwrap(),
+            "--contacts",
+            c.to_str().unwrap(),
+            "--contact-columns",
+            "id1=1,id2=2,force=3:5",
+            "--bins",
+            "1",
+        ],
+        &out,
+    );
+    // σ_xx = −(1/V) Σ f_x l_x over both sides: 2 × 1e300 × 0.5 / 64.
+    assert!((rows[0]["sigma_xx"] / (1e300 / 64.0) - 1.0).abs() < 1e-9);
+    assert!(
+        rows[0]["bulk_stiffness"].is_nan(),
+        "{}",
+        rows[0]["bulk_stiffness"]
+    );
+    let csv = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+    assert!(!csv.contains("inf"), "{csv}");
+    let w = warnings(&json);
+    assert!(
+        w.iter().any(
+            |w| w.contains("bulk_stiffness (1 volume(s), first volume 0)")
+                && w.contains("beyond the range of a double")
+        ),
+        "{w:?}"
+    );
+    assert!(
+        !w.iter()
+            .any(|w| w.contains("sums over the particles or contacts overflowed")),
+        "{w:?}"
+    );
+    // Σ m v = 2 × 1e300 × 1e10 overflows: the sums are said to, and mom_x is NaN.
+    let mut heavy = [
+        p(1, [1.0, 1.0, 1.0], 0.5, 1e300),
+        p(2, [3.0, 1.0, 1.0], 0.5, 1e300),
+    ];
+    for q in &mut heavy {
+        q.v = [1e10, 0.0, 0.0];
+    }
+    let h = dump(&dir.join("heavy.dump"), "ff ff ff", CUBE, &heavy);
+    let (rows, json) = average_fields(
+        &[
+            h.to_str().unwrap(),
+            "--allow-missing-contacts",
+            "--bins",
+            "1",
+        ],
+        &dir.join("out-heavy"),
+    );
+    assert!(rows[0]["mom_x"].is_nan());
+    // ρ = 2e300 / 64 is still a double.
+    assert!((rows[0]["rho"] / (2e300 / 64.0) - 1.0).abs() < 1e-15);
+    let w = warnings(&json);
+    assert!(
+        w.iter().any(|w| w.starts_with(
+            "snapshot at TIMESTEP 100: sums over the particles or contacts overflowed"
+        )),
+        "{w:?}"
+    );
+}
+
+/// More volumes than 32-bit indices hold, or than the machine's memory (about 4 kB each),
+/// is a bad command line, not an aborted allocation with a backtrace.
+#[test]
+fn more_volumes_than_can_be_held_is_a_usage_error() {
+    let dir = tempdir("guards-bins");
+    let d = two_spheres(&dir);
+    let (d, o) = (d.to_str().unwrap(), dir.join("out"));
+    let o = o.to_str().unwrap();
+    let base = ["average", d, "--allow-missing-contacts", "--out", o];
+    let with = |bins: &'static str| {
+        let mut a = base.to_vec();
+        a.extend(["--bins", bins]);
+        one_usage_error(&a)
+    };
+    assert_eq!(
+        with("100000,100000,100"),
+        "--bins 100000,100000,100: 1000000000000 volumes; granavg numbers them in 32 bits (at most 4294967295); give fewer bins (see granavg --help)"
+    );
+    // 1e9 volumes × 4096 bytes = 4096 GB, more than any machine the tests run on.
+    let e = with("1000,1000,1000");
+    assert!(
+        e.starts_with("--bins 1000,1000,1000: 1000000000 volumes need about 4096.000 GB of memory (about 4096 bytes each), more than this machine's ")
+            && e.ends_with(" GB; give fewer bins (see granavg --help)"),
+        "{e}"
+    );
+    assert!(
+        !dir.join("out").exists(),
+        "refused before the folder is made"
+    );
+}
+
+/// `--density`, `--radius` and `--kt` only multiply or divide: zero, negative or
+/// non-finite values gave negative densities, ε of the wrong sign or NaN fields.
+#[test]
+fn non_positive_density_radius_and_kt_are_usage_errors() {
+    let dir = tempdir("guards-flags");
+    let d = two_spheres(&dir);
+    let o = dir.join("out");
+    for flag in ["--density", "--radius", "--kt"] {
+        for value in ["-1000", "0", "NaN", "inf"] {
+            let arg = format!("{flag}={value}");
+            let e = one_usage_error(&[
+                "average",
+                d.to_str().unwrap(),
+                "--allow-missing-contacts",
+                &arg,
+                "--out",
+                o.to_str().unwrap(),
+            ]);
+            let shown = value.parse::<f64>().unwrap();
+            assert_eq!(
+                e,
+                format!("{flag} {shown}: expected a positive finite number (see granavg --help)")
+            );
+        }
+    }
+    // A negative value without `=` reaches that message too, not clap's.
+    let e = one_usage_error(&[
+        "average",
+        d.to_str().unwrap(),
+        "--density",
+        "-1",
+        "--out",
+        o.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        e,
+        "--density -1: expected a positive finite number (see granavg --help)"
+    );
+}
+
+/// A box whose bounds are inverted is an error at its line, with or without `--box`
+/// (the message named no file, and `--box` hid it).
+#[test]
+fn an_inverted_box_is_an_error_at_its_line() {
+    let dir = tempdir("guards-inverted-box");
+    let d = dump(
+        &dir.join("inv.dump"),
+        "pp pp pp",
+        [[0.0, -1.0], [0.0, 4.0], [0.0, 4.0]],
+        &[p(1, [1.0, 1.0, 1.0], 0.5, 0.5)],
+    );
+    let want = format!(
+        "{}:6: BOX BOUNDS along x: lo 0 is above hi -1, expected lo <= hi",
+        d.display()
+    );
+    let o = dir.join("out");
+    let (d, o) = (d.to_str().unwrap(), o.to_str().unwrap());
+    let base = ["average", d, "--allow-missing-contacts", "--out", o];
+    assert_eq!(error_line(&base, 1), want);
+    let mut boxed = base.to_vec();
+    boxed.push("--box=0,4,0,4,0,4");
+    assert_eq!(error_line(&boxed, 1), want);
+    assert_eq!(error_line(&["info", d], 1), want);
+}
+
+/// A particle's mass may be zero (warned), never negative.
+#[test]
+fn a_negative_mass_is_an_error_naming_the_particle() {
+    let dir = tempdir("guards-mass");
+    let d = dump(
+        &dir.join("m.dump"),
+        "ff ff ff",
+        CUBE,
+        &[
+            p(1, [1.0, 1.0, 1.0], 0.5, 0.5),
+            p(7, [3.0, 1.0, 1.0], 0.5, -0.5),
+        ],
+    );
+    let o = dir.join("out");
+    let e = error_line(
+        &[
+            "average",
+            d.to_str().unwrap(),
+            "--allow-missing-contacts",
+            "--out",
+            o.to_str().unwrap(),
+        ],
+        1,
+    );
+    assert_eq!(
+        e,
+        format!(
+            "{}: snapshot at TIMESTEP 100: particle id 7 has mass -0.5 (need a mass of zero or more)",
+            d.display()
+        )
+    );
+}
+
+/// Area of the part of a disk of radius `a`, centre at distance `d` from the origin,
+/// inside the circle of radius `r` about the origin (two circles' lens).
+fn disk_inside_circle(a: f64, d: f64, r: f64) -> f64 {
+    if r <= 0.0 {
+        return 0.0;
+    }
+    if d + a <= r {
+        return PI * a * a;
+    }
+    if d >= r + a {
+        return 0.0;
+    }
+    if d + r <= a {
+        return PI * r * r;
+    }
+    // The lens: each circle's sector less its triangle, by the law of cosines.
+    let alpha = ((d * d + a * a - r * r) / (2.0 * d * a))
+        .clamp(-1.0, 1.0)
+        .acos();
+    let beta = ((d * d + r * r - a * a) / (2.0 * d * r))
+        .clamp(-1.0, 1.0)
+        .acos();
+    a * a * (alpha - alpha.sin() * alpha.cos()) + r * r * (beta - beta.sin() * beta.cos())
+}
+
+/// Rings in a box periodic in x and y hold every image of a particle that reaches them:
+/// rings up to 0.8 about (0.15, 0.9) in a unit box (past half the period, where a
+/// particle has several images in the rings). ν of ring k is Σ over the particles and
+/// their images (shifts −2..2 in each axis) of the disk's area between the ring's circles,
+/// over the ring's area; with centre weights, the images' centres counted in the ring.
+/// Before, only the stored positions were used: ν a third too low past the box's edge.
+#[test]
+fn rings_in_a_periodic_box_hold_every_image() {
+    let dir = tempdir("guards-periodic-rings");
+    // Disks of radius 0.04 at scattered places (a fixed linear congruential sequence).
+    let mut seed: u64 = 12345;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let a = 0.04;
+    let ps: Vec<P> = (1..=40)
+        .map(|id| p(id, [next(), next(), 0.0], a, 1.0))
+        .collect();
+    let d = dump(
+        &dir.join("disks.dump"),
+        "pp pp pp",
+        [[0.0, 1.0], [0.0, 1.0], [-0.5, 0.5]],
+        &ps,
+    );
+    let (cx, cy, r_max, n) = (0.15, 0.9, 0.8, 8);
+    let dr = r_max / n as f64;
+    for weight in ["exact", "center"] {
+        let out = dir.join(format!("out-{weight}"));
+        let (rows, json) = average_fields(
+            &[
+                d.to_str().unwrap(),
+                "--allow-missing-contacts",
+                "--geometry",
+                "cylindrical",
+                "--center",
+                "0.15,0.9",
+                "--r-max",
+                "0.8",
+                "--bins",
+                "8",
+                "--weight",
+                weight,
+            ],
+            &out,
+        );
+        assert_eq!(json["dimension"], 2);
+        for (k, row) in rows.iter().enumerate() {
+            let (lo, hi) = (k as f64 * dr, (k + 1) as f64 * dr);
+            let mut area = 0.0;
+            for q in &ps {
+                for i in -2..=2 {
+                    for j in -2..=2 {
+                        let dx = q.x[0] + i as f64 - cx;
+                        let dy = q.x[1] + j as f64 - cy;
+                        let dist = dx.hypot(dy);
+                        area += if weight == "exact" {
+                            disk_inside_circle(a, dist, hi) - disk_inside_circle(a, dist, lo)
+                        } else if dist >= lo && (dist < hi || (k + 1 == n && dist <= hi)) {
+                            PI * a * a
+                        } else {
+                            0.0
+                        };
+                    }
+                }
+            }
+            let want = area / (PI * (hi * hi - lo * lo));
+            assert!(
+                (row["nu"] - want).abs() <= 1e-12 * want.max(1e-3),
+                "{weight} ring {k}: nu {} vs {want}",
+                row["nu"]
+            );
+        }
+    }
+}
+
+/// Rings that reach past a closed side of the box hold empty space there: said in a
+/// warning, with the radius from which it happens.
+#[test]
+fn rings_past_a_closed_side_of_the_box_are_warned_about() {
+    let dir = tempdir("guards-rings-outside");
+    let d = dump(
+        &dir.join("box.dump"),
+        "ff ff pp",
+        [[0.0, 1.0], [0.0, 2.0], [-0.5, 0.5]],
+        &[p(1, [0.5, 0.5, 0.0], 0.1, 1.0)],
+    );
+    let args = |r_max: &'static str| {
+        vec![
+            d.to_str().unwrap().to_string(),
+            "--allow-missing-contacts".into(),
+            "--geometry".into(),
+            "cylindrical".into(),
+            "--center".into(),
+            "0.5,0.8".into(),
+            "--r-max".into(),
+            r_max.into(),
+        ]
+    };
+    let said = |r_max: &'static str, name: &str| {
+        let a = args(r_max);
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        let (_, json) = average_fields(&a, &dir.join(name));
+        warnings(&json)
+            .into_iter()
+            .filter(|w| w.starts_with("the rings reach past the box"))
+            .collect::<Vec<_>>()
+    };
+    // The nearest closed side is x = 0 and x = 1, 0.5 from the axis.
+    let w = said("0.6", "past");
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].starts_with("the rings reach past the box: beyond r = 0.5 from the axis"));
+    assert!(said("0.5", "within").is_empty());
+}
+
+/// A contact between particles far apart is no elastic contact: a warning names the
+/// particle and how far beyond its surface the contact lies. Centres 2 apart, radii 0.5:
+/// the gap is 1, two radii (the contact point, halfway, lies one radius off).
+#[test]
+fn a_contact_far_off_its_particles_is_warned_about() {
+    let dir = tempdir("guards-apart");
+    let d = dump(
+        &dir.join("apart.dump"),
+        "ff ff ff",
+        CUBE,
+        &[
+            p(1, [1.0, 1.0, 1.0], 0.5, 0.5),
+            p(2, [3.0, 1.0, 1.0], 0.5, 0.5),
+            p(3, [1.0, 3.0, 1.0], 0.5, 0.5),
+            p(4, [1.0, 3.99, 1.0], 0.5, 0.5),
+        ],
+    );
+    let cols = "c_p[1] c_p[2] c_f[1] c_f[2] c_f[3]";
+    let run_with = |rows: &[&str], name: &str| {
+        let c = pairs(&dir.join(format!("{name}.contacts")), cols, rows);
+        let (_, json) = average_fields(
+            &[
+                d.to_str().unwrap(),
+                "--contacts",
+                c.to_str().unwrap(),
+                "--contact-columns",
+                "id1=1,id2=2,force=3:5",
+                "--bins",
+                "1",
+            ],
+            &dir.join(name),
+        );
+        warnings(&json)
+            .into_iter()
+            .filter(|w| w.contains("beyond its surface"))
+            .collect::<Vec<_>>()
+    };
+    let w = run_with(&["3 4 0 -1 0", "1 2 -1 0 0"], "far");
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("snapshot at TIMESTEP 100: a contact of particle id 1 lies 2.000 radii beyond its surface"),
+        "{}",
+        w[0]
+    );
+    // Particles 3 and 4 overlap by 0.01: no warning.
+    assert!(run_with(&["3 4 0 -1 0"], "near").is_empty());
+}
