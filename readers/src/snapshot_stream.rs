@@ -63,7 +63,7 @@ pub struct SnapshotStream {
 }
 
 /// See [`SnapshotStream::excuse_unpaired`].
-type Excuse = Box<dyn Fn(u64, Option<f64>) -> bool + Send + Sync>;
+type Excuse = Box<dyn FnMut(u64, Option<f64>) -> bool + Send + Sync>;
 
 impl SnapshotStream {
     /// Pairs `particles` with `contacts` and `walls`.
@@ -94,11 +94,13 @@ impl SnapshotStream {
     }
 
     /// Lets the particle snapshots for which `unused(timestep, time)` holds go without a
-    /// contact snapshot, silently: `average` passes the snapshots outside its time window,
-    /// which it does not average (MercuryDPM, say, writes no `.fstat` frame for t = 0).
+    /// contact snapshot, silently: `average` passes the snapshots it does not average, those
+    /// outside its time window and those `--every` skips (MercuryDPM, say, writes no `.fstat`
+    /// frame for t = 0). `unused` is asked once per particle snapshot, in order, so that it
+    /// can count them.
     pub fn excuse_unpaired(
         &mut self,
-        unused: impl Fn(u64, Option<f64>) -> bool + Send + Sync + 'static,
+        unused: impl FnMut(u64, Option<f64>) -> bool + Send + Sync + 'static,
     ) {
         self.excused = Some(Box::new(unused));
     }
@@ -198,6 +200,10 @@ impl SnapshotStream {
             ReadError::at_timestep(&ppath, t, format!("duplicate particle id {id}"))
         })?;
         self.left_out = [0; 2];
+        let unused = self
+            .excused
+            .as_mut()
+            .is_some_and(|unused| unused(t, snap.time));
         for (side, is_walls) in [(&mut self.contacts, false), (&mut self.walls, true)] {
             let Some(side) = side else { continue };
             side.fill()?;
@@ -221,23 +227,24 @@ impl SnapshotStream {
                 side.fill()?;
             }
             if !(side.ahead && side.frame.timestep == t) {
-                if self
-                    .excused
-                    .as_ref()
-                    .is_some_and(|unused| unused(t, snap.time))
-                {
+                if unused {
                     continue;
                 }
+                let what = if side.wall { "wall" } else { "contact" };
                 let msg = format!(
-                    "particle snapshot at TIMESTEP {t} has no {} snapshot of the same TIMESTEP (give --allow-missing-contacts to accept this)",
-                    if side.wall { "wall" } else { "contact" }
+                    "particle snapshot at TIMESTEP {t} has no {what} snapshot of the same TIMESTEP"
                 );
                 if !self.allow_missing_contacts {
-                    return Err(
-                        ReadError::at_timestep(&ppath, t, msg).with_kind(ErrorKind::Pairing)
-                    );
+                    return Err(ReadError::at_timestep(
+                        &ppath,
+                        t,
+                        format!("{msg} (give --allow-missing-contacts to accept this)"),
+                    )
+                    .with_kind(ErrorKind::Pairing));
                 }
-                self.skipped.push(msg);
+                self.skipped.push(format!(
+                    "{msg}: averaged without them (--allow-missing-contacts)"
+                ));
                 continue;
             }
             side.ahead = false;

@@ -455,9 +455,18 @@ fn average(
         SnapshotStream::new(particles.particles(opts)?, contacts, walls, allow_missing);
     // Snapshots outside the time window are not averaged: they need no contacts. One
     // without a time where the window needs one is not excused: the averager says why.
+    // As the averager counts them: the snapshots in the window, of which every K-th is used.
     let window = time_window(args);
+    let mut in_window = 0u64;
     stream.excuse_unpaired(move |timestep, time| {
-        window.holds(window.time_of(timestep, time)) == Some(false)
+        match window.holds(window.time_of(timestep, time)) {
+            Some(false) => true,
+            Some(true) => {
+                in_window += 1;
+                (in_window - 1) % window.every.max(1) as u64 != 0
+            }
+            None => false,
+        }
     });
     let mut series = if args.series {
         Some(SeriesWriter::create(&args.out.join("series.csv"))?)

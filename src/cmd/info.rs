@@ -324,10 +324,32 @@ fn print_text(out: &mut impl Write, files: &[FileInfo]) -> std::io::Result<()> {
 }
 
 /// Runs `granavg info`.
+/// The files of `patterns` as `average` would take them: each glob's files of one format
+/// in TIMESTEP order (`dump.2500` before `dump.10000`), not in the order of their names;
+/// a glob whose files `average` could not take as one input keeps the order of the names,
+/// so that each is still described.
+fn in_timestep_order(patterns: &[String], opts: &ReadOptions) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    for p in patterns {
+        let matched = expand(std::slice::from_ref(p))?;
+        if matched.len() < 2 {
+            out.extend(matched);
+            continue;
+        }
+        match FileSet::from_paths(matched.clone(), opts, None) {
+            Ok(set) if set.files.len() == matched.len() => {
+                out.extend(set.files.into_iter().map(|(path, _)| path));
+            }
+            _ => out.extend(matched),
+        }
+    }
+    Ok(out)
+}
+
 pub fn run(args: &InfoArgs) -> Result<()> {
     let opts = super::input::read_options(&args.input)?;
     let mut files = Vec::new();
-    let paths = expand(&args.files)?;
+    let paths = in_timestep_order(&args.files, &opts)?;
     // A file that cannot be described (a contact file whose columns nothing says) is the one
     // error line; in text the other files are still described, as that is what `info` is
     // for. `--json` stays all or nothing: a report without one of the files asked for would

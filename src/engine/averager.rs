@@ -314,8 +314,15 @@ impl Averager {
         self.note_overlaps(snap);
         self.note_outside(snap);
         if let Some(moved) = &self.moved {
+            // Densities are over the cell's measure, which the scale brings to the averager's
+            // own cell; `contacts` is a count, which no measure divides (an acceptance probe
+            // found it rescaled with the deforming box).
             for (block, &f) in self.sums.chunks_exact_mut(WIDTH).zip(&moved.scale) {
-                block.iter_mut().for_each(|x| *x *= f);
+                for (k, x) in block.iter_mut().enumerate() {
+                    if k != CONTACTS {
+                        *x *= f;
+                    }
+                }
             }
         }
         self.acc.add_vec(&mut self.sums);
@@ -393,7 +400,12 @@ impl Averager {
             w.once("omega", || format!("snapshot at TIMESTEP {t} has no angular velocities: spin, omega, omega_star are NaN"));
         }
         if !snap.has_contacts {
-            w.once("contacts", || format!("snapshot at TIMESTEP {t} has no contact data: fabric, sigma, eps, couple, kappa, stiffnesses and contacts are NaN"));
+            if snap.walls.is_empty() {
+                w.once("contacts", || format!("snapshot at TIMESTEP {t} has no contact data: fabric, sigma, eps, couple, kappa, stiffnesses and contacts are NaN"));
+            } else {
+                // Wall contacts alone would make a stress of the walls' share only.
+                w.once("contacts", || format!("snapshot at TIMESTEP {t} has wall contacts but no particle-particle contact data (give the pair contacts with --contacts): fabric, sigma, eps, couple, kappa, stiffnesses and contacts are NaN"));
+            }
             return;
         }
         for (name, list) in [("contacts", &snap.contacts), ("walls", &snap.walls)] {
@@ -409,6 +421,13 @@ impl Averager {
             let has_walls = list.partner.iter().any(|p| matches!(p, Partner::Wall(_)));
             if has_walls && !list.contact_point.is_present() && !list.overlap.is_present() {
                 w.once("wall-delta", || format!("wall contacts at TIMESTEP {t} carry neither contact point nor overlap, so their branch vectors are unknown: sigma, eps, couple, kappa, bulk_stiffness, shear_stiffness and torque_resistance of the volumes their particles reach are NaN (a LIGGGHTS wall/gran/local gives the contact point with its pos keyword)"));
+            } else if has_walls
+                && !list.contact_point.is_present()
+                && list.force_normal.get().is_none()
+            {
+                // An acceptance probe: with friction the total force leans off the normal,
+                // and σ_zx came out 10 %, σ_xy 24 % off the wall contact points.
+                w.once("wall-normal", || format!("wall contacts at TIMESTEP {t} carry no contact point and no normal force, so their normal is taken along the total force, which friction tilts: the wall parts of sigma, eps, couple and kappa are approximate (a LIGGGHTS wall/gran/local gives the contact point with its pos keyword, the normal force with force_normal)"));
             }
         }
     }

@@ -545,3 +545,145 @@ fn a_contact_far_off_its_particles_is_warned_about() {
     // Particles 3 and 4 overlap by 0.01: no warning.
     assert!(run_with(&["3 4 0 -1 0"], "near").is_empty());
 }
+
+/// Snapshots `--every` skips need no contacts, as those outside the time window need none
+/// (MercuryDPM writes `.fstat` frames less often than `.data` ones; an acceptance probe found
+/// `--every 2` failing on a skipped snapshot). Four particle snapshots, contacts for the
+/// first and third only: `--every 2` uses exactly those two; without it the second is an
+/// error, as before.
+#[test]
+fn snapshots_every_skips_need_no_contacts() {
+    let dir = tempdir("guards-every");
+    let mut particles = String::new();
+    let mut contacts = String::new();
+    for step in 0..4u64 {
+        particles += &format!(
+            "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n0 4\n0 4\n0 4\nITEM: ATOMS id type x y z vx vy vz radius mass\n1 1 1 1 1 0 0 0 0.5 0.5\n2 1 1.9 1 1 0 0 0 0.5 0.5\n"
+        );
+        if step % 2 == 0 {
+            // −10 N along x on particle 1: σ_xx = −(1/64)(−10 × 0.45 + 10 × (−0.45)) = 9/64.
+            contacts += &format!(
+                "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n1\nITEM: BOX BOUNDS ff ff ff\n0 4\n0 4\n0 4\nITEM: ENTRIES c_p[1] c_p[2] c_f[1] c_f[2] c_f[3]\n1 2 -10 0 0\n"
+            );
+        }
+    }
+    let p = dir.join("dump.particles");
+    let c = dir.join("dump.contacts");
+    std::fs::write(&p, particles).unwrap();
+    std::fs::write(&c, contacts).unwrap();
+    let base = [
+        p.to_str().unwrap(),
+        "--contacts",
+        c.to_str().unwrap(),
+        "--contact-columns",
+        "id1=1,id2=2,force=3:5",
+        "--bins",
+        "1",
+    ];
+    let mut every = base.to_vec();
+    every.extend(["--every", "2", "--series"]);
+    let out = dir.join("out");
+    let (rows, json) = average_fields(&every, &out);
+    assert_eq!(json["snapshots_used"], 2);
+    assert!((rows[0]["sigma_xx"] - 9.0 / 64.0).abs() < 1e-15);
+    let steps: Vec<f64> = crate::support::series_csv(&out)
+        .iter()
+        .map(|r| r["timestep"])
+        .collect();
+    assert_eq!(steps, [0.0, 2.0]);
+    let mut all = vec!["average"];
+    all.extend(base);
+    let o = dir.join("out-all");
+    all.extend(["--out", o.to_str().unwrap()]);
+    let e = error_line(&all, 1);
+    assert_eq!(
+        e,
+        format!("{}: TIMESTEP 1: particle snapshot at TIMESTEP 1 has no contact snapshot of the same TIMESTEP (give --allow-missing-contacts to accept this)", p.display())
+    );
+}
+
+/// Keeps the columns `keep` (1-based) of every row of a LIGGGHTS `dump local` with all 35
+/// columns, and names them `c_k[1..]` in its ENTRIES line.
+fn cut_columns(from: &Path, to: &Path, keep: &[usize]) {
+    let text = std::fs::read_to_string(from).unwrap();
+    let mut out = String::new();
+    let mut rows = false;
+    for line in text.lines() {
+        if line.starts_with("ITEM: ENTRIES") {
+            out += "ITEM: ENTRIES";
+            for k in 1..=keep.len() {
+                out += &format!(" c_k[{k}]");
+            }
+            out += "\n";
+            rows = true;
+        } else if line.starts_with("ITEM:") {
+            rows = false;
+            out += line;
+            out += "\n";
+        } else if rows {
+            let v: Vec<&str> = line.split_whitespace().collect();
+            let kept: Vec<&str> = keep.iter().map(|&k| v[k - 1]).collect();
+            out += &kept.join(" ");
+            out += "\n";
+        } else {
+            out += line;
+            out += "\n";
+        }
+    }
+    std::fs::write(to, out).unwrap();
+}
+
+/// Wall contacts without their contact point (LIGGGHTS `pos`) and without the normal force
+/// take their normal along the total force, which friction tilts (an acceptance probe: σ_zx
+/// 10 % off): said in a warning. Wall contacts given without the pair contacts leave the
+/// contact fields NaN, and the warning says why.
+#[test]
+fn walls_without_their_contact_point_or_pairs_are_warned_about() {
+    let fx = crate::support::repo().join("fixtures/liggghts/walls");
+    let dir = tempdir("guards-walls");
+    // id (13–15), force (16–18), delta (32).
+    let keep = [13, 14, 15, 16, 17, 18, 32];
+    let (c, w) = (dir.join("dump.contacts"), dir.join("dump.walls"));
+    cut_columns(&fx.join("dump.contacts"), &c, &keep);
+    cut_columns(&fx.join("dump.walls"), &w, &keep);
+    let p = fx.join("dump.particles");
+    let said = |args: &[&str], name: &str, what: &str| {
+        let mut a = vec![p.to_str().unwrap()];
+        a.extend_from_slice(args);
+        a.extend(["--bins", "1"]);
+        let (_, json) = average_fields(&a, &dir.join(name));
+        warnings(&json)
+            .into_iter()
+            .filter(|x| x.contains(what))
+            .collect::<Vec<_>>()
+    };
+    let tilted = "carry no contact point and no normal force, so their normal is taken along the total force";
+    let cut = [
+        "--contacts",
+        c.to_str().unwrap(),
+        "--walls",
+        w.to_str().unwrap(),
+        "--liggghts-keywords",
+        "id,force,delta",
+    ];
+    assert_eq!(said(&cut, "cut", tilted).len(), 1);
+    // With every column the contact point is there: no such warning.
+    let (fc, fw) = (fx.join("dump.contacts"), fx.join("dump.walls"));
+    let full = [
+        "--contacts",
+        fc.to_str().unwrap(),
+        "--walls",
+        fw.to_str().unwrap(),
+    ];
+    assert!(said(&full, "full", tilted).is_empty());
+    let walls_only = &full[2..];
+    assert_eq!(
+        said(
+            walls_only,
+            "walls-only",
+            "has wall contacts but no particle-particle contact data (give the pair contacts with --contacts)"
+        )
+        .len(),
+        1
+    );
+}

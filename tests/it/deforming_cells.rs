@@ -213,6 +213,15 @@ fn a_deforming_yade_cell_averages_to_the_mean_of_getstress() {
                 );
             }
         }
+        // `contacts` is a count (two ends per sphere-sphere interaction), which no cell
+        // measure divides: the mean of YADE's counts, not rescaled with the cell (an
+        // acceptance probe found 257.76 for 258 here).
+        let ends = mean(&|s| 2.0 * num(&s["n_sphere_sphere"]));
+        assert!(
+            (col("contacts") - ends).abs() <= 1e-12 * ends,
+            "{case}: contacts {} vs {ends}",
+            col("contacts")
+        );
         let nu_of = |s: &serde_json::Value| num(&s["sum_sphere_volume"]) / num(&s["cell_volume"]);
         let nu = mean(&nu_of);
         assert!(

@@ -558,3 +558,117 @@ fn companion_files_are_named_for_what_they_are() {
         assert_eq!(fails(&[&p], &[]), format!("{}: {says}", p.display()));
     }
 }
+
+/// Gzips `from` into `to` (a `.gz` name).
+fn gzip_file(from: &Path, to: &Path) {
+    use std::io::Write;
+    let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    e.write_all(&std::fs::read(from).unwrap()).unwrap();
+    std::fs::write(to, e.finish().unwrap()).unwrap();
+}
+
+/// The files a format reads beside the one named (YADE's periCell file, MercuryDPM's
+/// `.restart`) are found and read gzipped or not, whichever way the named file is: the
+/// fields are byte-identical to those of the plain files. (An acceptance probe found the
+/// periCell `.vtk.gz` read as if plain, the plain one not found beside gzipped spheres, and a
+/// `.data.gz` without its restart: masses lost, ρ NaN.)
+#[test]
+fn companions_of_gzipped_files_are_found_and_read() {
+    let iso = crate::support::repo().join("fixtures/yade/iso");
+    let name = |prefix: &str| {
+        std::fs::read_dir(&iso)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| {
+                let n = p.file_name().unwrap().to_string_lossy().into_owned();
+                n.starts_with(prefix) && n.ends_with(".vtk")
+            })
+            .unwrap()
+    };
+    let files = ["exp-spheres-", "exp-intrs-", "exp-periCell-"].map(name);
+    let csv = |dir: &Path, s: &Path, c: &Path| {
+        let out = dir.join("out");
+        crate::support::average_fields(
+            &[
+                s.to_str().unwrap(),
+                "--contacts",
+                c.to_str().unwrap(),
+                "--bins",
+                "1",
+            ],
+            &out,
+        );
+        std::fs::read(out.join("fields.csv")).unwrap()
+    };
+    let want = csv(
+        &crate::support::tempdir("gz-companions-plain"),
+        &files[0],
+        &files[1],
+    );
+    // All three gzipped; then the spheres and interactions only, the cell plain beside them.
+    for (tag, cell_gz) in [("all", true), ("cell-plain", false)] {
+        let dir = crate::support::tempdir(&format!("gz-companions-{tag}"));
+        let mut gz = Vec::new();
+        for (k, f) in files.iter().enumerate() {
+            let n = f.file_name().unwrap().to_string_lossy().into_owned();
+            if k < 2 || cell_gz {
+                let to = dir.join(format!("{n}.gz"));
+                gzip_file(f, &to);
+                gz.push(to);
+            } else {
+                std::fs::copy(f, dir.join(&n)).unwrap();
+            }
+        }
+        assert_eq!(csv(&dir, &gz[0], &gz[1]), want, "YADE, {tag}");
+    }
+    // MercuryDPM: a .data.gz with its .restart beside it (plain, then gzipped).
+    let Some(src) = crate::support::shared() else {
+        eprintln!("skipped the MercuryDPM part: ../shared is absent");
+        return;
+    };
+    let m = src.join("fixtures-public/mercurydpm");
+    let b = "PolydisperseInsertionBoundarySelfTest";
+    let dir = crate::support::tempdir("gz-companions-mercury");
+    for ext in ["data", "fstat", "restart"] {
+        std::fs::copy(m.join(format!("{b}.{ext}")), dir.join(format!("{b}.{ext}"))).unwrap();
+    }
+    let avg = |data: &str, out: &str| {
+        let out = dir.join(out);
+        let d = dir.join(data);
+        let f = dir.join(format!("{b}.fstat"));
+        let (rows, _) = crate::support::average_fields(
+            &[
+                d.to_str().unwrap(),
+                "--contacts",
+                f.to_str().unwrap(),
+                "--allow-missing-contacts",
+                "--bins",
+                "1",
+            ],
+            &out,
+        );
+        assert!(
+            rows[0]["rho"].is_finite(),
+            "{data}: masses from the restart"
+        );
+        std::fs::read(out.join("fields.csv")).unwrap()
+    };
+    let plain = avg(&format!("{b}.data"), "plain");
+    gzip_file(
+        &dir.join(format!("{b}.data")),
+        &dir.join(format!("{b}.data.gz")),
+    );
+    assert_eq!(
+        avg(&format!("{b}.data.gz"), "gz"),
+        plain,
+        "MercuryDPM .data.gz"
+    );
+    let r = dir.join(format!("{b}.restart"));
+    gzip_file(&r, &dir.join(format!("{b}.restart.gz")));
+    std::fs::remove_file(&r).unwrap();
+    assert_eq!(
+        avg(&format!("{b}.data.gz"), "gz-restart"),
+        plain,
+        "MercuryDPM .data.gz beside .restart.gz"
+    );
+}

@@ -59,7 +59,9 @@ impl MercuryRestart {
     /// `name.restart` beside `name.data`, or `name.restart.N` beside `name.data.N`
     /// (MercuryDPM's `MULTIPLE_FILES` naming), in that order of preference.
     pub fn beside(data: &Path) -> Option<PathBuf> {
-        let name = data.file_name()?.to_str()?;
+        let full = data.file_name()?.to_str()?;
+        // A gzipped `.data.gz` has its restart beside it too, gzipped or not.
+        let name = full.strip_suffix(".gz").unwrap_or(full);
         let (stem, tail) = match name.rfind(".data") {
             Some(k) => (&name[..k], &name[k + ".data".len()..]),
             None => return None,
@@ -74,18 +76,25 @@ impl MercuryRestart {
             names.push(format!("{stem}.restart{tail}"));
         }
         names.push(format!("{stem}.restart"));
-        names.into_iter().map(|n| dir.join(n)).find(|p| p.is_file())
+        names
+            .into_iter()
+            .flat_map(|n| {
+                let gz = format!("{n}.gz");
+                if full.ends_with(".gz") {
+                    [gz, n]
+                } else {
+                    [n, gz]
+                }
+            })
+            .map(|n| dir.join(n))
+            .find(|p| p.is_file())
     }
 
     /// Reads the head of the restart file at `path`.
     pub fn open(path: &Path) -> Result<Self, ReadError> {
-        let f = std::fs::File::open(path).map_err(|e| {
-            ReadError::in_file(
-                path,
-                format!("cannot open the MercuryDPM restart file: {e}"),
-            )
-        })?;
-        Self::read(path, std::io::BufReader::new(f))
+        // Through `Source`, which reads a gzipped restart as its text.
+        let src = crate::source::Source::open(path)?;
+        Self::read(path, std::io::BufReader::new(src.into_reader()))
     }
 
     /// Reads restart text from `src`, naming it `path` in errors.
@@ -355,6 +364,11 @@ mod tests {
         );
         assert_eq!(
             MercuryRestart::beside(&dir.join("a.data.7")),
+            Some(dir.join("a.restart"))
+        );
+        // A gzipped data file has its restart beside it too, plain or gzipped.
+        assert_eq!(
+            MercuryRestart::beside(&dir.join("a.data.gz")),
             Some(dir.join("a.restart"))
         );
         std::fs::write(dir.join("a.restart.7"), HEAD).unwrap();

@@ -18,8 +18,12 @@ use std::path::Path;
 pub fn read_vtk(path: &Path, bytes: &mut Vec<u8>, out: &mut VtkData) -> Result<(), ReadError> {
     bytes.clear();
     use std::io::Read;
-    std::fs::File::open(path)
-        .and_then(|mut f| f.read_to_end(bytes))
+    // Through `Source`, so that a gzipped companion (a YADE periCell `.vtk.gz`) is read
+    // as its text, like the file it belongs to.
+    std::fs::metadata(path).map_err(|e| ReadError::in_file(path, format!("cannot read: {e}")))?;
+    crate::source::Source::open(path)?
+        .into_reader()
+        .read_to_end(bytes)
         .map_err(|e| ReadError::in_file(path, format!("cannot read: {e}")))?;
     parse_vtk(path, bytes, out)
 }

@@ -120,9 +120,11 @@ fn read_all(src: Source) -> Result<(PathBuf, Vec<u8>), ReadError> {
     Ok((path, bytes))
 }
 
-/// The periodic cell file YADE writes beside a spheres file, if there is one.
+/// The periodic cell file YADE writes beside a spheres file, if there is one: gzipped or
+/// not, whichever the spheres file is (a user may have compressed some files of a run).
 pub fn cell_file_for(spheres: &Path) -> Option<PathBuf> {
-    let name = spheres.file_name()?.to_str()?;
+    let full = spheres.file_name()?.to_str()?;
+    let name = full.strip_suffix(".gz").unwrap_or(full);
     for (from, to) in [("-spheres-", "-periCell-"), ("spheres.", "pericell.")] {
         if let Some(i) = name.rfind(from) {
             let mut n = format!("{}{}{}", &name[..i], to, &name[i + from.len()..]);
@@ -131,8 +133,17 @@ pub fn cell_file_for(spheres: &Path) -> Option<PathBuf> {
                     n = format!("{stem}.vtu");
                 }
             }
-            let p = spheres.with_file_name(n);
-            if p.is_file() {
+            let gz = format!("{n}.gz");
+            let first = if full.ends_with(".gz") {
+                [gz, n]
+            } else {
+                [n, gz]
+            };
+            if let Some(p) = first
+                .into_iter()
+                .map(|n| spheres.with_file_name(n))
+                .find(|p| p.is_file())
+            {
                 return Some(p);
             }
         }
