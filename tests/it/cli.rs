@@ -487,3 +487,32 @@ fn a_gradient_left_undefined_by_an_empty_neighbour_is_explained() {
         "{w:?}"
     );
 }
+
+/// `info` describes each glob's files in TIMESTEP order, as `average` takes them
+/// (`dump.2500` before `dump.10000`), not in the order of their names.
+#[test]
+fn info_lists_a_globs_files_in_timestep_order() {
+    let dir = crate::support::tempdir("info-timestep-order");
+    for t in [10000, 2500, 300] {
+        std::fs::write(
+            dir.join(format!("dump.{t}")),
+            format!("ITEM: TIMESTEP\n{t}\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 4\n0 4\n0 4\nITEM: ATOMS id type x y z radius\n1 1 1 1 1 0.5\n"),
+        )
+        .unwrap();
+    }
+    let glob = format!("{}/dump.*", dir.display());
+    let out = crate::support::run(&["info", "--json", &glob]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let steps: Vec<u64> = json["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["snapshots"][0]["timestep"].as_u64().unwrap())
+        .collect();
+    assert_eq!(steps, [300, 2500, 10000]);
+}
