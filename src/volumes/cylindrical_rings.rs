@@ -32,7 +32,7 @@
 //! positions were used.)
 
 use super::{disk_geometry, slab_fraction, sphere_geometry, Volumes, VolumesError, WeightScheme};
-use granavg_model::{Dimension, Matrix, Real, SimBox, Vector};
+use granavg_model::{Boundary, Dimension, Matrix, Real, SimBox, Vector};
 use std::f64::consts::PI;
 
 /// Distance from the axis, in radii, below which `slices` uses the exact weights: there
@@ -41,9 +41,11 @@ use std::f64::consts::PI;
 const NEAR_AXIS: Real = 3.0;
 
 /// The periodic lattice of a box in the xy plane: the edge vectors a = (Lx, 0) and
-/// b = (xy, Ly) along the axes that are periodic.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// b = (xy, Ly) along the axes that are periodic, and the box (made closed along z, which
+/// the rings do not bin) whose minimum image rounds an offset into the cell.
+#[derive(Debug, Clone)]
 struct PlaneLattice {
+    cell: SimBox,
     a: Option<[Real; 2]>,
     b: Option<[Real; 2]>,
 }
@@ -54,38 +56,34 @@ impl PlaneLattice {
         let l = sim_box.lengths();
         let a = (per[0] && l.x > 0.0).then_some([l.x, 0.0]);
         let b = (per[1] && l.y > 0.0).then_some([sim_box.tilt[0], l.y]);
-        (a.is_some() || b.is_some()).then_some(PlaneLattice { a, b })
+        let mut cell = sim_box.clone();
+        cell.boundary[2] = [Boundary::Fixed; 2];
+        (a.is_some() || b.is_some()).then_some(PlaneLattice { cell, a, b })
     }
 
-    /// Lattice vectors i a + j b for i, j in −1..=1 (0 along an axis that is not periodic).
-    fn neighbours(&self) -> impl Iterator<Item = [Real; 2]> + '_ {
-        let steps = |v: Option<[Real; 2]>| if v.is_some() { -1..=1 } else { 0..=0 };
-        steps(self.b).flat_map(move |j| {
-            steps(self.a).map(move |i| {
-                let (a, b) = (self.a.unwrap_or([0.0; 2]), self.b.unwrap_or([0.0; 2]));
+    /// Lattice vectors i a + j b for |i| ≤ `ka`, |j| ≤ `kb` (j outer), only 0 along an axis
+    /// that is not periodic.
+    fn shifts(&self, ka: i64, kb: i64) -> impl Iterator<Item = [Real; 2]> + '_ {
+        let range = |v: Option<[Real; 2]>, k: i64| if v.is_some() { -k..=k } else { 0..=0 };
+        let (a, b) = (self.a.unwrap_or([0.0; 2]), self.b.unwrap_or([0.0; 2]));
+        range(self.b, kb).flat_map(move |j| {
+            range(self.a, ka).map(move |i| {
                 let (i, j) = (i as Real, j as Real);
                 [i * a[0] + j * b[0], i * a[1] + j * b[1]]
             })
         })
     }
 
-    /// The image of offset `d` nearest the origin: rounded into the cell, then the nearest
-    /// of that image and its eight neighbours (rounding alone is not the nearest in a
-    /// tilted cell). The first of equals wins, so the choice is deterministic.
+    /// The image of offset `d` nearest the origin: the box's minimum image, then the nearest
+    /// of that image and its eight neighbours (the minimum image rounds in fractional
+    /// coordinates, which is not the nearest in a tilted cell). The first of equals wins, so
+    /// the choice is deterministic.
     fn nearest(&self, d: [Real; 2]) -> [Real; 2] {
-        let [mut x, mut y] = d;
-        if let Some(b) = self.b {
-            let n = (y / b[1]).round();
-            x -= n * b[0];
-            y -= n * b[1];
-        }
-        if let Some(a) = self.a {
-            x -= (x / a[0]).round() * a[0];
-        }
-        let mut best = [x, y];
-        let mut best_d = x.hypot(y);
-        for s in self.neighbours() {
-            let c = [x + s[0], y + s[1]];
+        let m = self.cell.minimum_image(&Vector::new(d[0], d[1], 0.0));
+        let mut best = [m.x, m.y];
+        let mut best_d = m.x.hypot(m.y);
+        for s in self.shifts(1, 1) {
+            let c = [m.x + s[0], m.y + s[1]];
             let dc = c[0].hypot(c[1]);
             if dc < best_d {
                 best = c;
@@ -308,20 +306,13 @@ impl Volumes for CylindricalRings {
             let tilt = l.b.map_or(0.0, |b| kb as Real * b[0].abs());
             steps(a[0], tilt)
         });
-        let (va, vb) = (l.a.unwrap_or([0.0; 2]), l.b.unwrap_or([0.0; 2]));
-        for j in -kb..=kb {
-            for i in -ka..=ka {
-                if i == 0 && j == 0 {
-                    continue;
-                }
-                let (fi, fj) = (i as Real, j as Real);
-                let d = [
-                    d0[0] + fi * va[0] + fj * vb[0],
-                    d0[1] + fi * va[1] + fj * vb[1],
-                ];
-                if d[0].hypot(d[1]) <= reach {
-                    out.push(at(d));
-                }
+        for s in l.shifts(ka, kb) {
+            if s == [0.0; 2] {
+                continue;
+            }
+            let d = [d0[0] + s[0], d0[1] + s[1]];
+            if d[0].hypot(d[1]) <= reach {
+                out.push(at(d));
             }
         }
     }
