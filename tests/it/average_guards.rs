@@ -2,7 +2,9 @@
 //! periodic boxes (acceptance probe 11): each case on a hand-made file whose answer is worked
 //! out in the test.
 
-use crate::support::{average_fields, error_line, one_usage_error, tempdir, warnings};
+use crate::support::{
+    average_error, average_fields, error_line, one_usage_error, tempdir, warnings,
+};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -114,17 +116,15 @@ fn a_particle_in_contact_with_itself_is_an_error_at_its_line() {
         &["1 2 -10 0 0", "2 2 -10 0 0"],
     );
     let out = dir.join("out");
-    let e = error_line(
+    let e = average_error(
         &[
-            "average",
             d.to_str().unwrap(),
             "--contacts",
             c.to_str().unwrap(),
             "--contact-columns",
             "id1=1,id2=2,force=3:5",
-            "--out",
-            out.to_str().unwrap(),
         ],
+        &out,
         1,
     );
     assert_eq!(
@@ -234,13 +234,7 @@ fn more_volumes_than_can_be_held_is_a_usage_error() {
     let dir = tempdir("guards-bins");
     let d = two_spheres(&dir);
     let (d, o) = (d.to_str().unwrap(), dir.join("out"));
-    let o = o.to_str().unwrap();
-    let base = ["average", d, "--allow-missing-contacts", "--out", o];
-    let with = |bins: &'static str| {
-        let mut a = base.to_vec();
-        a.extend(["--bins", bins]);
-        one_usage_error(&a)
-    };
+    let with = |bins: &str| average_error(&[d, "--allow-missing-contacts", "--bins", bins], &o, 2);
     assert_eq!(
         with("100000,100000,100"),
         "--bins 100000,100000,100: 1000000000000 volumes; granavg numbers them in 32 bits (at most 4294967295); give fewer bins (see granavg --help)"
@@ -268,14 +262,11 @@ fn non_positive_density_radius_and_kt_are_usage_errors() {
     for flag in ["--density", "--radius", "--kt"] {
         for value in ["-1000", "0", "NaN", "inf"] {
             let arg = format!("{flag}={value}");
-            let e = one_usage_error(&[
-                "average",
-                d.to_str().unwrap(),
-                "--allow-missing-contacts",
-                &arg,
-                "--out",
-                o.to_str().unwrap(),
-            ]);
+            let e = average_error(
+                &[d.to_str().unwrap(), "--allow-missing-contacts", &arg],
+                &o,
+                2,
+            );
             let shown = value.parse::<f64>().unwrap();
             assert_eq!(
                 e,
@@ -284,14 +275,7 @@ fn non_positive_density_radius_and_kt_are_usage_errors() {
         }
     }
     // A negative value without `=` reaches that message too, not clap's.
-    let e = one_usage_error(&[
-        "average",
-        d.to_str().unwrap(),
-        "--density",
-        "-1",
-        "--out",
-        o.to_str().unwrap(),
-    ]);
+    let e = average_error(&[d.to_str().unwrap(), "--density", "-1"], &o, 2);
     assert_eq!(
         e,
         "--density -1: expected a positive finite number (see granavg --help)"
@@ -314,12 +298,11 @@ fn an_inverted_box_is_an_error_at_its_line() {
         d.display()
     );
     let o = dir.join("out");
-    let (d, o) = (d.to_str().unwrap(), o.to_str().unwrap());
-    let base = ["average", d, "--allow-missing-contacts", "--out", o];
-    assert_eq!(error_line(&base, 1), want);
-    let mut boxed = base.to_vec();
-    boxed.push("--box=0,4,0,4,0,4");
-    assert_eq!(error_line(&boxed, 1), want);
+    let d = d.to_str().unwrap();
+    let base = [d, "--allow-missing-contacts"];
+    assert_eq!(average_error(&base, &o, 1), want);
+    let boxed = [d, "--allow-missing-contacts", "--box=0,4,0,4,0,4"];
+    assert_eq!(average_error(&boxed, &o, 1), want);
     assert_eq!(error_line(&["info", d], 1), want);
 }
 
@@ -336,15 +319,9 @@ fn a_negative_mass_is_an_error_naming_the_particle() {
             p(7, [3.0, 1.0, 1.0], 0.5, -0.5),
         ],
     );
-    let o = dir.join("out");
-    let e = error_line(
-        &[
-            "average",
-            d.to_str().unwrap(),
-            "--allow-missing-contacts",
-            "--out",
-            o.to_str().unwrap(),
-        ],
+    let e = average_error(
+        &[d.to_str().unwrap(), "--allow-missing-contacts"],
+        &dir.join("out"),
         1,
     );
     assert_eq!(
@@ -591,11 +568,7 @@ fn snapshots_every_skips_need_no_contacts() {
         .map(|r| r["timestep"])
         .collect();
     assert_eq!(steps, [0.0, 2.0]);
-    let mut all = vec!["average"];
-    all.extend(base);
-    let o = dir.join("out-all");
-    all.extend(["--out", o.to_str().unwrap()]);
-    let e = error_line(&all, 1);
+    let e = average_error(&base, &dir.join("out-all"), 1);
     assert_eq!(
         e,
         format!("{}: TIMESTEP 1: particle snapshot at TIMESTEP 1 has no contact snapshot of the same TIMESTEP (give --allow-missing-contacts to accept this)", p.display())

@@ -131,7 +131,6 @@ fn a_last_line_without_its_newline_is_a_cut_file() {
 /// failed and says the file looks cut short (it named no line).
 #[test]
 fn a_gzip_dump_cut_short_names_the_line() {
-    use std::io::Write;
     let d = tempdir("bad-input-gzcut");
     let n = 20_000;
     let mut text = format!(
@@ -146,9 +145,7 @@ fn a_gzip_dump_cut_short_names_the_line() {
             (i * 7919) % 10_000_000
         ));
     }
-    let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
-    e.write_all(text.as_bytes()).unwrap();
-    let gz = e.finish().unwrap();
+    let gz = gzip(text.as_bytes());
     let p = d.join("dump.0.gz");
     std::fs::write(&p, &gz[..gz.len() / 2]).unwrap();
     let err = fails(&[&p], &[]);
@@ -559,12 +556,17 @@ fn companion_files_are_named_for_what_they_are() {
     }
 }
 
-/// Gzips `from` into `to` (a `.gz` name).
-fn gzip_file(from: &Path, to: &Path) {
+/// `bytes` gzipped.
+fn gzip(bytes: &[u8]) -> Vec<u8> {
     use std::io::Write;
     let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
-    e.write_all(&std::fs::read(from).unwrap()).unwrap();
-    std::fs::write(to, e.finish().unwrap()).unwrap();
+    e.write_all(bytes).unwrap();
+    e.finish().unwrap()
+}
+
+/// Gzips `from` into `to` (a `.gz` name).
+fn gzip_file(from: &Path, to: &Path) {
+    std::fs::write(to, gzip(&std::fs::read(from).unwrap())).unwrap();
 }
 
 /// The files a format reads beside the one named (YADE's periCell file, MercuryDPM's

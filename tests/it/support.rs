@@ -37,6 +37,16 @@ pub fn error_line(args: &[&str], code: i32) -> String {
     err.trim_end().to_string()
 }
 
+/// Runs `granavg average ARGS --out OUT`, which must fail with status `code` and one stderr
+/// line (see [`error_line`]); returns that line.
+pub fn average_error(args: &[&str], out: &std::path::Path, code: i32) -> String {
+    let out_s = out.to_string_lossy();
+    let mut all = vec!["average"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", &out_s]);
+    error_line(&all, code)
+}
+
 /// The repository root.
 pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
