@@ -9,7 +9,8 @@ use granavg::model::{Boundary, Dimension, Real, SimBox, Snapshot};
 use granavg::output::json_writer::{InputInfo, Provenance};
 use granavg::output::series_writer::SeriesWriter;
 use granavg::output::{csv_writer, json_writer, plots, vtk_writer, StaleOutputs};
-use granavg::volumes::{GeometrySpec, Volumes, WeightScheme};
+use granavg::volumes::cartesian_grid::SPAN_TOLERANCE;
+use granavg::volumes::{CartesianGrid, GeometrySpec, Volumes, WeightScheme};
 use granavg_readers::{ContactField, ContactFields, FileSet, Kind, ReadOptions, SnapshotStream};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
@@ -308,10 +309,102 @@ fn check_rings_in_periodic_box(spec: &GeometrySpec, snap: &Snapshot, built: &Sim
         let xy = [p[0], p[1]];
         (xy, (xy != [false; 2]).then_some([l.x, l.y, b.tilt[0]]))
     };
+    let b = &snap.sim_box;
+    if snap.dimension == Dimension::Three
+        && b.periodic()[2]
+        && (b.tilt[1] != 0.0 || b.tilt[2] != 0.0)
+    {
+        bail!("rings in a box periodic along z with an xz or yz tilt ({}, {}): the part of a particle beyond the box's top face belongs at the bottom, shifted by the tilt into other rings, and rings take images along x and y only; use Cartesian cells (--geometry cartesian) for this box", b.tilt[1], b.tilt[2]);
+    }
     if plane(built) != plane(&snap.sim_box) && plane(&snap.sim_box).1.is_some() {
         bail!("the periodic box changes in the xy plane from that of the first snapshot averaged: rings in a periodic box take the particles' images, and need one box (average the snapshots of each box on their own)");
     }
     Ok(())
+}
+
+/// A `--box` whose cells wrap along a periodic axis of the box they were built with (it spans
+/// the box there, see `CartesianGrid::wrapped_axes`) must span every later box along it too:
+/// the cells wrap with the period of the first box, and the images of a box that has moved
+/// away along that axis would be lost or counted twice. A `--box` that does not span an axis
+/// takes the images of each snapshot's own box, so it may change freely.
+fn check_box_still_wrapped(
+    spec: &GeometrySpec,
+    snap: &Snapshot,
+    built: Option<&SimBox>,
+    dim: Dimension,
+) -> Result<()> {
+    let (
+        GeometrySpec::Cartesian {
+            region: Some(region),
+            ..
+        },
+        Some(built),
+    ) = (spec, built)
+    else {
+        return Ok(());
+    };
+    let then = CartesianGrid::wrapped_axes(built, dim, Some(region));
+    let now = CartesianGrid::wrapped_axes(&snap.sim_box, dim, Some(region));
+    if let Some(k) = (0..3).find(|&k| then[k] && !now[k]) {
+        bail!(
+            "--box spans the periodic box along {} in the first snapshot averaged, so its cells wrap there with that period, but this snapshot's box no longer spans it: give a --box inside the box (the particles' periodic images are then counted), or leave --box out so that the cells follow the box",
+            ["x", "y", "z"][k]
+        );
+    }
+    Ok(())
+}
+
+/// How far (in periods of the box) a `--box` may reach past a periodic box: every particle
+/// is counted once per period the region covers, so a region thousands of periods away (a
+/// `--box` in millimetres for a box in metres) would take as many images of each.
+const MAX_PERIODS_PAST_THE_BOX: Real = 10.0;
+
+/// What a `--box` that reaches past the box means, said once: along a periodic axis the
+/// particles' periodic images fill the part beyond (counted; refused beyond
+/// [`MAX_PERIODS_PAST_THE_BOX`]); past a fixed side no particle is, so the densities there
+/// count empty space. Past a shrink-wrapped side nothing is said: that side only follows the
+/// particles.
+fn box_past_the_box(spec: &GeometrySpec, b: &SimBox, dim: Dimension) -> Result<Vec<String>> {
+    let GeometrySpec::Cartesian {
+        region: Some(r), ..
+    } = spec
+    else {
+        return Ok(Vec::new());
+    };
+    let (blo, bhi) = b.bounding_box();
+    let wrapped = CartesianGrid::wrapped_axes(b, dim, Some(r));
+    let mut notes = Vec::new();
+    for k in 0..dim.count().min(r.len() / 2) {
+        let (lo, hi) = (r[2 * k], r[2 * k + 1]);
+        let axis = ["x", "y", "z"][k];
+        let len = b.hi[k] - b.lo[k];
+        let tol = SPAN_TOLERANCE * len.abs();
+        let (below, above) = (blo[k] - lo, hi - bhi[k]);
+        if wrapped[k] || (below <= tol && above <= tol) {
+            continue;
+        }
+        match b.boundary[k] {
+            [Boundary::Periodic, _] => {
+                let periods = below.max(above) / len;
+                if periods > MAX_PERIODS_PAST_THE_BOX {
+                    bail!(
+                        "--box reaches {periods:.3e} periods of the periodic box past it along {axis} ({lo} to {hi}, the box {} to {}): each particle would be counted once per period; give a --box near the box (in the units of the files)",
+                        blo[k], bhi[k]
+                    );
+                }
+                notes.push(format!(
+                    "--box reaches past the periodic box along {axis} ({lo} to {hi}, the box {} to {}): the particles' periodic images fill that part and are counted there",
+                    blo[k], bhi[k]
+                ));
+            }
+            [Boundary::Fixed, _] | [_, Boundary::Fixed] => notes.push(format!(
+                "--box reaches past the box's fixed sides along {axis} ({lo} to {hi}, the box {} to {}), where no particle is: nu, rho and the stress densities of the cells there count the empty part too",
+                blo[k], bhi[k]
+            )),
+            _ => {}
+        }
+    }
+    Ok(notes)
 }
 
 /// Rings that reach past a side of the box that is not periodic: no particle is there, so
@@ -486,9 +579,11 @@ fn average(
     // The box the cells follow now, where they follow it.
     let mut followed = None;
     let mut read = 0u64;
-    // The box whose periodic lattice the rings were built with (see `check_rings_in_periodic_box`).
-    let mut rings_lattice: Option<SimBox> = None;
+    // The whole box the volumes were built from: the rings' periodic lattice, and the box a
+    // `--box` wraps with (see `check_rings_in_periodic_box`, `check_box_still_wrapped`).
+    let mut built_box: Option<SimBox> = None;
     let mut rings_outside: Option<String> = None;
+    let mut box_past: Vec<String> = Vec::new();
     // The first snapshot read that carries its own time (which `--dt` then does not replace).
     let mut own_time: Option<u64> = None;
     // The first and last snapshot read (TIMESTEP, time), for the error of an empty window.
@@ -520,8 +615,10 @@ fn average(
             }
         };
         if rebuild {
-            rings_lattice = Some(snap.sim_box.clone());
+            built_box = Some(snap.sim_box.clone());
             rings_outside = rings_outside_box(spec, &snap.sim_box);
+            box_past = box_past_the_box(spec, &snap.sim_box, snap.dimension)
+                .map_err(|e| anyhow!("{here}: {e}"))?;
             let dim = snap.dimension;
             let volumes = spec.build(&snap.sim_box, dim).map_err(|e| anyhow!("{e}"))?;
             averager = Some(Averager::new(volumes, config(args, dim, spec)));
@@ -545,9 +642,11 @@ fn average(
         check_rings_in_periodic_box(
             spec,
             &snap,
-            rings_lattice.get_or_insert_with(|| snap.sim_box.clone()),
+            built_box.get_or_insert_with(|| snap.sim_box.clone()),
         )
         .map_err(|e| anyhow!("{here}: snapshot at TIMESTEP {}: {e}", snap.timestep))?;
+        check_box_still_wrapped(spec, &snap, built_box.as_ref(), av.config().dimension)
+            .map_err(|e| anyhow!("{here}: snapshot at TIMESTEP {}: {e}", snap.timestep))?;
         if snap.dimension != av.config().dimension {
             bail!(
                 "{here}: snapshot at TIMESTEP {} is {}D but the first snapshot was {}D (give --dimension)",
@@ -625,6 +724,7 @@ fn average(
         ));
     }
     warnings.extend(rings_outside);
+    warnings.extend(box_past);
     if let Some(t) = box_changed {
         warnings.push(if followed.is_some() {
             box_followed_warning(t)

@@ -825,7 +825,8 @@ impl ParticleWork<'_> {
             } else {
                 p.position[row]
             };
-            self.volumes.images(&x, a, &mut buf.images);
+            self.volumes
+                .images(&x, a, &self.snap.sim_box, &mut buf.images);
             // Each image of the particle the volumes share it at has a row of its own, in
             // its own frame; nearly always there is one.
             let mut inside = 0.0;

@@ -7,10 +7,15 @@
 //! between the lattice planes s_k = i/n_k. Cell indices are `i + n_x (j + n_y k)`.
 //!
 //! Periodicity: an axis wraps when the box is periodic along it and the region spans the
-//! box along it (the default region, or `--box` bounds equal to the box's; a `--box` on
-//! a triclinic box is never periodic). Parts of a particle sticking out of a periodic
-//! region come back on the other side; along a non-periodic axis they are lost, so the
-//! weights sum to the fraction of the particle inside the region.
+//! box along it (the default region, or `--box` bounds equal to the box's within
+//! [`SPAN_TOLERANCE`] of its period; a `--box` on a triclinic box never wraps). Parts of a
+//! particle sticking out of a wrapping region come back on the other side. Along a periodic
+//! axis that the region does not span, the particle's periodic images that reach the
+//! region are shared among the cells as well ([`Volumes::images`]): the space the region
+//! covers holds the material of every period, also where the region reaches past the box's
+//! planes or, in a tilted box, past its parallelepiped. Along a non-periodic axis the parts
+//! outside the region are lost, so the weights sum to the fraction of the particle (and its
+//! images) inside the region.
 //!
 //! Ties (`center`): cells are half-open `[lo, hi)` along every axis, except that the last
 //! cell of a non-periodic axis also holds its upper boundary; a centre outside a
@@ -38,7 +43,22 @@ pub struct CartesianGrid {
     /// way everywhere so that neighbouring cells share their plane exactly.
     inv_n: [Real; 3],
     periodic: [bool; 3],
+    /// Periodic axes of the box that the region does not wrap: the particle's images along
+    /// them are taken (see the module's comment).
+    image_axes: [bool; 3],
     dim: Dimension,
+}
+
+/// How close (as a fraction of the box's length along an axis) `--box` bounds must be to the
+/// box's own to span it: a region a millionth of a period off the box is the box. A cell
+/// deformed by `fix deform` ends at 7.4999999999999990e-03 where the user types 0.0075, and
+/// taken literally the region would stop wrapping 1e-18 m beyond the box.
+pub const SPAN_TOLERANCE: Real = 1e-6;
+
+/// Whether `region` bounds `lo`, `hi` along an axis are the box's `blo`, `bhi`.
+fn spans(lo: Real, hi: Real, blo: Real, bhi: Real) -> bool {
+    let tol = SPAN_TOLERANCE * (bhi - blo).abs();
+    (lo - blo).abs() <= tol && (hi - bhi).abs() <= tol
 }
 
 /// ⌊x⌋ as an integer without a libm call (x86-64's baseline has no rounding
@@ -89,30 +109,26 @@ impl CartesianGrid {
         let box_per = sim_box.periodic();
         let mut lo = sim_box.lo;
         let mut hi = sim_box.hi;
-        let mut periodic = [false; 3];
+        let periodic = Self::wrapped_axes(sim_box, dim, region);
+        let mut image_axes = [false; 3];
         let mut tilt = sim_box.tilt;
-        match region {
-            None => periodic = box_per,
-            Some(r) => {
-                for k in 0..(r.len() / 2).min(3) {
-                    lo[k] = r[2 * k];
-                    hi[k] = r[2 * k + 1];
-                    // A region that is the box along a periodic axis keeps it periodic.
+        if let Some(r) = region {
+            for k in 0..(r.len() / 2).min(3) {
+                if periodic[k] {
+                    // A region that is the box (within the tolerance) is the box exactly.
+                    continue;
                 }
-                for k in 0..3 {
-                    periodic[k] = box_per[k]
-                        && !sim_box.is_triclinic()
-                        && lo[k] == sim_box.lo[k]
-                        && hi[k] == sim_box.hi[k];
-                }
-                tilt = [0.0; 3];
+                lo[k] = r[2 * k];
+                hi[k] = r[2 * k + 1];
             }
+            image_axes = [0, 1, 2].map(|k| box_per[k] && !periodic[k]);
+            tilt = [0.0; 3];
         }
         if dim == Dimension::Two {
             // The z extent of 2D data means nothing (often 0 or ±0.5): a unit dummy.
             lo.z = 0.0;
             hi.z = 1.0;
-            periodic[2] = false;
+            image_axes[2] = false;
             tilt[1] = 0.0;
             tilt[2] = 0.0;
         }
@@ -145,8 +161,32 @@ impl CartesianGrid {
             n,
             inv_n: n.map(|k| 1.0 / k as Real),
             periodic,
+            image_axes,
             dim,
         })
+    }
+
+    /// The axes along which the cells of `region` (`None`: the box) over `sim_box` wrap:
+    /// the box's periodic axes that the region spans (within [`SPAN_TOLERANCE`]); none for a
+    /// region in a triclinic box, and never z for 2D data.
+    pub fn wrapped_axes(sim_box: &SimBox, dim: Dimension, region: Option<&[Real]>) -> [bool; 3] {
+        let box_per = sim_box.periodic();
+        let mut periodic = match region {
+            None => box_per,
+            Some(r) => [0, 1, 2].map(|k| {
+                box_per[k]
+                    && !sim_box.is_triclinic()
+                    && match r.get(2 * k..2 * k + 2) {
+                        Some(&[lo, hi]) => spans(lo, hi, sim_box.lo[k], sim_box.hi[k]),
+                        // An axis the region leaves out is the box's.
+                        _ => true,
+                    }
+            }),
+        };
+        if dim == Dimension::Two {
+            periodic[2] = false;
+        }
+        periodic
     }
 
     /// Bins per axis.
@@ -450,6 +490,70 @@ impl Volumes for CartesianGrid {
 
     fn frame(&self, _x: &Vector) -> Matrix {
         Matrix::identity()
+    }
+
+    /// `x`, then every periodic image of it, along the box's periodic axes that the region
+    /// does not wrap, whose sphere (disk) reaches the region, in a fixed order (z outer, x
+    /// inner). The lattice is that of the snapshot's own box, so a cell that deforms under a
+    /// fixed `--box` moves its images with it.
+    fn images(&self, x: &Vector, a: Real, sim_box: &SimBox, out: &mut Vec<Vector>) {
+        out.clear();
+        out.push(*x);
+        let per = sim_box.periodic();
+        let axes = [0, 1, 2].map(|k| self.image_axes[k] && per[k]);
+        if !(axes.iter().any(|&p| p) && x.iter().all(|c| c.is_finite()) && a.is_finite()) {
+            return;
+        }
+        let cell = sim_box.cell();
+        let Some(inv) = cell.try_inverse() else {
+            return;
+        };
+        let a = a.max(0.0);
+        let lo = self.origin;
+        let hi = self.origin + Vector::new(self.cell[(0, 0)], self.cell[(1, 1)], self.cell[(2, 2)]);
+        let flat = self.dim == Dimension::Two;
+        // The region's extent in the box's fractional coordinates (its corners'), against
+        // the particle's centre and fractional half-extent: the shifts whose image can reach.
+        let s = inv * (x - sim_box.lo);
+        let mut range = [(0i64, 0i64); 3];
+        for k in 0..3 {
+            if !axes[k] {
+                continue;
+            }
+            let (mut smin, mut smax) = (Real::INFINITY, Real::NEG_INFINITY);
+            for c in 0..8 {
+                let corner = Vector::new(
+                    if c & 1 == 0 { lo.x } else { hi.x },
+                    if c & 2 == 0 { lo.y } else { hi.y },
+                    if c & 4 == 0 { lo.z } else { hi.z },
+                );
+                let f = (inv.row(k) * (corner - sim_box.lo))[0];
+                smin = smin.min(f);
+                smax = smax.max(f);
+            }
+            let e = a * inv.row(k).norm();
+            range[k] = (
+                (smin - s[k] - e).ceil() as i64,
+                (smax - s[k] + e).floor() as i64,
+            );
+        }
+        for nz in range[2].0..=range[2].1 {
+            for ny in range[1].0..=range[1].1 {
+                for nx in range[0].0..=range[0].1 {
+                    if (nx, ny, nz) == (0, 0, 0) {
+                        continue;
+                    }
+                    let img = x + cell * Vector::new(nx as Real, ny as Real, nz as Real);
+                    // The squared distance from the image's centre to the region.
+                    let gap2: Real = (0..if flat { 2 } else { 3 })
+                        .map(|k| (lo[k] - img[k]).max(img[k] - hi[k]).max(0.0).powi(2))
+                        .sum();
+                    if gap2 <= a * a {
+                        out.push(img);
+                    }
+                }
+            }
+        }
     }
 
     fn axis_names(&self) -> [&'static str; 3] {

@@ -284,7 +284,7 @@ impl Volumes for CylindricalRings {
     /// first (the only one while r_max + a stays within half the box's shortest period);
     /// the nearest alone where none reaches, so that the engine still counts the particle
     /// as outside the rings.
-    fn images(&self, x: &Vector, a: Real, out: &mut Vec<Vector>) {
+    fn images(&self, x: &Vector, a: Real, _sim_box: &SimBox, out: &mut Vec<Vector>) {
         out.clear();
         let Some(l) = &self.lattice else {
             out.push(*x);

@@ -22,7 +22,7 @@ pub use cylindrical_rings::CylindricalRings;
 pub use geometry_spec::GeometrySpec;
 pub use volumes_error::VolumesError;
 
-use granavg_model::{Dimension, Matrix, Real, Vector};
+use granavg_model::{Dimension, Matrix, Real, SimBox, Vector};
 
 /// How a particle is shared among volumes (contract `--weight`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -68,12 +68,13 @@ pub trait Volumes: Send + Sync {
     /// cylindrical rings (rows are the unit vectors e_r, e_φ, e_z).
     fn frame(&self, x: &Vector) -> Matrix;
 
-    /// The positions at which a particle at `x` (radius `a`) is shared among the volumes:
-    /// `x` itself, but for volumes that take periodic images themselves (rings in a box
-    /// periodic along x or y: every image of the particle that reaches a ring). The engine
+    /// The positions at which a particle at `x` (radius `a`) of a snapshot in `sim_box` is
+    /// shared among the volumes: `x` itself, but for volumes that take periodic images
+    /// themselves (rings in a box periodic along x or y, Cartesian cells of a `--box` that
+    /// does not wrap a periodic axis: every image of the particle that reaches them). The engine
     /// asks [`Volumes::weights`] and [`Volumes::frame`] at each; `out` is cleared first and
     /// never left empty.
-    fn images(&self, x: &Vector, _a: Real, out: &mut Vec<Vector>) {
+    fn images(&self, x: &Vector, _a: Real, _sim_box: &SimBox, out: &mut Vec<Vector>) {
         out.clear();
         out.push(*x);
     }

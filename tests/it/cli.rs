@@ -297,16 +297,22 @@ fn time_window_mistakes_are_one_error_line_and_leave_no_output() {
 /// A `--box` where no particle is: the run succeeds (an empty region is data, not an error),
 /// its densities are 0 and its ratios NaN, and the warning says so and asks whether the
 /// region is where the particles are (it used to say "every field there is NaN" above rows of
-/// zeros).
+/// zeros). The box is the 2D fixture's with fixed sides: in its own periodic box the region
+/// would hold the particles' images (`cartesian_box_images`).
 #[test]
 fn a_region_without_particles_is_zero_density_with_a_warning_that_says_so() {
     use crate::support::{average_fields, repo, tempdir};
     let d = repo().join("fixtures/lammps/2d");
-    let (p, c, s) = (
-        d.join("dump.particles"),
-        d.join("dump.contacts"),
-        d.join("in.2d"),
-    );
+    let dir = tempdir("cli-empty-region-in");
+    let text = std::fs::read_to_string(d.join("dump.particles")).unwrap();
+    assert!(text.contains("BOX BOUNDS pp pp pp"));
+    let p = dir.join("dump.particles");
+    std::fs::write(
+        &p,
+        text.replace("BOX BOUNDS pp pp pp", "BOX BOUNDS ff ff ff"),
+    )
+    .unwrap();
+    let (c, s) = (d.join("dump.contacts"), d.join("in.2d"));
     let (rows, json) = average_fields(
         &[
             p.to_str().unwrap(),
@@ -341,6 +347,11 @@ fn a_region_without_particles_is_zero_density_with_a_warning_that_says_so() {
     );
     assert!(
         !w.iter().any(|w| w.contains("every field there is NaN")),
+        "{w:?}"
+    );
+    assert!(
+        w.iter()
+            .any(|w| w.starts_with("--box reaches past the box's fixed sides along x")),
         "{w:?}"
     );
 }

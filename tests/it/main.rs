@@ -4,6 +4,7 @@ mod accuracy;
 mod average_behaviour;
 mod average_guards;
 mod bench_scripts;
+mod cartesian_box_images;
 mod cli;
 mod deforming_cells;
 mod demo;
