@@ -183,14 +183,9 @@ pub struct AverageArgs {
     /// `auto`: 2 where every z and vz is 0.
     #[arg(long, value_enum, default_value = "auto")]
     pub dimension: DimensionArg,
-    /// 2D only: disk height; particle volume V = π a² H.
-    #[arg(
-        long,
-        value_name = "H",
-        default_value_t = 1.0,
-        allow_hyphen_values = true
-    )]
-    pub height: f64,
+    /// 2D only: disk height; particle volume V = π a² H [default: 1].
+    #[arg(long, value_name = "H", allow_hyphen_values = true)]
+    pub height: Option<f64>,
     /// Material density where files carry no mass.
     #[arg(long, value_name = "RHO", allow_hyphen_values = true)]
     pub density: Option<f64>,

@@ -85,8 +85,8 @@ pub fn run(args: &AverageArgs) -> Result<()> {
         usage!("--every 0: expected a positive integer");
     }
     check_time_window(args)?;
-    if !(args.height.is_finite() && args.height > 0.0) {
-        usage!("--height {}: expected a positive number", args.height);
+    if let Some(h) = args.height.filter(|h| !(h.is_finite() && *h > 0.0)) {
+        usage!("--height {h}: expected a positive number");
     }
     // What only multiplies or divides: a zero, negative or non-finite value would give
     // negative densities, ε of the wrong sign or NaN fields without a word.
@@ -354,6 +354,56 @@ fn check_box_still_wrapped(
     Ok(())
 }
 
+/// Flags given that the geometry or the data's dimension does not use: said, as an unused
+/// `--dt` or `--density` is, so that a user does not read the fields as shaped by them.
+fn flags_without_effect(args: &AverageArgs, dim: Dimension) -> Vec<String> {
+    let mut notes = Vec::new();
+    match args.geometry {
+        GeometryArg::Cylindrical if args.region.is_some() => notes.push(
+            "--box is not used by cylindrical rings: they span the box's height (3D), between --r-min and --r-max".to_string(),
+        ),
+        GeometryArg::Cartesian => {
+            let given: Vec<&str> = [
+                ("--center", args.center.is_some()),
+                ("--r-min", args.r_min.is_some()),
+                ("--r-max", args.r_max.is_some()),
+            ]
+            .iter()
+            .filter(|(_, g)| *g)
+            .map(|(n, _)| *n)
+            .collect();
+            if !given.is_empty() {
+                notes.push(format!(
+                    "{} not used by Cartesian cells (give --geometry cylindrical for rings)",
+                    match given.len() {
+                        1 => format!("{} is", given[0]),
+                        _ => format!("{} are", given.join(", ")),
+                    }
+                ));
+            }
+        }
+        _ => {}
+    }
+    if let (Some(h), Dimension::Three) = (args.height, dim) {
+        notes.push(format!(
+            "--height {h} is not used for 3D data: a particle's volume is its sphere's"
+        ));
+    }
+    if dim == Dimension::Two
+        && matches!(args.geometry, GeometryArg::Cartesian)
+        && args
+            .region
+            .as_deref()
+            .is_some_and(|r| r.split(',').count() == 6)
+    {
+        notes.push(
+            "--box's z range is not used for 2D data: the cells are areas in the xy plane"
+                .to_string(),
+        );
+    }
+    notes
+}
+
 /// How far (in periods of the box) a `--box` may reach past a periodic box: every particle
 /// is counted once per period the region covers, so a region thousands of periods away (a
 /// `--box` in millimetres for a box in metres) would take as many images of each.
@@ -509,7 +559,7 @@ fn config(args: &AverageArgs, dim: Dimension, spec: &GeometrySpec) -> AverageCon
         GeometrySpec::Cartesian { .. } => Coordinates::Cartesian,
         GeometrySpec::Cylindrical { center, .. } => Coordinates::Cylindrical { center: *center },
     };
-    c.height = args.height;
+    c.height = args.height.unwrap_or(1.0);
     c.density = args.density;
     c.radius = args.radius;
     c.kt = args.kt;
@@ -725,6 +775,7 @@ fn average(
     }
     warnings.extend(rings_outside);
     warnings.extend(box_past);
+    warnings.extend(flags_without_effect(args, av.config().dimension));
     if let Some(t) = box_changed {
         warnings.push(if followed.is_some() {
             box_followed_warning(t)

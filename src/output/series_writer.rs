@@ -86,11 +86,9 @@ impl SeriesWriter {
             }
             Some(_) => {}
         }
-        let mut lead = Vec::with_capacity(48);
-        write_value(&mut lead, self.snapshots as f64);
-        lead.push(b',');
-        write_value(&mut lead, timestep as f64);
-        lead.push(b',');
+        // The counts as integers: through a double a TIMESTEP above 2^53 lost its last
+        // digits, and from 1e16 on took an exponent.
+        let mut lead = format!("{},{timestep},", self.snapshots).into_bytes();
         write_value(&mut lead, time.unwrap_or(f64::NAN));
         write_rows(self.file.writer(), &table.rows, |_, row, out| {
             out.extend_from_slice(&lead);

@@ -22,6 +22,7 @@ mod engine_scenes;
 mod engine_spatial;
 mod engine_yade_models;
 mod fixtures_engines;
+mod flags_without_effect;
 mod fuzz_corpus;
 mod hard_cases;
 mod hard_cases_sim;

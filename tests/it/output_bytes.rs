@@ -199,3 +199,36 @@ fn every_output_is_the_same_bytes_whatever_the_thread_count() {
         assert!(rows > 1, "{name}: {rows} lines");
     }
 }
+
+/// series.csv writes the snapshot counter and the TIMESTEP as the integers they are: two
+/// snapshots at TIMESTEP 2^53 + 1 and 2^53 + 2 (probe 13, D7: through a double the first came
+/// out as 9007199254740992).
+#[test]
+fn series_timesteps_above_two_to_the_53_keep_every_digit() {
+    let dir = tempdir("series-big-timesteps");
+    let mut s = String::new();
+    for t in ["9007199254740993", "9007199254740994"] {
+        s += &format!("ITEM: TIMESTEP\n{t}\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 0.01\n0 0.01\n0 0.01\nITEM: ATOMS id type x y z vx vy vz radius mass\n1 1 0.005 0.005 0.005 1.0 0 0 0.001 1e-5\n");
+    }
+    let f = dir.join("dump.big");
+    std::fs::write(&f, s).unwrap();
+    let out = dir.join("o");
+    let o = run(&[
+        "average",
+        f.to_str().unwrap(),
+        "--bins",
+        "1",
+        "--series",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    let lead: Vec<String> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').take(2).collect::<Vec<_>>().join(","))
+        .collect();
+    assert_eq!(lead, ["0,9007199254740993", "1,9007199254740994"]);
+}

@@ -451,6 +451,8 @@ pub struct DumpCustomReader {
     pipeline: ChunkPipeline,
     opts: ReadOptions,
     perm: Vec<usize>,
+    /// Said once: `--periodic` replacing the periodicity the file's box declares.
+    notes: Vec<String>,
 }
 
 impl DumpCustomReader {
@@ -464,6 +466,7 @@ impl DumpCustomReader {
             pipeline: ChunkPipeline::default(),
             opts: opts.clone(),
             perm: Vec::new(),
+            notes: Vec::new(),
         }
     }
 
@@ -495,6 +498,32 @@ impl DumpCustomReader {
         snap.time = h.time;
         snap.sim_box = h.sim_box.clone();
         if let Some(p) = self.opts.periodic {
+            // The contract's `--periodic` is for files that do not say; a LAMMPS box does, so
+            // replacing it is the user's choice, and said (ν changes where particles cross).
+            let own = h.sim_box.periodic();
+            if own != p && self.notes.is_empty() {
+                let axes = |a: [bool; 3]| -> String {
+                    let s: String = "xyz".chars().zip(a).filter(|c| c.1).map(|c| c.0).collect();
+                    if s.is_empty() {
+                        "none".into()
+                    } else {
+                        s
+                    }
+                };
+                let flags: Vec<String> = h
+                    .sim_box
+                    .boundary
+                    .iter()
+                    .map(|b| format!("{}{}", b[0].flag(), b[1].flag()))
+                    .collect();
+                self.notes.push(format!(
+                    "{}: --periodic makes {} the periodic axes where the file's BOX BOUNDS say {} (periodic: {})",
+                    self.lines.path().display(),
+                    axes(p),
+                    flags.join(" "),
+                    axes(own)
+                ));
+            }
             snap.sim_box.set_periodic(p);
         }
         let first_row = self.lines.line() + 1;
@@ -628,6 +657,9 @@ impl ParticleReader for DumpCustomReader {
     }
     fn format(&self) -> &'static str {
         super::DUMP_CUSTOM.name
+    }
+    fn notes(&self) -> &[String] {
+        &self.notes
     }
     fn recycle(&mut self, source: Source) -> Option<Source> {
         // Everything `new` sets, except the buffers (`block`, `perm`, the line buffer).
