@@ -269,10 +269,16 @@ fn field_columns(dim: Dimension, an: [&'static str; 3]) -> Vec<Field> {
             spec: spec(
                 format!("{name}_angle"),
                 "rad",
-                format!(
-                    "angle of the major eigenvector of {name} from the {} axis, in (-pi/2, pi/2]",
-                    an[0]
-                ),
+                match d {
+                    2 => format!(
+                        "angle of the major eigenvector of {name} from the {} axis, in (-pi/2, pi/2]",
+                        an[0]
+                    ),
+                    _ => format!(
+                        "angle from the {} axis of the projection of the major eigenvector of {name} on the {}{} plane, in (-pi/2, pi/2]",
+                        an[0], an[0], an[1]
+                    ),
+                },
             ),
             get: Box::new(move |vf| orientation_of(e(vf), d)),
         });
