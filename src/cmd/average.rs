@@ -532,11 +532,16 @@ fn average(
             .ok_or_else(|| anyhow!("no averager after the first snapshot"))?;
         // A periodic cell that changes (fix deform, a periodic triaxial cell) takes its cells
         // along: each snapshot is averaged over the same fractions of its own box.
-        if !rebuild && follows_the_box(spec, &snap.sim_box) {
-            let shape = shaping(&snap.sim_box, spec, snap.dimension);
+        if let (false, true, Some(first)) = (
+            rebuild,
+            follows_the_box(spec, &snap.sim_box),
+            built_from.as_ref(),
+        ) {
+            let cells = followed_box(&snap.sim_box, first, snap.dimension);
+            let shape = shaping(&cells, spec, snap.dimension);
             if followed.as_ref().or(built_from.as_ref()) != Some(&shape) {
                 let volumes = spec
-                    .build(&snap.sim_box, snap.dimension)
+                    .build(&cells, snap.dimension)
                     .map_err(|e| anyhow!("{here}: {e}"))?;
                 av.follow_box(volumes).map_err(|e| anyhow!("{here}: {e}"))?;
                 followed = Some(shape);
@@ -627,7 +632,10 @@ fn average(
     warnings.extend(rings_outside);
     if let Some(t) = box_changed {
         warnings.push(if followed.is_some() {
-            box_followed_warning(t)
+            box_followed_warning(
+                t,
+                shrink_wrapped_axes(&built_from, av.config().dimension).as_deref(),
+            )
         } else {
             box_changed_warning(t, spec)
         });
@@ -669,12 +677,12 @@ fn averaged_alone(
     cells: &SimBox,
 ) -> Result<FieldTable> {
     let cells = if follows_the_box(spec, &snap.sim_box) {
-        &snap.sim_box
+        followed_box(&snap.sim_box, cells, snap.dimension)
     } else {
-        cells
+        cells.clone()
     };
     let volumes = spec
-        .build(cells, snap.dimension)
+        .build(&cells, snap.dimension)
         .map_err(|e| anyhow!("{e}"))?;
     let mut config = config(args, snap.dimension, spec);
     config.window = TimeWindow {
@@ -761,13 +769,55 @@ fn follows_the_box(spec: &GeometrySpec, b: &SimBox) -> bool {
     matches!(spec, GeometrySpec::Cartesian { region: None, .. }) && b.periodic().iter().any(|&p| p)
 }
 
+/// Whether axis `k` of `b` is shrink-wrapped on either side (`s`, `m`).
+fn shrink_wrapped(b: &SimBox, k: usize) -> bool {
+    b.boundary[k]
+        .iter()
+        .any(|s| matches!(s, Boundary::Shrink | Boundary::ShrinkMin))
+}
+
+/// The shrink-wrapped axes of `b` among the first `dim` ones, as `"z"` or `"x, z"`.
+fn shrink_wrapped_axes(b: &SimBox, dim: Dimension) -> Option<String> {
+    let axes: Vec<&str> = ["x", "y", "z"]
+        .into_iter()
+        .enumerate()
+        .take(dim.count())
+        .filter(|&(k, _)| shrink_wrapped(b, k))
+        .map(|(_, a)| a)
+        .collect();
+    (!axes.is_empty()).then(|| axes.join(", "))
+}
+
+/// The box whose fractions the cells are for a snapshot with box `b` where they follow a
+/// changing periodic box: `b` itself, except along its shrink-wrapped axes, which keep the
+/// extent of `first` (the box the cells were built from). A shrink-wrapped extent hugs the
+/// particles (the top of a settling pour falls with them), it is no material cell: cells
+/// that followed it moved through a resting bed (an acceptance probe found ν(z) of a
+/// settled `p p fs` pour off by a factor 2.5, and ν reported above the bed).
+fn followed_box(b: &SimBox, first: &SimBox, dim: Dimension) -> SimBox {
+    let mut cells = b.clone();
+    for k in 0..dim.count() {
+        if shrink_wrapped(b, k) {
+            cells.lo[k] = first.lo[k];
+            cells.hi[k] = first.hi[k];
+        }
+    }
+    cells
+}
+
 /// What the volumes are when a periodic box changes: see [`follows_the_box`].
-fn box_followed_warning(timestep: u64) -> String {
+fn box_followed_warning(timestep: u64, shrink: Option<&str>) -> String {
+    let fixed = shrink.map_or(String::new(), |axes| {
+        format!(
+            "; along the shrink-wrapped {axes} the cells stay fixed in space, with the first \
+             snapshot's extent"
+        )
+    });
     format!(
         "the periodic box changes (first at TIMESTEP {timestep}): the cells follow it, each \
          snapshot averaged over the same fractions of its own box and per its own cell \
          measure; the cell bounds and centres written, and the spacings of the velocity \
-         gradient, are those of the first snapshot used"
+         gradient, are those of the first snapshot used{fixed}"
     )
 }
 

@@ -254,3 +254,89 @@ fn a_deforming_yade_cell_averages_to_the_mean_of_getstress() {
         }
     }
 }
+
+/// A `pp pp mm` snapshot: box [0, lx] × [0, 1] × [0, lz], one sphere of radius 0.01 and
+/// mass 1 at `(x, 0.5, 0.3)`.
+fn shrink_wrapped_snapshot(step: u64, lx: f64, lz: f64, x: f64) -> String {
+    format!(
+        "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp mm\n0 {lx}\n0 1\n0 {lz}\nITEM: ATOMS id type x y z vx vy vz radius mass\n1 1 {x} 0.5 0.3 0 0 0 0.01 1\n"
+    )
+}
+
+/// A box periodic in x and y and shrink-wrapped in z (`boundary p p m`, a pour): the top
+/// moves with the particles, it is no material cell, so the z cells stay where the first
+/// snapshot put them while the periodic x follows the box. One resting sphere at z = 0.3,
+/// the top rising from 1 to 2 and the periodic x side from 1 to 2 (the sphere at the same
+/// fraction 1/4): with `--bins 2,1,4 --weight center` it is in cell (0, 0, 1), z ∈ [0.25,
+/// 0.5), in both snapshots, of measure 0.5 · 1 · 0.25 then 1 · 1 · 0.25 (x followed), so
+/// ν there is (V_p/0.125 + V_p/0.25)/2 = 6 V_p and 0 in every other cell. Cells that
+/// followed z too put the sphere at the fraction 0.15 of the second box, in z cell 0 (an
+/// acceptance probe found a settled pour's ν(z) off by 2.5 this way).
+#[test]
+fn a_shrink_wrapped_axis_stays_fixed_in_space_while_the_periodic_ones_follow() {
+    let d = tempdir("deforming-shrink");
+    let vp = 4.0 / 3.0 * PI * 0.01f64.powi(3);
+    let both = d.join("dump.both");
+    std::fs::write(
+        &both,
+        shrink_wrapped_snapshot(0, 1.0, 1.0, 0.25) + &shrink_wrapped_snapshot(100, 2.0, 2.0, 0.5),
+    )
+    .unwrap();
+    let bins = ["--bins", "2,1,4", "--weight", "center", "--series"];
+    let out = d.join("both");
+    let (rows, json) = average(&[both], &bins, &out);
+    assert_eq!(rows.len(), 8);
+    for (i, row) in rows.iter().enumerate() {
+        let want = if i == 2 { 6.0 * vp } else { 0.0 };
+        assert!(
+            (row["nu"] - want).abs() <= 1e-15 * 6.0 * vp,
+            "cell {i}: nu {} vs {want}",
+            row["nu"]
+        );
+    }
+    // The z bounds written are the first box's quarters.
+    assert_eq!((rows[2]["z_lo"], rows[2]["z_hi"]), (0.25, 0.5));
+    // Each snapshot alone: V_p/0.125, then V_p/0.25, in the same cell.
+    let series = series_csv(&out);
+    let cell2: Vec<f64> = series
+        .iter()
+        .filter(|r| r["bin"] == 2.0)
+        .map(|r| r["nu"])
+        .collect();
+    assert_eq!(cell2.len(), 2);
+    assert!((cell2[0] - 8.0 * vp).abs() <= 1e-15 * 8.0 * vp, "{cell2:?}");
+    assert!((cell2[1] - 4.0 * vp).abs() <= 1e-15 * 4.0 * vp, "{cell2:?}");
+    let w = crate::support::warnings(&json);
+    assert!(
+        w.iter().any(|w| w
+            .starts_with("the periodic box changes (first at TIMESTEP 100): the cells follow it")
+            && w.contains("along the shrink-wrapped z the cells stay fixed in space")),
+        "{w:?}"
+    );
+
+    // Only the shrink-wrapped top moves (the probe's `pp pp mm` case): nothing follows,
+    // the sphere stays in z cell [0.25, 0.5) of the first box, ν = V_p/0.25 there.
+    let top = d.join("dump.top");
+    std::fs::write(
+        &top,
+        shrink_wrapped_snapshot(0, 1.0, 1.0, 0.25) + &shrink_wrapped_snapshot(100, 1.0, 2.0, 0.25),
+    )
+    .unwrap();
+    let (rows, json) = average(
+        &[top],
+        &["--bins", "1,1,4", "--weight", "center"],
+        &d.join("top"),
+    );
+    let nu: Vec<f64> = rows.iter().map(|r| r["nu"]).collect();
+    assert_eq!(nu.len(), 4);
+    assert_eq!(nu[0], 0.0, "{nu:?}");
+    assert!((nu[1] - 4.0 * vp).abs() <= 1e-15 * 4.0 * vp, "{nu:?}");
+    assert_eq!((nu[2], nu[3]), (0.0, 0.0), "{nu:?}");
+    let w = crate::support::warnings(&json);
+    assert!(
+        w.iter().any(|w| w.starts_with(
+            "the box changes (first at TIMESTEP 100): the volumes stay fixed in space"
+        )),
+        "{w:?}"
+    );
+}

@@ -411,3 +411,85 @@ fn a_chosen_region_is_not_warned_about() {
     let (_, json) = whole(&[], 36000, 36000, "silo-own-box-36000");
     assert!(outside_warning(&json).is_some());
 }
+
+/// LAMMPS `boundary p p fs`: 300 spheres (d = 2 mm) poured by `fix pour` onto a `wall/gran`
+/// floor in a box periodic in x and y (`fixtures/lammps/pour-ppfs/`, three snapshots of the
+/// settling bed, whose shrink-wrapped top falls from 8.10 to 6.38 mm). The z cells stay
+/// fixed in space at the first snapshot's extent while nothing periodic changes: ν of six z
+/// slabs with `--weight center` is, per snapshot, the volume of the spheres whose centre is
+/// in the slab over the slab's measure, averaged over the snapshots, all from the dump's
+/// rows here. (Cells that followed the top gave 0.1987 for 0.5014 in the second slab and ν
+/// = 0.10 in the top one, above the bed of the later snapshots: an acceptance probe.)
+#[test]
+fn a_pour_into_a_periodic_box_with_a_shrink_wrapped_top_keeps_its_z_slabs_in_space() {
+    let dir = repo().join("fixtures/lammps/pour-ppfs");
+    let dump = dir.join("dump.particles");
+    let text = std::fs::read_to_string(&dump).unwrap();
+    // Per snapshot: its box (lo, hi) and its rows (x, y, z, r).
+    type Bounds = ([f64; 3], [f64; 3]);
+    let mut snaps: Vec<(Bounds, Vec<[f64; 4]>)> = Vec::new();
+    let lines: Vec<&str> = text.lines().collect();
+    let mut i = 0;
+    while i < lines.len() {
+        assert_eq!(lines[i], "ITEM: TIMESTEP");
+        let n: usize = lines[i + 3].parse().unwrap();
+        assert_eq!(lines[i + 4], "ITEM: BOX BOUNDS pp pp fs");
+        let (mut lo, mut hi) = ([0.0; 3], [0.0; 3]);
+        for k in 0..3 {
+            let b: Vec<f64> = lines[i + 5 + k]
+                .split_whitespace()
+                .map(|v| v.parse().unwrap())
+                .collect();
+            (lo[k], hi[k]) = (b[0], b[1]);
+        }
+        assert!(lines[i + 8]
+            .starts_with("ITEM: ATOMS id type x y z vx vy vz omegax omegay omegaz radius mass"));
+        let rows = lines[i + 9..i + 9 + n]
+            .iter()
+            .map(|l| {
+                let v: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+                [v[2], v[3], v[4], v[11]]
+            })
+            .collect();
+        snaps.push(((lo, hi), rows));
+        i += 9 + n;
+    }
+    assert_eq!(snaps.len(), 3);
+    let (lo0, hi0) = snaps[0].0;
+    assert!(snaps[2].0 .1[2] < 0.8 * hi0[2], "the top falls");
+    let dz = (hi0[2] - lo0[2]) / 6.0;
+    let measure = (hi0[0] - lo0[0]) * (hi0[1] - lo0[1]) * dz;
+    let mut want = [0.0; 6];
+    for (_, rows) in &snaps {
+        for [_, _, z, r] in rows {
+            let k = ((z - lo0[2]) / dz).floor();
+            if (0.0..6.0).contains(&k) {
+                want[k as usize] += 4.0 / 3.0 * PI * r * r * r / measure / 3.0;
+            }
+        }
+    }
+    let d = tempdir("pour-ppfs");
+    let dump = dump.to_string_lossy().into_owned();
+    let (rows, json) = average_fields(
+        &[&dump, "--bins", "1,1,6", "--weight", "center"],
+        &d.join("o"),
+    );
+    let got: Vec<f64> = rows.iter().map(|r| r["nu"]).collect();
+    for k in 0..6 {
+        assert!(
+            (got[k] - want[k]).abs() <= 1e-12,
+            "slab {k}: nu {} vs {} by hand ({got:?} vs {want:?})",
+            got[k],
+            want[k]
+        );
+    }
+    // The bed's top slab is nearly empty (the probe's hand value 0.0026; followed: 0.0999).
+    assert!(got[5] < 0.01, "{got:?}");
+    let w = warnings(&json);
+    assert!(
+        w.iter().any(|w| w.starts_with(
+            "the box changes (first at TIMESTEP 13500): the volumes stay fixed in space"
+        )),
+        "{w:?}"
+    );
+}
