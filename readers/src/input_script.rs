@@ -52,6 +52,9 @@ pub struct InputScript {
     /// `fix ID group wall/gran ...` lines: particle–wall contacts that only a `--walls` file
     /// (`compute wall/gran/local`, mesh walls only) brings into the fields.
     pub wall_fixes: Vec<WallFix>,
+    /// `fix` lines that make the particles rigid clumps (LAMMPS `rigid*`, LIGGGHTS
+    /// `multisphere` and `particletemplate/multisphere`): (line, fix ID, group, style).
+    pub clump_fixes: Vec<(u64, String, String, String)>,
 }
 
 /// One `fix ID group wall/gran ...` line of a LIGGGHTS script.
@@ -62,6 +65,16 @@ pub struct WallFix {
     /// cannot output, rather than a `mesh` one.
     pub primitive: bool,
     pub line: u64,
+}
+
+/// Whether a fix style makes rigid clumps of particles: LAMMPS `rigid`, `rigid/small`,
+/// `rigid/nve`, ... and `poems`; LIGGGHTS `multisphere` (and its variants) and the templates
+/// `particletemplate/multisphere` that insert them.
+fn is_clump_style(style: &str) -> bool {
+    style == "rigid"
+        || style.starts_with("rigid/")
+        || style == "poems"
+        || style.split('/').any(|w| w == "multisphere")
 }
 
 /// A rolling or twisting model switched on by a `pair_style` or `pair_coeff` line: LAMMPS
@@ -276,8 +289,17 @@ impl InputScript {
                         line: first_line,
                     });
                 }
+                Some("fix") if words.len() >= 4 && is_clump_style(&words[3]) => {
+                    s.clump_fixes.push((
+                        first_line,
+                        words[1].clone(),
+                        words[2].clone(),
+                        words[3].clone(),
+                    ));
+                }
                 Some("unfix") if words.len() >= 2 => {
                     s.wall_fixes.retain(|f| f.id != words[1]);
+                    s.clump_fixes.retain(|f| f.1 != words[1]);
                 }
                 Some("uncompute") if words.len() >= 2 => {
                     s.computes.remove(&words[1]);
@@ -302,6 +324,28 @@ impl InputScript {
         let (line, what) = self.contact_moments.first()?;
         Some(format!(
             "{}:{line}: {what}: the couple stress (couple_*) and torque_resistance count only the moments l x f of the contact forces about the particle centres (the paper's M); the rolling/twisting torques the engine applies at the contacts are not in them",
+            self.path.display()
+        ))
+    }
+
+    /// The error for a script whose particles are rigid clumps; `None` without such a fix.
+    ///
+    /// The members of a clump are spheres of their own in the dumps, but they are parts of
+    /// one body: LIGGGHTS writes the whole body's mass on every member (ρ, momentum and
+    /// ekin came out twice the engine's for two-sphere bodies), the members overlap (ν
+    /// counted the overlap twice, +18.5 %), and the body's stress takes the forces inside
+    /// it, with branch vectors to its centre, which no contact row carries (σ 14 % below
+    /// LAMMPS' pressure for `fix rigid/small` dimers). YADE clumps are refused for the same
+    /// reasons; a silent wrong density is worse than none.
+    pub fn clump_error(&self) -> Option<String> {
+        // The body fix rather than the template that inserts its bodies, where both are.
+        let (line, id, group, style) = self
+            .clump_fixes
+            .iter()
+            .find(|f| !f.3.starts_with("particletemplate"))
+            .or(self.clump_fixes.first())?;
+        Some(format!(
+            "{}:{line}: fix {id} {group} {style}: the particles of group {group} are rigid clumps, whose member spheres the dumps list as particles; granavg averages spheres as independent particles, which for clumps counts a body's mass once per member (LIGGGHTS multisphere), counts the members' overlaps twice in nu and leaves out of sigma the forces inside each body (the engine's stress takes branch vectors to the body centres): clumps are not supported",
             self.path.display()
         ))
     }
@@ -496,6 +540,27 @@ impl InputScript {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rigid_and_multisphere_fixes_are_clumps_until_unfixed() {
+        let s = InputScript::parse(
+            "in.ms",
+            "fix pts1 all particletemplate/multisphere 1 atom_type 1 nspheres 2\nfix ms all multisphere\nfix w all wall/gran model hertz primitive type 1 zplane 0\n",
+        );
+        let e = s.clump_error().unwrap();
+        assert!(e.starts_with("in.ms:2: fix ms all multisphere: "), "{e}");
+        let s = InputScript::parse(
+            "in.rig",
+            "fix 1 all nve/sphere\nfix rig bodies rigid/small molecule\n",
+        );
+        let e = s.clump_error().unwrap();
+        assert!(e.starts_with("in.rig:2: fix rig bodies rigid/small: the particles of group bodies are rigid clumps"), "{e}");
+        let s = InputScript::parse(
+            "in.r",
+            "fix rig all rigid molecule\nunfix rig\nfix 2 all rigidity\nfix 3 all nve/sphere\n",
+        );
+        assert_eq!(s.clump_error(), None);
+    }
 
     #[test]
     fn liggghts_script_with_continuation() {

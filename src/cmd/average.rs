@@ -433,6 +433,9 @@ fn average(
     began: Instant,
     phases: &mut Phases,
 ) -> Result<Averaged> {
+    if let Some(e) = opts.input_script.as_ref().and_then(|s| s.clump_error()) {
+        bail!("{e}");
+    }
     let particles = FileSet::open(&args.particle_files, opts, Some(Kind::Particles))?;
     let mut inputs = vec![input_info(&particles)];
     let contacts = if args.contacts.is_empty() {
@@ -623,6 +626,26 @@ fn average(
         .and_then(|s| s.wall_warning(!args.walls.is_empty()))
     {
         warnings.push(w);
+    }
+    if let Some(c) = stream
+        .particle_reader()
+        .columns()
+        .iter()
+        .find(|c| c.name == "mol")
+    {
+        // A LAMMPS molecule may be a rigid body (fix rigid/small molecule) or bonded
+        // particles; the dump alone does not say which, the script does (see clump_error).
+        warnings.push(format!(
+            "{}: column {} ({}) gives the particles molecule ids: granavg averages every sphere as an independent particle; if the molecules are rigid bodies (fix rigid, fix rigid/small), nu counts their members' overlaps twice and sigma leaves out the forces inside each body{}",
+            stream.particle_reader().path().display(),
+            c.index,
+            c.name,
+            if opts.input_script.is_some() {
+                ""
+            } else {
+                " (give --input-script: granavg refuses the rigid bodies it finds there)"
+            }
+        ));
     }
     if let (Some(dt), Some(t)) = (args.dt, own_time) {
         warnings.push(format!(

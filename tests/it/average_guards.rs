@@ -660,3 +660,76 @@ fn walls_without_their_contact_point_or_pairs_are_warned_about() {
         1
     );
 }
+
+/// Rigid clumps (LIGGGHTS `fix multisphere`, LAMMPS `fix rigid/small`): their members are
+/// listed as spheres, and averaged as such ρ was twice the bodies' (LIGGGHTS writes the
+/// body mass on every member: 6.069659e-06 kg in `log.ms`, where one member sphere is
+/// 3.59e-06 kg), ν 18.5 % high (overlapping members) and σ 14 % below LAMMPS' pressure
+/// (an acceptance probe). Where the input script shows them the run is refused at the fix's
+/// line, as YADE clumps are; a dump with a `mol` column and no script is averaged as
+/// spheres, with a warning.
+#[test]
+fn rigid_clumps_in_the_input_script_are_refused() {
+    let repo = crate::support::repo();
+    let dir = tempdir("guards-clumps");
+    let ms = repo.join("fixtures/liggghts/multisphere");
+    let (dump, script) = (ms.join("dump.particles"), ms.join("in.ms"));
+    let e = average_error(
+        &[
+            dump.to_str().unwrap(),
+            "--input-script",
+            script.to_str().unwrap(),
+        ],
+        &dir.join("ms"),
+        1,
+    );
+    assert!(
+        e.starts_with(&format!(
+            "{}:24: fix ms all multisphere: the particles of group all are rigid clumps",
+            script.display()
+        )),
+        "{e}"
+    );
+    assert!(e.ends_with("clumps are not supported"), "{e}");
+    assert!(!dir.join("ms/fields.csv").exists());
+    // The log's body mass is what every member carries in the dump.
+    let log = std::fs::read_to_string(ms.join("log.ms")).unwrap();
+    assert!(log.contains("mass = 6.069659e-06"));
+    let text = std::fs::read_to_string(&dump).unwrap();
+    let row = text.lines().nth(9).unwrap();
+    let mass: f64 = row.split_whitespace().nth(12).unwrap().parse().unwrap();
+    assert!((mass - 6.069659e-06).abs() < 1e-12, "{row}");
+
+    let rig = repo.join("fixtures/lammps/rigid-small");
+    let (dump, script) = (rig.join("dump.particles"), rig.join("in.rig"));
+    let d = dump.to_str().unwrap();
+    let e = average_error(
+        &[d, "--input-script", script.to_str().unwrap()],
+        &dir.join("rig"),
+        1,
+    );
+    assert!(
+        e.starts_with(&format!(
+            "{}:17: fix rig all rigid/small: the particles of group all are rigid clumps",
+            script.display()
+        )),
+        "{e}"
+    );
+    // Without the script: 128 member spheres of r = 0.7 mm in a 6.4 mm cube, each counted
+    // whole, and a warning naming the mol column.
+    let (rows, json) = average_fields(&[d], &dir.join("spheres"));
+    let want = 128.0 * 4.0 / 3.0 * PI * 0.0007f64.powi(3) / 0.0064f64.powi(3);
+    assert!(
+        (rows[0]["nu"] - want).abs() <= 1e-12 * want,
+        "nu {} vs {want}",
+        rows[0]["nu"]
+    );
+    let w = warnings(&json);
+    assert!(
+        w.iter().any(
+            |w| w.contains("column 2 (mol) gives the particles molecule ids")
+                && w.contains("give --input-script")
+        ),
+        "{w:?}"
+    );
+}
