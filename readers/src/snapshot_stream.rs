@@ -60,6 +60,17 @@ pub struct SnapshotStream {
     /// Particle snapshots (TIMESTEP, time) that need no contact snapshot: those the caller
     /// will not average ([`SnapshotStream::excuse_unpaired`]).
     excused: Option<Excuse>,
+    /// The all-zero contact rows left out so far, for their one warning.
+    empty_rows: Option<EmptyRows>,
+}
+
+/// See [`leave_out_untouching`]: where their warning is in `skipped`, the first TIMESTEP
+/// with such rows, how many there were and of how many rows from then on.
+struct EmptyRows {
+    at: usize,
+    first: u64,
+    rows: usize,
+    of: usize,
 }
 
 /// See [`SnapshotStream::excuse_unpaired`].
@@ -90,6 +101,7 @@ impl SnapshotStream {
             skipped: Vec::new(),
             left_out: [0; 2],
             excused: None,
+            empty_rows: None,
         }
     }
 
@@ -256,7 +268,29 @@ impl SnapshotStream {
                     self.skipped.push(w);
                 }
             }
-            let untouching = complete(snap, &self.index, &mut side.frame, &ppath)?;
+            let [untouching, empty] = complete(snap, &self.index, &mut side.frame, &ppath)?;
+            if empty > 0 {
+                let path = side.frame.path.display().to_string();
+                let e = self.empty_rows.get_or_insert(EmptyRows {
+                    at: self.skipped.len(),
+                    first: snap.timestep,
+                    rows: 0,
+                    of: 0,
+                });
+                e.rows += empty;
+                e.of += empty + untouching + side.frame.contacts.len();
+                let msg = format!(
+                    "{path}: {} contact rows (of {} from TIMESTEP {} on) have no force and a branch vector of (0, 0, 0), every value zero, and are left out: no contact can be made of them (LAMMPS `compute pair/local` writes such rows where the pair style gives it nothing for a pair, as `pair granular jkr` does)",
+                    e.rows, e.of, e.first
+                );
+                if e.at == self.skipped.len() {
+                    self.skipped.push(msg);
+                } else {
+                    self.skipped[e.at] = msg;
+                }
+            } else if let Some(e) = &mut self.empty_rows {
+                e.of += untouching + side.frame.contacts.len();
+            }
             if untouching > 0 {
                 let path = side.frame.path.display().to_string();
                 if !self
@@ -267,7 +301,7 @@ impl SnapshotStream {
                     self.skipped.push(format!(
                         "{path}: rows of {UNTOUCHING} are left out as no contacts, first at TIMESTEP {} ({untouching} of {} rows; LAMMPS `compute pair/local` without `cutoff radius` writes every pair of the neighbour list)",
                         snap.timestep,
-                        untouching + side.frame.contacts.len(),
+                        untouching + empty + side.frame.contacts.len(),
                     ));
                 }
             }
@@ -341,14 +375,14 @@ pub fn check_box(
 const UNTOUCHING: &str = "pairs that do not touch (zero force, centres at least r1 + r2 apart)";
 
 /// Checks that contacts name known particles, leaves out the rows of particle pairs that do
-/// not touch ([`leave_out_untouching`]; returns how many) and fills the branch vector where
+/// not touch ([`leave_out_untouching`]; returns how many: pairs apart, all-zero rows) and fills the branch vector where
 /// absent.
 pub fn complete(
     snap: &Snapshot,
     index: &IdIndex,
     frame: &mut ContactSnapshot,
     ppath: &std::path::Path,
-) -> Result<usize, ReadError> {
+) -> Result<[usize; 2], ReadError> {
     let c = &frame.contacts;
     let unknown = |row: usize, id: u64| {
         frame
@@ -412,10 +446,18 @@ pub fn complete(
 /// apart; counted as contacts they made the fabric 47 % too large, ε of the wrong sign and
 /// the contact count 1.5 times the real one (an acceptance probe, session 15). A row with a
 /// force, or of overlapping particles, is a contact whatever its values (cohesive laws pull
-/// across a gap); without radii nothing is left out. Returns how many rows it left out.
-fn leave_out_untouching(snap: &Snapshot, index: &IdIndex, c: &mut Contacts) -> usize {
+/// across a gap); without radii nothing is left out.
+///
+/// Rows of touching particles with no force and a branch column of exactly (0, 0, 0) are
+/// left out too (counted apart from those of pairs apart): LAMMPS `compute pair/local` writes such all-zero rows where the pair
+/// style's `single()` gives nothing for a pair (an acceptance probe saw 5 in 126 rows of a
+/// `pair granular jkr` run, of pairs overlapping by their distances). They carry no
+/// information, and a zero branch between centres 2 mm apart made the fabric and ε of the
+/// whole box NaN and gave a 2.2-radii overlap warning. Returns how many rows it left out:
+/// [pairs apart, all-zero rows].
+fn leave_out_untouching(snap: &Snapshot, index: &IdIndex, c: &mut Contacts) -> [usize; 2] {
     let Some(radius) = snap.particles.radius.get() else {
-        return 0;
+        return [0; 2];
     };
     let zero = Vector::zeros();
     // One pass that reads only the forces finds out whether any row can be such a pair.
@@ -426,22 +468,24 @@ fn leave_out_untouching(snap: &Snapshot, index: &IdIndex, c: &mut Contacts) -> u
     ) {
         (Some(f), _, _) => {
             if !f.par_iter().any(|f| *f == zero) {
-                return 0;
+                return [0; 2];
             }
             f.iter().map(|f| *f == zero).collect()
         }
         (None, Some(n), Some(t)) => {
             if !n.par_iter().zip(t).any(|(n, t)| *n == zero && *t == zero) {
-                return 0;
+                return [0; 2];
             }
             n.iter()
                 .zip(t)
                 .map(|(n, t)| *n == zero && *t == zero)
                 .collect()
         }
-        _ => return 0,
+        _ => return [0; 2],
     };
     let x = &snap.particles.position;
+    let branch = c.branch.get();
+    let mut empty = 0;
     let keep: Vec<bool> = zero_force
         .iter()
         .enumerate()
@@ -452,19 +496,24 @@ fn leave_out_untouching(snap: &Snapshot, index: &IdIndex, c: &mut Contacts) -> u
             if !z {
                 return true;
             }
-            match (index.get(c.id1[i]), index.get(id2)) {
+            let touching = match (index.get(c.id1[i]), index.get(id2)) {
                 (Some(p), Some(q)) => {
                     snap.sim_box.minimum_image(&(x[p] - x[q])).norm() < radius[p] + radius[q]
                 }
                 _ => true,
+            };
+            if touching && branch.is_some_and(|b| b[i] == zero) {
+                empty += 1;
+                return false;
             }
+            touching
         })
         .collect();
     let left_out = keep.iter().filter(|&&k| !k).count();
     if left_out > 0 {
         c.retain_rows(&keep);
     }
-    left_out
+    [left_out - empty, empty]
 }
 
 /// The minimum image of every x1 − x2 a reader left in `branch`: what [`fill_branch`]
@@ -540,7 +589,7 @@ mod tests {
             c.partner.push(partner);
             c.force.push(force);
         }
-        assert_eq!(leave_out_untouching(&snap, &index, &mut c), 1);
+        assert_eq!(leave_out_untouching(&snap, &index, &mut c), [1, 0]);
         assert_eq!(c.id1, [1, 1, 2, 2]);
         assert_eq!(c.force.get().unwrap()[2], f);
         // Without radii nothing can be decided, and nothing is left out.
@@ -548,7 +597,46 @@ mod tests {
         let before = c.clone();
         c.force.get_mut().unwrap()[2] = zero;
         let mut d = c.clone();
-        assert_eq!(leave_out_untouching(&snap, &index, &mut d), 0);
+        assert_eq!(leave_out_untouching(&snap, &index, &mut d), [0, 0]);
         assert_eq!(d.id1, before.id1);
+    }
+
+    /// Rows with no force and a zero branch are left out where the particles touch too (the
+    /// JKR rows of an acceptance probe overlapped by their distance), counted apart from
+    /// the pairs apart; a zero force with a branch, or a zero branch with a force, is kept.
+    #[test]
+    fn rows_of_zeros_are_left_out_even_between_overlapping_particles() {
+        let mut snap = Snapshot {
+            sim_box: SimBox::orthogonal(Vector::zeros(), Vector::repeat(10.0), [true; 3]),
+            ..Snapshot::default()
+        };
+        let p = &mut snap.particles;
+        p.id.extend([1, 2, 3]);
+        p.position
+            .extend([0.0, 1.5, 3.0].map(|x| Vector::new(x, 5.0, 5.0)));
+        p.radius.start().extend([1.0; 3]);
+        let mut index = IdIndex::default();
+        index.rebuild(&snap.particles.id).unwrap();
+        let (f, zero) = (Vector::new(1.0, 0.0, 0.0), Vector::zeros());
+        let l = Vector::new(-1.5, 0.0, 0.0);
+        let rows = [
+            (1, 2, zero, zero), // overlapping, all zero: left out
+            (1, 2, zero, l),    // overlapping, no force, a branch: kept
+            (2, 3, f, zero),    // a force and a zero branch: kept
+            (2, 3, zero, zero), // overlapping, all zero: left out
+            (1, 3, zero, l),    // 3 apart, no force: left out as apart
+        ];
+        let mut c = Contacts::default();
+        c.force.start();
+        c.branch.start();
+        for (id1, id2, force, branch) in rows {
+            c.id1.push(id1);
+            c.partner.push(Partner::Particle(id2));
+            c.force.push(force);
+            c.branch.push(branch);
+        }
+        assert_eq!(leave_out_untouching(&snap, &index, &mut c), [1, 2]);
+        assert_eq!(c.id1, [1, 2]);
+        assert_eq!(c.force.get().unwrap(), [zero, f]);
     }
 }

@@ -166,6 +166,95 @@ fn lammps_neighbour_pairs_that_do_not_touch_are_no_contacts() {
     assert!(warned, "{:?}", json["warnings"]);
 }
 
+/// LAMMPS `pair granular jkr` (`fixtures/lammps/jkr/`, the triclinic packing pulled apart):
+/// `compute pair/local ... cutoff radius` writes, among 126 rows a step, 5 whose values are
+/// all zero (force and the branch p10..p12 alike) for pairs whose `dist` is below r1 + r2.
+/// They are left out with one counted warning: the fields equal those of the same step's
+/// other dump (the computes without `cutoff radius`, which has no such row) byte for byte,
+/// `contacts` is twice the rows that are left, and tr F = (1/V) Σ_rows (V1 + V2) from the
+/// rows and radii here. Kept, they made the fabric, ε and stiffnesses NaN (a zero branch
+/// between centres 2 mm apart) and warned of an overlap of 2.2 radii.
+#[test]
+fn lammps_jkr_rows_of_zeros_are_no_contacts() {
+    let d = repo().join("fixtures/lammps/jkr");
+    let (x, script) = (d.join("dump.x"), d.join("in.jkr"));
+    let run_on = |contacts: &str| {
+        let out = tempdir(&format!("jkr_{contacts}"));
+        let (row, json) = average_row(
+            &[
+                x.to_str().unwrap(),
+                "--contacts",
+                d.join(contacts).to_str().unwrap(),
+                "--input-script",
+                script.to_str().unwrap(),
+            ],
+            &out,
+        );
+        (out, row, json)
+    };
+    let (c, row, json) = run_on("dump.c");
+    let (cn, _, _) = run_on("dump.cn");
+    assert!(
+        std::fs::read(c.join("fields.csv")).unwrap()
+            == std::fs::read(cn.join("fields.csv")).unwrap(),
+        "fields.csv differs from the dump without empty rows"
+    );
+    // By hand from the files: radii by id, the box volume, the rows that are not all zero.
+    let xs = std::fs::read_to_string(&x).unwrap();
+    let lines: Vec<&str> = xs.lines().collect();
+    let mut radius = std::collections::HashMap::new();
+    for l in &lines[9..57] {
+        let v: Vec<&str> = l.split_whitespace().collect();
+        radius.insert(v[0].to_string(), v[11].parse::<f64>().unwrap());
+    }
+    let bounds: Vec<Vec<f64>> = lines[5..8]
+        .iter()
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let [xy, xz, yz] = [bounds[0][2], bounds[1][2], bounds[2][2]];
+    let lx = (bounds[0][1] - 0f64.max(xy).max(xz).max(xy + xz))
+        - (bounds[0][0] - 0f64.min(xy).min(xz).min(xy + xz));
+    let ly = (bounds[1][1] - 0f64.max(yz)) - (bounds[1][0] - 0f64.min(yz));
+    let volume = lx * ly * (bounds[2][1] - bounds[2][0]);
+    let text = std::fs::read_to_string(d.join("dump.c")).unwrap();
+    let (mut rows, mut empty, mut trace, mut snaps) = (0usize, 0usize, 0.0, 0usize);
+    let mut body = false;
+    for l in text.lines() {
+        if l.starts_with("ITEM:") {
+            body = l.starts_with("ITEM: ENTRIES");
+            snaps += usize::from(body);
+            continue;
+        }
+        if !body {
+            continue;
+        }
+        let v: Vec<&str> = l.split_whitespace().collect();
+        rows += 1;
+        if v[3..].iter().all(|w| w.parse::<f64>().unwrap() == 0.0) {
+            empty += 1;
+            continue;
+        }
+        let vol = |id: &str| 4.0 / 3.0 * std::f64::consts::PI * radius[id].powi(3);
+        trace += (vol(v[0]) + vol(v[1])) / volume;
+    }
+    assert_eq!((snaps, rows, empty), (3, 378, 15));
+    let num = |k: &str| row[k].as_f64().unwrap_or(f64::NAN);
+    assert_eq!(num("contacts"), 2.0 * (rows - empty) as f64 / 3.0);
+    let want = trace / 3.0;
+    assert!(
+        (num("fabric_tr") - want).abs() <= 1e-12 * want,
+        "tr F {} vs {want}",
+        num("fabric_tr")
+    );
+    assert!(num("eps_tr").is_finite() && num("bulk_stiffness").is_finite());
+    let w = crate::support::warnings(&json);
+    assert!(
+        w.iter().any(|w| w.contains("dump.c: 15 contact rows (of 378 from TIMESTEP 0 on) have no force and a branch vector of (0, 0, 0)")),
+        "{w:?}"
+    );
+    assert!(!w.iter().any(|w| w.contains("overlaps by")), "{w:?}");
+}
+
 #[test]
 fn lammps_gran_pair_styles_by_input_script_stress_is_the_pressure_tensor() {
     // `compute pair/local dist fx fy fz p1 ... p10` under the gran/* styles: p1-p3 are the
