@@ -441,3 +441,51 @@ fn spin_and_couple_stress_of_lammps_2d_disks_with_rolling_resistance() {
     });
     assert!(warned, "{}", json["warnings"]);
 }
+
+/// A 2D LAMMPS run whose z range is not symmetric about 0 (`fixtures/lammps/2d-scaled`, zlo
+/// −0.001, zhi 0.002), dumped as `xs ys zs` and as `dump atom` with LAMMPS' default `%g`:
+/// zs = 0.333333 maps to z = −1e-9, not 0, and `--dimension auto` took the run as 3D (ν 0.447
+/// for 0.867, σ_xx 13 706 for 41.1: an acceptance probe). Taken as 2D now, the fields are
+/// those of the same run's `x y z` dump at `%.17g` to the six digits `%g` keeps of xs, ys.
+#[test]
+fn scaled_coordinates_of_a_2d_run_printed_with_g_are_2d() {
+    let d = repo().join("fixtures/lammps/2d-scaled");
+    let out = tempdir("2d-scaled");
+    let file = |n: &str| d.join(n).to_string_lossy().into_owned();
+    let (full, json) = average_fields(&[&file("dump.particles")], &out.join("x"));
+    assert_eq!(json["dimension"], 2);
+    let (scaled, json) = average_fields(&[&file("dump.xs")], &out.join("xs"));
+    assert_eq!(json["dimension"], 2, "{:?}", json["warnings"]);
+    // (Sums of positive terms: the momentum of a resting packing cancels to its digits.)
+    for col in ["nu", "rho", "ekin", "sigdyn_xx"] {
+        let (a, b) = (scaled[0][col], full[0][col]);
+        assert!(
+            (a - b).abs() <= 1e-5 * b.abs(),
+            "{col}: {a} from xs ys zs, {b} from x y z"
+        );
+    }
+    // The mapped z is 0, not −1e-9: the rows' x and y come from the same map.
+    assert_eq!(
+        scaled[0]["nu"], full[0]["nu"],
+        "nu needs only the radii and the box"
+    );
+    let (_, json) = average_fields(
+        &[
+            &file("dump.atom"),
+            "--radius",
+            "0.0004",
+            "--density",
+            "2500",
+        ],
+        &out.join("atom"),
+    );
+    assert_eq!(json["dimension"], 2);
+    // A 3D file with every zs the same but off z = 0 by more than its digits stays 3D.
+    let text = std::fs::read_to_string(d.join("dump.xs"))
+        .unwrap()
+        .replace(" 0.333333 ", " 0.3333 ");
+    let moved = out.join("dump.moved");
+    std::fs::write(&moved, text).unwrap();
+    let (_, json) = average_fields(&[moved.to_str().unwrap()], &out.join("moved"));
+    assert_eq!(json["dimension"], 3);
+}

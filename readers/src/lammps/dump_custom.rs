@@ -10,7 +10,7 @@ use crate::error::{ErrorKind, ReadError};
 use crate::read_options::ReadOptions;
 use crate::reader::{ColumnInfo, ParticleReader};
 use crate::source::{LineReader, Source};
-use granavg_model::{Dimension, Particles, Snapshot, Vector};
+use granavg_model::{Dimension, Particles, SimBox, Snapshot, Vector};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -548,6 +548,10 @@ impl DumpCustomReader {
         let coord = self.plan.coord.unwrap_or(Coord::Wrapped);
         let b = snap.sim_box.clone();
         let p = &mut snap.particles;
+        let flat_scaled = self.opts.dimension.is_none()
+            && coord.scaled()
+            && flat_to_printed_digits(p.position.as_slice(), &b)
+            && p.velocity.get().none_or_all(|v| v.z == 0.0);
         if coord.scaled() {
             p.position
                 .par_iter_mut()
@@ -563,6 +567,9 @@ impl DumpCustomReader {
                         *x += cell * Vector::new(i[0] as f64, i[1] as f64, i[2] as f64);
                     });
             }
+        }
+        if flat_scaled {
+            p.position.par_iter_mut().for_each(|x| x.z = 0.0);
         }
         snap.dimension = match self.opts.dimension {
             Some(d) => d,
@@ -598,6 +605,26 @@ impl DumpCustomReader {
         }
         Ok(())
     }
+}
+
+/// Whether scaled positions (`xs ys zs`, not yet mapped) put every particle at z = 0 to the
+/// digits the file prints: every zs the same value zs₀, and zlo + zs₀ L_z no further from 0
+/// than half a unit in the sixth significant digit of zs₀ (LAMMPS' default `%g`) times L_z.
+/// A 2D run has z = 0 for every atom, so zs = −zlo/L_z; with a z range not symmetric about 0
+/// that is not exact in six digits, and z came out as 1e-9 instead of 0: the run was taken
+/// as 3D, disks as spheres (ν 0.447 for 0.867, σ_xx 13 706 for 41.1: an acceptance probe).
+/// More digits (`%.17g`) only make the bound tighter than the value needs.
+fn flat_to_printed_digits(scaled: &[Vector], b: &SimBox) -> bool {
+    let Some(zs0) = scaled.first().map(|x| x.z) else {
+        return false;
+    };
+    if zs0 == 0.0 || !scaled.par_iter().all(|x| x.z == zs0) {
+        return false;
+    }
+    let lz = b.hi.z - b.lo.z;
+    let z0 = b.lo.z + zs0 * lz;
+    let half_digit = 0.5 * 10f64.powi(zs0.abs().log10().floor() as i32 - 5);
+    z0.abs() <= half_digit * lz.abs() * (1.0 + 1e-9)
 }
 
 trait AllOrNone<T> {
