@@ -296,6 +296,40 @@ fn read_options(args: &AverageArgs) -> Result<ReadOptions> {
     Ok(opts)
 }
 
+/// Where `--dimension 2` is given, what of `snap` says the data are not flat: particle
+/// centres spread in z by more than 1e-6 of the box's largest side (or of the largest
+/// radius), or a z velocity. The disks are then the spheres' sections through their own
+/// centres, stacked on one plane: ν 3.12 of a 3D packing (an acceptance probe), no warning.
+fn z_spread(snap: &Snapshot) -> Option<String> {
+    let p = &snap.particles;
+    let (lo, hi) = p
+        .position
+        .iter()
+        .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), x| {
+            (lo.min(x.z), hi.max(x.z))
+        });
+    let l = snap.sim_box.lengths();
+    let radius = p
+        .radius
+        .get()
+        .map_or(0.0, |r| r.iter().fold(0.0, |m: Real, &a| m.max(a)));
+    let scale = l.x.abs().max(l.y.abs()).max(radius);
+    if hi - lo > 1e-6 * scale {
+        return Some(format!(
+            "--dimension 2, but the particle centres spread over z = {lo} to {hi}: 3D data averaged as disks in the xy plane (their volume pi a^2 --height, every z dropped), so nu and the densities are not those of the spheres; leave --dimension to auto or give 3"
+        ));
+    }
+    let vz = p
+        .velocity
+        .get()
+        .and_then(|v| v.iter().map(|v| v.z).find(|&z| z != 0.0));
+    vz.map(|vz| {
+        format!(
+            "--dimension 2, but particles move along z (vz = {vz}): their z motion is dropped in the 2D average"
+        )
+    })
+}
+
 /// Rings in a box periodic along x or y share each particle at its images
 /// (`CylindricalRings`), from the lattice of the box they were built with (`built`): a box
 /// that changes in the xy plane would move the images.
@@ -492,6 +526,8 @@ fn average(
     // The box whose periodic lattice the rings were built with (see `check_rings_in_periodic_box`).
     let mut rings_lattice: Option<SimBox> = None;
     let mut rings_outside: Option<String> = None;
+    // The first snapshot whose z spread says that `--dimension 2` flattens 3D data.
+    let mut forced_flat: Option<String> = None;
     // The first snapshot read that carries its own time (which `--dt` then does not replace).
     let mut own_time: Option<u64> = None;
     // The first and last snapshot read (TIMESTEP, time), for the error of an empty window.
@@ -563,6 +599,10 @@ fn average(
                 snap.dimension.count(),
                 av.config().dimension.count()
             );
+        }
+        if forced_flat.is_none() && matches!(args.dimension, DimensionArg::Two) {
+            forced_flat = z_spread(&snap)
+                .map(|w| format!("{here}: snapshot at TIMESTEP {}: {w}", snap.timestep));
         }
         let joined = Instant::now();
         let ((used, added), (next, read_ahead)) = rayon::join(
@@ -653,6 +693,7 @@ fn average(
         ));
     }
     warnings.extend(rings_outside);
+    warnings.extend(forced_flat);
     if let Some(t) = box_changed {
         warnings.push(if followed.is_some() {
             box_followed_warning(

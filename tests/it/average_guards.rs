@@ -733,3 +733,59 @@ fn rigid_clumps_in_the_input_script_are_refused() {
         "{w:?}"
     );
 }
+
+/// `--dimension 2` forced on a 3D packing (`fixtures/lammps/periodic3d`, 48 spheres spread
+/// over the 7.5 mm cube) averages disks of the spheres' radii in the xy plane: ν = Σ π a² /
+/// (L_x L_y) of each snapshot, 3.1 here, which is what was asked, but no longer without a
+/// word (an acceptance probe found ν = 3.12 silently). Flat data forced to 2D are not warned.
+#[test]
+fn dimension_2_forced_on_3d_data_is_warned_about() {
+    let repo = crate::support::repo();
+    let dir = tempdir("guards-forced-2d");
+    let dump = repo.join("fixtures/lammps/periodic3d/dump.particles");
+    let text = std::fs::read_to_string(&dump).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    // The first snapshot alone, ν by hand from its rows.
+    let n: usize = lines[3].parse().unwrap();
+    let side = |l: &str| -> f64 {
+        let b: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+        b[1] - b[0]
+    };
+    let area = side(lines[5]) * side(lines[6]);
+    let nu: f64 = lines[9..9 + n]
+        .iter()
+        .map(|l| {
+            let r: f64 = l.split_whitespace().nth(17).unwrap().parse().unwrap();
+            PI * r * r / area
+        })
+        .sum();
+    let first = dir.join("dump.first");
+    std::fs::write(&first, lines[..9 + n].join("\n") + "\n").unwrap();
+    let f = first.to_str().unwrap();
+    let (rows, json) = average_fields(&[f, "--dimension", "2"], &dir.join("o"));
+    assert!(
+        (rows[0]["nu"] - nu).abs() <= 1e-14 * nu,
+        "nu {} vs {nu}",
+        rows[0]["nu"]
+    );
+    assert!(nu > 3.0);
+    let w = warnings(&json);
+    assert!(
+        w.iter().any(|w| w.contains(
+            "snapshot at TIMESTEP 200: --dimension 2, but the particle centres spread over z = "
+        ) && w.contains("3D data averaged as disks in the xy plane")),
+        "{w:?}"
+    );
+    let flat = repo.join("fixtures/lammps/2d/dump.particles");
+    let (_, json) = average_fields(
+        &[flat.to_str().unwrap(), "--dimension", "2"],
+        &dir.join("flat"),
+    );
+    assert!(
+        !warnings(&json)
+            .iter()
+            .any(|w| w.contains("--dimension 2, but")),
+        "{:?}",
+        json["warnings"]
+    );
+}
