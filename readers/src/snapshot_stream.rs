@@ -255,7 +255,12 @@ impl SnapshotStream {
                     .with_kind(ErrorKind::Pairing));
                 }
                 self.skipped.push(format!(
-                    "{msg}: averaged without them (--allow-missing-contacts)"
+                    "{msg}: averaged without them (--allow-missing-contacts): its {what} contribution is missing{}",
+                    if side.wall {
+                        " from the contact fields"
+                    } else {
+                        ", so the contact fields of the time average are NaN; the particle fields take every snapshot"
+                    }
                 ));
                 continue;
             }

@@ -401,7 +401,10 @@ impl Averager {
         }
         if !snap.has_contacts {
             if snap.walls.is_empty() {
-                w.once("contacts", || format!("snapshot at TIMESTEP {t} has no contact data: fabric, sigma, eps, couple, kappa, stiffnesses and contacts are NaN"));
+                // Said of the whole run: a time mean takes every snapshot's sums, so one
+                // snapshot without contacts makes the run's contact fields NaN (averaging
+                // them over the other snapshots would mix two snapshot sets in one row).
+                w.once("contacts", || format!("snapshot at TIMESTEP {t} has no contact data: its fabric, sigma, eps, couple, kappa, stiffnesses and contacts are NaN, and so are those of the time average over the snapshots used (fields.csv), which takes every snapshot's sums; give a time window without such snapshots for them, or --series for each snapshot's own"));
             } else {
                 // Wall contacts alone would make a stress of the walls' share only.
                 w.once("contacts", || format!("snapshot at TIMESTEP {t} has wall contacts but no particle-particle contact data (give the pair contacts with --contacts): fabric, sigma, eps, couple, kappa, stiffnesses and contacts are NaN"));

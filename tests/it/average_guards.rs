@@ -789,3 +789,91 @@ fn dimension_2_forced_on_3d_data_is_warned_about() {
         json["warnings"]
     );
 }
+
+/// `--allow-missing-contacts` with one contact snapshot missing (the periodic3d fixture's
+/// contacts without TIMESTEP 1000): the particle fields average all three snapshots, the
+/// contact fields of the run are NaN (a time mean takes every snapshot's sums), and the
+/// warnings say so of the run, not only of the snapshot (an acceptance probe read them as
+/// if only that snapshot were affected). series.csv keeps each snapshot's own σ, equal to
+/// that snapshot averaged alone with its contacts.
+#[test]
+fn a_missing_contact_snapshot_makes_the_runs_contact_fields_nan_and_says_so() {
+    let repo = crate::support::repo();
+    let dir = tempdir("guards-missing-contacts");
+    let fx = repo.join("fixtures/lammps/periodic3d");
+    let (particles, script) = (fx.join("dump.particles"), fx.join("in.periodic3d"));
+    let text = std::fs::read_to_string(fx.join("dump.contacts")).unwrap();
+    let snaps: Vec<&str> = text.split_inclusive('\n').collect();
+    // Cut the file at its TIMESTEP lines, and leave out the second snapshot.
+    let starts: Vec<usize> = (0..snaps.len())
+        .filter(|&i| snaps[i] == "ITEM: TIMESTEP\n")
+        .collect();
+    assert_eq!(starts.len(), 3);
+    assert_eq!(snaps[starts[1] + 1], "1000\n");
+    let kept = snaps[..starts[1]].concat() + &snaps[starts[2]..].concat();
+    let c2of3 = dir.join("dump.c2of3");
+    std::fs::write(&c2of3, kept).unwrap();
+    let (p, s, c) = (
+        particles.to_str().unwrap(),
+        script.to_str().unwrap(),
+        c2of3.to_str().unwrap(),
+    );
+    let out = dir.join("am");
+    let (rows, json) = average_fields(
+        &[
+            p,
+            "--contacts",
+            c,
+            "--input-script",
+            s,
+            "--allow-missing-contacts",
+            "--series",
+        ],
+        &out,
+    );
+    let (all, _) = average_fields(
+        &[
+            p,
+            "--contacts",
+            fx.join("dump.contacts").to_str().unwrap(),
+            "--input-script",
+            s,
+        ],
+        &dir.join("all"),
+    );
+    assert_eq!(
+        rows[0]["nu"], all[0]["nu"],
+        "the particle fields take every snapshot"
+    );
+    assert!(
+        rows[0]["sigma_xx"].is_nan()
+            && rows[0]["fabric_xx"].is_nan()
+            && rows[0]["contacts"].is_nan()
+    );
+    let series = crate::support::series_csv(&out);
+    assert_eq!(series.len(), 3);
+    // Each snapshot with contacts: LAMMPS' own pressure tensor of that step (expected.json).
+    let expected: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fx.join("expected.json")).unwrap()).unwrap();
+    for k in [0, 2] {
+        let e = &expected["snapshots"][k];
+        assert_eq!(series[k]["timestep"], e["timestep"].as_f64().unwrap());
+        let pt = &e["pressure_tensor"];
+        let p = ["pxx", "pyy", "pzz", "pxy", "pxz", "pyz"].map(|c| pt[c].as_f64().unwrap());
+        crate::support::assert_sigma_is_pressure(&series[k], p, 1e-11, "a snapshot with contacts");
+    }
+    assert!(series[1]["sigma_xx"].is_nan());
+    let w = warnings(&json);
+    assert!(
+        w.iter().any(|w| w.contains("particle snapshot at TIMESTEP 1000 has no contact snapshot of the same TIMESTEP: averaged without them (--allow-missing-contacts): its contact contribution is missing, so the contact fields of the time average are NaN")),
+        "{w:?}"
+    );
+    assert!(
+        w.iter().any(|w| w
+            .contains("snapshot at TIMESTEP 1000 has no contact data: its fabric, sigma")
+            && w.contains(
+                "and so are those of the time average over the snapshots used (fields.csv)"
+            )),
+        "{w:?}"
+    );
+}
