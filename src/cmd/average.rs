@@ -297,6 +297,40 @@ fn read_options(args: &AverageArgs) -> Result<ReadOptions> {
     Ok(opts)
 }
 
+/// Where `--dimension 2` is given, what of `snap` says the data are not flat: particle
+/// centres spread in z by more than 1e-6 of the box's largest side (or of the largest
+/// radius), or a z velocity. The disks are then the spheres' sections through their own
+/// centres, stacked on one plane: ν 3.12 of a 3D packing (an acceptance probe), no warning.
+fn z_spread(snap: &Snapshot) -> Option<String> {
+    let p = &snap.particles;
+    let (lo, hi) = p
+        .position
+        .iter()
+        .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), x| {
+            (lo.min(x.z), hi.max(x.z))
+        });
+    let l = snap.sim_box.lengths();
+    let radius = p
+        .radius
+        .get()
+        .map_or(0.0, |r| r.iter().fold(0.0, |m: Real, &a| m.max(a)));
+    let scale = l.x.abs().max(l.y.abs()).max(radius);
+    if hi - lo > 1e-6 * scale {
+        return Some(format!(
+            "--dimension 2, but the particle centres spread over z = {lo} to {hi}: 3D data averaged as disks in the xy plane (their volume pi a^2 --height, every z dropped), so nu and the densities are not those of the spheres; leave --dimension to auto or give 3"
+        ));
+    }
+    let vz = p
+        .velocity
+        .get()
+        .and_then(|v| v.iter().map(|v| v.z).find(|&z| z != 0.0));
+    vz.map(|vz| {
+        format!(
+            "--dimension 2, but particles move along z (vz = {vz}): their z motion is dropped in the 2D average"
+        )
+    })
+}
+
 /// Rings in a box periodic along x or y share each particle at its images
 /// (`CylindricalRings`), from the lattice of the box they were built with (`built`): a box
 /// that changes in the xy plane would move the images.
@@ -576,6 +610,9 @@ fn average(
     began: Instant,
     phases: &mut Phases,
 ) -> Result<Averaged> {
+    if let Some(e) = opts.input_script.as_ref().and_then(|s| s.clump_error()) {
+        bail!("{e}");
+    }
     let particles = FileSet::open(&args.particle_files, opts, Some(Kind::Particles))?;
     let mut inputs = vec![input_info(&particles)];
     let contacts = if args.contacts.is_empty() {
@@ -634,6 +671,8 @@ fn average(
     let mut built_box: Option<SimBox> = None;
     let mut rings_outside: Option<String> = None;
     let mut box_past: Vec<String> = Vec::new();
+    // The first snapshot whose z spread says that `--dimension 2` flattens 3D data.
+    let mut forced_flat: Option<String> = None;
     // The first snapshot read that carries its own time (which `--dt` then does not replace).
     let mut own_time: Option<u64> = None;
     // The first and last snapshot read (TIMESTEP, time), for the error of an empty window.
@@ -679,11 +718,16 @@ fn average(
             .ok_or_else(|| anyhow!("no averager after the first snapshot"))?;
         // A periodic cell that changes (fix deform, a periodic triaxial cell) takes its cells
         // along: each snapshot is averaged over the same fractions of its own box.
-        if !rebuild && follows_the_box(spec, &snap.sim_box) {
-            let shape = shaping(&snap.sim_box, spec, snap.dimension);
+        if let (false, true, Some(first)) = (
+            rebuild,
+            follows_the_box(spec, &snap.sim_box),
+            built_from.as_ref(),
+        ) {
+            let cells = followed_box(&snap.sim_box, first, snap.dimension);
+            let shape = shaping(&cells, spec, snap.dimension);
             if followed.as_ref().or(built_from.as_ref()) != Some(&shape) {
                 let volumes = spec
-                    .build(&snap.sim_box, snap.dimension)
+                    .build(&cells, snap.dimension)
                     .map_err(|e| anyhow!("{here}: {e}"))?;
                 av.follow_box(volumes).map_err(|e| anyhow!("{here}: {e}"))?;
                 followed = Some(shape);
@@ -704,6 +748,10 @@ fn average(
                 snap.dimension.count(),
                 av.config().dimension.count()
             );
+        }
+        if forced_flat.is_none() && matches!(args.dimension, DimensionArg::Two) {
+            forced_flat = z_spread(&snap)
+                .map(|w| format!("{here}: snapshot at TIMESTEP {}: {w}", snap.timestep));
         }
         let joined = Instant::now();
         let ((used, added), (next, read_ahead)) = rayon::join(
@@ -768,6 +816,26 @@ fn average(
     {
         warnings.push(w);
     }
+    if let Some(c) = stream
+        .particle_reader()
+        .columns()
+        .iter()
+        .find(|c| c.name == "mol")
+    {
+        // A LAMMPS molecule may be a rigid body (fix rigid/small molecule) or bonded
+        // particles; the dump alone does not say which, the script does (see clump_error).
+        warnings.push(format!(
+            "{}: column {} ({}) gives the particles molecule ids: granavg averages every sphere as an independent particle; if the molecules are rigid bodies (fix rigid, fix rigid/small), nu counts their members' overlaps twice and sigma leaves out the forces inside each body{}",
+            stream.particle_reader().path().display(),
+            c.index,
+            c.name,
+            if opts.input_script.is_some() {
+                ""
+            } else {
+                " (give --input-script: granavg refuses the rigid bodies it finds there)"
+            }
+        ));
+    }
     if let (Some(dt), Some(t)) = (args.dt, own_time) {
         warnings.push(format!(
             "--dt {dt} is not used where a snapshot carries its own time (the first at TIMESTEP {t}): times are the files' own, TIMESTEP x dt only for snapshots without one"
@@ -776,9 +844,13 @@ fn average(
     warnings.extend(rings_outside);
     warnings.extend(box_past);
     warnings.extend(flags_without_effect(args, av.config().dimension));
+    warnings.extend(forced_flat);
     if let Some(t) = box_changed {
         warnings.push(if followed.is_some() {
-            box_followed_warning(t)
+            box_followed_warning(
+                t,
+                shrink_wrapped_axes(&built_from, av.config().dimension).as_deref(),
+            )
         } else {
             box_changed_warning(t, spec)
         });
@@ -820,12 +892,12 @@ fn averaged_alone(
     cells: &SimBox,
 ) -> Result<FieldTable> {
     let cells = if follows_the_box(spec, &snap.sim_box) {
-        &snap.sim_box
+        followed_box(&snap.sim_box, cells, snap.dimension)
     } else {
-        cells
+        cells.clone()
     };
     let volumes = spec
-        .build(cells, snap.dimension)
+        .build(&cells, snap.dimension)
         .map_err(|e| anyhow!("{e}"))?;
     let mut config = config(args, snap.dimension, spec);
     config.window = TimeWindow {
@@ -912,13 +984,55 @@ fn follows_the_box(spec: &GeometrySpec, b: &SimBox) -> bool {
     matches!(spec, GeometrySpec::Cartesian { region: None, .. }) && b.periodic().iter().any(|&p| p)
 }
 
+/// Whether axis `k` of `b` is shrink-wrapped on either side (`s`, `m`).
+fn shrink_wrapped(b: &SimBox, k: usize) -> bool {
+    b.boundary[k]
+        .iter()
+        .any(|s| matches!(s, Boundary::Shrink | Boundary::ShrinkMin))
+}
+
+/// The shrink-wrapped axes of `b` among the first `dim` ones, as `"z"` or `"x, z"`.
+fn shrink_wrapped_axes(b: &SimBox, dim: Dimension) -> Option<String> {
+    let axes: Vec<&str> = ["x", "y", "z"]
+        .into_iter()
+        .enumerate()
+        .take(dim.count())
+        .filter(|&(k, _)| shrink_wrapped(b, k))
+        .map(|(_, a)| a)
+        .collect();
+    (!axes.is_empty()).then(|| axes.join(", "))
+}
+
+/// The box whose fractions the cells are for a snapshot with box `b` where they follow a
+/// changing periodic box: `b` itself, except along its shrink-wrapped axes, which keep the
+/// extent of `first` (the box the cells were built from). A shrink-wrapped extent hugs the
+/// particles (the top of a settling pour falls with them), it is no material cell: cells
+/// that followed it moved through a resting bed (an acceptance probe found ν(z) of a
+/// settled `p p fs` pour off by a factor 2.5, and ν reported above the bed).
+fn followed_box(b: &SimBox, first: &SimBox, dim: Dimension) -> SimBox {
+    let mut cells = b.clone();
+    for k in 0..dim.count() {
+        if shrink_wrapped(b, k) {
+            cells.lo[k] = first.lo[k];
+            cells.hi[k] = first.hi[k];
+        }
+    }
+    cells
+}
+
 /// What the volumes are when a periodic box changes: see [`follows_the_box`].
-fn box_followed_warning(timestep: u64) -> String {
+fn box_followed_warning(timestep: u64, shrink: Option<&str>) -> String {
+    let fixed = shrink.map_or(String::new(), |axes| {
+        format!(
+            "; along the shrink-wrapped {axes} the cells stay fixed in space, with the first \
+             snapshot's extent"
+        )
+    });
     format!(
         "the periodic box changes (first at TIMESTEP {timestep}): the cells follow it, each \
          snapshot averaged over the same fractions of its own box and per its own cell \
          measure; the cell bounds and centres written, and the spacings of the velocity \
-         gradient, are those of the first snapshot used"
+         gradient, are those of the first snapshot used{fixed}"
     )
 }
 

@@ -660,3 +660,220 @@ fn walls_without_their_contact_point_or_pairs_are_warned_about() {
         1
     );
 }
+
+/// Rigid clumps (LIGGGHTS `fix multisphere`, LAMMPS `fix rigid/small`): their members are
+/// listed as spheres, and averaged as such ρ was twice the bodies' (LIGGGHTS writes the
+/// body mass on every member: 6.069659e-06 kg in `log.ms`, where one member sphere is
+/// 3.59e-06 kg), ν 18.5 % high (overlapping members) and σ 14 % below LAMMPS' pressure
+/// (an acceptance probe). Where the input script shows them the run is refused at the fix's
+/// line, as YADE clumps are; a dump with a `mol` column and no script is averaged as
+/// spheres, with a warning.
+#[test]
+fn rigid_clumps_in_the_input_script_are_refused() {
+    let repo = crate::support::repo();
+    let dir = tempdir("guards-clumps");
+    let ms = repo.join("fixtures/liggghts/multisphere");
+    let (dump, script) = (ms.join("dump.particles"), ms.join("in.ms"));
+    let e = average_error(
+        &[
+            dump.to_str().unwrap(),
+            "--input-script",
+            script.to_str().unwrap(),
+        ],
+        &dir.join("ms"),
+        1,
+    );
+    assert!(
+        e.starts_with(&format!(
+            "{}:24: fix ms all multisphere: the particles of group all are rigid clumps",
+            script.display()
+        )),
+        "{e}"
+    );
+    assert!(e.ends_with("clumps are not supported"), "{e}");
+    assert!(!dir.join("ms/fields.csv").exists());
+    // The log's body mass is what every member carries in the dump.
+    let log = std::fs::read_to_string(ms.join("log.ms")).unwrap();
+    assert!(log.contains("mass = 6.069659e-06"));
+    let text = std::fs::read_to_string(&dump).unwrap();
+    let row = text.lines().nth(9).unwrap();
+    let mass: f64 = row.split_whitespace().nth(12).unwrap().parse().unwrap();
+    assert!((mass - 6.069659e-06).abs() < 1e-12, "{row}");
+
+    let rig = repo.join("fixtures/lammps/rigid-small");
+    let (dump, script) = (rig.join("dump.particles"), rig.join("in.rig"));
+    let d = dump.to_str().unwrap();
+    let e = average_error(
+        &[d, "--input-script", script.to_str().unwrap()],
+        &dir.join("rig"),
+        1,
+    );
+    assert!(
+        e.starts_with(&format!(
+            "{}:17: fix rig all rigid/small: the particles of group all are rigid clumps",
+            script.display()
+        )),
+        "{e}"
+    );
+    // Without the script: 128 member spheres of r = 0.7 mm in a 6.4 mm cube, each counted
+    // whole, and a warning naming the mol column.
+    let (rows, json) = average_fields(&[d], &dir.join("spheres"));
+    let want = 128.0 * 4.0 / 3.0 * PI * 0.0007f64.powi(3) / 0.0064f64.powi(3);
+    assert!(
+        (rows[0]["nu"] - want).abs() <= 1e-12 * want,
+        "nu {} vs {want}",
+        rows[0]["nu"]
+    );
+    let w = warnings(&json);
+    assert!(
+        w.iter().any(
+            |w| w.contains("column 2 (mol) gives the particles molecule ids")
+                && w.contains("give --input-script")
+        ),
+        "{w:?}"
+    );
+}
+
+/// `--dimension 2` forced on a 3D packing (`fixtures/lammps/periodic3d`, 48 spheres spread
+/// over the 7.5 mm cube) averages disks of the spheres' radii in the xy plane: ν = Σ π a² /
+/// (L_x L_y) of each snapshot, 3.1 here, which is what was asked, but no longer without a
+/// word (an acceptance probe found ν = 3.12 silently). Flat data forced to 2D are not warned.
+#[test]
+fn dimension_2_forced_on_3d_data_is_warned_about() {
+    let repo = crate::support::repo();
+    let dir = tempdir("guards-forced-2d");
+    let dump = repo.join("fixtures/lammps/periodic3d/dump.particles");
+    let text = std::fs::read_to_string(&dump).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    // The first snapshot alone, ν by hand from its rows.
+    let n: usize = lines[3].parse().unwrap();
+    let side = |l: &str| -> f64 {
+        let b: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+        b[1] - b[0]
+    };
+    let area = side(lines[5]) * side(lines[6]);
+    let nu: f64 = lines[9..9 + n]
+        .iter()
+        .map(|l| {
+            let r: f64 = l.split_whitespace().nth(17).unwrap().parse().unwrap();
+            PI * r * r / area
+        })
+        .sum();
+    let first = dir.join("dump.first");
+    std::fs::write(&first, lines[..9 + n].join("\n") + "\n").unwrap();
+    let f = first.to_str().unwrap();
+    let (rows, json) = average_fields(&[f, "--dimension", "2"], &dir.join("o"));
+    assert!(
+        (rows[0]["nu"] - nu).abs() <= 1e-14 * nu,
+        "nu {} vs {nu}",
+        rows[0]["nu"]
+    );
+    assert!(nu > 3.0);
+    let w = warnings(&json);
+    assert!(
+        w.iter().any(|w| w.contains(
+            "snapshot at TIMESTEP 200: --dimension 2, but the particle centres spread over z = "
+        ) && w.contains("3D data averaged as disks in the xy plane")),
+        "{w:?}"
+    );
+    let flat = repo.join("fixtures/lammps/2d/dump.particles");
+    let (_, json) = average_fields(
+        &[flat.to_str().unwrap(), "--dimension", "2"],
+        &dir.join("flat"),
+    );
+    assert!(
+        !warnings(&json)
+            .iter()
+            .any(|w| w.contains("--dimension 2, but")),
+        "{:?}",
+        json["warnings"]
+    );
+}
+
+/// `--allow-missing-contacts` with one contact snapshot missing (the periodic3d fixture's
+/// contacts without TIMESTEP 1000): the particle fields average all three snapshots, the
+/// contact fields of the run are NaN (a time mean takes every snapshot's sums), and the
+/// warnings say so of the run, not only of the snapshot (an acceptance probe read them as
+/// if only that snapshot were affected). series.csv keeps each snapshot's own σ, equal to
+/// that snapshot averaged alone with its contacts.
+#[test]
+fn a_missing_contact_snapshot_makes_the_runs_contact_fields_nan_and_says_so() {
+    let repo = crate::support::repo();
+    let dir = tempdir("guards-missing-contacts");
+    let fx = repo.join("fixtures/lammps/periodic3d");
+    let (particles, script) = (fx.join("dump.particles"), fx.join("in.periodic3d"));
+    let text = std::fs::read_to_string(fx.join("dump.contacts")).unwrap();
+    let snaps: Vec<&str> = text.split_inclusive('\n').collect();
+    // Cut the file at its TIMESTEP lines, and leave out the second snapshot.
+    let starts: Vec<usize> = (0..snaps.len())
+        .filter(|&i| snaps[i] == "ITEM: TIMESTEP\n")
+        .collect();
+    assert_eq!(starts.len(), 3);
+    assert_eq!(snaps[starts[1] + 1], "1000\n");
+    let kept = snaps[..starts[1]].concat() + &snaps[starts[2]..].concat();
+    let c2of3 = dir.join("dump.c2of3");
+    std::fs::write(&c2of3, kept).unwrap();
+    let (p, s, c) = (
+        particles.to_str().unwrap(),
+        script.to_str().unwrap(),
+        c2of3.to_str().unwrap(),
+    );
+    let out = dir.join("am");
+    let (rows, json) = average_fields(
+        &[
+            p,
+            "--contacts",
+            c,
+            "--input-script",
+            s,
+            "--allow-missing-contacts",
+            "--series",
+        ],
+        &out,
+    );
+    let (all, _) = average_fields(
+        &[
+            p,
+            "--contacts",
+            fx.join("dump.contacts").to_str().unwrap(),
+            "--input-script",
+            s,
+        ],
+        &dir.join("all"),
+    );
+    assert_eq!(
+        rows[0]["nu"], all[0]["nu"],
+        "the particle fields take every snapshot"
+    );
+    assert!(
+        rows[0]["sigma_xx"].is_nan()
+            && rows[0]["fabric_xx"].is_nan()
+            && rows[0]["contacts"].is_nan()
+    );
+    let series = crate::support::series_csv(&out);
+    assert_eq!(series.len(), 3);
+    // Each snapshot with contacts: LAMMPS' own pressure tensor of that step (expected.json).
+    let expected: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fx.join("expected.json")).unwrap()).unwrap();
+    for k in [0, 2] {
+        let e = &expected["snapshots"][k];
+        assert_eq!(series[k]["timestep"], e["timestep"].as_f64().unwrap());
+        let pt = &e["pressure_tensor"];
+        let p = ["pxx", "pyy", "pzz", "pxy", "pxz", "pyz"].map(|c| pt[c].as_f64().unwrap());
+        crate::support::assert_sigma_is_pressure(&series[k], p, 1e-11, "a snapshot with contacts");
+    }
+    assert!(series[1]["sigma_xx"].is_nan());
+    let w = warnings(&json);
+    assert!(
+        w.iter().any(|w| w.contains("particle snapshot at TIMESTEP 1000 has no contact snapshot of the same TIMESTEP: averaged without them (--allow-missing-contacts): its contact contribution is missing, so the contact fields of the time average are NaN")),
+        "{w:?}"
+    );
+    assert!(
+        w.iter().any(|w| w
+            .contains("snapshot at TIMESTEP 1000 has no contact data: its fabric, sigma")
+            && w.contains(
+                "and so are those of the time average over the snapshots used (fields.csv)"
+            )),
+        "{w:?}"
+    );
+}
