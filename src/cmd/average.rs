@@ -594,6 +594,7 @@ fn config(args: &AverageArgs, dim: Dimension, spec: &GeometrySpec) -> AverageCon
         GeometrySpec::Cylindrical { center, .. } => Coordinates::Cylindrical { center: *center },
     };
     c.height = args.height.unwrap_or(1.0);
+    c.contact_files = !(args.contacts.is_empty() && args.walls.is_empty());
     c.density = args.density;
     c.radius = args.radius;
     c.kt = args.kt;

@@ -400,7 +400,9 @@ impl Averager {
             w.once("omega", || format!("snapshot at TIMESTEP {t} has no angular velocities: spin, omega, omega_star are NaN"));
         }
         if !snap.has_contacts {
-            if snap.walls.is_empty() {
+            if !config.contact_files {
+                w.once("contacts", || "no contact file was given (--contacts): fabric, sigma, eps, couple, kappa, stiffnesses and contacts are NaN".to_string());
+            } else if snap.walls.is_empty() {
                 // Said of the whole run: a time mean takes every snapshot's sums, so one
                 // snapshot without contacts makes the run's contact fields NaN (averaging
                 // them over the other snapshots would mix two snapshot sets in one row).

@@ -98,6 +98,10 @@ pub struct AverageConfig {
     /// NaN would only repeat itself (series.csv leaves those columns out).
     #[serde(skip)]
     pub standard_errors: bool,
+    /// Whether contact files were given at all: without any, a snapshot's missing contacts
+    /// are the run's, and the warning says so rather than point at one snapshot.
+    #[serde(skip)]
+    pub contact_files: bool,
 }
 
 impl AverageConfig {
@@ -119,6 +123,7 @@ impl AverageConfig {
             blocks: 32,
             warn_outside: true,
             standard_errors: true,
+            contact_files: true,
         }
     }
 

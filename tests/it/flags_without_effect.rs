@@ -98,3 +98,27 @@ fn periodic_over_a_box_that_says_otherwise_is_said() {
     );
     assert!(!warnings(&json).iter().any(|w| w.contains("--periodic")));
 }
+
+/// Particles without any contact file: the contact fields are NaN, said of the run (not of
+/// its first snapshot, with advice on time windows that cannot help).
+#[test]
+fn a_run_without_contact_files_says_so() {
+    let p = repo().join("fixtures/lammps/periodic3d/dump.particles");
+    let (rows, json) = average_fields(
+        &[p.to_str().unwrap(), "--bins", "1"],
+        &tempdir("no-contact-files"),
+    );
+    for c in ["sigma_xx", "fabric_xx", "contacts"] {
+        assert!(rows[0][c].is_nan(), "{c}");
+    }
+    assert!(rows[0]["nu"] > 0.6, "{}", rows[0]["nu"]);
+    let w = warnings(&json);
+    assert!(
+        w.iter().any(|w| w == "no contact file was given (--contacts): fabric, sigma, eps, couple, kappa, stiffnesses and contacts are NaN"),
+        "{w:?}"
+    );
+    assert!(
+        !w.iter().any(|w| w.contains("has no contact data")),
+        "{w:?}"
+    );
+}
