@@ -526,6 +526,8 @@ fn average(
     // The box whose periodic lattice the rings were built with (see `check_rings_in_periodic_box`).
     let mut rings_lattice: Option<SimBox> = None;
     let mut rings_outside: Option<String> = None;
+    // The first snapshot whose time is before that of the snapshot read before it.
+    let mut backwards: Option<String> = None;
     // The first snapshot whose z spread says that `--dimension 2` flattens 3D data.
     let mut forced_flat: Option<String> = None;
     // The first snapshot read that carries its own time (which `--dt` then does not replace).
@@ -626,6 +628,14 @@ fn average(
             series.append(snap.timestep, av.time_of(&snap), &alone)?;
         }
         let this = (snap.timestep, av.time_of(&snap));
+        if let (None, Some((_, (before, Some(t0)))), Some(t)) = (&backwards, span, this.1) {
+            if t < t0 {
+                backwards = Some(format!(
+                    "{here}: snapshot at TIMESTEP {} has time {t}, before the time {t0} of the snapshot before it (TIMESTEP {before}): times go backwards (snapshots with ITEM: TIME beside others timed TIMESTEP x --dt, or a `timestep` change), so --t-min/--t-max select by these times, not in TIMESTEP order; time_window is the least and the greatest time used",
+                    snap.timestep
+                ));
+            }
+        }
         span = Some((span.map_or(this, |s| s.0), this));
         // Say so if the box moves among the snapshots used, where that moves the volumes.
         if used {
@@ -694,6 +704,7 @@ fn average(
     }
     warnings.extend(rings_outside);
     warnings.extend(forced_flat);
+    warnings.extend(backwards);
     if let Some(t) = box_changed {
         warnings.push(if followed.is_some() {
             box_followed_warning(

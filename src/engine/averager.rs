@@ -328,8 +328,10 @@ impl Averager {
         self.acc.add_vec(&mut self.sums);
         self.used += 1;
         if let Some(t) = time {
-            self.first_time.get_or_insert(t);
-            self.last_time = Some(t);
+            // The least and greatest: times need not grow with TIMESTEP (a file's own TIME
+            // beside TIMESTEP x dt), and a window [0.001, 0.0009] said nothing true.
+            self.first_time = Some(self.first_time.map_or(t, |t0| t0.min(t)));
+            self.last_time = Some(self.last_time.map_or(t, |t1| t1.max(t)));
         }
         Ok(true)
     }

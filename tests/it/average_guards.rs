@@ -877,3 +877,37 @@ fn a_missing_contact_snapshot_makes_the_runs_contact_fields_nan_and_says_so() {
         "{w:?}"
     );
 }
+
+/// Times that go backwards (TIMESTEP 200 timed 200 × --dt = 0.001, then TIMESTEP 1000 and
+/// 2600 with their own `ITEM: TIME` 0.0001 and 0.0009, as `dump_modify time yes` switched on
+/// in an appended restart writes them): a warning naming the file and the snapshot, and the
+/// time_window [least, greatest] = [0.0001, 0.001], not [0.001, 0.0009] (an acceptance probe).
+#[test]
+fn times_that_go_backwards_are_warned_about() {
+    let dir = tempdir("guards-backwards");
+    let snap = |time: Option<f64>, step: u64| {
+        let head = time.map_or(String::new(), |t| format!("ITEM: TIME\n{t}\n"));
+        format!("{head}ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z radius mass\n1 1 0.5 0.5 0.5 0.1 1\n")
+    };
+    let path = dir.join("dump.mixed");
+    std::fs::write(
+        &path,
+        snap(None, 200) + &snap(Some(0.0001), 1000) + &snap(Some(0.0009), 2600),
+    )
+    .unwrap();
+    let p = path.to_str().unwrap();
+    let (_, json) = average_fields(&[p, "--dt", "5e-6"], &dir.join("o"));
+    let w = warnings(&json);
+    assert!(
+        w.iter().any(|w| w.starts_with(&format!("{p}: snapshot at TIMESTEP 1000 has time 0.0001, before the time 0.001 of the snapshot before it (TIMESTEP 200): times go backwards"))),
+        "{w:?}"
+    );
+    let window: Vec<f64> = json["time_window"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_f64().unwrap())
+        .collect();
+    assert_eq!(window, [0.0001, 200.0 * 5e-6]);
+    assert_eq!(json["snapshots_used"], 3);
+}
