@@ -64,6 +64,9 @@ pub struct WallFix {
     /// A `primitive` wall (`zplane`, `zcylinder`, ...), which `compute wall/gran/local`
     /// cannot output, rather than a `mesh` one.
     pub primitive: bool,
+    /// LAMMPS' `fix wall/gran` (no `primitive`/`mesh` keyword), whose wall contacts no
+    /// local dump carries.
+    pub lammps: bool,
     pub line: u64,
 }
 
@@ -279,13 +282,21 @@ impl InputScript {
                         });
                     }
                 }
-                Some("fix") if words.len() >= 4 && words[3] == "wall/gran" => {
+                Some("fix")
+                    if words.len() >= 4
+                        && (words[3] == "wall/gran" || words[3] == "wall/gran/region") =>
+                {
                     if let Some(m) = contact_moment(&words) {
                         s.contact_moments.push((first_line, m));
                     }
+                    // LIGGGHTS names the wall `primitive` or `mesh`; LAMMPS' syntax has
+                    // neither word, and all its granular walls are planes, cylinders or
+                    // regions (an acceptance probe found a LAMMPS plane called a mesh).
+                    let liggghts = words.iter().any(|w| w == "primitive" || w == "mesh");
                     s.wall_fixes.push(WallFix {
                         id: words[1].clone(),
-                        primitive: words.iter().any(|w| w == "primitive"),
+                        primitive: !liggghts || words.iter().any(|w| w == "primitive"),
+                        lammps: !liggghts,
                         line: first_line,
                     });
                 }
@@ -367,7 +378,9 @@ impl InputScript {
                 format!("{} ({kind}, line {})", f.id, f.line)
             })
             .collect();
-        let hint = if missing.iter().all(|f| f.primitive) {
+        let hint = if missing.iter().all(|f| f.lammps) {
+            "LAMMPS dumps no wall contacts as rows (the `contacts` keyword of fix wall/gran gives per-atom wall forces, f_ID[1..8], which granavg does not read)"
+        } else if missing.iter().all(|f| f.primitive) {
             "LIGGGHTS cannot dump primitive-wall contacts (compute wall/gran/local takes mesh walls only)"
         } else {
             "give the dump local of a compute wall/gran/local with --walls"
@@ -540,6 +553,30 @@ impl InputScript {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lammps_granular_walls_are_primitive_and_have_no_wall_dump() {
+        let s = InputScript::parse(
+            "in.w",
+            "fix w all wall/gran granular hooke 2000 0.5 tangential linear_history 1000 0.0 0.5 zplane 0 NULL contacts\n",
+        );
+        let w = s.wall_warning(false).unwrap();
+        assert!(
+            w.starts_with("in.w:1: fix wall/gran w (primitive, line 1): "),
+            "{w}"
+        );
+        assert!(w.contains("LAMMPS dumps no wall contacts as rows"), "{w}");
+        assert!(!w.contains("wall/gran/local"), "{w}");
+        let s = InputScript::parse(
+            "in.l",
+            "fix lid all wall/gran model hertz tangential history mesh n_meshes 1 meshes cad\n",
+        );
+        let w = s.wall_warning(false).unwrap();
+        assert!(
+            w.contains("lid (mesh, line 1)") && w.contains("compute wall/gran/local with --walls"),
+            "{w}"
+        );
+    }
 
     #[test]
     fn rigid_and_multisphere_fixes_are_clumps_until_unfixed() {
