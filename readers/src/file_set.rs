@@ -289,13 +289,35 @@ enum Unclaimed {
     Unlike(&'static Format),
 }
 
-/// A file of rows without a header that no file with a header claims.
+/// A file of rows without a header that no file with a header claims. The rank hint is for
+/// names with a number in them; LAMMPS' `dump xyz` and `dump yaml` (which start with a
+/// count and with `---`) and a dump without headers get their own words (an acceptance
+/// probe found all of them told to give rank 0's file).
 fn no_header(path: &Path) -> ReadError {
-    ReadError::in_file(
-        path,
-        "holds rows without a header (or nothing): LAMMPS writes the header of a per-processor dump local (`%` in the file name) only into the file of rank 0; give that file too (the same name with another rank number), or this is not a dump file",
-    )
-    .with_kind(ErrorKind::UnknownFormat)
+    let head = Source::head(path, HEAD_BYTES).unwrap_or_default();
+    let text = String::from_utf8_lossy(&head);
+    let mut lines = text.lines().map(str::trim);
+    let (first, second) = (lines.next().unwrap_or(""), lines.next().unwrap_or(""));
+    let ranked = path
+        .file_name()
+        .is_some_and(|n| n.to_string_lossy().bytes().any(|b| b.is_ascii_digit()));
+    let msg = if first.starts_with("---") {
+        "is a YAML document (LAMMPS `dump yaml`?), not a file of a known format: granavg reads `dump custom` and `dump local` text".to_string()
+    } else if first.parse::<u64>().is_ok() && second.starts_with("Atoms.") {
+        "is a LAMMPS `dump xyz` file (types and positions only, no radius, velocity or box), not a file of a known format: write the particles with `dump custom`".to_string()
+    } else if text.trim().is_empty() {
+        "is empty: no header and no rows (a rank of a per-processor dump local with no rows has its header in the file of rank 0: give that file too)".to_string()
+    } else {
+        format!(
+            "holds rows without a header: granavg needs the ITEM: lines (TIMESTEP, BOX BOUNDS, the column names), which `dump_modify header no` leaves out{}",
+            if ranked {
+                "; if this is one rank's rows of a per-processor dump local (`%` in the file name), LAMMPS writes the header only into the file of rank 0: give that file too (the same name with another rank number)"
+            } else {
+                ""
+            }
+        )
+    };
+    ReadError::in_file(path, msg).with_kind(ErrorKind::UnknownFormat)
 }
 
 /// Particle snapshots of several files, one group of pieces after the other.

@@ -173,6 +173,9 @@ pub fn detect_head(
     // An editor's byte order mark before the engine's first line hides the format.
     let bom = if head.bytes.starts_with(b"\xEF\xBB\xBF") {
         "; the file starts with a UTF-8 byte order mark (bytes EF BB BF), which no engine writes: remove it"
+    } else if head.bytes.starts_with(&[0x28, 0xb5, 0x2f, 0xfd]) {
+        // gzip is read transparently; zstd (LAMMPS `dump custom/zstd`, `local/zstd`) is not.
+        "; it is zstd-compressed (LAMMPS `dump custom/zstd` or `local/zstd`; granavg reads gzip, not zstd): decompress it first (`zstd -d`)"
     } else {
         ""
     };
