@@ -87,9 +87,11 @@ impl SeriesWriter {
             Some(_) => {}
         }
         let mut lead = Vec::with_capacity(48);
-        write_value(&mut lead, self.snapshots as f64);
+        // Counts and TIMESTEPs as the integers they are: through a double, TIMESTEP
+        // 9007199254740993 (above 2^53) was written 9007199254740992.
+        lead.extend_from_slice(self.snapshots.to_string().as_bytes());
         lead.push(b',');
-        write_value(&mut lead, timestep as f64);
+        lead.extend_from_slice(timestep.to_string().as_bytes());
         lead.push(b',');
         write_value(&mut lead, time.unwrap_or(f64::NAN));
         write_rows(self.file.writer(), &table.rows, |_, row, out| {

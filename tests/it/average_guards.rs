@@ -911,3 +911,24 @@ fn times_that_go_backwards_are_warned_about() {
     assert_eq!(window, [0.0001, 200.0 * 5e-6]);
     assert_eq!(json["snapshots_used"], 3);
 }
+
+/// TIMESTEPs above 2^53 are written to series.csv as the integers the file gives
+/// (9007199254740993 came out 9007199254740992 through a double: an acceptance probe).
+#[test]
+fn series_timesteps_above_2_pow_53_are_exact() {
+    let dir = tempdir("guards-big-timestep");
+    let snap = |step: u64| {
+        format!("ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z radius mass\n1 1 0.5 0.5 0.5 0.1 1\n")
+    };
+    let path = dir.join("dump.big");
+    std::fs::write(&path, snap(9007199254740993) + &snap(9007199254740994)).unwrap();
+    let out = dir.join("o");
+    average_fields(&[path.to_str().unwrap(), "--series"], &out);
+    let text = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    let steps: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap())
+        .collect();
+    assert_eq!(steps, ["9007199254740993", "9007199254740994"]);
+}
