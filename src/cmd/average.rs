@@ -296,6 +296,50 @@ fn read_options(args: &AverageArgs) -> Result<ReadOptions> {
     Ok(opts)
 }
 
+/// Flags given that the run's geometry or dimension does not use: said, as for an unused
+/// `--dt` or `--density`, so that a user who mixed up the geometries sees it (an acceptance
+/// probe ran each to status 0 without a word).
+fn unused_flags(args: &AverageArgs, dim: Dimension) -> Vec<String> {
+    let mut out = Vec::new();
+    match args.geometry {
+        GeometryArg::Cylindrical => {
+            if let Some(b) = &args.region {
+                out.push(format!("--box {b} is not used with --geometry cylindrical: the rings are --center, --r-min and --r-max, over the box's height"));
+            }
+        }
+        GeometryArg::Cartesian => {
+            let given: Vec<&str> = [
+                ("--center", args.center.is_some()),
+                ("--r-min", args.r_min.is_some()),
+                ("--r-max", args.r_max.is_some()),
+            ]
+            .into_iter()
+            .filter_map(|(f, g)| g.then_some(f))
+            .collect();
+            if !given.is_empty() {
+                out.push(format!(
+                    "{} not used with the cartesian geometry (rings need --geometry cylindrical)",
+                    given.join(", ") + if given.len() == 1 { " is" } else { " are" }
+                ));
+            }
+            if let (Some(b), Dimension::Two) = (&args.region, dim) {
+                if b.split(',').count() == 6 {
+                    out.push(format!(
+                        "--box {b}: its z range is not used, the data are 2D"
+                    ));
+                }
+            }
+        }
+    }
+    if dim == Dimension::Three && args.height != 1.0 {
+        out.push(format!(
+            "--height {} is not used: the data are 3D (it is the disk height of 2D data)",
+            args.height
+        ));
+    }
+    out
+}
+
 /// Where `--dimension 2` is given, what of `snap` says the data are not flat: particle
 /// centres spread in z by more than 1e-6 of the box's largest side (or of the largest
 /// radius), or a z velocity. The disks are then the spheres' sections through their own
@@ -704,6 +748,7 @@ fn average(
     }
     warnings.extend(rings_outside);
     warnings.extend(forced_flat);
+    warnings.extend(unused_flags(args, av.config().dimension));
     warnings.extend(backwards);
     if let Some(t) = box_changed {
         warnings.push(if followed.is_some() {

@@ -932,3 +932,72 @@ fn series_timesteps_above_2_pow_53_are_exact() {
         .collect();
     assert_eq!(steps, ["9007199254740993", "9007199254740994"]);
 }
+
+/// Flags of the other geometry or dimension change nothing (fields.csv byte-equal to the run
+/// without them) and are said to be unused (an acceptance probe ran each silently).
+#[test]
+fn flags_the_geometry_or_dimension_does_not_use_are_warned_about() {
+    let repo = crate::support::repo();
+    let dir = tempdir("guards-unused-flags");
+    let d2 = repo.join("fixtures/lammps/2d/dump.particles");
+    let d3 = repo.join("fixtures/lammps/periodic3d/dump.particles");
+    let (d2, d3) = (d2.to_str().unwrap(), d3.to_str().unwrap());
+    let rings = [
+        "--geometry",
+        "cylindrical",
+        "--center",
+        "0.0068,0.0068",
+        "--r-max",
+        "0.005",
+    ];
+    let cases: [(&str, Vec<&str>, Vec<&str>, &str); 4] = [
+        (
+            "rings",
+            [&[d2][..], &rings].concat(),
+            vec!["--box", "0,0.001,0,0.001"],
+            "--box 0,0.001,0,0.001 is not used with --geometry cylindrical",
+        ),
+        (
+            "cart",
+            vec![d2],
+            vec!["--center", "0.0068,0.0068", "--r-max", "0.005"],
+            "--center, --r-max are not used with the cartesian geometry",
+        ),
+        ("box2d", vec![d2, "--box", "0,0.0136,0,0.0136"], vec![], ""),
+        (
+            "height",
+            vec![d3],
+            vec!["--height", "0.5"],
+            "--height 0.5 is not used: the data are 3D",
+        ),
+    ];
+    for (name, base, extra, says) in cases {
+        let (plain, _) = average_fields(&base, &dir.join(format!("{name}-plain")));
+        let out = dir.join(name);
+        let args = [&base[..], &extra].concat();
+        let (rows, json) = average_fields(&args, &out);
+        assert_eq!(rows.len(), plain.len());
+        assert_eq!(
+            std::fs::read(out.join("fields.csv")).unwrap(),
+            std::fs::read(dir.join(format!("{name}-plain/fields.csv"))).unwrap(),
+            "{name}"
+        );
+        let w = warnings(&json);
+        assert!(
+            says.is_empty() || w.iter().any(|w| w.starts_with(says)),
+            "{name}: {w:?}"
+        );
+    }
+    let (_, json) = average_fields(&[d2, "--box", "0,0.0136,0,0.0136,-1,1"], &dir.join("box6"));
+    assert_eq!(
+        std::fs::read(dir.join("box6/fields.csv")).unwrap(),
+        std::fs::read(dir.join("box2d-plain/fields.csv")).unwrap()
+    );
+    assert!(
+        warnings(&json)
+            .iter()
+            .any(|w| w == "--box 0,0.0136,0,0.0136,-1,1: its z range is not used, the data are 2D"),
+        "{:?}",
+        json["warnings"]
+    );
+}
