@@ -1034,3 +1034,47 @@ fn info_cross_checks_each_series_of_one_run_in_timestep_order() {
         4
     );
 }
+
+/// `dump_modify ID label CONTACTS` (a documented `dump local` option): LAMMPS writes
+/// `ITEM: NUMBER OF CONTACTS` and `ITEM: CONTACTS cols` for ENTRIES. Such a file (the
+/// periodic3d fixture's contacts relabelled so) gives the fields of the ENTRIES file byte
+/// for byte (whose σ is LAMMPS' pressure: `engine_fixtures`); an acceptance probe found it
+/// refused as "not a contacts file of a known format".
+#[test]
+fn a_labelled_dump_local_reads_as_its_entries() {
+    let d = repo().join("fixtures/lammps/periodic3d");
+    let dir = crate::support::tempdir("lammps-label");
+    let text = std::fs::read_to_string(d.join("dump.contacts")).unwrap();
+    let labelled: String = text
+        .lines()
+        .map(|l| {
+            if l == "ITEM: NUMBER OF ENTRIES" {
+                "ITEM: NUMBER OF CONTACTS".to_string()
+            } else if let Some(cols) = l.strip_prefix("ITEM: ENTRIES") {
+                format!("ITEM: CONTACTS{cols}")
+            } else {
+                l.to_string()
+            }
+        })
+        .map(|l| l + "\n")
+        .collect();
+    assert!(labelled.contains("ITEM: CONTACTS c_"));
+    let lab = dir.join("dump.lab");
+    std::fs::write(&lab, labelled).unwrap();
+    let (p, s) = (d.join("dump.particles"), d.join("in.periodic3d"));
+    let run = |c: &Path, name: &str| {
+        let out = dir.join(name);
+        crate::support::average_fields(
+            &[
+                p.to_str().unwrap(),
+                "--contacts",
+                c.to_str().unwrap(),
+                "--input-script",
+                s.to_str().unwrap(),
+            ],
+            &out,
+        );
+        std::fs::read(out.join("fields.csv")).unwrap()
+    };
+    assert!(run(&lab, "lab") == run(&d.join("dump.contacts"), "entries"));
+}

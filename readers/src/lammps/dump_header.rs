@@ -111,6 +111,8 @@ pub fn read_header(
     h.start_line = 0;
     let mut item_buf = Vec::new();
     let mut vbuf = Vec::new();
+    // `dump_modify label NAME` of a dump local: `NUMBER OF NAME` and `NAME cols`.
+    let mut label: Option<Vec<u8>> = None;
     loop {
         item_buf.clear();
         let line = match r.next_nonblank()? {
@@ -156,7 +158,10 @@ pub fn read_header(
         } else if item == b"UNITS" {
             let l = value_line(r, "the UNITS value", &mut vbuf)?;
             h.units = Some(text(trim(l)));
-        } else if item == kind.count_item() {
+        } else if item == kind.count_item()
+            || (kind == DumpKind::Entries && local_label(item).is_some())
+        {
+            label = local_label(item).map(<[u8]>::to_vec);
             let l = value_line(r, "the number of rows", &mut vbuf)?;
             let p = skip_space(l, 0);
             h.count = match uint_at(l, p, 0) {
@@ -174,7 +179,10 @@ pub fn read_header(
             h.box_line = r.line();
             read_box(r, flags, h)?;
             have_box = true;
-        } else if let Some(cols) = item.strip_prefix(kind.data_item()) {
+        } else if let Some(cols) = item
+            .strip_prefix(kind.data_item())
+            .or_else(|| label.as_deref().and_then(|l| item.strip_prefix(l)))
+        {
             if !cols.is_empty() && !cols[0].is_ascii_whitespace() {
                 return Err(r.error(format!("unknown item `ITEM: {}`", text(item))));
             }
@@ -327,6 +335,15 @@ pub fn first_timestep(head: &[u8]) -> Option<u64> {
 }
 
 /// Whether `head` starts like a dump of `kind`: ITEM lines up to the data item.
+/// The label of a `dump local` written with `dump_modify label NAME` (LAMMPS then writes
+/// `ITEM: NUMBER OF NAME` and `ITEM: NAME cols` for ENTRIES): NAME, where `item` is
+/// `NUMBER OF NAME` with NAME one word other than ATOMS and ENTRIES.
+fn local_label(item: &[u8]) -> Option<&[u8]> {
+    let name = item.strip_prefix(b"NUMBER OF ")?;
+    let word = !name.is_empty() && !name.iter().any(u8::is_ascii_whitespace);
+    (word && name != b"ATOMS" && name != b"ENTRIES").then_some(name)
+}
+
 pub fn sniff(head: &[u8], kind: DumpKind) -> bool {
     let mut seen_timestep = false;
     for l in head
@@ -340,7 +357,9 @@ pub fn sniff(head: &[u8], kind: DumpKind) -> bool {
             if item == b"TIMESTEP" {
                 seen_timestep = true;
             }
-            if item == kind.count_item() {
+            if item == kind.count_item()
+                || (kind == DumpKind::Entries && local_label(item).is_some())
+            {
                 return seen_timestep;
             }
             if item == b"NUMBER OF ATOMS" || item == b"NUMBER OF ENTRIES" {
