@@ -700,3 +700,55 @@ fn files_that_are_no_dump_say_what_they_are() {
         assert!(!e.contains("rank 0"), "{name}: {e}");
     }
 }
+
+/// A dump local whose columns the given input script does not name (LAMMPS' `dump_modify
+/// colname` writes `id1 id2 dist ...` instead of `c_ID[k]`): the error no longer tells the
+/// user to give the `--input-script` already given (an acceptance probe), and the columns
+/// named by `--contact-columns` then give the fields of the `c_ID[k]` file byte for byte.
+#[test]
+fn renamed_columns_beside_an_input_script_get_a_hint_that_helps() {
+    let d = crate::support::repo().join("fixtures/lammps/periodic3d");
+    let dir = tempdir("bad-input-colname");
+    let names = "id1 id2 dist fnx fny fnz ftx fty ftz ft fvx fvy fvz fwx fwy fwz bx by bz";
+    let names = names.split(' ').collect::<Vec<_>>()[..18].join(" ");
+    let text = std::fs::read_to_string(d.join("dump.contacts")).unwrap();
+    let renamed: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("ITEM: ENTRIES") {
+                format!("ITEM: ENTRIES {names}\n")
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    let c = dir.join("dump.c.colname");
+    std::fs::write(&c, renamed).unwrap();
+    let (p, s, cs) = (
+        d.join("dump.particles"),
+        d.join("in.periodic3d"),
+        c.to_str().unwrap(),
+    );
+    let (p, s) = (p.to_str().unwrap(), s.to_str().unwrap());
+    let e = crate::support::average_error(
+        &[p, "--contacts", cs, "--input-script", s],
+        &dir.join("o"),
+        1,
+    );
+    assert_eq!(
+        e,
+        format!("{cs}:9: cannot tell what the 18 columns `id1 id2 .. by` mean: the input script {s} names none of them (the dump's columns are not c_ID[k] of its computes, as after `dump_modify colname`): give --contact-columns, or --liggghts-keywords")
+    );
+    let cols = "id1=1,id2=2,fn=4:6,ft=7:9,branch=16:18";
+    let (_, _) = crate::support::average_fields(
+        &[p, "--contacts", cs, "--contact-columns", cols],
+        &dir.join("cols"),
+    );
+    let c0 = d.join("dump.contacts");
+    crate::support::average_fields(
+        &[p, "--contacts", c0.to_str().unwrap(), "--input-script", s],
+        &dir.join("script"),
+    );
+    let read = |n: &str| std::fs::read(dir.join(n).join("fields.csv")).unwrap();
+    assert!(read("cols") == read("script"));
+}

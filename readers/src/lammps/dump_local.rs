@@ -364,12 +364,22 @@ impl DumpLocalReader {
             None => match infer(&h.columns, self.wall) {
                 Some(l) => (l, Provenance::Inferred),
                 None => {
+                    // With the script given, its computes named no column of this header
+                    // (a LAMMPS `dump_modify colname` renames them): saying "give
+                    // --input-script" again would not help.
+                    let hint = match &self.opts.input_script {
+                        Some(s) => format!(
+                            "the input script {} names none of them (the dump's columns are not c_ID[k] of its computes, as after `dump_modify colname`): give --contact-columns, or --liggghts-keywords",
+                            s.path.display()
+                        ),
+                        None => "give --liggghts-keywords (the keywords of compute pair/gran/local), --input-script, or --contact-columns".to_string(),
+                    };
                     return Err(at(format!(
-                        "cannot tell what the {} columns `{}` mean: give --liggghts-keywords (the keywords of compute pair/gran/local), --input-script, or --contact-columns",
+                        "cannot tell what the {} columns `{}` mean: {hint}",
                         h.columns.len(),
                         abbreviate(&h.columns)
                     ))
-                    .with_kind(ErrorKind::Ambiguous))
+                    .with_kind(ErrorKind::Ambiguous));
                 }
             },
         };
