@@ -81,6 +81,21 @@ fn disagree(path: &Path, t: u64, what: &str, first: &Path) -> ReadError {
     .with_kind(ErrorKind::Inconsistent)
 }
 
+/// Two files of one TIMESTEP whose columns differ in `field`: rank files of one dump have
+/// the same columns, so these are more likely two dumps of one run (an acceptance probe
+/// gave `dump.x dump.xu`, whose error read "has image where it lacks it ... more than").
+fn unlike_columns(path: &Path, t: u64, field: &str, first: &Path) -> ReadError {
+    ReadError::at_timestep(
+        path,
+        t,
+        format!(
+            "has {field} where {} of the same TIMESTEP has none, or the other way round: files of one TIMESTEP are read as the pieces of one snapshot (one file per MPI rank), which have the same columns; two files with the same particles are two dumps of one run: give one of them",
+            first.display()
+        ),
+    )
+    .with_kind(ErrorKind::Inconsistent)
+}
+
 /// The pieces of one group of particle files, read side by side.
 pub struct ParticlePieces {
     readers: Vec<Box<dyn ParticleReader>>,
@@ -170,14 +185,7 @@ impl ParticlePieces {
             self.starts.push(snap.particles.len());
             snap.particles
                 .append(&self.scratch.particles)
-                .map_err(|field| {
-                    disagree(
-                        r.path(),
-                        snap.timestep,
-                        &format!("has {field} where it lacks it, or the other way round, more"),
-                        &p0,
-                    )
-                })?;
+                .map_err(|field| unlike_columns(r.path(), snap.timestep, field, &p0))?;
         }
         if snap.particles.sort_by_id(&mut self.perm) {
             let ids = &snap.particles.id;
@@ -336,14 +344,7 @@ impl ContactPieces {
             frame
                 .contacts
                 .append(&self.scratch.contacts)
-                .map_err(|field| {
-                    disagree(
-                        r.path(),
-                        frame.timestep,
-                        &format!("has {field} where it lacks it, or the other way round, more"),
-                        &p0,
-                    )
-                })?;
+                .map_err(|field| unlike_columns(r.path(), frame.timestep, field, &p0))?;
             frame.left_out += self.scratch.left_out;
             frame.warnings.append(&mut self.scratch.warnings);
             // The rows now come from several files: errors name the snapshot, not a line.

@@ -752,3 +752,33 @@ fn renamed_columns_beside_an_input_script_get_a_hint_that_helps() {
     let read = |n: &str| std::fs::read(dir.join(n).join("fields.csv")).unwrap();
     assert!(read("cols") == read("script"));
 }
+
+/// Two dumps of one run with other columns (`x y z ix iy iz` and `x y z`) given together:
+/// one clear sentence that names both files and says that one is a second dump of the run
+/// (an acceptance probe got "has image where it lacks it, or the other way round, more than").
+#[test]
+fn two_dumps_of_one_run_with_other_columns_are_one_clear_error() {
+    let dir = tempdir("bad-input-two-dumps");
+    let head =
+        "ITEM: TIMESTEP\n200\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\n";
+    let a = dir.join("dump.x");
+    std::fs::write(
+        &a,
+        format!(
+            "{head}ITEM: ATOMS id type x y z ix iy iz radius mass\n1 1 0.5 0.5 0.5 0 0 0 0.1 1\n"
+        ),
+    )
+    .unwrap();
+    let b = dir.join("dump.xu");
+    std::fs::write(
+        &b,
+        format!("{head}ITEM: ATOMS id type x y z radius mass\n1 1 0.5 0.5 0.5 0.1 1\n"),
+    )
+    .unwrap();
+    let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let e = crate::support::average_error(&[a, b], &dir.join("o"), 1);
+    assert_eq!(
+        e,
+        format!("{b}: TIMESTEP 200: has image where {a} of the same TIMESTEP has none, or the other way round: files of one TIMESTEP are read as the pieces of one snapshot (one file per MPI rank), which have the same columns; two files with the same particles are two dumps of one run: give one of them")
+    );
+}
