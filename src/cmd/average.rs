@@ -672,6 +672,8 @@ fn average(
     let mut built_box: Option<SimBox> = None;
     let mut rings_outside: Option<String> = None;
     let mut box_past: Vec<String> = Vec::new();
+    // The first snapshot whose time is before that of the snapshot read before it.
+    let mut backwards: Option<String> = None;
     // The first snapshot whose z spread says that `--dimension 2` flattens 3D data.
     let mut forced_flat: Option<String> = None;
     // The first snapshot read that carries its own time (which `--dt` then does not replace).
@@ -776,6 +778,14 @@ fn average(
             series.append(snap.timestep, av.time_of(&snap), &alone)?;
         }
         let this = (snap.timestep, av.time_of(&snap));
+        if let (None, Some((_, (before, Some(t0)))), Some(t)) = (&backwards, span, this.1) {
+            if t < t0 {
+                backwards = Some(format!(
+                    "{here}: snapshot at TIMESTEP {} has time {t}, before the time {t0} of the snapshot before it (TIMESTEP {before}): times go backwards (snapshots with ITEM: TIME beside others timed TIMESTEP x --dt, or a `timestep` change), so --t-min/--t-max select by these times, not in TIMESTEP order; time_window is the least and the greatest time used",
+                    snap.timestep
+                ));
+            }
+        }
         span = Some((span.map_or(this, |s| s.0), this));
         // Say so if the box moves among the snapshots used, where that moves the volumes.
         if used {
@@ -846,6 +856,7 @@ fn average(
     warnings.extend(box_past);
     warnings.extend(flags_without_effect(args, av.config().dimension));
     warnings.extend(forced_flat);
+    warnings.extend(backwards);
     if let Some(t) = box_changed {
         warnings.push(if followed.is_some() {
             box_followed_warning(

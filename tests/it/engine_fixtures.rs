@@ -665,7 +665,9 @@ fn a_moving_box_is_warned_about() {
     // Without contact files the contact fields are NaN (null), with a warning.
     assert!(row["sigma_xx"].is_null());
     assert!(
-        warnings.iter().any(|w| w.contains("no contact data")),
+        warnings
+            .iter()
+            .any(|w| w.starts_with("no contact file was given (--contacts)")),
         "{warnings:?}"
     );
     assert_eq!(row["v_x"].as_f64().unwrap(), 0.1);

@@ -674,3 +674,111 @@ fn companions_of_gzipped_files_are_found_and_read() {
         "MercuryDPM .data.gz beside .restart.gz"
     );
 }
+
+/// Files that are no dump granavg reads get words for what they are (an acceptance probe
+/// found every headerless text told to give the file of rank 0 of a per-processor dump
+/// local): a dump written with `dump_modify header no`, LAMMPS `dump xyz` and `dump yaml`,
+/// and a zstd-compressed dump (`dump custom/zstd`, magic bytes 28 b5 2f fd).
+#[test]
+fn files_that_are_no_dump_say_what_they_are() {
+    let dir = crate::support::tempdir("bad-input-not-dumps");
+    let cases: [(&str, &[u8], &str); 4] = [
+        ("dump.h", b"1 1 0.002 0.002 0.002 0.01 0 0 0.001 1.0472e-05\n", "holds rows without a header: granavg needs the ITEM: lines (TIMESTEP, BOX BOUNDS, the column names), which `dump_modify header no` leaves out"),
+        ("dump.xyz", b"48\nAtoms. Timestep: 200\n1 0.00574611 0.00574994 0.00518738\n", "is a LAMMPS `dump xyz` file"),
+        ("dump.yaml", b"---\ncreator: LAMMPS\ntimestep: 0\n", "is a YAML document (LAMMPS `dump yaml`?)"),
+        ("dump.zst", &[0x28, 0xb5, 0x2f, 0xfd, 0x24, 0x00, 0x01, 0x00], "it is zstd-compressed"),
+    ];
+    for (name, bytes, says) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let p = path.to_str().unwrap();
+        let e = crate::support::one_error_line(&["info", p]);
+        assert!(
+            e.starts_with(&format!("{p}: ")) && e.contains(says),
+            "{name}: {e}"
+        );
+        assert!(!e.contains("rank 0"), "{name}: {e}");
+    }
+}
+
+/// A dump local whose columns the given input script does not name (LAMMPS' `dump_modify
+/// colname` writes `id1 id2 dist ...` instead of `c_ID[k]`): the error no longer tells the
+/// user to give the `--input-script` already given (an acceptance probe), and the columns
+/// named by `--contact-columns` then give the fields of the `c_ID[k]` file byte for byte.
+#[test]
+fn renamed_columns_beside_an_input_script_get_a_hint_that_helps() {
+    let d = crate::support::repo().join("fixtures/lammps/periodic3d");
+    let dir = tempdir("bad-input-colname");
+    let names = "id1 id2 dist fnx fny fnz ftx fty ftz ft fvx fvy fvz fwx fwy fwz bx by bz";
+    let names = names.split(' ').collect::<Vec<_>>()[..18].join(" ");
+    let text = std::fs::read_to_string(d.join("dump.contacts")).unwrap();
+    let renamed: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("ITEM: ENTRIES") {
+                format!("ITEM: ENTRIES {names}\n")
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    let c = dir.join("dump.c.colname");
+    std::fs::write(&c, renamed).unwrap();
+    let (p, s, cs) = (
+        d.join("dump.particles"),
+        d.join("in.periodic3d"),
+        c.to_str().unwrap(),
+    );
+    let (p, s) = (p.to_str().unwrap(), s.to_str().unwrap());
+    let e = crate::support::average_error(
+        &[p, "--contacts", cs, "--input-script", s],
+        &dir.join("o"),
+        1,
+    );
+    assert_eq!(
+        e,
+        format!("{cs}:9: cannot tell what the 18 columns `id1 id2 .. by` mean: the input script {s} names none of them (the dump's columns are not c_ID[k] of its computes, as after `dump_modify colname`): give --contact-columns, or --liggghts-keywords")
+    );
+    let cols = "id1=1,id2=2,fn=4:6,ft=7:9,branch=16:18";
+    let (_, _) = crate::support::average_fields(
+        &[p, "--contacts", cs, "--contact-columns", cols],
+        &dir.join("cols"),
+    );
+    let c0 = d.join("dump.contacts");
+    crate::support::average_fields(
+        &[p, "--contacts", c0.to_str().unwrap(), "--input-script", s],
+        &dir.join("script"),
+    );
+    let read = |n: &str| std::fs::read(dir.join(n).join("fields.csv")).unwrap();
+    assert!(read("cols") == read("script"));
+}
+
+/// Two dumps of one run with other columns (`x y z ix iy iz` and `x y z`) given together:
+/// one clear sentence that names both files and says that one is a second dump of the run
+/// (an acceptance probe got "has image where it lacks it, or the other way round, more than").
+#[test]
+fn two_dumps_of_one_run_with_other_columns_are_one_clear_error() {
+    let dir = tempdir("bad-input-two-dumps");
+    let head =
+        "ITEM: TIMESTEP\n200\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\n";
+    let a = dir.join("dump.x");
+    std::fs::write(
+        &a,
+        format!(
+            "{head}ITEM: ATOMS id type x y z ix iy iz radius mass\n1 1 0.5 0.5 0.5 0 0 0 0.1 1\n"
+        ),
+    )
+    .unwrap();
+    let b = dir.join("dump.xu");
+    std::fs::write(
+        &b,
+        format!("{head}ITEM: ATOMS id type x y z radius mass\n1 1 0.5 0.5 0.5 0.1 1\n"),
+    )
+    .unwrap();
+    let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let e = crate::support::average_error(&[a, b], &dir.join("o"), 1);
+    assert_eq!(
+        e,
+        format!("{b}: TIMESTEP 200: has image where {a} of the same TIMESTEP has none, or the other way round: files of one TIMESTEP are read as the pieces of one snapshot (one file per MPI rank), which have the same columns; two files with the same particles are two dumps of one run: give one of them")
+    );
+}
