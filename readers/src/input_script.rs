@@ -55,6 +55,8 @@ pub struct InputScript {
     /// `fix` lines that make the particles rigid clumps (LAMMPS `rigid*`, LIGGGHTS
     /// `multisphere` and `particletemplate/multisphere`): (line, fix ID, group, style).
     pub clump_fixes: Vec<(u64, String, String, String)>,
+    /// Lines of `pair_style`/`pair_coeff` that set LAMMPS' JKR normal model.
+    pub jkr: Vec<u64>,
 }
 
 /// One `fix ID group wall/gran ...` line of a LIGGGHTS script.
@@ -275,6 +277,9 @@ impl InputScript {
                     if let Some(m) = contact_moment(&words) {
                         s.contact_moments.push((first_line, m));
                     }
+                    if words.iter().any(|w| w == "jkr") {
+                        s.jkr.push(first_line);
+                    }
                     if words[0] == "pair_style" && words.len() >= 2 {
                         s.pair_styles.push(PairStyleDef {
                             words: words[1..].to_vec(),
@@ -335,6 +340,21 @@ impl InputScript {
         let (line, what) = self.contact_moments.first()?;
         Some(format!(
             "{}:{line}: {what}: the couple stress (couple_*) and torque_resistance count only the moments l x f of the contact forces about the particle centres (the paper's M); the rolling/twisting torques the engine applies at the contacts are not in them",
+            self.path.display()
+        ))
+    }
+
+    /// What a JKR run's contact rows leave out, where the script sets LAMMPS' JKR model.
+    ///
+    /// An acceptance probe compared a LAMMPS JKR run's `compute pair/local` rows with LAMMPS'
+    /// own pressure: `single()` gave rows of zeros for some overlapping pairs (left out) and no
+    /// row carries the adhesive necks in tension past touching, so the rows' stress was 5–64 %
+    /// more compressive than the engine's (σ_zz 1173 against 714 Pa). granavg can only average
+    /// the forces the dump holds.
+    pub fn jkr_warning(&self) -> Option<String> {
+        let line = self.jkr.first()?;
+        Some(format!(
+            "{}:{line}: the JKR normal model: LAMMPS' compute pair/local does not carry every JKR contact force (rows of zeros for some overlapping pairs, none for the necks in tension past touching), so sigma and the fields from the contacts may differ from LAMMPS' own pressure; compare the whole-box sigma with its compute pressure",
             self.path.display()
         ))
     }

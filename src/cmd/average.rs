@@ -820,6 +820,9 @@ fn average(
     {
         warnings.push(w);
     }
+    if let Some(w) = opts.input_script.as_ref().and_then(|s| s.jkr_warning()) {
+        warnings.push(w);
+    }
     if let Some(w) = opts
         .input_script
         .as_ref()

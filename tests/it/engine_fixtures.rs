@@ -253,6 +253,12 @@ fn lammps_jkr_rows_of_zeros_are_no_contacts() {
         "{w:?}"
     );
     assert!(!w.iter().any(|w| w.contains("overlaps by")), "{w:?}");
+    // The script's JKR model (its line 11): the rows do not carry every JKR force, which is
+    // said (the rows' σ_zz is 1173 Pa where LAMMPS' pressure is 714, fixtures/lammps/jkr).
+    assert!(
+        w.iter().any(|w| w.ends_with("in.jkr:11: the JKR normal model: LAMMPS' compute pair/local does not carry every JKR contact force (rows of zeros for some overlapping pairs, none for the necks in tension past touching), so sigma and the fields from the contacts may differ from LAMMPS' own pressure; compare the whole-box sigma with its compute pressure")),
+        "{w:?}"
+    );
 }
 
 #[test]
