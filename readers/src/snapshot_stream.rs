@@ -563,21 +563,27 @@ fn fill_branch(c: &mut Contacts, snap: &Snapshot, index: &IdIndex) {
 mod tests {
     use super::*;
 
-    /// Three particles of radius 1 on the x axis of a periodic box 10 long, at 0, 1.5 and
-    /// 8.5 (so 0 and 8.5 touch across the boundary), and one row per case.
-    #[test]
-    fn only_forceless_rows_of_pairs_apart_are_left_out() {
+    /// Particles 1, 2, 3 of radius 1 at `xs` on a line along x through a periodic box 10
+    /// long, and their id index.
+    fn on_the_x_axis(xs: [f64; 3]) -> (Snapshot, IdIndex) {
         let mut snap = Snapshot {
             sim_box: SimBox::orthogonal(Vector::zeros(), Vector::repeat(10.0), [true; 3]),
             ..Snapshot::default()
         };
         let p = &mut snap.particles;
         p.id.extend([1, 2, 3]);
-        p.position
-            .extend([0.0, 1.5, 8.5].map(|x| Vector::new(x, 5.0, 5.0)));
+        p.position.extend(xs.map(|x| Vector::new(x, 5.0, 5.0)));
         p.radius.start().extend([1.0; 3]);
         let mut index = IdIndex::default();
         index.rebuild(&snap.particles.id).unwrap();
+        (snap, index)
+    }
+
+    /// Three particles of radius 1 on the x axis of a periodic box 10 long, at 0, 1.5 and
+    /// 8.5 (so 0 and 8.5 touch across the boundary), and one row per case.
+    #[test]
+    fn only_forceless_rows_of_pairs_apart_are_left_out() {
+        let (mut snap, index) = on_the_x_axis([0.0, 1.5, 8.5]);
         let f = Vector::new(1.0, 0.0, 0.0);
         let zero = Vector::zeros();
         let rows = [
@@ -611,17 +617,7 @@ mod tests {
     /// the pairs apart; a zero force with a branch, or a zero branch with a force, is kept.
     #[test]
     fn rows_of_zeros_are_left_out_even_between_overlapping_particles() {
-        let mut snap = Snapshot {
-            sim_box: SimBox::orthogonal(Vector::zeros(), Vector::repeat(10.0), [true; 3]),
-            ..Snapshot::default()
-        };
-        let p = &mut snap.particles;
-        p.id.extend([1, 2, 3]);
-        p.position
-            .extend([0.0, 1.5, 3.0].map(|x| Vector::new(x, 5.0, 5.0)));
-        p.radius.start().extend([1.0; 3]);
-        let mut index = IdIndex::default();
-        index.rebuild(&snap.particles.id).unwrap();
+        let (snap, index) = on_the_x_axis([0.0, 1.5, 3.0]);
         let (f, zero) = (Vector::new(1.0, 0.0, 0.0), Vector::zeros());
         let l = Vector::new(-1.5, 0.0, 0.0);
         let rows = [
