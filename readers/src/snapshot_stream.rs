@@ -274,7 +274,9 @@ impl SnapshotStream {
                 }
             }
             let [untouching, empty] = complete(snap, &self.index, &mut side.frame, &ppath)?;
-            if empty > 0 {
+            // Counted over the run and said once, its counts rewritten as snapshots follow
+            // (also those without such rows, which still add to the rows read).
+            if empty > 0 || self.empty_rows.is_some() {
                 let path = side.frame.path.display().to_string();
                 let e = self.empty_rows.get_or_insert(EmptyRows {
                     at: self.skipped.len(),
@@ -293,8 +295,6 @@ impl SnapshotStream {
                 } else {
                     self.skipped[e.at] = msg;
                 }
-            } else if let Some(e) = &mut self.empty_rows {
-                e.of += untouching + side.frame.contacts.len();
             }
             if untouching > 0 {
                 let path = side.frame.path.display().to_string();

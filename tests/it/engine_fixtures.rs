@@ -261,6 +261,39 @@ fn lammps_jkr_rows_of_zeros_are_no_contacts() {
     );
 }
 
+/// The all-zero rows' warning counts the rows of every snapshot from the first with such rows
+/// on, also of those without any: the first snapshot of the JKR run's `dump.c` (126 rows, 5
+/// all zero), then the other two of `dump.cn` (121 rows each, none): 5 of 368.
+#[test]
+fn the_all_zero_rows_warning_counts_the_rows_of_the_later_snapshots_too() {
+    let d = repo().join("fixtures/lammps/jkr");
+    let c = std::fs::read_to_string(d.join("dump.c")).unwrap();
+    let cn = std::fs::read_to_string(d.join("dump.cn")).unwrap();
+    let lines: Vec<&str> = c.lines().collect();
+    let rest: Vec<&str> = cn.lines().collect();
+    let mixed = [&lines[..135], &rest[130..]].concat().join("\n") + "\n";
+    let dir = tempdir("jkr_mixed");
+    let contacts = dir.join("dump.mixed");
+    std::fs::write(&contacts, mixed).unwrap();
+    let (_, json) = average_row(
+        &[
+            d.join("dump.x").to_str().unwrap(),
+            "--contacts",
+            contacts.to_str().unwrap(),
+            "--input-script",
+            d.join("in.jkr").to_str().unwrap(),
+        ],
+        &dir.join("out"),
+    );
+    let w = crate::support::warnings(&json);
+    assert!(
+        w.iter()
+            .any(|w| w
+                .contains("dump.mixed: 5 contact rows (of 368 from TIMESTEP 0 on) have no force")),
+        "{w:?}"
+    );
+}
+
 #[test]
 fn lammps_gran_pair_styles_by_input_script_stress_is_the_pressure_tensor() {
     // `compute pair/local dist fx fy fz p1 ... p10` under the gran/* styles: p1-p3 are the
