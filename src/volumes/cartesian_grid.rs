@@ -512,24 +512,21 @@ impl Volumes for CartesianGrid {
         let lo = self.origin;
         let hi = self.origin + Vector::new(self.cell[(0, 0)], self.cell[(1, 1)], self.cell[(2, 2)]);
         let flat = self.dim == Dimension::Two;
-        // The region's extent in the box's fractional coordinates (its corners'), against
+        // The region's extent in the box's fractional coordinates (linear in the position, so
+        // each term takes its least and greatest over the region's range on its axis), against
         // the particle's centre and fractional half-extent: the shifts whose image can reach.
         let s = inv * (x - sim_box.lo);
+        let (dlo, dhi) = (lo - sim_box.lo, hi - sim_box.lo);
         let mut range = [(0i64, 0i64); 3];
         for k in 0..3 {
             if !axes[k] {
                 continue;
             }
-            let (mut smin, mut smax) = (Real::INFINITY, Real::NEG_INFINITY);
-            for c in 0..8 {
-                let corner = Vector::new(
-                    if c & 1 == 0 { lo.x } else { hi.x },
-                    if c & 2 == 0 { lo.y } else { hi.y },
-                    if c & 4 == 0 { lo.z } else { hi.z },
-                );
-                let f = (inv.row(k) * (corner - sim_box.lo))[0];
-                smin = smin.min(f);
-                smax = smax.max(f);
+            let (mut smin, mut smax) = (0.0, 0.0);
+            for j in 0..3 {
+                let (a, b) = (inv[(k, j)] * dlo[j], inv[(k, j)] * dhi[j]);
+                smin += a.min(b);
+                smax += a.max(b);
             }
             let e = a * inv.row(k).norm();
             range[k] = (
