@@ -112,6 +112,25 @@ impl SimBox {
         )
     }
 
+    /// The boundary flags as a LAMMPS `BOX BOUNDS` line writes them: `pp ff sm`.
+    pub fn boundary_flags(&self) -> String {
+        let f: Vec<String> = self
+            .boundary
+            .iter()
+            .map(|s| format!("{}{}", s[0].flag(), s[1].flag()))
+            .collect();
+        f.join(" ")
+    }
+
+    /// The letters of the axes that `axes` marks (`xz`; empty for none).
+    pub fn axis_letters(axes: [bool; 3]) -> String {
+        "xyz"
+            .chars()
+            .zip(axes)
+            .filter_map(|(c, p)| p.then_some(c))
+            .collect()
+    }
+
     /// Whether any tilt factor is non-zero.
     pub fn is_triclinic(&self) -> bool {
         self.tilt.iter().any(|&t| t != 0.0)

@@ -3,7 +3,7 @@
 
 use crate::cli::InfoArgs;
 use anyhow::Result;
-use granavg_model::{Partner, Snapshot};
+use granavg_model::{Partner, SimBox, Snapshot};
 use granavg_readers::file_set::expand;
 use granavg_readers::format::{Kind, Open};
 use granavg_readers::pieces;
@@ -56,13 +56,7 @@ fn describe(path: PathBuf, opts: &ReadOptions) -> Result<FileInfo> {
             let mut r = set.particles(opts)?;
             let mut snap = Snapshot::default();
             while r.next(&mut snap)? {
-                let axes: String = snap
-                    .sim_box
-                    .periodic()
-                    .iter()
-                    .zip("xyz".chars())
-                    .filter_map(|(&p, c)| p.then_some(c))
-                    .collect();
+                let axes = SimBox::axis_letters(snap.sim_box.periodic());
                 periodic = Some(axes);
                 snapshots.push(SnapshotInfo {
                     timestep: snap.timestep,

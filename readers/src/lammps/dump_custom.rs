@@ -502,25 +502,15 @@ impl DumpCustomReader {
             // replacing it is the user's choice, and said (ν changes where particles cross).
             let own = h.sim_box.periodic();
             if own != p && self.notes.is_empty() {
-                let axes = |a: [bool; 3]| -> String {
-                    let s: String = "xyz".chars().zip(a).filter(|c| c.1).map(|c| c.0).collect();
-                    if s.is_empty() {
-                        "none".into()
-                    } else {
-                        s
-                    }
+                let axes = |a: [bool; 3]| match SimBox::axis_letters(a) {
+                    s if s.is_empty() => "none".to_string(),
+                    s => s,
                 };
-                let flags: Vec<String> = h
-                    .sim_box
-                    .boundary
-                    .iter()
-                    .map(|b| format!("{}{}", b[0].flag(), b[1].flag()))
-                    .collect();
                 self.notes.push(format!(
                     "{}: --periodic makes {} the periodic axes where the file's BOX BOUNDS say {} (periodic: {})",
                     self.lines.path().display(),
                     axes(p),
-                    flags.join(" "),
+                    h.sim_box.boundary_flags(),
                     axes(own)
                 ));
             }

@@ -27,23 +27,19 @@ fn invalid(msg: String) -> io::Error {
 }
 
 fn write_box_header(buf: &mut String, b: &SimBox) {
-    let flags: Vec<String> = b
-        .boundary
-        .iter()
-        .map(|s| format!("{}{}", s[0].flag(), s[1].flag()))
-        .collect();
+    let flags = b.boundary_flags();
     let (lo, hi) = if b.is_triclinic() {
         b.bounding_box()
     } else {
         (b.lo, b.hi)
     };
     if b.is_triclinic() {
-        let _ = writeln!(buf, "ITEM: BOX BOUNDS xy xz yz {}", flags.join(" "));
+        let _ = writeln!(buf, "ITEM: BOX BOUNDS xy xz yz {}", flags);
         for k in 0..3 {
             let _ = writeln!(buf, "{:e} {:e} {:e}", lo[k], hi[k], b.tilt[k]);
         }
     } else {
-        let _ = writeln!(buf, "ITEM: BOX BOUNDS {}", flags.join(" "));
+        let _ = writeln!(buf, "ITEM: BOX BOUNDS {}", flags);
         for k in 0..3 {
             let _ = writeln!(buf, "{:e} {:e}", lo[k], hi[k]);
         }
