@@ -143,9 +143,7 @@ pub fn run(args: &AverageArgs) -> Result<()> {
     stale.finish();
     if let Err(e) = written {
         // A failed run leaves none of the outputs, not even those written before the failure.
-        for name in OUTPUTS {
-            let _ = std::fs::remove_file(args.out.join(name));
-        }
+        StaleOutputs::remove_written(&args.out, &OUTPUTS);
         return Err(e);
     }
     if !args.quiet {
@@ -227,7 +225,11 @@ fn write_outputs(
                         || vtk_writer::write_vtk_unplaced(table, Some(volumes), &args.out),
                         || {
                             if args.plots {
-                                plots::write_plots(table, &args.out.join("plots")).map(|_| ())
+                                plots::write_plots(
+                                    table,
+                                    &args.out.join(granavg::output::stale_outputs::PLOTS),
+                                )
+                                .map(|_| ())
                             } else {
                                 Ok(())
                             }

@@ -13,11 +13,42 @@ use std::thread::JoinHandle;
 /// not writable), so the error still comes first; the deletes then overlap the reading.
 pub struct StaleOutputs {
     deleting: Option<JoinHandle<()>>,
+    /// The plots folder, where earlier plots were moved aside in it.
+    plots: Option<PathBuf>,
+}
+
+/// The folder `--plots` writes into, inside the output folder.
+pub const PLOTS: &str = "plots";
+
+/// The plots in `plots`: its `.svg` files, which are granavg's (`--plots` writes one per
+/// field and nothing else there). A run's plots are named after its columns, so an earlier
+/// run's plots are not all replaced by a later one (a 3D run's `sigma_zz.svg` after a 2D
+/// run), and one without `--plots` replaces none: every one of them is an earlier run's.
+fn plot_files(plots: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(plots) else {
+        return Vec::new();
+    };
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+        .map(|e| e.path())
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "svg")
+                && !p
+                    .file_name()
+                    .unwrap_or_default()
+                    .to_string_lossy()
+                    .starts_with('.')
+        })
+        .collect();
+    files.sort();
+    files
 }
 
 impl StaleOutputs {
-    /// Moves each of `names` that exists in `dir` aside and starts deleting them; an error
-    /// names the output that could not be moved.
+    /// Moves each of `names` that exists in `dir` aside, and every plot in `dir/plots`
+    /// (see [`plot_files`]), and starts deleting them; an error names the output that could
+    /// not be moved. The plots folder goes too where nothing else is left in it.
     pub fn clear(dir: &Path, names: &[&str]) -> Result<StaleOutputs, (PathBuf, std::io::Error)> {
         let mut moved = Vec::new();
         for name in names {
@@ -43,6 +74,20 @@ impl StaleOutputs {
             }
             moved.push(aside);
         }
+        let plots = dir.join(PLOTS);
+        let mut plots_moved = false;
+        for path in plot_files(&plots) {
+            let name = path.file_name().unwrap_or_default().to_string_lossy();
+            let aside = plots.join(format!(".{name}.stale-{}", std::process::id()));
+            if let Err(e) = std::fs::rename(&path, &aside) {
+                moved
+                    .into_iter()
+                    .for_each(|p| drop(std::fs::remove_file(p)));
+                return Err((path, e));
+            }
+            moved.push(aside);
+            plots_moved = true;
+        }
         let deleting = (!moved.is_empty()).then(|| {
             std::thread::spawn(move || {
                 for p in moved {
@@ -52,7 +97,22 @@ impl StaleOutputs {
                 }
             })
         });
-        Ok(StaleOutputs { deleting })
+        Ok(StaleOutputs {
+            deleting,
+            plots: plots_moved.then_some(plots),
+        })
+    }
+
+    /// Deletes the outputs a failed run wrote: each of `names` in `dir`, and the plots.
+    pub fn remove_written(dir: &Path, names: &[&str]) {
+        for name in names {
+            let _ = std::fs::remove_file(dir.join(name));
+        }
+        let plots = dir.join(PLOTS);
+        for path in plot_files(&plots) {
+            let _ = std::fs::remove_file(path);
+        }
+        let _ = std::fs::remove_dir(plots);
     }
 
     /// Waits until the deletes are done.
@@ -63,6 +123,12 @@ impl StaleOutputs {
     fn wait(&mut self) {
         if let Some(h) = self.deleting.take() {
             let _ = h.join();
+        }
+        if let Some(plots) = self.plots.take() {
+            // Only where it is empty now, after the run: the run's own plots or a file of
+            // the user's keep it (before the run's plots were written, this could take the
+            // folder away under them).
+            let _ = std::fs::remove_dir(plots);
         }
     }
 }

@@ -911,3 +911,71 @@ fn times_that_go_backwards_are_warned_about() {
     assert_eq!(window, [0.0001, 200.0 * 5e-6]);
     assert_eq!(json["snapshots_used"], 3);
 }
+
+/// The SVGs in `dir/plots`, sorted.
+fn plot_names(dir: &Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir.join("plots")) else {
+        return Vec::new();
+    };
+    let mut v: Vec<String> = entries
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".svg"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// An earlier run's plots were left in `plots/`: a 3D run's `sigma_zz.svg` stayed beside a
+/// later 2D run's plots, and a run without `--plots` kept them all, each looking like a plot
+/// of that run. Now every run starts without them, as it does without the earlier
+/// `fields.*`; a file of the user's own in `plots/` is kept, and with it the folder.
+#[test]
+fn an_earlier_runs_plots_do_not_outlive_it() {
+    let dir = tempdir("guards-stale-plots");
+    let three = two_spheres(&dir);
+    let two = dump(
+        &dir.join("two-2d.dump"),
+        "ff ff ff",
+        CUBE,
+        &[
+            p(1, [1.0, 1.0, 0.0], 0.5, 0.5),
+            p(2, [1.9, 1.0, 0.0], 0.5, 0.5),
+        ],
+    );
+    let out = dir.join("out");
+    let (three, two) = (three.to_str().unwrap(), two.to_str().unwrap());
+    let base = ["--allow-missing-contacts", "--bins", "2,1,1"];
+    let with = |input: &str, plots: bool| {
+        let mut a = vec![input];
+        a.extend_from_slice(&base);
+        if plots {
+            a.push("--plots");
+        }
+        average_fields(&a, &out)
+    };
+    with(three, true);
+    let first = plot_names(&out);
+    assert!(first.contains(&"sigma_zz.svg".to_string()), "{first:?}");
+    with(two, true);
+    let second = plot_names(&out);
+    assert!(second.contains(&"sigma_xx.svg".to_string()), "{second:?}");
+    assert!(!second.contains(&"sigma_zz.svg".to_string()), "{second:?}");
+    // One plot per field of the 2D run's columns, and nothing else.
+    let (_, json) = with(two, true);
+    let columns = json["columns"].as_object().unwrap();
+    for name in &second {
+        let stem = name.strip_suffix(".svg").unwrap();
+        assert!(columns.contains_key(stem), "{name} is no column of the run");
+    }
+    std::fs::write(out.join("plots/notes.txt"), "mine").unwrap();
+    with(two, false);
+    assert_eq!(plot_names(&out), Vec::<String>::new());
+    assert_eq!(std::fs::read(out.join("plots/notes.txt")).unwrap(), b"mine");
+    std::fs::remove_file(out.join("plots/notes.txt")).unwrap();
+    with(two, true);
+    with(two, false);
+    assert!(
+        !out.join("plots").exists(),
+        "an empty plots/ folder was left"
+    );
+}
