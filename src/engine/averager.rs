@@ -160,6 +160,8 @@ pub struct Averager {
     seen: u64,
     first_time: Option<Real>,
     last_time: Option<Real>,
+    /// The least and greatest TIMESTEP of the snapshots used.
+    timesteps: Option<[u64; 2]>,
 }
 
 impl Averager {
@@ -191,6 +193,7 @@ impl Averager {
             seen: 0,
             first_time: None,
             last_time: None,
+            timesteps: None,
         }
     }
 
@@ -327,6 +330,11 @@ impl Averager {
         }
         self.acc.add_vec(&mut self.sums);
         self.used += 1;
+        let ts = snap.timestep;
+        self.timesteps = Some(
+            self.timesteps
+                .map_or([ts, ts], |[a, b]| [a.min(ts), b.max(ts)]),
+        );
         if let Some(t) = time {
             // The least and greatest: times need not grow with TIMESTEP (a file's own TIME
             // beside TIMESTEP x dt), and a window [0.001, 0.0009] said nothing true.
@@ -564,6 +572,7 @@ impl Averager {
             outside,
             first_time,
             last_time,
+            timesteps,
             tables,
             ..
         } = self;
@@ -608,6 +617,7 @@ impl Averager {
         table.meta.snapshots_used = used;
         table.meta.block_len = acc.block_len();
         table.meta.time_window = first_time.zip(last_time).map(|(a, b)| [a, b]);
+        table.meta.timestep_window = timesteps;
         table.warnings = warnings.into_vec();
         table
     }

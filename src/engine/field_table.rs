@@ -22,6 +22,9 @@ pub struct TableMeta {
     pub snapshots_used: u64,
     /// Time of the first and last snapshot used, where known.
     pub time_window: Option<[Real; 2]>,
+    /// The least and greatest TIMESTEP of the snapshots used: known also where their times
+    /// are not (no `--dt`, no `ITEM: TIME`).
+    pub timestep_window: Option<[u64; 2]>,
     pub dimension: usize,
     pub axis_names: [String; 3],
     pub config: AverageConfig,
@@ -429,6 +432,7 @@ impl FieldTable {
             meta: TableMeta {
                 snapshots_used: 0,
                 time_window: None,
+                timestep_window: None,
                 dimension: config.dimension.count(),
                 axis_names: an.map(String::from),
                 config: config.clone(),

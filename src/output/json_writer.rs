@@ -49,6 +49,7 @@ pub fn head_json(table: &FieldTable, prov: &Provenance) -> Value {
         "command": prov.command,
         "inputs": prov.inputs,
         "time_window": table.meta.time_window.map(|[a, b]| vec![number(a), number(b)]),
+        "timestep_window": table.meta.timestep_window,
         "snapshots_used": table.meta.snapshots_used,
         "geometry": prov.geometry,
         "weight": cfg.weight,

@@ -500,6 +500,7 @@ mod tests {
             meta: TableMeta {
                 snapshots_used: 1,
                 time_window: None,
+                timestep_window: None,
                 dimension: 3,
                 axis_names: ["x".into(), "y".into(), "z".into()],
                 config: AverageConfig::new(Dimension::Three),

@@ -191,6 +191,7 @@ fn time_window_and_every_on_the_command_line_and_provenance() {
     let json = average_json(&dump, &args, &out);
     assert_eq!(json["snapshots_used"], 1);
     assert_eq!(json["time_window"], serde_json::json!([0.1, 0.1]));
+    assert_eq!(json["timestep_window"], serde_json::json!([100, 100]));
     // The volumes are those of the snapshot used: bins of 0.4 over [0, 1.6], one disk each.
     assert_close(&column(&json, "nu"), &[PI * A * A / 0.4; 4], "nu");
     // Provenance: the command as run, the input with its format and snapshots read.
@@ -233,7 +234,14 @@ fn time_window_and_every_on_the_command_line_and_provenance() {
     // --every 2 keeps the 1st snapshot of the window (TIMESTEP 0): one disk per bin.
     let json = average_json(&dump, &["--bins", "4", "--every", "2"], &dir.join("every"));
     assert_eq!(json["snapshots_used"], 1);
+    assert_eq!(json["timestep_window"], serde_json::json!([0, 0]));
     assert_close(&column(&json, "nu"), &[unit; 4], "nu --every 2");
+    // Without --dt the dump carries no times, so time_window is undefined; the TIMESTEPs
+    // used are known all the same.
+    let json = average_json(&dump, &["--bins", "4"], &dir.join("all"));
+    assert_eq!(json["snapshots_used"], 2);
+    assert_eq!(json["time_window"], serde_json::Value::Null);
+    assert_eq!(json["timestep_window"], serde_json::json!([0, 100]));
     // --t-max 0.05 keeps TIMESTEP 0 only as well.
     let json = average_json(
         &dump,
