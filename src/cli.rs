@@ -116,7 +116,8 @@ pub struct InputArgs {
     /// The keyword list given to LIGGGHTS `compute pair/gran/local` (`pos,vel,id,force,...`).
     #[arg(long, value_name = "LIST")]
     pub liggghts_keywords: Option<String>,
-    /// The engine's input script, read for its compute/dump lines.
+    /// The engine's input script, read for its compute/dump lines, and for its `timestep`,
+    /// which turns TIMESTEPs into times as --dt does where files carry none.
     #[arg(long, value_name = "FILE")]
     pub input_script: Option<PathBuf>,
     /// Periodic axes, e.g. `xyz` or `xy`, where files do not say.

@@ -57,6 +57,8 @@ pub struct InputScript {
     pub clump_fixes: Vec<(u64, String, String, String)>,
     /// Lines of `pair_style`/`pair_coeff` that set LAMMPS' JKR normal model.
     pub jkr: Vec<u64>,
+    /// `timestep` lines: (line, the value as written).
+    pub timesteps: Vec<(u64, String)>,
 }
 
 /// One `fix ID group wall/gran ...` line of a LIGGGHTS script.
@@ -317,6 +319,9 @@ impl InputScript {
                     s.wall_fixes.retain(|f| f.id != words[1]);
                     s.clump_fixes.retain(|f| f.1 != words[1]);
                 }
+                Some("timestep") if words.len() >= 2 => {
+                    s.timesteps.push((first_line, words[1].clone()));
+                }
                 Some("uncompute") if words.len() >= 2 => {
                     s.computes.remove(&words[1]);
                 }
@@ -332,6 +337,38 @@ impl InputScript {
             }
         }
         s
+    }
+
+    /// The timestep length of the script's `timestep` line, with that line: what turns the
+    /// dumps' TIMESTEPs into times where they carry none, as `--dt` does. `Ok(None)` without
+    /// such a line; an error (a sentence for `warnings`) where the script's steps have no one
+    /// length: a variable (`timestep ${dt}`), or a change of length, after which TIMESTEP × dt
+    /// is no longer the time.
+    pub fn dt(&self) -> Result<Option<(f64, u64)>, String> {
+        let Some((line, first)) = self.timesteps.first() else {
+            return Ok(None);
+        };
+        let here = |line: &u64| format!("{}:{line}", self.path.display());
+        let value = |(line, v): &(u64, String)| {
+            match v.parse::<f64>() {
+            Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+            _ => Err(format!(
+                "{}: timestep {v} is no positive number granavg can read: the script gives no times for the dumps' TIMESTEPs (give --dt)",
+                here(line)
+            )),
+        }
+        };
+        let dt = value(&(*line, first.clone()))?;
+        for t in &self.timesteps[1..] {
+            if value(t)? != dt {
+                return Err(format!(
+                    "{}: timestep {} after timestep {first} at line {line}: TIMESTEP x dt is no time after the change, so the script gives no times for the dumps (give --dt, or dump times: LAMMPS dump_modify time yes)",
+                    here(&t.0),
+                    t.1
+                ));
+            }
+        }
+        Ok(Some((dt, *line)))
     }
 
     /// The warning for a script whose contacts carry moments of their own (rolling or
@@ -573,6 +610,32 @@ impl InputScript {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_timestep_line_gives_dt_unless_it_changes_or_is_a_variable() {
+        let dt = |text: &str| InputScript::parse("in.t", text).dt();
+        assert_eq!(dt("units si\n"), Ok(None));
+        assert_eq!(
+            dt("units si\ntimestep 2e-5 # s\nrun 10\n"),
+            Ok(Some((2e-5, 2)))
+        );
+        // The same length again is no change.
+        assert_eq!(
+            dt("timestep 1e-5\nrun 5\ntimestep 0.00001\n"),
+            Ok(Some((1e-5, 1)))
+        );
+        let e = dt("timestep 1e-5\nrun 5\ntimestep 2e-5\n").unwrap_err();
+        assert!(
+            e.starts_with("in.t:3: timestep 2e-5 after timestep 1e-5 at line 1: "),
+            "{e}"
+        );
+        let e = dt("variable d equal 1e-5\ntimestep ${d}\n").unwrap_err();
+        assert!(
+            e.starts_with("in.t:2: timestep ${d} is no positive number"),
+            "{e}"
+        );
+        assert!(dt("timestep -1\n").is_err());
+    }
 
     #[test]
     fn lammps_granular_walls_are_primitive_and_have_no_wall_dump() {

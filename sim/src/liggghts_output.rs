@@ -29,10 +29,31 @@ pub fn wall_file(dir: &Path, step: u64) -> PathBuf {
 }
 
 /// The input-script fragment that would make LIGGGHTS write these files; the particle
-/// dump line names `particle_columns`, the columns of the dumps written.
-pub fn input_fragment(every: u64, particle_columns: &[&str]) -> String {
+/// dump line names `particle_columns`, the columns of the dumps written. Its `timestep`
+/// line (`dt`, in its shortest round-trip text) is what gives the dumps their times, as in
+/// LIGGGHTS, whose dumps carry none: `average --input-script` reads it.
+///
+/// The wall compute and its dump come only with `walls` (a scene with walls): LIGGGHTS
+/// refuses a `compute wall/gran/local` without a granular wall fix.
+pub fn input_fragment(every: u64, dt: f64, particle_columns: &[&str], walls: bool) -> String {
+    let wall_lines = if walls {
+        ContactDumpWriter::<Vec<u8>>::input_script_fragment(
+            "cwgl",
+            true,
+            every,
+            "dump.*",
+            particle_columns,
+            "walls.*",
+        )
+        .lines()
+        .filter(|l| !l.starts_with("dump dp "))
+        .map(|l| format!("{l}\n"))
+        .collect::<String>()
+    } else {
+        String::new()
+    };
     format!(
-        "# The computes and dumps that granavg-sim's output corresponds to (LIGGGHTS 3.8).\n{}{}",
+        "# The computes and dumps that granavg-sim's output corresponds to (LIGGGHTS 3.8).\ntimestep {dt:e}\n{}{wall_lines}",
         ContactDumpWriter::<Vec<u8>>::input_script_fragment(
             "cpgl",
             false,
@@ -41,25 +62,13 @@ pub fn input_fragment(every: u64, particle_columns: &[&str]) -> String {
             particle_columns,
             "contacts.*"
         ),
-        ContactDumpWriter::<Vec<u8>>::input_script_fragment(
-            "cwgl",
-            true,
-            every,
-            "dump.*",
-            particle_columns,
-            "walls.*"
-        )
-        .lines()
-        .filter(|l| !l.starts_with("dump dp "))
-        .map(|l| format!("{l}\n"))
-        .collect::<String>()
     )
 }
 
 /// The particle dump text of one snapshot.
 pub fn particles_text(s: &Snapshot, out: &mut Vec<u8>) -> std::io::Result<()> {
     out.clear();
-    let mut w = DumpWriter::new(out);
+    let mut w = DumpWriter::new(out).without_times();
     w.write(s)?;
     w.finish().map(|_| ())
 }
@@ -67,7 +76,7 @@ pub fn particles_text(s: &Snapshot, out: &mut Vec<u8>) -> std::io::Result<()> {
 /// The pair-contact dump text of one snapshot.
 pub fn contacts_text(s: &Snapshot, out: &mut Vec<u8>) -> std::io::Result<()> {
     out.clear();
-    let mut w = ContactDumpWriter::new(out, "cpgl", false);
+    let mut w = ContactDumpWriter::new(out, "cpgl", false).without_times();
     w.write(s)?;
     w.finish().map(|_| ())
 }
@@ -75,19 +84,28 @@ pub fn contacts_text(s: &Snapshot, out: &mut Vec<u8>) -> std::io::Result<()> {
 /// The wall-contact dump text of one snapshot.
 pub fn walls_text(s: &Snapshot, out: &mut Vec<u8>) -> std::io::Result<()> {
     out.clear();
-    let mut w = ContactDumpWriter::new(out, "cwgl", true);
+    let mut w = ContactDumpWriter::new(out, "cwgl", true).without_times();
     w.write(s)?;
     w.finish().map(|_| ())
 }
 
-/// Writes the three files of one snapshot into `dir`, reusing `buf`.
-pub fn write_snapshot(dir: &Path, s: &Snapshot, buf: &mut Vec<u8>) -> std::io::Result<()> {
+/// Writes the files of one snapshot into `dir`, reusing `buf`: particles, pair contacts,
+/// and with `walls` (a scene with walls) the wall contacts.
+pub fn write_snapshot(
+    dir: &Path,
+    s: &Snapshot,
+    buf: &mut Vec<u8>,
+    walls: bool,
+) -> std::io::Result<()> {
     particles_text(s, buf)?;
     write_bytes(&particle_file(dir, s.timestep), buf)?;
     contacts_text(s, buf)?;
     write_bytes(&contact_file(dir, s.timestep), buf)?;
-    walls_text(s, buf)?;
-    write_bytes(&wall_file(dir, s.timestep), buf)
+    if walls {
+        walls_text(s, buf)?;
+        write_bytes(&wall_file(dir, s.timestep), buf)?;
+    }
+    Ok(())
 }
 
 /// Writes through a temporary name and renames, so no half-written file looks complete.

@@ -66,13 +66,25 @@ fn run_writing(
     written.push(scene_path.clone());
     write_file(&scene_path, &sim.resolved_scene().to_toml()).map_err(io(&scene_path))?;
     let every = sim.step_of(sim.scene().output.every).max(1);
+    // LIGGGHTS writes wall contacts only for its wall fixes: a scene without walls gets no
+    // walls files (they would be empty) and no wall compute.
+    let walls = sim
+        .scene()
+        .walls
+        .as_ref()
+        .is_some_and(|w| !w.cylinder.is_empty() || !w.plane.is_empty());
     let frag = out.join(FRAGMENT_FILE);
     let mut first = Snapshot::default();
     sim.snapshot(&mut first);
     written.push(frag.clone());
     write_file(
         &frag,
-        &input_fragment(every, &DumpWriter::<Vec<u8>>::columns(&first)),
+        &input_fragment(
+            every,
+            sim.dt(),
+            &DumpWriter::<Vec<u8>>::columns(&first),
+            walls,
+        ),
     )
     .map_err(io(&frag))?;
     let restart_every = sim
@@ -98,7 +110,7 @@ fn run_writing(
     let mut stepping = 0.0;
     if start_step == 0 && sim.is_output_step(0) {
         sim.snapshot(&mut snap);
-        write_snapshot_noted(out, &snap, &mut buf, written)?;
+        write_snapshot_noted(out, &snap, &mut buf, walls, written)?;
         snapshots += 1;
     }
     while sim.step() < end {
@@ -121,7 +133,7 @@ fn run_writing(
         }
         if sim.is_output_step(sim.step()) || sim.step() == end {
             sim.snapshot(&mut snap);
-            write_snapshot_noted(out, &snap, &mut buf, written)?;
+            write_snapshot_noted(out, &snap, &mut buf, walls, written)?;
             snapshots += 1;
         }
         if restart_every.is_some_and(|r| sim.step() % r == 0) {
@@ -212,15 +224,15 @@ fn write_snapshot_noted(
     dir: &Path,
     snap: &Snapshot,
     buf: &mut Vec<u8>,
+    walls: bool,
     written: &mut Vec<PathBuf>,
 ) -> Result<(), SimError> {
     let step = snap.timestep;
-    written.extend([
-        particle_file(dir, step),
-        contact_file(dir, step),
-        wall_file(dir, step),
-    ]);
-    write_snapshot(dir, snap, buf).map_err(|e| SimError::io(dir, e))
+    written.extend([particle_file(dir, step), contact_file(dir, step)]);
+    if walls {
+        written.push(wall_file(dir, step));
+    }
+    write_snapshot(dir, snap, buf, walls).map_err(|e| SimError::io(dir, e))
 }
 
 #[cfg(test)]

@@ -570,17 +570,38 @@ fn check_time_window(args: &AverageArgs) -> Result<()> {
     Ok(())
 }
 
-/// The snapshots `average` uses: `--t-min`, `--t-max`, `--dt`, `--every`.
-fn time_window(args: &AverageArgs) -> TimeWindow {
+/// The snapshots `average` uses: `--t-min`, `--t-max`, `--dt` (or the input script's
+/// `timestep`), `--every`.
+fn time_window(args: &AverageArgs, opts: &ReadOptions) -> TimeWindow {
     TimeWindow {
         t_min: args.t_min,
         t_max: args.t_max,
-        dt: args.dt,
+        dt: dt(args, opts).map(|(dt, _)| dt),
         every: args.every,
     }
 }
 
-fn config(args: &AverageArgs, dim: Dimension, spec: &GeometrySpec) -> AverageConfig {
+/// The timestep length that turns TIMESTEPs into times where the files carry none, and what
+/// gave it: `--dt`, else the `timestep` line of `--input-script` (as the engine's own
+/// `TIMESTEP x dt` time; a script whose timestep changes or is a variable gives none).
+fn dt(args: &AverageArgs, opts: &ReadOptions) -> Option<(f64, String)> {
+    if let Some(dt) = args.dt {
+        return Some((dt, format!("--dt {dt}")));
+    }
+    let script = opts.input_script.as_ref()?;
+    let (dt, line) = script.dt().ok()??;
+    Some((
+        dt,
+        format!("the timestep {dt} of {}:{line}", script.path.display()),
+    ))
+}
+
+fn config(
+    args: &AverageArgs,
+    opts: &ReadOptions,
+    dim: Dimension,
+    spec: &GeometrySpec,
+) -> AverageConfig {
     let mut c = AverageConfig::new(dim);
     c.weight = match args.weight {
         WeightArg::Center => WeightScheme::Center,
@@ -600,7 +621,7 @@ fn config(args: &AverageArgs, dim: Dimension, spec: &GeometrySpec) -> AverageCon
     c.density = args.density;
     c.radius = args.radius;
     c.kt = args.kt;
-    c.window = time_window(args);
+    c.window = time_window(args, opts);
     c.warn_outside = matches!(spec, GeometrySpec::Cartesian { region: None, .. });
     c
 }
@@ -639,7 +660,7 @@ fn average(
     // Snapshots outside the time window are not averaged: they need no contacts. One
     // without a time where the window needs one is not excused: the averager says why.
     // As the averager counts them: the snapshots in the window, of which every K-th is used.
-    let window = time_window(args);
+    let window = time_window(args, opts);
     let mut in_window = 0u64;
     stream.excuse_unpaired(move |timestep, time| {
         match window.holds(window.time_of(timestep, time)) {
@@ -715,7 +736,7 @@ fn average(
                 .map_err(|e| anyhow!("{here}: {e}"))?;
             let dim = snap.dimension;
             let volumes = spec.build(&snap.sim_box, dim).map_err(|e| anyhow!("{e}"))?;
-            averager = Some(Averager::new(volumes, config(args, dim, spec)));
+            averager = Some(Averager::new(volumes, config(args, opts, dim, spec)));
             built_from = Some(shaping(&snap.sim_box, spec, dim));
         }
         let av = averager
@@ -775,8 +796,8 @@ fn average(
         phases.snapshots += 1;
         let used = used.map_err(|e| anyhow!("{here}: {e}"))?;
         if let (true, Some(series), Some(cells)) = (used, series.as_mut(), built_from.as_ref()) {
-            let alone =
-                averaged_alone(args, spec, &snap, cells).map_err(|e| anyhow!("{here}: {e}"))?;
+            let alone = averaged_alone(args, opts, spec, &snap, cells)
+                .map_err(|e| anyhow!("{here}: {e}"))?;
             series.append(snap.timestep, av.time_of(&snap), &alone)?;
         }
         let this = (snap.timestep, av.time_of(&snap));
@@ -852,10 +873,13 @@ fn average(
             }
         ));
     }
-    if let (Some(dt), Some(t)) = (args.dt, own_time) {
+    if let (Some((_, given)), Some(t)) = (dt(args, opts), own_time) {
         warnings.push(format!(
-            "--dt {dt} is not used where a snapshot carries its own time (the first at TIMESTEP {t}): times are the files' own, TIMESTEP x dt only for snapshots without one"
+            "{given} is not used where a snapshot carries its own time (the first at TIMESTEP {t}): times are the files' own, TIMESTEP x dt only for snapshots without one"
         ));
+    }
+    if let (None, Some(Err(e))) = (args.dt, opts.input_script.as_ref().map(|s| s.dt())) {
+        warnings.push(e);
     }
     warnings.extend(rings_outside);
     warnings.extend(box_past);
@@ -904,6 +928,7 @@ fn average(
 /// with every setting of the run but the time window, and without standard errors.
 fn averaged_alone(
     args: &AverageArgs,
+    opts: &ReadOptions,
     spec: &GeometrySpec,
     snap: &Snapshot,
     cells: &SimBox,
@@ -916,7 +941,7 @@ fn averaged_alone(
     let volumes = spec
         .build(&cells, snap.dimension)
         .map_err(|e| anyhow!("{e}"))?;
-    let mut config = config(args, snap.dimension, spec);
+    let mut config = config(args, opts, snap.dimension, spec);
     config.window = TimeWindow {
         dt: config.window.dt,
         every: 1,

@@ -19,7 +19,7 @@ pub enum EngineError {
     #[error("snapshot at TIMESTEP {timestep}: particle id {id} has mass {mass} (need a mass of zero or more)")]
     BadMass { timestep: u64, id: u64, mass: f64 },
     #[error(
-        "snapshot at TIMESTEP {timestep}: no time in the file (need --dt for --t-min/--t-max)"
+        "snapshot at TIMESTEP {timestep}: no time in the file (need --dt, or --input-script with the run's timestep line, for --t-min/--t-max)"
     )]
     NoTime { timestep: u64 },
     #[error("the box changed the number of volumes from {was} to {now}")]

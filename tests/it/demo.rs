@@ -88,6 +88,14 @@ fn demo_rings_hold_exactly_the_particle_area_of_the_dumps() {
             r["nu"].as_f64().unwrap() * std::f64::consts::PI * (hi * hi - lo * lo)
         })
         .sum();
+    let script = std::fs::read_to_string(dir.join("sim/in.granavg")).unwrap();
+    let dt: f64 = script
+        .lines()
+        .find_map(|l| l.strip_prefix("timestep "))
+        .expect("in.granavg has a timestep line")
+        .trim()
+        .parse()
+        .unwrap();
     let mut areas = Vec::new();
     for e in std::fs::read_dir(dir.join("sim")).unwrap() {
         let p = e.unwrap().path();
@@ -103,7 +111,9 @@ fn demo_rings_hold_exactly_the_particle_area_of_the_dumps() {
         let text = std::fs::read_to_string(&p).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         let after = |item: &str| lines.iter().position(|l| l.starts_with(item)).unwrap() + 1;
-        let time: f64 = lines[after("ITEM: TIME")].trim().parse().unwrap();
+        // LIGGGHTS' dumps carry no time: it is TIMESTEP x the run's timestep.
+        let step: f64 = lines[after("ITEM: TIMESTEP")].trim().parse().unwrap();
+        let time = step * dt;
         if time < window[0] || time > window[1] {
             continue;
         }

@@ -193,7 +193,7 @@ fn time_windows_are_lammps_fix_ave_time_and_sems_are_those_of_the_steps() {
 /// `--series`: each row of series.csv is one dumped step averaged alone, and over one volume
 /// holding the periodic box it is LAMMPS' own pressure at that step (virial and kinetic);
 /// the time window and `--every` pick the same steps as for fields.csv, `time` is TIMESTEP ×
-/// `--dt`, and the mean of the rows is fields.csv's value (ν, σ: sums over snapshots of
+/// the input script's `timestep`, and the mean of the rows is fields.csv's value (ν, σ: sums over snapshots of
 /// one fixed volume).
 #[test]
 fn series_rows_are_lammps_pressures_of_each_dumped_step() {
@@ -207,7 +207,9 @@ fn series_rows_are_lammps_pressures_of_each_dumped_step() {
     assert_eq!(json["series"]["snapshots"], 11);
     for (k, (row, step)) in rows.iter().zip(ALL).enumerate() {
         assert_eq!((row["snapshot"], row["timestep"]), (k as f64, step as f64));
-        assert!(row["time"].is_nan(), "no --dt and no time in the files");
+        // No --dt and no time in the files: the times are TIMESTEP x the script's
+        // `timestep 1e-5` (in.2d:21), as LAMMPS' own elapsed time.
+        assert_eq!(row["time"], step as f64 * 1e-5, "step {step}");
         let at = th.iter().find(|r| r["Step"] == step as f64).unwrap();
         for (g, e) in [("xx", 1), ("yy", 2), ("yx", 4)] {
             let (s, d) = (format!("sigma_{g}"), format!("sigdyn_{g}"));

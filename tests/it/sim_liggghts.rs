@@ -429,3 +429,96 @@ fn live_liggghts_runs_match_the_simulator() {
         }
     }
 }
+
+/// The particle rows of a `dump custom` file's one snapshot, by id: column name → value.
+fn rows_by_id(
+    path: &Path,
+) -> std::collections::BTreeMap<u64, std::collections::HashMap<String, f64>> {
+    let frames = read_dump(path);
+    assert_eq!(frames.len(), 1, "{}", path.display());
+    frames[0]
+        .1
+        .iter()
+        .map(|r| (r["id"] as u64, r.clone()))
+        .collect()
+}
+
+/// What `simulate` writes is what LIGGGHTS 3.8 reads: its `read_dump` takes the particle
+/// dump (it stopped the run without a message while the dumps began with LAMMPS'
+/// `ITEM: TIME`, acceptance probe 14), the input-script fragment runs as it is (its wall
+/// compute without a wall fix stopped it too), and every value read back, written again by
+/// LIGGGHTS at 17 digits, is the simulator's to the bit.
+#[test]
+fn liggghts_reads_the_simulators_dumps_and_runs_its_fragment() {
+    let Some(liggghts) = crate::support::engine(&["liggghts"]) else {
+        return;
+    };
+    let dir = crate::support::tempdir("sim-liggghts-read-dump");
+    let run = dir.join("run");
+    let o = crate::support::run(&[
+        "simulate",
+        "lattice-fcc-3d",
+        "--steps",
+        "3",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let dump = std::fs::read_to_string(run.join("dump.3")).unwrap();
+    assert!(dump.starts_with("ITEM: TIMESTEP\n3\n"), "{}", &dump[..40]);
+    assert!(
+        !run.join("walls.3").exists(),
+        "walls files for a scene without walls"
+    );
+    let fragment = std::fs::read_to_string(run.join("in.granavg")).unwrap();
+    assert!(!fragment.contains("wall/gran/local"), "{fragment}");
+    std::fs::write(
+        dir.join("in.read"),
+        "atom_style granular\natom_modify map array\nboundary p p p\nnewton off\n\
+         communicate single vel yes\nunits si\nregion b block 0 1 0 1 0 1 units box\n\
+         create_box 1 b\nneighbor 0.001 bin\n\
+         fix m all property/global youngsModulus peratomtype 5e6\n\
+         fix p all property/global poissonsRatio peratomtype 0.3\n\
+         fix c all property/global coefficientRestitution peratomtypepair 1 0.9\n\
+         fix f all property/global coefficientFriction peratomtypepair 1 0.4\n\
+         pair_style gran model hertz tangential history\npair_coeff * *\n\
+         include run/in.granavg\nfix integr all nve/sphere\n\
+         read_dump run/dump.3 3 x y z vx vy vz radius box yes add yes\n\
+         set group all density 2500\n\
+         dump back all custom 1 back.dump id x y z vx vy vz radius\n\
+         dump_modify back format \"%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g\"\nrun 0\n",
+    )
+    .unwrap();
+    let out = std::process::Command::new(&liggghts)
+        .current_dir(&dir)
+        .args(["-in", "in.read", "-echo", "none", "-log", "log.read"])
+        .output()
+        .unwrap();
+    let log = std::fs::read_to_string(dir.join("log.read")).unwrap_or_default();
+    assert!(
+        out.status.success(),
+        "liggghts: {}",
+        log.lines().rev().take(5).collect::<Vec<_>>().join(" | ")
+    );
+    assert!(log.contains("256 atoms added"), "{log}");
+    let ours = rows_by_id(&run.join("dump.3"));
+    let back = rows_by_id(&dir.join("back.dump"));
+    assert_eq!(ours.len(), 256);
+    assert_eq!(back.len(), ours.len());
+    for (id, b) in &back {
+        let a = &ours[id];
+        // Image flags are 0 after 3 steps at rest: LIGGGHTS' wrapped x is the unwrapped xu.
+        assert_eq!(a["ix"] + a["iy"] + a["iz"], 0.0);
+        for (theirs, mine) in [
+            ("x", "xu"),
+            ("y", "yu"),
+            ("z", "zu"),
+            ("vx", "vx"),
+            ("vy", "vy"),
+            ("vz", "vz"),
+            ("radius", "radius"),
+        ] {
+            assert_eq!(b[theirs].to_bits(), a[mine].to_bits(), "id {id} {theirs}");
+        }
+    }
+}

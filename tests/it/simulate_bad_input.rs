@@ -146,13 +146,8 @@ fn a_second_run_into_the_same_folder_leaves_nothing_of_the_first() {
     let snapshots = |steps: &[u64]| {
         let mut n: Vec<String> = steps
             .iter()
-            .flat_map(|s| {
-                [
-                    format!("contacts.{s}"),
-                    format!("dump.{s}"),
-                    format!("walls.{s}"),
-                ]
-            })
+            // The scene has no walls: no walls files (LIGGGHTS writes none without a wall).
+            .flat_map(|s| [format!("contacts.{s}"), format!("dump.{s}")])
             .collect();
         n.extend(["in.granavg", "restart.bin", "scene.toml"].map(String::from));
         n
@@ -165,6 +160,8 @@ fn a_second_run_into_the_same_folder_leaves_nothing_of_the_first() {
         std::fs::write(out.join(f), "mine").unwrap();
     }
     let mine = ["dump.100.gz", "dump.x", "mydump.300", "notes.txt"].map(String::from);
+    // A walls file of an earlier run of a scene with walls is an earlier run's output too.
+    std::fs::write(out.join("walls.100"), "earlier").unwrap();
     sim(&[]);
     sim(&["--steps", "250"]);
     let mut expected = snapshots(&[0, 100, 200, 250]);

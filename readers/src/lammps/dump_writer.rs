@@ -63,10 +63,13 @@ fn vec3(buf: &mut String, v: &Vector) {
 /// Columns: `id`, then `type`, `xu yu zu` and `ix iy iz` where the snapshot has image
 /// flags (positions are unwrapped in the model), otherwise `x y z`; then whichever of
 /// `vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz radius mass` are present. One
-/// file may take many snapshots; [`DumpWriter::write`] appends one.
+/// file may take many snapshots; [`DumpWriter::write`] appends one. A snapshot's time is
+/// written as LAMMPS' `dump_modify time yes` does (`ITEM: TIME` before `ITEM: TIMESTEP`),
+/// unless [`DumpWriter::without_times`].
 pub struct DumpWriter<W: Write> {
     out: W,
     buf: String,
+    times: bool,
 }
 
 impl<W: Write> DumpWriter<W> {
@@ -74,7 +77,16 @@ impl<W: Write> DumpWriter<W> {
         DumpWriter {
             out,
             buf: String::with_capacity(1 << 16),
+            times: true,
         }
+    }
+
+    /// Leaves out `ITEM: TIME`, which LIGGGHTS 3.8 never writes and its `read_dump` cannot
+    /// read (it stops the run without a message): the times are then TIMESTEP × the run's
+    /// `timestep`, as LIGGGHTS' own dumps have them.
+    pub fn without_times(mut self) -> Self {
+        self.times = false;
+        self
     }
 
     /// The column names written for `snap`.
@@ -121,7 +133,7 @@ impl<W: Write> DumpWriter<W> {
         })?;
         let b = &mut self.buf;
         b.clear();
-        if let Some(t) = snap.time {
+        if let Some(t) = snap.time.filter(|_| self.times) {
             let _ = writeln!(b, "ITEM: TIME\n{t:e}");
         }
         let _ = writeln!(
@@ -180,6 +192,7 @@ pub struct ContactDumpWriter<W: Write> {
     wall: bool,
     buf: String,
     index: IdIndex,
+    times: bool,
 }
 
 impl<W: Write> ContactDumpWriter<W> {
@@ -192,7 +205,14 @@ impl<W: Write> ContactDumpWriter<W> {
             wall,
             buf: String::with_capacity(1 << 16),
             index: IdIndex::default(),
+            times: true,
         }
+    }
+
+    /// Leaves out `ITEM: TIME`, as [`DumpWriter::without_times`].
+    pub fn without_times(mut self) -> Self {
+        self.times = false;
+        self
     }
 
     /// The input-script lines a LIGGGHTS run would need to write these files: the
@@ -275,7 +295,7 @@ impl<W: Write> ContactDumpWriter<W> {
         let sb = &snap.sim_box;
         let b = &mut self.buf;
         b.clear();
-        if let Some(t) = snap.time {
+        if let Some(t) = snap.time.filter(|_| self.times) {
             let _ = writeln!(b, "ITEM: TIME\n{t:e}");
         }
         let _ = writeln!(
