@@ -795,8 +795,13 @@ fn average(
         phases.read_ahead += read_ahead;
         phases.snapshots += 1;
         let used = used.map_err(|e| anyhow!("{here}: {e}"))?;
-        if let (true, Some(series), Some(cells)) = (used, series.as_mut(), built_from.as_ref()) {
-            let alone = averaged_alone(args, opts, spec, &snap, cells)
+        if let (true, Some(series), Some(shape), Some(built)) = (
+            used,
+            series.as_mut(),
+            built_from.as_ref(),
+            built_box.as_ref(),
+        ) {
+            let alone = averaged_alone(args, opts, spec, &snap, shape, built)
                 .map_err(|e| anyhow!("{here}: {e}"))?;
             series.append(snap.timestep, av.time_of(&snap), &alone)?;
         }
@@ -923,20 +928,28 @@ fn average(
     })
 }
 
-/// `snap` averaged on its own, for series.csv: over the cells the run averages it over (its
-/// own box's where the cells follow a changing periodic box, else those built from `cells`),
-/// with every setting of the run but the time window, and without standard errors.
+/// `snap` averaged on its own, for series.csv: over the volumes the run averages it over
+/// (its own box's where the cells follow a changing periodic box, from the run's first
+/// `shape`; else those built from `built`, the box of the snapshot the run's volumes were
+/// built from), with every setting of the run but the time window, and without standard
+/// errors.
+///
+/// Built from the box itself, not from its shape: the shape of rings has no periodic axis
+/// (it is what decides a rebuild), so rings built from it took no periodic images, and the
+/// outer rings of a periodic box lost up to all of their particles in series.csv alone
+/// (acceptance probe 14).
 fn averaged_alone(
     args: &AverageArgs,
     opts: &ReadOptions,
     spec: &GeometrySpec,
     snap: &Snapshot,
-    cells: &SimBox,
+    shape: &SimBox,
+    built: &SimBox,
 ) -> Result<FieldTable> {
     let cells = if follows_the_box(spec, &snap.sim_box) {
-        followed_box(&snap.sim_box, cells, snap.dimension)
+        followed_box(&snap.sim_box, shape, snap.dimension)
     } else {
-        cells.clone()
+        built.clone()
     };
     let volumes = spec
         .build(&cells, snap.dimension)

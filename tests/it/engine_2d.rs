@@ -491,3 +491,79 @@ fn scaled_coordinates_of_a_2d_run_printed_with_g_are_2d() {
     let (_, json) = average_fields(&[moved.to_str().unwrap()], &out.join("moved"));
     assert_eq!(json["dimension"], 3);
 }
+
+/// `--series` with rings reaching past the periodic square (13.6 mm, rings to 12 mm about its
+/// centre): each row of series.csv is its step averaged alone, periodic images included, as
+/// fields.csv averages it. The series' rings were built without the images (acceptance
+/// probe 14): the last step's outer rings held ν 0.569, 0.100, 0.000 in series.csv against
+/// 0.864, 0.845, 0.871 averaged alone. Checked against two independent runs: every step
+/// averaged alone over a one-step window, and fields.csv, whose ν (fixed rings) is the mean
+/// of the steps'.
+#[test]
+fn series_rings_in_the_periodic_square_hold_the_images_as_the_run_does() {
+    let d = dir();
+    let (p, c, s) = (
+        d.join("dump.particles"),
+        d.join("dump.contacts"),
+        d.join("in.2d"),
+    );
+    let (p, c, s) = (
+        p.to_str().unwrap(),
+        c.to_str().unwrap(),
+        s.to_str().unwrap(),
+    );
+    let rings = [
+        "--geometry",
+        "cylindrical",
+        "--center",
+        "0.0068,0.0068",
+        "--r-max",
+        "0.012",
+        "--bins",
+        "6",
+        "--weight",
+        "exact",
+    ];
+    let mut args = vec![p, "--contacts", c, "--input-script", s, "--series"];
+    args.extend_from_slice(&rings);
+    let out = tempdir("e2d_series_rings");
+    let (fields, _) = average_fields(&args, &out);
+    let series = series_csv(&out);
+    assert_eq!(series.len(), 11 * 6);
+    for (k, f) in fields.iter().enumerate() {
+        let nus: Vec<f64> = series
+            .iter()
+            .filter(|r| r["bin"] == k as f64)
+            .map(|r| r["nu"])
+            .collect();
+        close(
+            &format!("ring {k}: mean of the series' nu"),
+            nus.iter().sum::<f64>() / nus.len() as f64,
+            f["nu"],
+            1e-12,
+        );
+    }
+    for step in [0u64, 1000] {
+        // The step alone: a window of its own time (TIMESTEP x the script's 1e-5).
+        let t = format!("{}", step as f64 * 1e-5);
+        let mut alone = vec![p, "--contacts", c, "--input-script", s, "--t-min", &t];
+        alone.extend_from_slice(&["--t-max", &t]);
+        alone.extend_from_slice(&rings);
+        let (one, json) = average_fields(&alone, &tempdir("e2d_series_rings_alone"));
+        assert_eq!(json["snapshots_used"], 1);
+        for (k, want) in one.iter().enumerate() {
+            let row = series
+                .iter()
+                .find(|r| r["timestep"] == step as f64 && r["bin"] == k as f64)
+                .unwrap();
+            for col in ["nu", "sigma_rr", "sigma_phiphi", "fabric_rr"] {
+                close(
+                    &format!("step {step} ring {k}: {col}"),
+                    row[col],
+                    want[col],
+                    1e-12,
+                );
+            }
+        }
+    }
+}
