@@ -273,7 +273,22 @@ impl SnapshotStream {
                     self.skipped.push(w);
                 }
             }
-            let [untouching, empty] = complete(snap, &self.index, &mut side.frame, &ppath)?;
+            let [untouching, empty, reimaged] =
+                complete(snap, &self.index, &mut side.frame, &ppath)?;
+            if reimaged > 0 {
+                let path = side.frame.path.display().to_string();
+                if !self
+                    .skipped
+                    .iter()
+                    .any(|w| w.starts_with(&format!("{path}: ")) && w.contains(THROUGH_IMAGES))
+                {
+                    self.skipped.push(format!(
+                        "{path}: {THROUGH_IMAGES}, first at TIMESTEP {} ({reimaged} of {} rows): each such row takes the image that its own contact point, else its overlap, else its force shows touching, not the nearest one; give the file's branch vector (LAMMPS pair/local dx dy dz) where it has neither",
+                        snap.timestep,
+                        side.frame.contacts.len(),
+                    ));
+                }
+            }
             // Counted over the run and said once, its counts rewritten as snapshots follow
             // (also those without such rows, which still add to the rows read).
             if empty > 0 || self.empty_rows.is_some() {
@@ -377,17 +392,20 @@ pub fn check_box(
 }
 
 /// What the warning calls the rows [`leave_out_untouching`] leaves out.
+const THROUGH_IMAGES: &str = "the periodic box is narrower than two contact distances, and pairs touch through another periodic image than the nearest";
+
 const UNTOUCHING: &str = "pairs that do not touch (zero force, centres at least r1 + r2 apart)";
 
 /// Checks that contacts name known particles, leaves out the rows of particle pairs that do
 /// not touch ([`leave_out_untouching`]; returns how many: pairs apart, all-zero rows) and fills the branch vector where
-/// absent.
+/// absent, with the image that touches in a box narrower than two contact distances
+/// ([`touching_images`]; the third count: rows that took another image than the nearest).
 pub fn complete(
     snap: &Snapshot,
     index: &IdIndex,
     frame: &mut ContactSnapshot,
     ppath: &std::path::Path,
-) -> Result<[usize; 2], ReadError> {
+) -> Result<[usize; 3], ReadError> {
     let c = &frame.contacts;
     let unknown = |row: usize, id: u64| {
         frame
@@ -441,8 +459,131 @@ pub fn complete(
         }
     } else if !frame.contacts.branch.is_present() && all_particles {
         fill_branch(&mut frame.contacts, snap, index);
+    } else {
+        // The file's own branch vector says which image touches.
+        return Ok([untouching[0], untouching[1], 0]);
     }
-    Ok(untouching)
+    let reimaged = touching_images(&mut frame.contacts, snap, index);
+    Ok([untouching[0], untouching[1], reimaged])
+}
+
+/// Per axis, the distance between the opposite faces of the periodic box: ∞ along an axis
+/// that is not periodic, and along z in 2D (disks do not touch across z).
+fn face_distances(snap: &Snapshot) -> [f64; 3] {
+    let b = &snap.sim_box;
+    let per = b.periodic();
+    let axes = match snap.dimension {
+        granavg_model::Dimension::Two => 2,
+        granavg_model::Dimension::Three => 3,
+    };
+    let mut w = [f64::INFINITY; 3];
+    if let Some(inv) = b.cell().try_inverse() {
+        for k in 0..axes {
+            let r = inv.row(k).norm();
+            if per[k] && r > 0.0 {
+                w[k] = 1.0 / r;
+            }
+        }
+    }
+    w
+}
+
+/// In a periodic box narrower than two contact distances (a quasi-2D slab, L < 2(a1 + a2))
+/// a pair can touch through two images at once, and the engines then write a row for each:
+/// the minimum image gives both rows the same normal, wrong for one of them (acceptance
+/// probe 14: 100 of 301 LIGGGHTS rows, ε_zz 0.006 for 0.140; σ_zz −90 % from a LAMMPS
+/// `gran/hooke/history` file without a branch column). Such rows take the image of the
+/// partner that touches as the row itself says: the one whose segment between the centres
+/// holds the file's contact point, else the one the normal force (else the force) pushes
+/// particle 1 away from. Returns how many rows took another image than the minimum one.
+fn touching_images(c: &mut Contacts, snap: &Snapshot, index: &IdIndex) -> usize {
+    let widths = face_distances(snap);
+    let narrowest = widths.iter().copied().fold(f64::INFINITY, f64::min);
+    let Some(radius) = snap.particles.radius.get() else {
+        return 0;
+    };
+    if !narrowest.is_finite() {
+        return 0;
+    }
+    let largest = radius.par_iter().copied().reduce(|| 0.0, f64::max);
+    if largest.is_nan() || 4.0 * largest <= narrowest {
+        return 0;
+    }
+    let cell = snap.sim_box.cell();
+    let b = &snap.sim_box;
+    let x = &snap.particles.position;
+    let (cp, fnorm, overlap) = (c.contact_point.get(), c.force_normal.get(), c.overlap.get());
+    let force: Vec<Option<Vector>> = (0..c.len()).map(|i| c.total_force(i)).collect();
+    let (id1, partner) = (&c.id1, &c.partner);
+    let Some(branch) = c.branch.get_mut() else {
+        return 0;
+    };
+    branch
+        .par_iter_mut()
+        .enumerate()
+        .map(|(i, br)| {
+            let Partner::Particle(id2) = partner[i] else {
+                return 0;
+            };
+            let (Some(r1), Some(r2)) = (index.get(id1[i]), index.get(id2)) else {
+                return 0;
+            };
+            let reach = radius[r1] + radius[r2];
+            if reach.is_nan() || 2.0 * reach <= narrowest {
+                return 0;
+            }
+            // d: from particle 1 to the image of particle 2 (the branch is x1 − x2).
+            let d0 = -*br;
+            let from1 = cp.map(|cp| b.minimum_image(&(cp[i] - x[r1])));
+            let gap = overlap.map(|o| reach - o[i]);
+            let push = fnorm.map(|f| f[i]).or(force[i]);
+            // The least for the image that touches. The contact point and the overlap are
+            // geometry; the force comes last, as a cohesive force pulls the other way.
+            let score = |d: &Vector| -> f64 {
+                match (from1, gap, push) {
+                    // Zero for the image whose centre segment holds the contact point.
+                    (Some(l), _, _) => l.norm() + (l - d).norm() - d.norm(),
+                    // Zero for the image at the distance the overlap gives.
+                    (None, Some(g), _) if g.is_finite() => (d.norm() - g).abs(),
+                    // The force on 1 points away from the 2 that pushes it.
+                    (None, _, Some(f)) if f.norm() > 0.0 => f.dot(d) / d.norm(),
+                    _ => d.norm(),
+                }
+            };
+            let m = |k: usize| {
+                if widths[k].is_finite() {
+                    ((reach / widths[k] + 0.5).ceil() as i32).min(3)
+                } else {
+                    0
+                }
+            };
+            let (mx, my, mz) = (m(0), m(1), m(2));
+            let (mut best, mut best_score) = (d0, score(&d0));
+            for kx in -mx..=mx {
+                for ky in -my..=my {
+                    for kz in -mz..=mz {
+                        if (kx, ky, kz) == (0, 0, 0) {
+                            continue;
+                        }
+                        let d = d0 + cell * Vector::new(kx as f64, ky as f64, kz as f64);
+                        if d.norm() > reach * (1.0 + 1e-9) {
+                            continue;
+                        }
+                        let s = score(&d);
+                        if s < best_score {
+                            (best, best_score) = (d, s);
+                        }
+                    }
+                }
+            }
+            if best == d0 {
+                0
+            } else {
+                *br = -best;
+                1
+            }
+        })
+        .sum()
 }
 
 /// Leaves out the rows of particle pairs that do not touch: exactly zero force and centres

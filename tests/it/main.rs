@@ -45,4 +45,5 @@ mod sim_paths;
 mod sim_timestep;
 mod simulate_bad_input;
 mod support;
+mod thin_slabs;
 mod volumes;
