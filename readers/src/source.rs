@@ -61,6 +61,7 @@ impl Source {
     /// [`Source::open`] (as [`crate::ReadOptions::map_files_from`] says).
     pub fn open_with(path: &Path, map_from: Option<u64>) -> Result<Source, ReadError> {
         let path = path.to_path_buf();
+        refuse_streams(&path)?;
         let mut file = File::open(&path).map_err(|e| ReadError::io(&path, &e))?;
         let mut magic = [0u8; 2];
         let n = match read_full(&mut file, &mut magic) {
@@ -173,6 +174,37 @@ impl Source {
         buf.truncate(n);
         Ok(buf)
     }
+}
+
+/// Refuses an input that is a stream (a pipe, a FIFO, `/dev/stdin`, a terminal): every
+/// input is opened more than once (its first bytes tell the format, then it is read), and a
+/// stream gives its bytes only once, so `info <(cat dump)` said 0 snapshots with status 0
+/// and a FIFO whose writer had finished hung the second open forever (acceptance probe 14).
+/// Asked of the file system before the open, which blocks on a FIFO without a writer.
+fn refuse_streams(path: &Path) -> Result<(), ReadError> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if let Ok(m) = std::fs::metadata(path) {
+            let t = m.file_type();
+            let what = if t.is_fifo() {
+                Some("a pipe")
+            } else if t.is_char_device() {
+                Some("a character device (a terminal?)")
+            } else if t.is_socket() {
+                Some("a socket")
+            } else {
+                None
+            };
+            if let Some(what) = what {
+                return Err(ReadError::in_file(
+                    path,
+                    format!("is {what}, not a file: granavg reads each input more than once (its first bytes tell the format), so give it a file (save the stream first; gzip files are read as they are)"),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Reads until `buf` is full or the stream ends; how many bytes, and the error that

@@ -782,3 +782,95 @@ fn two_dumps_of_one_run_with_other_columns_are_one_clear_error() {
         format!("{b}: TIMESTEP 200: has image where {a} of the same TIMESTEP has none, or the other way round: files of one TIMESTEP are read as the pieces of one snapshot (one file per MPI rank), which have the same columns; two files with the same particles are two dumps of one run: give one of them")
     );
 }
+
+/// Runs granavg with `args`, killed after `secs`: (status, stderr), or None where it hung.
+fn run_within(args: &[&str], stdin: std::process::Stdio, secs: u64) -> Option<(i32, String)> {
+    let mut child = crate::support::granavg()
+        .args(args)
+        .stdin(stdin)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while start.elapsed().as_secs() < secs {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            use std::io::Read;
+            child
+                .stderr
+                .take()
+                .unwrap()
+                .read_to_string(&mut err)
+                .unwrap();
+            return Some((status.code().unwrap_or(-1), err));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    None
+}
+
+/// An input that is a stream gives its bytes once, and granavg opens every input more than
+/// once (its first bytes tell the format): `info` of a pipe said 0 snapshots with status 0,
+/// `average /dev/stdin` "no snapshot", and a FIFO whose writer had gone hung the second
+/// open forever (acceptance probe 14). Now each is one line naming it, status 1, and no
+/// output.
+#[cfg(unix)]
+#[test]
+fn pipes_and_fifos_are_refused_in_one_line() {
+    let dir = tempdir("bad_input_fifo");
+    let fifo = dir.join("dump.fifo");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo");
+    let out = dir.join("out");
+    let (f, o) = (fifo.to_str().unwrap(), out.to_str().unwrap());
+    let expect = |got: Option<(i32, String)>, name: &str| {
+        let (code, err) = got.unwrap_or_else(|| panic!("{name}: granavg hung"));
+        assert_eq!(code, 1, "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.starts_with(&format!("{name}: is a pipe, not a file: ")),
+            "{err}"
+        );
+    };
+    // No writer: opening the FIFO itself would block.
+    expect(
+        run_within(&["average", f, "--out", o], std::process::Stdio::null(), 20),
+        f,
+    );
+    expect(run_within(&["info", f], std::process::Stdio::null(), 20), f);
+    assert!(!out.join("fields.json").exists());
+    // Standard input as a pipe, the way `cat dump | granavg average /dev/stdin` gives it.
+    let dump = crate::support::repo().join("fixtures/liggghts/periodic3d/dump.particles");
+    let file = std::fs::File::open(dump).unwrap();
+    let got = run_within(
+        &["average", "/dev/stdin", "--out", o],
+        std::process::Stdio::from(file),
+        20,
+    );
+    // A file on standard input is a file: read as any other.
+    let (code, err) = got.expect("granavg hung on a file as standard input");
+    assert_eq!(code, 0, "{err}");
+    let (mut child_in, pipe_out) = {
+        let c = std::process::Command::new("cat")
+            .arg(crate::support::repo().join("fixtures/liggghts/periodic3d/dump.particles"))
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut c = c;
+        let out = c.stdout.take().unwrap();
+        (c, out)
+    };
+    expect(
+        run_within(
+            &["average", "/dev/stdin", "--out", o],
+            std::process::Stdio::from(pipe_out),
+            20,
+        ),
+        "/dev/stdin",
+    );
+    let _ = child_in.kill();
+    let _ = child_in.wait();
+}
