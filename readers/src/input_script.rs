@@ -72,6 +72,9 @@ pub struct WallFix {
     /// local dump carries.
     pub lammps: bool,
     pub line: u64,
+    /// The history values of its contact model (`rolling_friction epsd` adds three to the
+    /// tangential spring's): what `compute wall/gran/local`'s `history` writes for it.
+    pub history: usize,
 }
 
 /// Whether a fix style makes rigid clumps of particles: LAMMPS `rigid`, `rigid/small`,
@@ -305,6 +308,7 @@ impl InputScript {
                         primitive: !liggghts || words.iter().any(|w| w == "primitive"),
                         lammps: !liggghts,
                         line: first_line,
+                        history: liggghts_history_width(&words),
                     });
                 }
                 Some("fix") if words.len() >= 4 && is_clump_style(&words[3]) => {
@@ -464,7 +468,9 @@ impl InputScript {
                 let wall = c.style == "wall/gran/local";
                 let kws: Vec<&str> = c.args.iter().map(String::as_str).collect();
                 // The history size is the pair style's (in force where the compute is
-                // defined); wall contacts keep the wall fix's, which is not read here.
+                // defined); wall contacts keep their wall fix's: the widest of the mesh
+                // walls (the ones the compute dumps) defined before it. A probe's
+                // `rolling_friction epsd` wall file of 38 columns was refused as one of 35.
                 let history = match wall {
                     false => self
                         .pair_styles
@@ -472,7 +478,13 @@ impl InputScript {
                         .rev()
                         .find(|p| p.line < c.line)
                         .map_or(HISTORY_TANGENTIAL, |p| liggghts_history_width(&p.words)),
-                    true => HISTORY_TANGENTIAL,
+                    true => self
+                        .wall_fixes
+                        .iter()
+                        .filter(|f| !f.primitive && f.line < c.line)
+                        .map(|f| f.history)
+                        .max()
+                        .unwrap_or(HISTORY_TANGENTIAL),
                 };
                 let l = ContactLayout::from_liggghts_keywords_with_history(&kws, wall, history)
                     .map_err(|e| at(e.0))?;

@@ -490,3 +490,70 @@ fn granular_walls_in_the_input_script_are_warned_about_and_the_lid_rows_are_its_
         );
     }
 }
+
+/// `rolling_friction epsd` on the `fix wall/gran` lines: LIGGGHTS' `wall/gran/local` then
+/// writes 38 columns (the rolling spring's three history values), and with the input script
+/// granavg refused the file as one of 35 columns (acceptance probe 14): the wall fixes'
+/// history was not read. Now the wall contacts' part of σ is worked out here from the rows:
+/// σ_wall = −(1/V) Σ_rows f ⊗ (x_c − x_p), with f = columns 16–18 (the force on the
+/// particle), x_c = columns 1–3 (the wall point) and x_p = columns 4–6, over the one volume
+/// of the box with centre weights.
+#[test]
+fn epsd_wall_contacts_are_read_with_the_input_script() {
+    let d = crate::support::repo().join("fixtures/liggghts/walls-epsd");
+    let s = |n: &str| d.join(n).display().to_string();
+    let base = [
+        s("dump.particles"),
+        "--contacts".into(),
+        s("dump.contacts"),
+        "--input-script".into(),
+        s("in.epsd"),
+        "--bins".into(),
+        "1".into(),
+        "--weight".into(),
+        "center".into(),
+    ];
+    let run = |walls: bool, out: &str| {
+        let mut a: Vec<&str> = base.iter().map(String::as_str).collect();
+        let w = s("dump.walls");
+        if walls {
+            a.extend(["--walls", w.as_str()]);
+        }
+        average_fields(&a, &crate::support::tempdir(out))
+            .0
+            .remove(0)
+    };
+    let with = run(true, "epsd_walls_with");
+    let without = run(false, "epsd_walls_without");
+    // The box: 6 x 6 x 12 mm (in.epsd's region).
+    let volume = 0.006 * 0.006 * 0.012;
+    let text = std::fs::read_to_string(d.join("dump.walls")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let head = lines
+        .iter()
+        .position(|l| l.starts_with("ITEM: ENTRIES"))
+        .unwrap();
+    assert_eq!(lines[head].split_whitespace().count() - 2, 38);
+    let mut sigma = [[0.0; 3]; 3];
+    for l in &lines[head + 1..] {
+        let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+        for a in 0..3 {
+            for b in 0..3 {
+                sigma[a][b] -= v[15 + a] * (v[b] - v[3 + b]) / volume;
+            }
+        }
+    }
+    let axes = ["x", "y", "z"];
+    for a in 0..3 {
+        for b in 0..3 {
+            let k = format!("sigma_{}{}", axes[a], axes[b]);
+            let part = with[&k] - without[&k];
+            assert!(
+                (part - sigma[a][b]).abs() <= 1e-9 * sigma[2][2].abs(),
+                "{k}: the walls' part {part}, by hand {}",
+                sigma[a][b]
+            );
+        }
+    }
+    assert!(sigma[2][2] > 1000.0, "the lid presses: {}", sigma[2][2]);
+}
