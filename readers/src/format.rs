@@ -176,6 +176,8 @@ pub fn detect_head(
     } else if head.bytes.starts_with(&[0x28, 0xb5, 0x2f, 0xfd]) {
         // gzip is read transparently; zstd (LAMMPS `dump custom/zstd`, `local/zstd`) is not.
         "; it is zstd-compressed (LAMMPS `dump custom/zstd` or `local/zstd`; granavg reads gzip, not zstd): decompress it first (`zstd -d`)"
+    } else if lammps_binary(head.bytes) {
+        "; it looks like a LAMMPS binary dump (a dump file named *.bin; granavg reads text dumps): convert it with LAMMPS' tools/binary2txt, or dump to a name without .bin"
     } else {
         ""
     };
@@ -184,6 +186,21 @@ pub fn detect_head(
         format!("not {what} (known formats: {}){bom}", names.join(", ")),
     )
     .with_kind(ErrorKind::UnknownFormat))
+}
+
+/// Whether `bytes` begin as a LAMMPS binary dump: since 2021 a negative int64 (minus the
+/// magic string's length) and the magic string `DUMPCUSTOM`, `DUMPATOM`, ...; before, the
+/// int64 TIMESTEP and the int64 atom count, whose high bytes are zeros, which no text has.
+fn lammps_binary(bytes: &[u8]) -> bool {
+    let Some(first) = bytes.get(..8) else {
+        return false;
+    };
+    let n = i64::from_le_bytes(first.try_into().unwrap_or_default());
+    if (-32..0).contains(&n) {
+        return bytes.get(8..12) == Some(b"DUMP");
+    }
+    let high_zero = |w: &[u8]| w[4..8] == [0, 0, 0, 0];
+    bytes.len() >= 16 && high_zero(&bytes[..8]) && high_zero(&bytes[8..16])
 }
 
 /// Files the engines write beside their data, which granavg knows but does not average: what

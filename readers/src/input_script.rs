@@ -59,6 +59,10 @@ pub struct InputScript {
     pub jkr: Vec<u64>,
     /// `timestep` lines: (line, the value as written).
     pub timesteps: Vec<(u64, String)>,
+    /// Compute IDs defined again with other arguments (after an `uncompute`): (ID, the
+    /// line of the first definition, the line of the other). Which of them wrote a dump
+    /// is not in the script's text.
+    pub redefined: Vec<(String, u64, u64)>,
 }
 
 /// One `fix ID group wall/gran ...` line of a LIGGGHTS script.
@@ -253,6 +257,8 @@ impl InputScript {
         };
         let mut pending = String::new();
         let mut first_line = 0;
+        // Every definition's style, arguments and line, uncompute or not.
+        let mut defined: HashMap<String, (String, Vec<String>, u64)> = HashMap::new();
         for (i, raw) in text.lines().enumerate() {
             let line = raw.split('#').next().unwrap_or("").trim_end();
             if pending.is_empty() {
@@ -268,6 +274,16 @@ impl InputScript {
             pending.clear();
             match words.first().map(String::as_str) {
                 Some("compute") if words.len() >= 4 => {
+                    let def = (words[3].clone(), words[4..].to_vec(), first_line);
+                    match defined.get(&words[1]) {
+                        Some((style, args, line)) if (style, args) != (&def.0, &def.1) => {
+                            s.redefined.push((words[1].clone(), *line, first_line));
+                        }
+                        Some(_) => {}
+                        None => {
+                            defined.insert(words[1].clone(), def);
+                        }
+                    }
                     s.computes.insert(
                         words[1].clone(),
                         ComputeDef {
@@ -463,6 +479,15 @@ impl InputScript {
 
     fn columns_of(&self, c: &ComputeDef) -> Result<(Columns, bool), SpecError> {
         let at = |msg: String| SpecError(format!("{}:{}: {msg}", self.path.display(), c.line));
+        if let Some((_, first, again)) = self.redefined.iter().find(|r| r.0 == c.id) {
+            // A probe's dump written under the first of two layouts was read by the second:
+            // σ_xx 7746 Pa for 14647, with only overlap warnings to show for it.
+            return Err(SpecError(format!(
+                "{}:{again}: compute {} is defined again with other arguments (first at line {first}): which definition wrote the dump is not in the script; give --contact-columns",
+                self.path.display(),
+                c.id
+            )));
+        }
         match c.style.as_str() {
             "pair/gran/local" | "wall/gran/local" => {
                 let wall = c.style == "wall/gran/local";
@@ -622,6 +647,27 @@ impl InputScript {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_compute_defined_again_with_other_columns_is_refused_for_its_dumps() {
+        let text = "compute pl all pair/local fx fy fz p1 p2 p3\ndump d all local 1 c.* c_pl[*]\nrun 10\nuncompute pl\ncompute pl all pair/local p1 p2 p3 fx fy fz\n";
+        let s = InputScript::parse("in.r", text);
+        assert_eq!(s.redefined, vec![("pl".to_string(), 1, 5)]);
+        let c = &s.computes["pl"];
+        let e = s.columns_of(c).unwrap_err().0;
+        assert!(
+            e.starts_with(
+                "in.r:5: compute pl is defined again with other arguments (first at line 1)"
+            ),
+            "{e}"
+        );
+        // The same definition again is no ambiguity.
+        let s = InputScript::parse(
+            "in.r",
+            "compute pl all pair/local fx fy fz\nuncompute pl\ncompute pl all pair/local fx fy fz\n",
+        );
+        assert!(s.redefined.is_empty());
+    }
 
     #[test]
     fn the_timestep_line_gives_dt_unless_it_changes_or_is_a_variable() {

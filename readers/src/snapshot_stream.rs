@@ -438,7 +438,7 @@ pub fn complete(
                 return Err(frame
                     .row_error(
                         i,
-                        format!("contact joins particle id {id1} with itself (expected two different particles)"),
+                        format!("contact joins particle id {id1} with itself (expected two different particles; a contact of a particle with its own periodic image, in a box narrower than its diameter, is not averaged by granavg)"),
                     )
                     .with_kind(ErrorKind::Inconsistent));
             }

@@ -130,7 +130,7 @@ fn a_particle_in_contact_with_itself_is_an_error_at_its_line() {
     assert_eq!(
         e,
         format!(
-            "{}:11: contact joins particle id 2 with itself (expected two different particles)",
+            "{}:11: contact joins particle id 2 with itself (expected two different particles; a contact of a particle with its own periodic image, in a box narrower than its diameter, is not averaged by granavg)",
             c.display()
         )
     );

@@ -699,6 +699,16 @@ fn files_that_are_no_dump_say_what_they_are() {
         );
         assert!(!e.contains("rank 0"), "{name}: {e}");
     }
+    // LAMMPS' own binary dump (fixtures/lammps/binary, `dump custom` to a *.bin name).
+    let bin = crate::support::repo().join("fixtures/lammps/binary/dump.bin");
+    let p = bin.to_str().unwrap();
+    let e = crate::support::one_error_line(&["average", p, "--out", dir.to_str().unwrap()]);
+    assert!(
+        e.starts_with(&format!("{p}: not a particles file of a known format"))
+            && e.contains("it looks like a LAMMPS binary dump")
+            && e.contains("tools/binary2txt"),
+        "{e}"
+    );
 }
 
 /// A dump local whose columns the given input script does not name (LAMMPS' `dump_modify
