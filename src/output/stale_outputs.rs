@@ -45,6 +45,20 @@ fn plot_files(plots: &Path) -> Vec<PathBuf> {
     files
 }
 
+/// Renames `path` to a hidden stale name in its folder and notes it in `moved`; where the
+/// rename fails, whatever was moved aside before is deleted all the same, and the error
+/// names `path`.
+fn move_aside(path: PathBuf, moved: &mut Vec<PathBuf>) -> Result<(), (PathBuf, std::io::Error)> {
+    let name = path.file_name().unwrap_or_default().to_string_lossy();
+    let aside = path.with_file_name(format!(".{name}.stale-{}", std::process::id()));
+    if let Err(e) = std::fs::rename(&path, &aside) {
+        moved.drain(..).for_each(|p| drop(std::fs::remove_file(p)));
+        return Err((path, e));
+    }
+    moved.push(aside);
+    Ok(())
+}
+
 impl StaleOutputs {
     /// Moves each of `names` that exists in `dir` aside, and every plot in `dir/plots`
     /// (see [`plot_files`]), and starts deleting them; an error names the output that could
@@ -64,28 +78,12 @@ impl StaleOutputs {
                 }
                 Ok(_) => {}
             }
-            let aside = dir.join(format!(".{name}.stale-{}", std::process::id()));
-            if let Err(e) = std::fs::rename(&path, &aside) {
-                // Whatever was moved aside is deleted all the same.
-                moved
-                    .into_iter()
-                    .for_each(|p| drop(std::fs::remove_file(p)));
-                return Err((path, e));
-            }
-            moved.push(aside);
+            move_aside(path, &mut moved)?;
         }
         let plots = dir.join(PLOTS);
         let mut plots_moved = false;
         for path in plot_files(&plots) {
-            let name = path.file_name().unwrap_or_default().to_string_lossy();
-            let aside = plots.join(format!(".{name}.stale-{}", std::process::id()));
-            if let Err(e) = std::fs::rename(&path, &aside) {
-                moved
-                    .into_iter()
-                    .for_each(|p| drop(std::fs::remove_file(p)));
-                return Err((path, e));
-            }
-            moved.push(aside);
+            move_aside(path, &mut moved)?;
             plots_moved = true;
         }
         let deleting = (!moved.is_empty()).then(|| {
