@@ -42,7 +42,9 @@ pub fn expand(patterns: &[String]) -> Result<Vec<PathBuf>, ReadError> {
         let mut n = 0;
         for entry in paths {
             let path = entry.map_err(|e| ReadError::io(e.path(), e.error()))?;
-            if path.is_file() {
+            // Not only regular files: a FIFO the pattern matches is refused by name when it
+            // is opened, rather than dropped without a word (acceptance probe 14b).
+            if !path.is_dir() {
                 out.push(path);
                 n += 1;
             }

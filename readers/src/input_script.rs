@@ -57,13 +57,80 @@ pub struct InputScript {
     pub clump_fixes: Vec<(u64, String, String, String)>,
     /// Lines of `pair_style`/`pair_coeff` that set LAMMPS' JKR normal model.
     pub jkr: Vec<u64>,
-    /// `timestep` lines: (line, the value as written).
-    pub timesteps: Vec<(u64, String)>,
+    /// The lines that set how TIMESTEP turns into time (`timestep`, `reset_timestep`,
+    /// `fix dt/reset`), in the order the engine runs them, those of `include`d files among
+    /// them.
+    pub clock: Vec<ClockLine>,
+    /// `include` lines and what became of them: the file read, or why it was not.
+    pub includes: Vec<Include>,
+    /// Lines only LIGGGHTS has (`pair_style gran model`, `fix property/global`, `primitive`
+    /// or `mesh` walls, `communicate`): LIGGGHTS starts its time again with
+    /// `reset_timestep`, where LAMMPS keeps it.
+    pub liggghts: bool,
     /// Compute IDs defined again with other arguments (after an `uncompute`): (ID, the
     /// line of the first definition, the line of the other). Which of them wrote a dump
     /// is not in the script's text.
     pub redefined: Vec<(String, u64, u64)>,
 }
+
+/// A line that sets how the dumps' TIMESTEPs turn into times.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClockLine {
+    /// `file:line`, the file being the script or one it includes.
+    pub at: String,
+    pub set: Clock,
+}
+
+/// What a [`ClockLine`] does.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Clock {
+    /// `timestep dt`, the value as written.
+    Timestep(String),
+    /// `reset_timestep N`: TIMESTEP counts from N after it.
+    Reset(String),
+    /// `fix ID group dt/reset ...`: the step length changes during the run.
+    DtReset(String),
+    /// `run N` (`upto`: to TIMESTEP N); `None` where N is not a number (a variable).
+    Run { steps: Option<u64>, upto: bool },
+    /// `minimize`: as many steps as its iterations, which the script does not say.
+    Minimize,
+    /// `dump ID ...`, from here on writing snapshots.
+    Dump(String),
+    /// `undump ID`.
+    Undump(String),
+}
+
+/// What a script says of its dumps' times: TIMESTEP × dt from where the count last started.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScriptTime {
+    pub dt: f64,
+    /// Where the `timestep` line is (`file:line`).
+    pub at: String,
+    /// LAMMPS keeps its elapsed time across `reset_timestep` (its thermo `time` and dump
+    /// TIME go on; measured with lmp, see fixtures/lammps/reset-timestep): the time and the
+    /// TIMESTEP the count restarted at, and where. `None`: the time is TIMESTEP × dt.
+    pub origin: Option<(f64, u64, String)>,
+}
+
+/// One `include file` line of a script.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Include {
+    pub line: u64,
+    pub file: String,
+    /// The path read, or why the file was not read.
+    pub read: Result<PathBuf, String>,
+    /// Lines granavg reads only from the script itself (compute, dump, pair_style, fix),
+    /// found in the included file: (line, the command).
+    pub unread: Vec<(u64, String)>,
+}
+
+/// What reads an included file: its name as the script writes it to the path found and
+/// its text, or why it could not be read.
+pub type IncludedFiles<'a> = dyn FnMut(&str) -> Result<(PathBuf, String), String> + 'a;
+
+/// How deep `include`s are followed: LAMMPS allows a nesting this deep, and a file that
+/// includes itself is not followed for ever.
+const INCLUDE_DEPTH: usize = 8;
 
 /// One `fix ID group wall/gran ...` line of a LIGGGHTS script.
 #[derive(Debug, Clone, PartialEq)]
@@ -243,18 +310,60 @@ impl PairExtras {
 
 impl InputScript {
     /// Reads `path`.
+    ///
+    /// Its `include` files are read for their `timestep` lines, found beside the script
+    /// (where LAMMPS is usually run) or else from the working directory; a probe's script
+    /// whose `timestep` was in an included file had its dumps' times taken for missing.
     pub fn read(path: impl AsRef<Path>) -> Result<InputScript, ReadError> {
         let path = path.as_ref();
+        // A FIFO given as the script would block the read for ever (acceptance probe 14b).
+        crate::source::refuse_streams(path)?;
         let text = std::fs::read(path).map_err(|e| ReadError::io(path, &e))?;
-        Ok(Self::parse(path, &String::from_utf8_lossy(&text)))
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let mut files = |file: &str| -> Result<(PathBuf, String), String> {
+            if file.contains('$') {
+                return Err("its name is a variable, which granavg does not evaluate".into());
+            }
+            let beside = dir.join(file);
+            let found = [beside.clone(), PathBuf::from(file)]
+                .into_iter()
+                .find(|p| p.is_file())
+                .ok_or_else(|| format!("no file {} (nor {file} here)", beside.display()))?;
+            let text = std::fs::read(&found).map_err(|e| format!("{}: {e}", found.display()))?;
+            Ok((found, String::from_utf8_lossy(&text).into_owned()))
+        };
+        Ok(Self::parse_following(
+            path,
+            &String::from_utf8_lossy(&text),
+            &mut files,
+            0,
+        ))
     }
 
-    /// Parses script text (comments and `&` continuations handled).
+    /// Parses script text (comments and `&` continuations handled); `include` lines are
+    /// recorded but not followed.
     pub fn parse(path: impl Into<PathBuf>, text: &str) -> InputScript {
+        Self::parse_following(
+            path,
+            text,
+            &mut |_| Err("the script was given as text, without its directory".into()),
+            INCLUDE_DEPTH,
+        )
+    }
+
+    /// Parses script text, reading the text of each `include`d file through `files` while
+    /// fewer than [`INCLUDE_DEPTH`] includes deep.
+    pub fn parse_following(
+        path: impl Into<PathBuf>,
+        text: &str,
+        files: &mut IncludedFiles<'_>,
+        depth: usize,
+    ) -> InputScript {
         let mut s = InputScript {
             path: path.into(),
             ..Default::default()
         };
+        let at = |s: &InputScript, line: u64| format!("{}:{line}", s.path.display());
         let mut pending = String::new();
         let mut first_line = 0;
         // Every definition's style, arguments and line, uncompute or not.
@@ -301,6 +410,9 @@ impl InputScript {
                     if words.iter().any(|w| w == "jkr") {
                         s.jkr.push(first_line);
                     }
+                    // `pair_style gran model ...` is LIGGGHTS 3 syntax only.
+                    s.liggghts |= words.get(1).is_some_and(|w| w == "gran")
+                        && words.get(2).is_some_and(|w| w == "model");
                     if words[0] == "pair_style" && words.len() >= 2 {
                         s.pair_styles.push(PairStyleDef {
                             words: words[1..].to_vec(),
@@ -319,6 +431,7 @@ impl InputScript {
                     // neither word, and all its granular walls are planes, cylinders or
                     // regions (an acceptance probe found a LAMMPS plane called a mesh).
                     let liggghts = words.iter().any(|w| w == "primitive" || w == "mesh");
+                    s.liggghts |= liggghts;
                     s.wall_fixes.push(WallFix {
                         id: words[1].clone(),
                         primitive: !liggghts || words.iter().any(|w| w == "primitive"),
@@ -335,60 +448,252 @@ impl InputScript {
                         words[3].clone(),
                     ));
                 }
+                // LIGGGHTS' material properties, which LAMMPS has no fix for.
+                Some("fix") if words.len() >= 4 && words[3] == "property/global" => {
+                    s.liggghts = true;
+                }
                 Some("unfix") if words.len() >= 2 => {
                     s.wall_fixes.retain(|f| f.id != words[1]);
                     s.clump_fixes.retain(|f| f.1 != words[1]);
                 }
                 Some("timestep") if words.len() >= 2 => {
-                    s.timesteps.push((first_line, words[1].clone()));
+                    let set = Clock::Timestep(words[1].clone());
+                    s.clock.push(ClockLine {
+                        at: at(&s, first_line),
+                        set,
+                    });
+                }
+                Some("reset_timestep") if words.len() >= 2 => {
+                    let set = Clock::Reset(words[1].clone());
+                    s.clock.push(ClockLine {
+                        at: at(&s, first_line),
+                        set,
+                    });
+                }
+                Some("fix") if words.len() >= 4 && words[3] == "dt/reset" => {
+                    let set = Clock::DtReset(words[1].clone());
+                    s.clock.push(ClockLine {
+                        at: at(&s, first_line),
+                        set,
+                    });
+                }
+                Some("run") if words.len() >= 2 => {
+                    let set = Clock::Run {
+                        steps: words[1].parse().ok(),
+                        upto: words[2..].iter().any(|w| w == "upto"),
+                    };
+                    s.clock.push(ClockLine {
+                        at: at(&s, first_line),
+                        set,
+                    });
+                }
+                Some("minimize") => s.clock.push(ClockLine {
+                    at: at(&s, first_line),
+                    set: Clock::Minimize,
+                }),
+                Some("undump") if words.len() >= 2 => s.clock.push(ClockLine {
+                    at: at(&s, first_line),
+                    set: Clock::Undump(words[1].clone()),
+                }),
+                Some("communicate") => s.liggghts = true,
+                Some("include") if words.len() >= 2 => {
+                    let file = words[1].clone();
+                    let mut inc = Include {
+                        line: first_line,
+                        file: file.clone(),
+                        read: Err(String::new()),
+                        unread: Vec::new(),
+                    };
+                    inc.read = if depth >= INCLUDE_DEPTH {
+                        Err(format!("includes are followed {INCLUDE_DEPTH} deep only"))
+                    } else {
+                        files(&file).map(|(found, text)| {
+                            let sub = Self::parse_following(&found, &text, files, depth + 1);
+                            s.clock.extend(sub.clock.iter().cloned());
+                            s.liggghts |= sub.liggghts;
+                            inc.unread = sub.definitions();
+                            s.includes.extend(sub.includes);
+                            found
+                        })
+                    };
+                    s.includes.push(inc);
                 }
                 Some("uncompute") if words.len() >= 2 => {
                     s.computes.remove(&words[1]);
                 }
-                Some("dump") if words.len() >= 5 => s.dumps.push(DumpDef {
-                    id: words[1].clone(),
-                    style: words[3].clone(),
-                    every: words[4].parse().ok(),
-                    file: words.get(5).cloned().unwrap_or_default(),
-                    args: words.get(6..).map(<[String]>::to_vec).unwrap_or_default(),
-                    line: first_line,
-                }),
+                Some("dump") if words.len() >= 5 => {
+                    s.clock.push(ClockLine {
+                        at: at(&s, first_line),
+                        set: Clock::Dump(words[1].clone()),
+                    });
+                    s.dumps.push(DumpDef {
+                        id: words[1].clone(),
+                        style: words[3].clone(),
+                        every: words[4].parse().ok(),
+                        file: words.get(5).cloned().unwrap_or_default(),
+                        args: words.get(6..).map(<[String]>::to_vec).unwrap_or_default(),
+                        line: first_line,
+                    })
+                }
                 _ => {}
             }
         }
         s
     }
 
-    /// The timestep length of the script's `timestep` line, with that line: what turns the
-    /// dumps' TIMESTEPs into times where they carry none, as `--dt` does. `Ok(None)` without
-    /// such a line; an error (a sentence for `warnings`) where the script's steps have no one
-    /// length: a variable (`timestep ${dt}`), or a change of length, after which TIMESTEP × dt
-    /// is no longer the time.
-    pub fn dt(&self) -> Result<Option<(f64, u64)>, String> {
-        let Some((line, first)) = self.timesteps.first() else {
-            return Ok(None);
-        };
-        let here = |line: &u64| format!("{}:{line}", self.path.display());
-        let value = |(line, v): &(u64, String)| {
-            match v.parse::<f64>() {
-            Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
-            _ => Err(format!(
-                "{}: timestep {v} is no positive number granavg can read: the script gives no times for the dumps' TIMESTEPs (give --dt)",
-                here(line)
-            )),
-        }
-        };
-        let dt = value(&(*line, first.clone()))?;
-        for t in &self.timesteps[1..] {
-            if value(t)? != dt {
-                return Err(format!(
-                    "{}: timestep {} after timestep {first} at line {line}: TIMESTEP x dt is no time after the change, so the script gives no times for the dumps (give --dt, or dump times: LAMMPS dump_modify time yes)",
-                    here(&t.0),
-                    t.1
-                ));
+    /// The timestep length of the script's `timestep` line, where it is, and where the count
+    /// of steps last started: what turns the dumps' TIMESTEPs into times where they carry
+    /// none, as the engine's own time. `Ok(None)` without a `timestep` line; an error (a
+    /// sentence for `warnings`) where the script gives no such time: a length granavg cannot
+    /// read (`timestep ${dt}`), a change of length (another `timestep`, `fix dt/reset`), or a
+    /// LAMMPS `reset_timestep` after steps the script does not count (`run ${n}`, `minimize`)
+    /// or with a dump writing on both sides of it.
+    pub fn dt(&self) -> Result<Option<ScriptTime>, String> {
+        let no_times = "the script gives no times for the dumps' TIMESTEPs";
+        let mut dt: Option<(f64, &str, &str)> = None;
+        // LAMMPS' TIMESTEP now, where the script's runs tell it, and (time, TIMESTEP) where
+        // its elapsed time was last brought up to date.
+        let mut step: Option<u64> = Some(0);
+        let mut origin: Option<(f64, u64, String)> = None;
+        let mut dumps: Vec<(&str, &str)> = Vec::new();
+        for c in &self.clock {
+            match &c.set {
+                Clock::Timestep(v) => {
+                    let x = match v.parse::<f64>() {
+                        Ok(x) if x.is_finite() && x > 0.0 => x,
+                        _ => return Err(format!(
+                            "{}: timestep {v} is no positive number granavg can read: {no_times} (give --dt)",
+                            c.at
+                        )),
+                    };
+                    match dt {
+                        None => dt = Some((x, v, &c.at)),
+                        Some((d, first, at)) if d != x => {
+                            return Err(format!(
+                                "{}: timestep {v} after timestep {first} at {at}: TIMESTEP x dt is no time after the change, so {no_times} (give --dt, or dump times: LAMMPS dump_modify time yes)",
+                                c.at
+                            ))
+                        }
+                        Some(_) => {}
+                    }
+                }
+                Clock::Run { steps, upto } => {
+                    step = match (step, steps) {
+                        (Some(now), Some(n)) if *upto => Some((*n).max(now)),
+                        (Some(now), Some(n)) => now.checked_add(*n),
+                        _ => None,
+                    }
+                }
+                Clock::Minimize => step = None,
+                Clock::Dump(id) => dumps.push((id, &c.at)),
+                Clock::Undump(id) => dumps.retain(|d| d.0 != id),
+                Clock::Reset(n) => {
+                    let n: u64 = n.parse().map_err(|_| {
+                        format!("{}: reset_timestep {n} is no step number granavg can read: {no_times} (give --dt)", c.at)
+                    })?;
+                    if self.liggghts {
+                        // LIGGGHTS' time is TIMESTEP x dt, reset or not (measured).
+                        step = Some(n);
+                        continue;
+                    }
+                    let now = match step {
+                        Some(now) if now == n => continue,
+                        Some(now) => now,
+                        None => {
+                            return Err(format!(
+                                "{}: reset_timestep {n}: LAMMPS' time goes on across it, from the steps run before, which the script does not count (a run of variable length, or a minimize): {no_times} (give --dt to take TIMESTEP x dt, or dump times: LAMMPS dump_modify time yes)",
+                                c.at
+                            ))
+                        }
+                    };
+                    if let Some((id, at)) = dumps.first() {
+                        return Err(format!(
+                            "{}: reset_timestep {n} while dump {id} ({at}) writes: its TIMESTEPs start again, so one TIMESTEP is two times and {no_times} (give dump times: LAMMPS dump_modify time yes)",
+                            c.at
+                        ));
+                    }
+                    let Some((x, _, _)) = dt else {
+                        return Err(format!(
+                            "{}: reset_timestep {n} after steps of the default length (no timestep line before it): {no_times} (give --dt)",
+                            c.at
+                        ));
+                    };
+                    // LAMMPS: atime += (ntimestep - atimestep) dt; atimestep = ntimestep.
+                    let (t0, s0) = origin.as_ref().map_or((0.0, 0), |o| (o.0, o.1));
+                    let t = t0 + (now as f64 - s0 as f64) * x;
+                    origin = Some((t, n, c.at.clone()));
+                    step = Some(n);
+                }
+                Clock::DtReset(id) => {
+                    return Err(format!(
+                        "{}: fix {id} dt/reset changes the step length during the run: TIMESTEP x dt is no time, so {no_times} (give dump times: LAMMPS dump_modify time yes)",
+                        c.at
+                    ))
+                }
             }
         }
-        Ok(Some((dt, *line)))
+        Ok(dt.map(|(dt, _, at)| ScriptTime {
+            dt,
+            at: at.to_string(),
+            origin,
+        }))
+    }
+
+    /// The lines of this script that granavg reads only from the script it is given, not
+    /// from one it includes: (line, command).
+    fn definitions(&self) -> Vec<(u64, String)> {
+        let mut out: Vec<(u64, String)> = self
+            .computes
+            .values()
+            .map(|c| (c.line, "compute".to_string()))
+            .chain(self.dumps.iter().map(|d| (d.line, "dump".to_string())))
+            .chain(
+                self.pair_styles
+                    .iter()
+                    .map(|p| (p.line, "pair_style".to_string())),
+            )
+            .chain(self.wall_fixes.iter().map(|f| (f.line, "fix".to_string())))
+            .chain(self.clump_fixes.iter().map(|f| (f.0, "fix".to_string())))
+            .chain(self.jkr.iter().map(|l| (*l, "pair_style".to_string())))
+            .chain(
+                self.contact_moments
+                    .iter()
+                    .map(|m| (m.0, "pair_style".to_string())),
+            )
+            .collect();
+        out.sort();
+        out.dedup();
+        out
+    }
+
+    /// Warnings for `include` lines: a file not read (its `timestep` is then not known), or
+    /// one whose computes, dumps, pair styles or fixes granavg does not take (they are read
+    /// from the given script only).
+    pub fn include_warnings(&self) -> Vec<String> {
+        let here = |i: &Include| format!("{}:{}: include {}", self.path.display(), i.line, i.file);
+        self.includes
+            .iter()
+            .filter_map(|i| match &i.read {
+                Err(why) => Some(format!(
+                    "{}: not read ({why}): a timestep, compute or fix line there is not known to granavg",
+                    here(i)
+                )),
+                Ok(found) if !i.unread.is_empty() => {
+                    let lines: Vec<String> = i
+                        .unread
+                        .iter()
+                        .map(|(l, what)| format!("{what} at line {l}"))
+                        .collect();
+                    Some(format!(
+                        "{}: {} has {}, which granavg reads from the given script only (only timestep lines are taken from included files): give the script that defines them as --input-script, or --contact-columns",
+                        here(i),
+                        found.display(),
+                        lines.join(", ")
+                    ))
+                }
+                Ok(_) => None,
+            })
+            .collect()
     }
 
     /// The warning for a script whose contacts carry moments of their own (rolling or
@@ -671,20 +976,24 @@ mod tests {
 
     #[test]
     fn the_timestep_line_gives_dt_unless_it_changes_or_is_a_variable() {
-        let dt = |text: &str| InputScript::parse("in.t", text).dt();
+        let dt = |text: &str| {
+            InputScript::parse("in.t", text)
+                .dt()
+                .map(|t| t.map(|t| (t.dt, t.at)))
+        };
         assert_eq!(dt("units si\n"), Ok(None));
         assert_eq!(
             dt("units si\ntimestep 2e-5 # s\nrun 10\n"),
-            Ok(Some((2e-5, 2)))
+            Ok(Some((2e-5, "in.t:2".into())))
         );
         // The same length again is no change.
         assert_eq!(
             dt("timestep 1e-5\nrun 5\ntimestep 0.00001\n"),
-            Ok(Some((1e-5, 1)))
+            Ok(Some((1e-5, "in.t:1".into())))
         );
         let e = dt("timestep 1e-5\nrun 5\ntimestep 2e-5\n").unwrap_err();
         assert!(
-            e.starts_with("in.t:3: timestep 2e-5 after timestep 1e-5 at line 1: "),
+            e.starts_with("in.t:3: timestep 2e-5 after timestep 1e-5 at in.t:1: "),
             "{e}"
         );
         let e = dt("variable d equal 1e-5\ntimestep ${d}\n").unwrap_err();
@@ -693,6 +1002,135 @@ mod tests {
             "{e}"
         );
         assert!(dt("timestep -1\n").is_err());
+    }
+
+    /// LAMMPS keeps its time across `reset_timestep`, LIGGGHTS starts it again (both
+    /// measured: fixtures/lammps/reset-timestep, fixtures/liggghts/reset-timestep).
+    #[test]
+    fn a_reset_of_the_step_count_keeps_lammps_time_and_restarts_liggghts_time() {
+        let time = |text: &str| InputScript::parse("in.t", text).dt();
+        // Settling for 20000 + 5000 steps of 1e-5 s, then counting from 0 again: LAMMPS'
+        // time at the reset is 25000 x 1e-5 = 0.25 s, and TIMESTEP 500 after it is 0.255 s.
+        let t = time("timestep 1e-5\nrun 20000\nrun 5000 post no\nreset_timestep 0\nrun 500\n")
+            .unwrap()
+            .unwrap();
+        assert_eq!(t.dt, 1e-5);
+        assert_eq!(t.origin, Some((25000.0 * 1e-5, 0, "in.t:4".to_string())));
+        // `upto` runs to the TIMESTEP it names; a later reset adds the steps since.
+        let t = time(
+            "timestep 0.5\nrun 10\nrun 30 upto\nreset_timestep 100\nrun 4\nreset_timestep 0\n",
+        )
+        .unwrap()
+        .unwrap();
+        // 30 steps (15) to the first reset, 4 more (2) to the second.
+        assert_eq!(t.origin, Some((17.0, 0, "in.t:6".to_string())));
+        // Before any step it only sets where the count starts (0 after read_data anyway).
+        let t = time("reset_timestep 0\ntimestep 1e-5\nrun 10\n")
+            .unwrap()
+            .unwrap();
+        assert_eq!((t.dt, t.origin), (1e-5, None));
+        // LIGGGHTS (its material fixes): the time is TIMESTEP x dt after the reset too.
+        let t = time("fix m all property/global youngsModulus peratomtype 5e6\ntimestep 1e-5\nrun 1000\nreset_timestep 0\nrun 10\n")
+            .unwrap()
+            .unwrap();
+        assert_eq!((t.dt, t.origin), (1e-5, None));
+        // What the script does not count, or a dump on both sides, gives no times.
+        let e = time("timestep 1e-5\nrun ${n}\nreset_timestep 0\n").unwrap_err();
+        assert!(
+            e.starts_with("in.t:3: reset_timestep 0: LAMMPS' time goes on"),
+            "{e}"
+        );
+        let e = time("timestep 1e-5\nminimize 0 1e-8 10 10\nreset_timestep 0\n").unwrap_err();
+        assert!(e.contains("a minimize"), "{e}");
+        let e = time(
+            "timestep 1e-5\ndump d all custom 10 d.* id x\nrun 100\nreset_timestep 0\nrun 100\n",
+        )
+        .unwrap_err();
+        assert!(
+            e.starts_with("in.t:4: reset_timestep 0 while dump d (in.t:2) writes"),
+            "{e}"
+        );
+        let t = time(
+            "timestep 1e-5\ndump d all custom 10 d.* id x\nrun 100\nundump d\nreset_timestep 0\n",
+        )
+        .unwrap()
+        .unwrap();
+        assert_eq!(t.origin, Some((100.0 * 1e-5, 0, "in.t:5".to_string())));
+        let e = time("timestep 1e-5\nfix ad all dt/reset 10 1e-6 1e-4 0.01\nrun 5\n").unwrap_err();
+        assert!(e.starts_with("in.t:2: fix ad dt/reset changes"), "{e}");
+    }
+
+    #[test]
+    fn an_included_files_timestep_counts_in_the_scripts_order() {
+        let mut files = |f: &str| -> Result<(PathBuf, String), String> {
+            match f {
+                "settings.in" => Ok((
+                    "run/settings.in".into(),
+                    "# settings\ntimestep 2e-5\n".into(),
+                )),
+                "models.in" => Ok((
+                    "run/models.in".into(),
+                    "pair_style gran model hooke tangential history\ncompute cpl all pair/gran/local pos force\n".into(),
+                )),
+                "self.in" => Ok(("run/self.in".into(), "include self.in\n".into())),
+                _ => Err(format!("no file run/{f}")),
+            }
+        };
+        let s = InputScript::parse_following(
+            "run/in.main",
+            "include settings.in\nrun 10\n",
+            &mut files,
+            0,
+        );
+        let t = s.dt().unwrap().unwrap();
+        assert_eq!((t.dt, t.at.as_str()), (2e-5, "run/settings.in:2"));
+        assert!(s.include_warnings().is_empty());
+        // A change in the script after the include is a change of length.
+        let s = InputScript::parse_following(
+            "run/in.main",
+            "include settings.in\nrun 10\ntimestep 1e-5\n",
+            &mut files,
+            0,
+        );
+        let e = s.dt().unwrap_err();
+        assert!(
+            e.starts_with("run/in.main:3: timestep 1e-5 after timestep 2e-5 at run/settings.in:2"),
+            "{e}"
+        );
+        // Definitions of an included file are named, not taken; a missing file is named.
+        let s = InputScript::parse_following(
+            "run/in.main",
+            "include models.in\ninclude gone.in\n",
+            &mut files,
+            0,
+        );
+        assert!(s.computes.is_empty());
+        let w = s.include_warnings();
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(
+            w[0].starts_with("run/in.main:1: include models.in: run/models.in has pair_style at line 1, compute at line 2, which granavg reads from the given script only"),
+            "{}",
+            w[0]
+        );
+        assert!(
+            w[1].starts_with("run/in.main:2: include gone.in: not read (no file run/gone.in)"),
+            "{}",
+            w[1]
+        );
+        // A file that includes itself is followed INCLUDE_DEPTH deep, then named.
+        let s = InputScript::parse_following("run/in.main", "include self.in\n", &mut files, 0);
+        assert_eq!(s.includes.len(), INCLUDE_DEPTH + 1);
+        let w = s.include_warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].contains("includes are followed 8 deep only"),
+            "{}",
+            w[0]
+        );
+        // Text without its directory follows nothing, and says so.
+        let s = InputScript::parse("in.t", "include settings.in\n");
+        assert!(s.dt().unwrap().is_none());
+        assert!(s.include_warnings()[0].contains("not read"));
     }
 
     #[test]

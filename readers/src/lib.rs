@@ -31,7 +31,7 @@ pub use contact_layout::{ContactField, ContactFields, ContactLayout, SpecError};
 pub use error::{ErrorKind, Position, ReadError};
 pub use file_set::{open_contacts, open_particles, FileSet};
 pub use format::{Engine, Format, Kind, FORMATS};
-pub use input_script::InputScript;
+pub use input_script::{InputScript, ScriptTime};
 pub use read_options::ReadOptions;
 pub use reader::{ColumnInfo, ContactReader, ContactSnapshot, ParticleReader};
 pub use snapshot_stream::SnapshotStream;

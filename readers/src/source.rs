@@ -181,7 +181,7 @@ impl Source {
 /// stream gives its bytes only once, so `info <(cat dump)` said 0 snapshots with status 0
 /// and a FIFO whose writer had finished hung the second open forever (acceptance probe 14).
 /// Asked of the file system before the open, which blocks on a FIFO without a writer.
-fn refuse_streams(path: &Path) -> Result<(), ReadError> {
+pub(crate) fn refuse_streams(path: &Path) -> Result<(), ReadError> {
     #[cfg(unix)]
     {
         use std::os::unix::fs::FileTypeExt;

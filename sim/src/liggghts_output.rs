@@ -37,18 +37,25 @@ pub fn wall_file(dir: &Path, step: u64) -> PathBuf {
 /// refuses a `compute wall/gran/local` without a granular wall fix.
 pub fn input_fragment(every: u64, dt: f64, particle_columns: &[&str], walls: bool) -> String {
     let wall_lines = if walls {
-        ContactDumpWriter::<Vec<u8>>::input_script_fragment(
-            "cwgl",
-            true,
-            every,
-            "dump.*",
-            particle_columns,
-            "walls.*",
-        )
-        .lines()
-        .filter(|l| !l.starts_with("dump dp "))
-        .map(|l| format!("{l}\n"))
-        .collect::<String>()
+        // Acceptance probe 14b ran the fragment of a Couette scene in LIGGGHTS, which refused
+        // the wall compute: the scene's walls are analytic, LIGGGHTS' `primitive` walls, and
+        // LIGGGHTS dumps mesh walls only. The line stays, as what the walls.* columns are.
+        "# The walls here are analytic (LIGGGHTS' primitive walls); LIGGGHTS writes compute\n\
+         # wall/gran/local for mesh walls only, so a LIGGGHTS run of this scene needs mesh walls\n\
+         # for these two lines. The fragment goes after the pair style and the wall fixes.\n"
+            .to_string()
+            + &ContactDumpWriter::<Vec<u8>>::input_script_fragment(
+                "cwgl",
+                true,
+                every,
+                "dump.*",
+                particle_columns,
+                "walls.*",
+            )
+            .lines()
+            .filter(|l| !l.starts_with("dump dp "))
+            .map(|l| format!("{l}\n"))
+            .collect::<String>()
     } else {
         String::new()
     };

@@ -4,7 +4,9 @@ use crate::cli::{
     usage, usage_error, AverageArgs, BranchArg, DimensionArg, GeometryArg, WeightArg,
 };
 use anyhow::{anyhow, bail, Context, Result};
-use granavg::engine::{AverageConfig, Averager, Branch, Coordinates, FieldTable, TimeWindow};
+use granavg::engine::{
+    AverageConfig, Averager, Branch, Coordinates, EngineError, FieldTable, TimeWindow,
+};
 use granavg::model::{Boundary, Dimension, Real, SimBox, Snapshot};
 use granavg::output::json_writer::{InputInfo, Provenance};
 use granavg::output::series_writer::SeriesWriter;
@@ -573,11 +575,19 @@ fn check_time_window(args: &AverageArgs) -> Result<()> {
 /// The snapshots `average` uses: `--t-min`, `--t-max`, `--dt` (or the input script's
 /// `timestep`), `--every`.
 fn time_window(args: &AverageArgs, opts: &ReadOptions) -> TimeWindow {
+    let script = match args.dt {
+        None => opts
+            .input_script
+            .as_ref()
+            .and_then(|s| s.dt().ok().flatten()),
+        Some(_) => None,
+    };
     TimeWindow {
         t_min: args.t_min,
         t_max: args.t_max,
         dt: dt(args, opts).map(|(dt, _)| dt),
         every: args.every,
+        origin: script.and_then(|s| s.origin).map(|(t, step, _)| (t, step)),
     }
 }
 
@@ -589,11 +599,30 @@ fn dt(args: &AverageArgs, opts: &ReadOptions) -> Option<(f64, String)> {
         return Some((dt, format!("--dt {dt}")));
     }
     let script = opts.input_script.as_ref()?;
-    let (dt, line) = script.dt().ok()??;
-    Some((
-        dt,
-        format!("the timestep {dt} of {}:{line}", script.path.display()),
-    ))
+    let t = script.dt().ok()??;
+    let from = match &t.origin {
+        Some((t0, step, at)) => format!(
+            ", from the time {t0} at TIMESTEP {step} (LAMMPS' time goes on across the reset_timestep of {at})"
+        ),
+        None => String::new(),
+    };
+    Some((t.dt, format!("the timestep {} of {}{from}", t.dt, t.at)))
+}
+
+/// An error of the averaging engine, named with the file; a missing time says why the
+/// input script gave none (probe 14b: the reason was only a warning, which a failed run
+/// does not print).
+fn engine_error(
+    here: &str,
+    e: EngineError,
+    args: &AverageArgs,
+    opts: &ReadOptions,
+) -> anyhow::Error {
+    let why = match (&e, args.dt, opts.input_script.as_ref().map(|s| s.dt())) {
+        (EngineError::NoTime { .. }, None, Some(Err(why))) => format!(" ({why})"),
+        _ => String::new(),
+    };
+    anyhow!("{here}: {e}{why}")
 }
 
 fn config(
@@ -701,6 +730,8 @@ fn average(
     let mut forced_flat: Option<String> = None;
     // The first snapshot read that carries its own time (which `--dt` then does not replace).
     let mut own_time: Option<u64> = None;
+    // Whether a snapshot read carries no time of its own (and needs TIMESTEP x dt).
+    let mut without_time = false;
     // The first and last snapshot read (TIMESTEP, time), for the error of an empty window.
     let mut span: Option<(SnapshotAt, SnapshotAt)> = None;
     let path = |stream: &SnapshotStream| stream.particle_reader().path().display().to_string();
@@ -711,6 +742,7 @@ fn average(
         if snap.time.is_some() && own_time.is_none() {
             own_time = Some(snap.timestep);
         }
+        without_time |= snap.time.is_none();
         // The file of this snapshot, named before the stream moves on to the next one.
         let here = path(&stream);
         if args.contacts.is_empty() && args.walls.is_empty() {
@@ -726,7 +758,7 @@ fn average(
                     && built_from.as_ref() != Some(&shaping(&snap.sim_box, spec, snap.dimension))
                     && av
                         .in_time_window(snap.timestep, av.time_of(&snap))
-                        .map_err(|e| anyhow!("{here}: {e}"))?
+                        .map_err(|e| engine_error(&here, e, args, opts))?
             }
         };
         if rebuild {
@@ -794,7 +826,7 @@ fn average(
         phases.add += added;
         phases.read_ahead += read_ahead;
         phases.snapshots += 1;
-        let used = used.map_err(|e| anyhow!("{here}: {e}"))?;
+        let used = used.map_err(|e| engine_error(&here, e, args, opts))?;
         if let (true, Some(series), Some(shape), Some(built)) = (
             used,
             series.as_mut(),
@@ -883,8 +915,17 @@ fn average(
             "{given} is not used where a snapshot carries its own time (the first at TIMESTEP {t}): times are the files' own, TIMESTEP x dt only for snapshots without one"
         ));
     }
-    if let (None, Some(Err(e))) = (args.dt, opts.input_script.as_ref().map(|s| s.dt())) {
+    // Said only where some snapshot needs TIMESTEP x dt (probe 14b: the warning came with
+    // dumps that all carried ITEM: TIME).
+    if let (None, true, Some(Err(e))) = (
+        args.dt,
+        without_time,
+        opts.input_script.as_ref().map(|s| s.dt()),
+    ) {
         warnings.push(e);
+    }
+    if let Some(s) = &opts.input_script {
+        warnings.extend(s.include_warnings());
     }
     warnings.extend(rings_outside);
     warnings.extend(box_past);
@@ -957,6 +998,7 @@ fn averaged_alone(
     let mut config = config(args, opts, snap.dimension, spec);
     config.window = TimeWindow {
         dt: config.window.dt,
+        origin: config.window.origin,
         every: 1,
         ..TimeWindow::default()
     };

@@ -36,6 +36,10 @@ pub struct TimeWindow {
     pub dt: Option<Real>,
     /// Use every K-th snapshot of the window (K ≥ 1).
     pub every: usize,
+    /// (time, TIMESTEP) where the step count last started again while the time went on
+    /// (a LAMMPS `reset_timestep`): the time is then t0 + (TIMESTEP − step0) × dt.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub origin: Option<(Real, u64)>,
 }
 
 /// How far (relative) a snapshot's time may fall outside an end of the window and still be
@@ -48,9 +52,14 @@ pub const WINDOW_EDGE: Real = 1e-12;
 
 impl TimeWindow {
     /// The time of a snapshot at TIMESTEP `timestep`: its own `time` where the file gives
-    /// one, else TIMESTEP × dt.
+    /// one, else TIMESTEP × dt (from the `origin`, where there is one).
     pub fn time_of(&self, timestep: u64, time: Option<Real>) -> Option<Real> {
-        time.or_else(|| self.dt.map(|dt| timestep as Real * dt))
+        time.or_else(|| {
+            self.dt.map(|dt| match self.origin {
+                None => timestep as Real * dt,
+                Some((t0, s0)) => t0 + (timestep as Real - s0 as Real) * dt,
+            })
+        })
     }
 
     /// Whether a snapshot at time `t` lies in the window (both ends inclusive, to
@@ -150,6 +159,7 @@ mod tests {
             t_max: Some(hi),
             dt: None,
             every: 1,
+            origin: None,
         };
         let product = |steps: f64, dt: f64| std::hint::black_box(steps) * dt;
         assert!(product(21000.0, 2e-6) < 0.042 && product(17000.0, 4e-6) < 0.068);

@@ -87,6 +87,26 @@ fn whole_box(sub: &str, extra: &[&str], out: &str) -> (CsvRow, serde_json::Value
     (rows.into_iter().next().unwrap(), json)
 }
 
+/// LAMMPS' elapsed time at a dumped step: in.2d runs 20000 + 5000 + 200 steps of 1e-5 s,
+/// then `reset_timestep 0` and the dumped run; LAMMPS' time goes on across the reset (as
+/// its dump TIME does, fixtures/lammps/reset-timestep). The steps before are read from
+/// log.2d's "for N steps" lines, all but the last run's.
+fn time_of_dumped_step(step: u64) -> f64 {
+    let log = std::fs::read_to_string(dir().join("log.2d")).unwrap();
+    let runs: Vec<u64> = log
+        .lines()
+        .filter(|l| l.starts_with("Loop time of"))
+        .map(|l| {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            let at = w.iter().position(|x| *x == "for").unwrap();
+            w[at + 1].parse().unwrap()
+        })
+        .collect();
+    assert_eq!(runs, [20000, 5000, 200, 1000], "the runs of log.2d");
+    let before: u64 = runs[..runs.len() - 1].iter().sum();
+    before as f64 * 1e-5 + step as f64 * 1e-5
+}
+
 const ALL: [u64; 11] = [0, 100, 200, 300, 400, 500, 600, 700, 800, 900, 1000];
 
 /// LAMMPS' 2D pressure is (1/area) Σ (virial + m v v); granavg's 2D volume is area × H, H = 1
@@ -207,9 +227,14 @@ fn series_rows_are_lammps_pressures_of_each_dumped_step() {
     assert_eq!(json["series"]["snapshots"], 11);
     for (k, (row, step)) in rows.iter().zip(ALL).enumerate() {
         assert_eq!((row["snapshot"], row["timestep"]), (k as f64, step as f64));
-        // No --dt and no time in the files: the times are TIMESTEP x the script's
-        // `timestep 1e-5` (in.2d:21), as LAMMPS' own elapsed time.
-        assert_eq!(row["time"], step as f64 * 1e-5, "step {step}");
+        // No --dt and no time in the files: the times are LAMMPS' own elapsed time, which
+        // goes on across the script's reset_timestep (fixtures/lammps/reset-timestep).
+        close(
+            &format!("step {step}: time"),
+            row["time"],
+            time_of_dumped_step(step),
+            1e-15,
+        );
         let at = th.iter().find(|r| r["Step"] == step as f64).unwrap();
         for (g, e) in [("xx", 1), ("yy", 2), ("yx", 4)] {
             let (s, d) = (format!("sigma_{g}"), format!("sigdyn_{g}"));
@@ -544,8 +569,9 @@ fn series_rings_in_the_periodic_square_hold_the_images_as_the_run_does() {
         );
     }
     for step in [0u64, 1000] {
-        // The step alone: a window of its own time (TIMESTEP x the script's 1e-5).
-        let t = format!("{}", step as f64 * 1e-5);
+        // The step alone: a window of its own time (LAMMPS' time: the steps before the
+        // reset_timestep, then TIMESTEP x the script's 1e-5).
+        let t = format!("{}", time_of_dumped_step(step));
         let mut alone = vec![p, "--contacts", c, "--input-script", s, "--t-min", &t];
         alone.extend_from_slice(&["--t-max", &t]);
         alone.extend_from_slice(&rings);

@@ -35,6 +35,7 @@ mod readers_mercury;
 mod readers_robustness;
 mod readers_yade;
 mod reproduce;
+mod script_times;
 mod sim_analytic;
 mod sim_balance;
 mod sim_cli;

@@ -852,6 +852,28 @@ fn pipes_and_fifos_are_refused_in_one_line() {
     );
     expect(run_within(&["info", f], std::process::Stdio::null(), 20), f);
     assert!(!out.join("fields.json").exists());
+    // The FIFO as the input script, and matched by a quoted glob (probe 14b: the one hung,
+    // the other was left out without a word and the run said "no file matches").
+    let dump = crate::support::repo().join("fixtures/liggghts/periodic3d/dump.particles");
+    let d = dump.to_str().unwrap();
+    expect(
+        run_within(
+            &["average", d, "--input-script", f, "--out", o],
+            std::process::Stdio::null(),
+            20,
+        ),
+        f,
+    );
+    let glob = dir.join("dump.*");
+    expect(
+        run_within(
+            &["average", glob.to_str().unwrap(), "--out", o],
+            std::process::Stdio::null(),
+            20,
+        ),
+        f,
+    );
+    assert!(!out.join("fields.json").exists());
     // Standard input as a pipe, the way `cat dump | granavg average /dev/stdin` gives it.
     let dump = crate::support::repo().join("fixtures/liggghts/periodic3d/dump.particles");
     let file = std::fs::File::open(dump).unwrap();
