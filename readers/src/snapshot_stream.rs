@@ -282,10 +282,18 @@ impl SnapshotStream {
                     .iter()
                     .any(|w| w.starts_with(&format!("{path}: ")) && w.contains(THROUGH_IMAGES))
                 {
+                    let c = &side.frame.contacts;
+                    // Probe 14b: with cohesive forces (JKR) and no geometry in the rows, the
+                    // force rule took the image that does not touch.
+                    let by_force = if c.contact_point.is_present() || c.overlap.is_present() {
+                        ""
+                    } else {
+                        "; this file has neither, so its force told: right for forces that push the particles apart, wrong for a cohesive contact (JKR, DMT, cohesion models pull)"
+                    };
                     self.skipped.push(format!(
-                        "{path}: {THROUGH_IMAGES}, first at TIMESTEP {} ({reimaged} of {} rows): each such row takes the image that its own contact point, else its overlap, else its force shows touching, not the nearest one; give the file's branch vector (LAMMPS pair/local dx dy dz) where it has neither",
+                        "{path}: {THROUGH_IMAGES}, first at TIMESTEP {} ({reimaged} of {} rows): each such row takes the image that its own contact point, else its overlap, else its force shows touching, not the nearest one; give the file's branch vector (LAMMPS pair/local dx dy dz) where it has neither{by_force}",
                         snap.timestep,
-                        side.frame.contacts.len(),
+                        c.len(),
                     ));
                 }
             }

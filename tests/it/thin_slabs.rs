@@ -49,6 +49,13 @@ fn lammps_rows_without_a_branch_take_the_image_their_force_shows() {
             .any(|w| w.contains(THROUGH) && w.contains("first at TIMESTEP 25000")),
         "{w:?}"
     );
+    // Forces alone told (no contact point, no overlap): the warning says a cohesive law
+    // would be told wrong (probe 14b).
+    assert!(
+        w.iter()
+            .any(|w| w.contains(THROUGH) && w.contains("wrong for a cohesive contact")),
+        "{w:?}"
+    );
     for t in ["sigma", "fabric", "eps"] {
         let scale = (truth[&format!("{t}_xx")].abs())
             .max(truth[&format!("{t}_yy")].abs())
@@ -141,6 +148,8 @@ fn liggghts_fabric_in_the_slab_is_that_of_its_normal_forces() {
             .any(|w| w.contains(THROUGH) && w.contains("(100 of 301 rows)")),
         "{w:?}"
     );
+    // Its contact points told, not its forces.
+    assert!(!w.iter().any(|w| w.contains("wrong for a cohesive contact")));
     // The particles' radii by id, and the box volume.
     let text = std::fs::read_to_string(&p).unwrap();
     let lines: Vec<&str> = text.lines().collect();
