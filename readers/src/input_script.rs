@@ -64,8 +64,8 @@ pub struct InputScript {
     /// `include` lines and what became of them: the file read, or why it was not.
     pub includes: Vec<Include>,
     /// Lines only LIGGGHTS has (`pair_style gran model`, `fix property/global`, `primitive`
-    /// or `mesh` walls, `communicate`): LIGGGHTS starts its time again with
-    /// `reset_timestep`, where LAMMPS keeps it.
+    /// or `mesh` walls, `communicate`, `compute pair/gran/local`): LIGGGHTS starts its time
+    /// again with `reset_timestep`, where LAMMPS keeps it.
     pub liggghts: bool,
     /// Compute IDs defined again with other arguments (after an `uncompute`): (ID, the
     /// line of the first definition, the line of the other). Which of them wrote a dump
@@ -383,6 +383,9 @@ impl InputScript {
             pending.clear();
             match words.first().map(String::as_str) {
                 Some("compute") if words.len() >= 4 => {
+                    // LAMMPS' contact compute is pair/local.
+                    s.liggghts |=
+                        matches!(words[3].as_str(), "pair/gran/local" | "wall/gran/local");
                     let def = (words[3].clone(), words[4..].to_vec(), first_line);
                     match defined.get(&words[1]) {
                         Some((style, args, line)) if (style, args) != (&def.0, &def.1) => {
@@ -1029,7 +1032,14 @@ mod tests {
             .unwrap()
             .unwrap();
         assert_eq!((t.dt, t.origin), (1e-5, None));
-        // LIGGGHTS (its material fixes): the time is TIMESTEP x dt after the reset too.
+        // LIGGGHTS (its material fixes, or its contact compute): the time is TIMESTEP x dt
+        // after the reset too.
+        let t = time(
+            "compute c all pair/gran/local pos force\ntimestep 1e-5\nrun 1000\nreset_timestep 0\n",
+        )
+        .unwrap()
+        .unwrap();
+        assert_eq!((t.dt, t.origin), (1e-5, None));
         let t = time("fix m all property/global youngsModulus peratomtype 5e6\ntimestep 1e-5\nrun 1000\nreset_timestep 0\nrun 10\n")
             .unwrap()
             .unwrap();
