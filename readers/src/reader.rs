@@ -26,6 +26,13 @@ impl ColumnInfo {
     }
 }
 
+/// The mass of a sphere of radius `r` and density `rho`, as LIGGGHTS' `set density` makes
+/// it (`4π/3 r³ ρ`, for spheres in 2D runs too), for files that carry densities instead of
+/// masses (LIGGGHTS' `dump custom` and `custom/vtk` `density`).
+pub fn sphere_mass(r: Real, rho: Real) -> Real {
+    4.0 * std::f64::consts::PI / 3.0 * r * r * r * rho
+}
+
 /// A stream of particle snapshots.
 ///
 /// Each call of [`ParticleReader::next`] refills the caller's snapshot in place (its

@@ -401,7 +401,7 @@ impl Averager {
             }
         }
         if let (true, Some(rho)) = (p.mass.is_present(), config.density) {
-            w.once("density-unused", || format!("--density {rho} is not used: the snapshot at TIMESTEP {t} carries its particles' masses (a mass column, or for MercuryDPM the species' densities of the .restart file beside the .data file)"));
+            w.once("density-unused", || format!("--density {rho} is not used: the snapshot at TIMESTEP {t} carries its particles' masses (a mass column, LIGGGHTS' density column, or for MercuryDPM the species' densities of the .restart file beside the .data file)"));
         }
         if !p.mass.is_present() && config.density.is_none() && !p.is_empty() {
             w.once("mass", || format!("snapshot at TIMESTEP {t} has no masses and no --density was given (MercuryDPM: put the run's .restart file beside its .data file): rho, mom, ekin, sigdyn are NaN"));

@@ -557,3 +557,68 @@ fn epsd_wall_contacts_are_read_with_the_input_script() {
     }
     assert!(sigma[2][2] > 1000.0, "the lid presses: {}", sigma[2][2]);
 }
+
+/// LIGGGHTS' per-atom `density` column instead of `mass` (acceptance probe 15: ignored, and
+/// `--density`, the cure the warning offered, gave one density to a mixture of 2500 and
+/// 7800 kg/m³): the masses are LIGGGHTS' own, 4/3 π r³ ρ, in `dump custom` and in
+/// `custom/vtk`. The truth is the `mass` dump LIGGGHTS wrote of the same steps
+/// (fixtures/liggghts/density).
+#[test]
+fn a_density_column_gives_liggghts_own_masses() {
+    let d = repo().join("fixtures/liggghts/density");
+    let f = |n: &str| d.join(n).display().to_string();
+    let run = |input: &str, extra: &[&str], out: &str| {
+        let mut args = vec![input, "--bins", "1"];
+        args.extend_from_slice(extra);
+        let (rows, json) = average_fields(&args, &tempdir(out));
+        (rows.into_iter().next().unwrap(), json)
+    };
+    let (truth, _) = run(&f("dump.mass"), &[], "density_mass");
+    let vtk = f("particles_[0-9]*.vtk");
+    // custom/vtk writes 6 significant digits (`-0.03962` for the dump's
+    // -0.039620000000000002): the velocities' fields agree to those; radii and densities are
+    // written exactly there, so rho and nu to the last digit.
+    for (input, out, vel_tol) in [
+        (f("dump.density"), "density_dump", 1e-15),
+        (vtk, "density_vtk", 5e-6),
+    ] {
+        let (got, json) = run(&input, &[], out);
+        assert_eq!(json["snapshots_used"], 3, "{input}");
+        for (c, tol) in [
+            ("rho", 1e-15),
+            ("nu", 1e-15),
+            ("mom_x", vel_tol),
+            ("mom_z", vel_tol),
+            ("ekin", vel_tol),
+            ("sigdyn_zz", vel_tol),
+        ] {
+            let (g, t) = (got[c], truth[c]);
+            assert!(
+                t != 0.0 && (g - t).abs() <= tol * t.abs(),
+                "{input}: {c} {g}, from LIGGGHTS' masses {t}"
+            );
+        }
+        assert!(
+            !warnings(&json).iter().any(|w| w.contains("no masses")),
+            "{:?}",
+            warnings(&json)
+        );
+    }
+    // Two materials really: rho is not that of one density alone.
+    let (one, json) = run(&f("dump.density"), &["--density", "2500"], "density_one");
+    assert_eq!(one["rho"], truth["rho"], "the column wins over --density");
+    assert!(
+        warnings(&json)
+            .iter()
+            .any(|w| w.starts_with("--density 2500 is not used")),
+        "{:?}",
+        warnings(&json)
+    );
+    let text = std::fs::read_to_string(d.join("dump.density")).unwrap();
+    let kinds: std::collections::BTreeSet<&str> = text
+        .lines()
+        .filter(|l| l.ends_with(" 2500 ") || l.ends_with(" 7800 "))
+        .map(|l| l.rsplit(' ').nth(1).unwrap())
+        .collect();
+    assert_eq!(kinds.into_iter().collect::<Vec<_>>(), ["2500", "7800"]);
+}

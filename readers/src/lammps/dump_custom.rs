@@ -49,6 +49,9 @@ enum Target {
     Radius,
     Diameter,
     Mass,
+    /// LIGGGHTS' per-atom `density`, where no `mass` column is: parsed into the masses and
+    /// made masses as LIGGGHTS makes them ([`crate::reader::sphere_mass`]).
+    Density,
     Image(usize),
     Ignore,
 }
@@ -137,6 +140,8 @@ impl Plan {
             .iter()
             .all(|n| cols.iter().any(|x| x == n));
         let radius_col = cols.iter().any(|c| c == "radius");
+        let mass_col = cols.iter().any(|c| c == "mass");
+        let size_col = radius_col || cols.iter().any(|c| c == "diameter");
         for (j, name) in cols.iter().enumerate() {
             let (t, meaning) = if name == "id" {
                 (Target::Id, "particle id".to_string())
@@ -160,6 +165,20 @@ impl Plan {
                 (Target::Diameter, "radius (diameter / 2)".into())
             } else if name == "mass" {
                 (Target::Mass, "mass".into())
+            } else if name == "density" && !mass_col && size_col {
+                // Acceptance probe 15: ignored, with `--density` as the cure offered, a
+                // mixture of two materials got one density (ρ 0.61–0.85 of the truth).
+                (
+                    Target::Density,
+                    "density (mass = 4/3 pi r^3 density, as LIGGGHTS sets it)".into(),
+                )
+            } else if name == "density" {
+                let why = if mass_col {
+                    "mass column used"
+                } else {
+                    "no radius or diameter to make masses of"
+                };
+                (Target::Ignore, format!("ignored (density; {why})"))
             } else if let Some((what, k, t)) = vector_of(name) {
                 if what == "image flag" && !image_all {
                     (
@@ -224,7 +243,7 @@ impl Plan {
         plan.has = Has {
             kind: seen.contains(&Target::Type),
             radius: seen.contains(&Target::Radius) || seen.contains(&Target::Diameter),
-            mass: seen.contains(&Target::Mass),
+            mass: seen.contains(&Target::Mass) || seen.contains(&Target::Density),
             vel: all(Target::Vel),
             omega: all(Target::Omega),
             force: all(Target::Force) && !skip_loads,
@@ -340,7 +359,16 @@ fn set(v: &mut Option<&mut [Vector]>, i: usize, k: usize, x: f64) {
 fn parse_chunk(text: &[u8], targets: &[Target], rows: &mut Rows) -> Result<(), (usize, RowError)> {
     parse_rows(text, rows.id.len(), |text, p, i| {
         parse_row(text, p, i, targets, rows)
-    })
+    })?;
+    // A density column's values become masses once the row's radius is known too.
+    if targets.contains(&Target::Density) {
+        if let (Some(m), Some(r)) = (&mut rows.mass, &rows.radius) {
+            for (m, r) in m.iter_mut().zip(r.iter()) {
+                *m = crate::reader::sphere_mass(*r, *m);
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Parses the row at `start` of `line` (the chunk's text) into row `i`; returns the start
@@ -396,7 +424,7 @@ fn parse_row(
                             s[i] = 0.5 * v;
                         }
                     }
-                    Target::Mass => {
+                    Target::Mass | Target::Density => {
                         if let Some(s) = &mut rows.mass {
                             s[i] = v;
                         }

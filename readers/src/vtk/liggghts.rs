@@ -69,6 +69,13 @@ pub fn particles_from_liggghts_vtk(
     }
     if let Some(a) = get("mass", 1)? {
         p.mass.start().extend_from_slice(&a.values);
+    } else if let (Some(rho), Some(r)) = (get("density", 1)?, p.radius.get()) {
+        let m: Vec<f64> = r
+            .iter()
+            .zip(&rho.values)
+            .map(|(r, rho)| crate::reader::sphere_mass(*r, *rho))
+            .collect();
+        p.mass.start().extend_from_slice(&m);
     }
     for (name, col) in [
         ("v", &mut p.velocity),
@@ -448,6 +455,9 @@ fn open(
             "type" => "type",
             "radius" => "radius",
             "mass" => "mass",
+            "density" if !data.point_arrays().iter().any(|a| a.name == "mass") => {
+                "density (mass = 4/3 pi r^3 density, as LIGGGHTS sets it)"
+            }
             "v" => "velocity",
             "omega" => "angular velocity",
             "f" => "force",
