@@ -508,10 +508,52 @@ fn rings_outside_box(spec: &GeometrySpec, b: &SimBox) -> Option<String> {
         .filter(|&k| !per[k])
         .map(|k| (center[k] - lo[k]).min(hi[k] - center[k]))
         .fold(Real::INFINITY, Real::min);
+    if reach <= 0.0 {
+        // Probe 15: "beyond r = -0.973 ... partly outside" for an axis outside the box.
+        return Some(format!(
+            "the rings' axis ({}, {}) lies outside the box's non-periodic sides ({} to {} in x, {} to {} in y): the rings lie partly or wholly where no particle is, so nu, rho and the stress densities count the empty part too",
+            center[0], center[1], lo.x, hi.x, lo.y, hi.y
+        ));
+    }
     (*r_max > reach).then(|| {
         format!(
             "the rings reach past the box: beyond r = {reach} from the axis they lie partly outside the box's non-periodic sides ({} to {} in x, {} to {} in y), where no particle is, so nu, rho and the stress densities of those rings count the empty part too",
             lo.x, hi.x, lo.y, hi.y
+        )
+    })
+}
+
+/// The warning for 3D rings over a box much taller than its particles (a bed with head-room
+/// above it): the rings span the box's whole height, so every density is the bed's scaled by
+/// its share of that height (probe 15: ν 0.02–0.05 in a LIGGGHTS annular cell for the bed's
+/// 0.3–0.55, without a word). Said where the particles, radii included, fill less than half
+/// of a non-periodic height.
+fn rings_taller_than_particles(spec: &GeometrySpec, snap: &Snapshot) -> Option<String> {
+    if !matches!(spec, GeometrySpec::Cylindrical { .. })
+        || snap.dimension != Dimension::Three
+        || snap.sim_box.periodic()[2]
+        || snap.particles.is_empty()
+    {
+        return None;
+    }
+    let (lo, hi) = snap.sim_box.bounding_box();
+    let height = hi.z - lo.z;
+    let radius = snap.particles.radius.get();
+    let (mut bottom, mut top) = (Real::INFINITY, Real::NEG_INFINITY);
+    for (i, x) in snap.particles.position.iter().enumerate() {
+        let r = radius.map_or(0.0, |r| r[i]);
+        bottom = bottom.min(x.z - r);
+        top = top.max(x.z + r);
+    }
+    let (bottom, top) = (bottom.max(lo.z), top.min(hi.z));
+    let filled = (top - bottom) / height;
+    (height > 0.0 && filled < 0.5).then(|| {
+        format!(
+            "snapshot at TIMESTEP {}: the particles fill z = {bottom} to {top}, {:.0} % of the height the rings span (the box's, z = {} to {}): every ring's measure is pi (r_o^2 - r_i^2) x that whole height, so nu, rho, mom, ekin, sigma and the other densities are the bed's x {filled:.3}; divide by that, or average in a box of the bed's height",
+            snap.timestep,
+            100.0 * filled,
+            lo.z,
+            hi.z
         )
     })
 }
@@ -723,6 +765,7 @@ fn average(
     // `--box` wraps with (see `check_rings_in_periodic_box`, `check_box_still_wrapped`).
     let mut built_box: Option<SimBox> = None;
     let mut rings_outside: Option<String> = None;
+    let mut rings_taller: Option<String> = None;
     let mut box_past: Vec<String> = Vec::new();
     // The first snapshot whose time is before that of the snapshot read before it.
     let mut backwards: Option<String> = None;
@@ -764,6 +807,7 @@ fn average(
         if rebuild {
             built_box = Some(snap.sim_box.clone());
             rings_outside = rings_outside_box(spec, &snap.sim_box);
+            rings_taller = rings_taller_than_particles(spec, &snap);
             box_past = box_past_the_box(spec, &snap.sim_box, snap.dimension)
                 .map_err(|e| anyhow!("{here}: {e}"))?;
             let dim = snap.dimension;
@@ -928,6 +972,7 @@ fn average(
         warnings.extend(s.include_warnings());
     }
     warnings.extend(rings_outside);
+    warnings.extend(rings_taller);
     warnings.extend(box_past);
     warnings.extend(flags_without_effect(args, av.config().dimension));
     warnings.extend(forced_flat);

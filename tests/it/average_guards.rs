@@ -475,6 +475,69 @@ fn rings_past_a_closed_side_of_the_box_are_warned_about() {
     assert!(said("0.5", "within").is_empty());
 }
 
+/// An axis outside the box is said as such (probe 15: "beyond r = -0.973 ... partly
+/// outside"), and 3D rings over a bed in a box much taller than the bed say that every
+/// density is the bed's scaled by its share of the box's height (probe 15: ν 0.02–0.05 for
+/// a bed's 0.3–0.55, without a word).
+#[test]
+fn rings_over_a_low_bed_or_with_the_axis_outside_say_so() {
+    let dir = tempdir("guards-rings-bed");
+    // Two spheres of radius 0.1 resting on the floor of a box 1 high: z = 0 to 0.2 filled.
+    let d = dump(
+        &dir.join("bed.dump"),
+        "ff ff ff",
+        [[0.0, 1.0], [0.0, 1.0], [0.0, 1.0]],
+        &[
+            p(1, [0.5, 0.5, 0.1], 0.1, 1.0),
+            p(2, [0.7, 0.5, 0.1], 0.1, 1.0),
+        ],
+    );
+    let d = d.to_str().unwrap();
+    let rings = |center: &str, out: &str| {
+        let (rows, json) = average_fields(
+            &[
+                d,
+                "--allow-missing-contacts",
+                "--geometry",
+                "cylindrical",
+                "--center",
+                center,
+                "--r-max",
+                "0.4",
+                "--bins",
+                "1",
+                "--weight",
+                "exact",
+            ],
+            &dir.join(out),
+        );
+        (rows.into_iter().next().unwrap(), warnings(&json))
+    };
+    let (row, w) = rings("0.5,0.5", "bed");
+    // The documented measure: pi r_max^2 x the whole height 1 (formulas.md).
+    let nu = 2.0 * 4.0 / 3.0 * std::f64::consts::PI * 1e-3 / (std::f64::consts::PI * 0.16 * 1.0);
+    assert!((row["nu"] - nu).abs() <= 1e-14 * nu, "{} {nu}", row["nu"]);
+    let bed: Vec<&String> = w
+        .iter()
+        .filter(|w| w.contains("the particles fill z"))
+        .collect();
+    assert_eq!(bed.len(), 1, "{w:?}");
+    assert!(
+        bed[0].starts_with("snapshot at TIMESTEP 100: the particles fill z = 0 to 0.2, 20 % of the height the rings span (the box's, z = 0 to 1)")
+            && bed[0].contains("the bed's x 0.200"),
+        "{}",
+        bed[0]
+    );
+    let (_, w) = rings("2,0.5", "axis_out");
+    assert!(
+        w.iter()
+            .any(|w| w
+                .starts_with("the rings' axis (2, 0.5) lies outside the box's non-periodic sides")),
+        "{w:?}"
+    );
+    assert!(!w.iter().any(|w| w.contains("beyond r = -")), "{w:?}");
+}
+
 /// A contact between particles far apart is no elastic contact: a warning names the
 /// particle and how far beyond its surface the contact lies. Centres 2 apart, radii 0.5:
 /// the gap is 1, two radii (the contact point, halfway, lies one radius off).
