@@ -112,6 +112,28 @@ pub struct ScriptTime {
     pub origin: Option<(f64, u64, String)>,
 }
 
+impl ScriptTime {
+    /// The time of the snapshot at `timestep`: TIMESTEP × dt, or from the origin where the
+    /// count started again (the same sum as `TimeWindow::time_of`).
+    pub fn time_of(&self, timestep: u64) -> f64 {
+        match &self.origin {
+            None => timestep as f64 * self.dt,
+            Some((t0, s0, _)) => t0 + (timestep as f64 - *s0 as f64) * self.dt,
+        }
+    }
+
+    /// What gives the times, for a note: `the timestep 2e-5 of in.x:13` and the origin.
+    pub fn describe(&self) -> String {
+        let from = match &self.origin {
+            Some((t0, step, at)) => format!(
+                ", from the time {t0} at TIMESTEP {step} (LAMMPS' time goes on across the reset_timestep of {at})"
+            ),
+            None => String::new(),
+        };
+        format!("TIMESTEP x the timestep {} of {}{from}", self.dt, self.at)
+    }
+}
+
 /// One `include file` line of a script.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Include {

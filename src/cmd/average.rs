@@ -642,13 +642,7 @@ fn dt(args: &AverageArgs, opts: &ReadOptions) -> Option<(f64, String)> {
     }
     let script = opts.input_script.as_ref()?;
     let t = script.dt().ok()??;
-    let from = match &t.origin {
-        Some((t0, step, at)) => format!(
-            ", from the time {t0} at TIMESTEP {step} (LAMMPS' time goes on across the reset_timestep of {at})"
-        ),
-        None => String::new(),
-    };
-    Some((t.dt, format!("the timestep {} of {}{from}", t.dt, t.at)))
+    Some((t.dt, t.describe()))
 }
 
 /// An error of the averaging engine, named with the file; a missing time says why the

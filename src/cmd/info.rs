@@ -43,6 +43,37 @@ struct FileInfo {
 #[derive(Serialize)]
 struct Report<'a> {
     files: &'a [FileInfo],
+    /// Where the times of snapshots without one of their own come from (the input script's
+    /// `timestep`), where they come from anywhere.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    times_from: Option<String>,
+}
+
+/// Gives the snapshots without a time of their own the input script's, as `average` does
+/// (probe 15: `info --input-script` promised it and gave none); what gave them, where any.
+fn script_times(files: &mut [FileInfo], opts: &ReadOptions) -> Option<String> {
+    let script = opts.input_script.as_ref()?;
+    let t = match script.dt() {
+        Ok(Some(t)) => t,
+        Ok(None) => return None,
+        Err(why) => {
+            if files
+                .iter()
+                .any(|f| f.snapshots.iter().any(|s| s.time.is_none()))
+            {
+                eprintln!("warning: {why}");
+            }
+            return None;
+        }
+    };
+    let mut any = false;
+    for s in files.iter_mut().flat_map(|f| f.snapshots.iter_mut()) {
+        if s.time.is_none() {
+            s.time = Some(t.time_of(s.timestep));
+            any = true;
+        }
+    }
+    any.then(|| t.describe())
 }
 
 /// Describes one file by streaming through it.
@@ -380,13 +411,21 @@ pub fn run(args: &InfoArgs) -> Result<()> {
             }
         }
     }
+    let times_from = script_times(&mut files, &opts);
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {
-        serde_json::to_writer_pretty(&mut out, &Report { files: &files })?;
+        let report = Report {
+            files: &files,
+            times_from,
+        };
+        serde_json::to_writer_pretty(&mut out, &report)?;
         writeln!(out)?;
     } else {
         print_text(&mut out, &files)?;
+        if let Some(from) = times_from {
+            writeln!(out, "times of snapshots without their own: {from}")?;
+        }
     }
     out.flush()?;
     checked

@@ -240,3 +240,43 @@ fn a_script_without_times_says_why_where_times_are_needed_only() {
     let w = script_warnings(&json, &path);
     assert!(w.is_empty(), "{w:?}");
 }
+
+/// `info --input-script` gives the snapshots the times `average` gives them (probe 15: its
+/// help promised them and it gave none), and says where they come from.
+#[test]
+fn info_gives_the_scripts_times_as_average_does() {
+    let truth = dump_times(&fixture("lammps", "dump.timed"));
+    let (d, s) = (
+        fixture("lammps", "dump.untimed"),
+        fixture("lammps", "in.reset"),
+    );
+    let o = crate::support::run(&[
+        "info",
+        "--json",
+        d.to_str().unwrap(),
+        "--input-script",
+        s.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let got: Vec<(u64, f64)> = json["files"][0]["snapshots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| (s["timestep"].as_u64().unwrap(), s["time"].as_f64().unwrap()))
+        .collect();
+    assert_times(&got, &truth, "info");
+    let from = json["times_from"].as_str().unwrap();
+    assert!(
+        from.starts_with(&format!(
+            "TIMESTEP x the timestep 0.00002 of {}:13, from the time 0.004 at TIMESTEP 0",
+            s.display()
+        )),
+        "{from}"
+    );
+    // Without the script: no times.
+    let o = crate::support::run(&["info", "--json", d.to_str().unwrap()]);
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(json["files"][0]["snapshots"][0]["time"].is_null());
+    assert!(json.get("times_from").is_none());
+}
