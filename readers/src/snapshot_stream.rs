@@ -129,6 +129,12 @@ impl SnapshotStream {
         self.left_out
     }
 
+    /// Whether a file of wall contacts is read: given as walls, or found to be one among
+    /// the contact files (LIGGGHTS' `wall/gran/local`, by the script or by its rows).
+    pub fn reads_walls(&self) -> bool {
+        self.walls.is_some() || self.contacts.as_ref().is_some_and(|c| c.reader.is_wall())
+    }
+
     /// The particle reader (for its columns and path).
     pub fn particle_reader(&self) -> &dyn ParticleReader {
         self.particles.as_ref()
@@ -216,6 +222,7 @@ impl SnapshotStream {
             .excused
             .as_mut()
             .is_some_and(|unused| unused(t, snap.time));
+        let walls_given = self.walls.is_some();
         for (side, is_walls) in [(&mut self.contacts, false), (&mut self.walls, true)] {
             let Some(side) = side else { continue };
             side.fill()?;
@@ -333,13 +340,24 @@ impl SnapshotStream {
                     ));
                 }
             }
-            let target = if is_walls {
+            // A wall file among --contacts (LIGGGHTS' wall/gran/local, known by the script
+            // or by its rows) holds wall contacts, not the pairs': alone, a stress of the
+            // walls' share only (probe 15), so it is what a --walls file is.
+            let walls_here = is_walls || side.reader.is_wall();
+            if walls_here && !is_walls && walls_given {
+                return Err(ReadError::in_file(
+                    &side.frame.path,
+                    "given with --contacts, holds wall contacts (compute wall/gran/local), and --walls gives wall contacts too: give the particle-pair contacts with --contacts",
+                )
+                .with_kind(ErrorKind::Inconsistent));
+            }
+            let target = if walls_here {
                 &mut snap.walls
             } else {
                 &mut snap.contacts
             };
             std::mem::swap(target, &mut side.frame.contacts);
-            if !is_walls {
+            if !walls_here {
                 snap.has_contacts = true;
             }
         }

@@ -558,6 +558,28 @@ fn rings_taller_than_particles(spec: &GeometrySpec, snap: &Snapshot) -> Option<S
     })
 }
 
+/// Refuses a file given with both `--contacts` and `--walls` (probe 15: read once as pair
+/// contacts and once as wall contacts, the fabric came out 50 % high without a word): a
+/// file holds contacts of one kind.
+fn refuse_both_kinds(args: &AverageArgs) -> Result<()> {
+    use granavg_readers::file_set::expand;
+    let (Ok(c), Ok(w)) = (expand(&args.contacts), expand(&args.walls)) else {
+        // A pattern that matches nothing is the readers' error to report.
+        return Ok(());
+    };
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    };
+    if let Some(p) = c.iter().find(|p| w.iter().any(|q| same(p, q))) {
+        usage!(
+            "{} is given with both --contacts and --walls: a file holds the contacts of one kind (particle pairs: --contacts; particle-wall, wall/gran/local: --walls)",
+            p.display()
+        );
+    }
+    Ok(())
+}
+
 /// Memory a volume takes through a run: its sums, the derived fields, the rows and their
 /// text (measured: 4.07 GB of peak RSS for a million volumes).
 const BYTES_PER_VOLUME: u64 = 4096;
@@ -702,6 +724,7 @@ fn average(
     if let Some(e) = opts.input_script.as_ref().and_then(|s| s.clump_error()) {
         bail!("{e}");
     }
+    refuse_both_kinds(args)?;
     let particles = FileSet::open(&args.particle_files, opts, Some(Kind::Particles))?;
     let mut inputs = vec![input_info(&particles)];
     let contacts = if args.contacts.is_empty() {
@@ -924,7 +947,7 @@ fn average(
     if let Some(w) = opts
         .input_script
         .as_ref()
-        .and_then(|s| s.wall_warning(!args.walls.is_empty()))
+        .and_then(|s| s.wall_warning(stream.reads_walls()))
     {
         warnings.push(w);
     }

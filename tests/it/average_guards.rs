@@ -1042,3 +1042,89 @@ fn an_earlier_runs_plots_do_not_outlive_it() {
         "an empty plots/ folder was left"
     );
 }
+
+/// A contact file given under the flag of the other kind (probe 15: a pair file under
+/// `--walls` gave σ 23–61 % off and no word; one file under both flags a fabric 50 % high):
+/// refused in one line where the script says what it holds, and the same file under both
+/// flags refused. A wall file among `--contacts` is read as walls (the script says so), the
+/// same as under `--walls` (it was taken for the packing's contacts), and the script's wall
+/// warning does not ask for `--walls` then.
+#[test]
+fn contact_files_under_the_flag_of_the_other_kind_are_refused() {
+    let d = crate::support::repo().join("fixtures/liggghts/silo");
+    let f = |n: &str| d.join(n).display().to_string();
+    let (p, c, w, s) = (
+        f("dump.particles"),
+        f("dump.contacts"),
+        f("dump.walls"),
+        f("in.silo"),
+    );
+    let dir = tempdir("guards-kinds");
+    let out = dir.join("out");
+    let e = average_error(
+        &[&p, "--contacts", &c, "--walls", &c, "--input-script", &s],
+        &out,
+        2,
+    );
+    assert!(
+        e.starts_with(&format!("{c} is given with both --contacts and --walls")),
+        "{e}"
+    );
+    // Swapped: the wall file among --contacts beside a --walls file.
+    let e = average_error(
+        &[&p, "--contacts", &w, "--walls", &c, "--input-script", &s],
+        &out,
+        1,
+    );
+    assert!(
+        e.starts_with(&format!("{w}: given with --contacts, holds wall contacts")),
+        "{e}"
+    );
+    let e = average_error(&[&p, "--walls", &c, "--input-script", &s], &out, 1);
+    assert!(
+        e.starts_with(&format!(
+            "{c}:9: these are the columns of a compute of particle pairs in {s}"
+        )),
+        "{e}"
+    );
+    assert!(
+        e.ends_with("given with --walls: give it with --contacts"),
+        "{e}"
+    );
+    assert!(!out.join("fields.json").exists());
+    let run = |flag: &str, name: &str| {
+        let (rows, json) = average_fields(
+            // From TIMESTEP 8000 (t = 0.16 s), the first whose wall file has rows (a
+            // snapshot without any is one without contact data, said first).
+            &[
+                &p,
+                flag,
+                &w,
+                "--input-script",
+                &s,
+                "--bins",
+                "1",
+                "--t-min",
+                "0.16",
+            ],
+            &dir.join(name),
+        );
+        (rows.into_iter().next().unwrap(), warnings(&json))
+    };
+    // Wall contacts alone: the walls' share of the stress only, which granavg does not
+    // call σ (NaN, said), whichever flag brought them.
+    let (as_walls, wa) = run("--walls", "walls");
+    let (among, ww) = run("--contacts", "among");
+    for k in ["sigma_xx", "sigma_zz", "sigma_xz", "fabric_zz", "contacts"] {
+        assert!(among[k].is_nan() && as_walls[k].is_nan(), "{k}");
+    }
+    for w in [&wa, &ww] {
+        assert!(
+            w.iter()
+                .any(|w| w.contains("has wall contacts but no particle-particle contact data")),
+            "{w:?}"
+        );
+        assert!(!w.iter().any(|w| w.contains("fix wall/gran")), "{w:?}");
+    }
+    assert_eq!(among["nu"], as_walls["nu"]);
+}

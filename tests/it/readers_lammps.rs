@@ -435,7 +435,8 @@ fn concurrent_reads_report_the_same_first_error() {
 /// A `wall/gran/local` file whose 35 columns are inferred reads the same wall contacts as
 /// with the input script, whether given as walls (streamed in chunks from the start) or as
 /// contacts (kept whole until its zero contact points show it is a wall file, then parsed
-/// again as walls), and whose force sum is the one LIGGGHTS reported on the wall.
+/// again as walls, and handed out as the snapshot's walls), and whose force sum is the one
+/// LIGGGHTS reported on the wall.
 #[test]
 fn inferred_wall_files_read_the_same_as_with_the_script() {
     let d = fixture("liggghts/wall2d");
@@ -473,7 +474,10 @@ fn inferred_wall_files_read_the_same_as_with_the_script() {
             "TIMESTEP {} has wall contacts",
             a.timestep
         );
-        for other in [&b.walls, &c.contacts] {
+        // Among the contacts, a wall file's rows are wall contacts all the same (probe 15:
+        // they were the snapshot's pair contacts), and the snapshot has no pair data.
+        assert!(c.contacts.is_empty() && !c.has_contacts);
+        for other in [&b.walls, &c.walls] {
             assert_eq!(other.len(), a.walls.len());
             assert_eq!(other.id1, a.walls.id1);
             assert_eq!(

@@ -409,6 +409,15 @@ impl DumpLocalReader {
             ))
             .with_kind(ErrorKind::Ambiguous));
         }
+        if self.wall && !layout.wall && layout.origin.starts_with("--input-script") {
+            // Probe 15: a pair file given with --walls was averaged as walls (σ 23–61 % off,
+            // the fabric 35–50 %), although the script says what it holds.
+            return Err(at(format!(
+                "these are the columns of a compute of particle pairs in {} (pair/gran/local or pair/local, not wall/gran/local), but the file was given with --walls: give it with --contacts",
+                layout.origin.trim_start_matches("--input-script ")
+            ))
+            .with_kind(ErrorKind::Inconsistent));
+        }
         self.wall |= layout.wall;
         self.install(layout, prov);
         Ok(())
