@@ -54,7 +54,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         );
     }
     let start = Instant::now();
-    let names: Vec<String> = args
+    let mut names: Vec<String> = args
         .runs
         .split(',')
         .map(|s| s.trim().to_uppercase())
@@ -63,6 +63,13 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         if !["A", "B", "C"].contains(&n.as_str()) {
             crate::cli::usage!("--runs {}: `{n}` is not one of A, B, C", args.runs);
         }
+    }
+    // In the paper's order, of rising density, whatever the order given: the findings'
+    // trends compare the runs from A to C (probe 15: `--runs C,B,A` reversed them). A run
+    // named twice would simulate twice into one folder.
+    names.sort();
+    if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+        crate::cli::usage!("--runs {}: run {} is named twice", args.runs, w[0]);
     }
     if !(args.dump_every.is_finite() && args.dump_every > 0.0) {
         crate::cli::usage!("--dump-every {}: expected a positive time", args.dump_every);

@@ -12,7 +12,9 @@ pub struct Finding {
     pub measured: String,
     /// The criterion, in words, fixed in the code before the runs.
     pub criterion: String,
-    pub holds: bool,
+    /// `None`: not tested, as the criterion compares runs this reproduction did not make
+    /// (probe 15: one run's README said "no" to the trends from A to B to C).
+    pub holds: Option<bool>,
 }
 
 /// The radial regions the findings compare, in r̃ = (r − R_i)/d̃: the shear band next to

@@ -145,13 +145,13 @@ impl Reproduction {
                 "mean ν over r̃ ∈ [{}, {}] below the mean over r̃ ∈ [{}, {}] in every run",
                 BAND.0, BAND.1, OUTER.0, OUTER.1
             ),
-            holds: dnu.iter().all(|d| *d > 0.0),
+            holds: Some(dnu.iter().all(|d| *d > 0.0)),
         });
         out.push(Finding {
             claim: "the dilation is less pronounced for higher global density".into(),
             measured: format!("ν(outer) − ν(band) = {}", list(&dnu, 4)),
             criterion: "the dilation decreases from A to B to C".into(),
-            holds: dnu.len() == 3 && dnu[0] > dnu[1] && dnu[1] > dnu[2],
+            holds: (dnu.len() == 3).then(|| dnu[0] > dnu[1] && dnu[1] > dnu[2]),
         });
 
         // An exponential velocity profile.
@@ -171,7 +171,7 @@ impl Reproduction {
                 "the fit over r̃ ∈ [{}, {}] has R² ≥ 0.95 and 0.5 ≤ s ≤ 5 in every run",
                 s.fit_range.0, s.fit_range.1
             ),
-            holds: self.fits.iter().all(|f| f.is_some_and(|f| f.r2 >= 0.95 && (0.5..=5.0).contains(&f.s))),
+            holds: Some(self.fits.iter().all(|f| f.is_some_and(|f| f.r2 >= 0.95 && (0.5..=5.0).contains(&f.s)))),
         });
 
         // tr σ constant while the deviator decays; σ_rφ ∝ r⁻².
@@ -195,7 +195,7 @@ impl Reproduction {
                 list(&tr_spread, 3)
             ),
             criterion: "max/min ≤ 1.25 in every run".into(),
-            holds: tr_spread.iter().all(|x| *x <= 1.25),
+            holds: Some(tr_spread.iter().all(|x| *x <= 1.25)),
         });
         let dev_decay = per_run(&|r, rt| {
             let ratio = |reg| -> Result<f64, String> {
@@ -214,7 +214,7 @@ impl Reproduction {
                 list(&dev_decay, 2)
             ),
             criterion: "≥ 1.5 in every run".into(),
-            holds: dev_decay.iter().all(|x| *x >= 1.5),
+            holds: Some(dev_decay.iter().all(|x| *x >= 1.5)),
         });
         let slope = per_run(&|r, rt| {
             let rr = r.profile.col("r")?;
@@ -234,7 +234,7 @@ impl Reproduction {
                 "slope within −2 ± 0.3 over r̃ ∈ [{}, {}] in every run",
                 BAND.0, OUTER.1
             ),
-            holds: slope.iter().all(|x| (x + 2.0).abs() <= 0.3),
+            holds: Some(slope.iter().all(|x| (x + 2.0).abs() <= 0.3)),
         });
 
         // Orientation: fabric tilted more than stress, stress more than ε.
@@ -262,7 +262,7 @@ impl Reproduction {
                 list(&te, 1)
             ),
             criterion: "|θ_F| > |θ_σ| > |θ_ε| in every run".into(),
-            holds: (0..tf.len()).all(|i| tf[i] > ts[i] && ts[i] > te[i]),
+            holds: Some((0..tf.len()).all(|i| tf[i] > ts[i] && ts[i] > te[i])),
         });
 
         // Stiffnesses against the mean field.
@@ -284,7 +284,7 @@ impl Reproduction {
             claim: "2πĒ/k_n' collapses on a line slightly above the mean field tr F".into(),
             measured: format!("median of (2πĒ/k_n')/tr F = {}", list(&collapse, 3)),
             criterion: "between 1.00 and 1.25 in every run".into(),
-            holds: collapse.iter().all(|x| *x > 1.0 && *x <= 1.25),
+            holds: Some(collapse.iter().all(|x| *x > 1.0 && *x <= 1.25)),
         });
         let g_ratio = per_run(&|r, rt| {
             let g = |reg| -> Result<f64, String> {
@@ -301,7 +301,7 @@ impl Reproduction {
                 list(&g_ratio, 2)
             ),
             criterion: "≥ 3 in every run".into(),
-            holds: g_ratio.iter().all(|x| *x >= 3.0),
+            holds: Some(g_ratio.iter().all(|x| *x >= 3.0)),
         });
         let mu_c = per_run(&|r, rt| {
             Ok(median(&values_in(
@@ -315,7 +315,7 @@ impl Reproduction {
             claim: "the torque resistance μ_c grows with density".into(),
             measured: format!("median μ_c over the cell = {}", list(&mu_c, 4)),
             criterion: "increases from A to B to C".into(),
-            holds: mu_c.len() == 3 && mu_c[0] < mu_c[1] && mu_c[1] < mu_c[2],
+            holds: (mu_c.len() == 3).then(|| mu_c[0] < mu_c[1] && mu_c[1] < mu_c[2]),
         });
 
         // ω*: oscillation from one layer to the next near the wheel.
@@ -344,7 +344,7 @@ impl Reproduction {
                 "a sign that alternates from layer to layer has a wavelength of two layers: \
                         1.2–2.4 d̃ (layers √3/2 d to d apart, d ≈ 1.03 d̃), in every run"
                     .into(),
-            holds: wavelength.iter().all(|x| (1.2..=2.4).contains(x)),
+            holds: Some(wavelength.iter().all(|x| (1.2..=2.4).contains(x))),
         });
         Ok(out)
     }
@@ -727,7 +727,11 @@ impl Reproduction {
                 t,
                 "| {} | {} | {} | {} |",
                 f.claim,
-                if f.holds { "yes" } else { "**no**" },
+                match f.holds {
+                    Some(true) => "yes",
+                    Some(false) => "**no**",
+                    None => "not tested (needs runs A, B and C)",
+                },
                 f.measured,
                 f.criterion
             );
@@ -916,6 +920,7 @@ mod tests {
                 .find(|f| f.claim.contains(claim))
                 .unwrap()
                 .holds
+                .expect("tested with three runs")
         };
         assert!(holds("dilated shear band"));
         assert!(
@@ -931,6 +936,19 @@ mod tests {
         assert!(holds("shear stiffness G"));
         assert!(!holds("torque resistance"), "μ_c is the same in all three");
         assert!(holds("oscillates"));
+        // With one run the trends from A to B to C are not tested (probe 15: they said no).
+        let one = Reproduction::new(
+            rep.setup.clone(),
+            vec![synthetic("A", 0.67, 1.662, &rep.setup)],
+        )
+        .unwrap();
+        for f in &one.findings {
+            let across = f.criterion.contains("from A to B to C");
+            assert_eq!(f.holds.is_none(), across, "{}", f.claim);
+        }
+        assert!(one
+            .findings_markdown()
+            .contains("| not tested (needs runs A, B and C) |"));
         let j = rep.summary_json();
         assert_eq!(j["B"]["n_small"], 1);
         assert!((j["C"]["s"].as_f64().unwrap() - 1.191).abs() < 1e-10);

@@ -243,7 +243,7 @@ fn differences(rep: &Reproduction, w: &mut String) {
          polydispersity or a pressure-controlled outer ring would, but both would depart from the paper's setup.",
         packings.join("; ")
     );
-    for f in rep.findings.iter().filter(|f| !f.holds) {
+    for f in rep.findings.iter().filter(|f| f.holds == Some(false)) {
         let _ = writeln!(
             w,
             "- **Not shown by ours: {}.** Measured: {}.",

@@ -116,6 +116,11 @@ fn bad_arguments_are_one_line_errors() {
             vec!["reproduce", "--t-end", "10", "--t-min", "20"],
             "averaging window",
         ),
+        // Two simulations of one run would race into one folder (probe 15).
+        (
+            vec!["reproduce", "--runs", "A,b,a"],
+            "--runs A,b,a: run A is named twice",
+        ),
     ] {
         let o = run(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
