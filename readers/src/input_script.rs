@@ -63,6 +63,9 @@ pub struct InputScript {
     pub clock: Vec<ClockLine>,
     /// `include` lines and what became of them: the file read, or why it was not.
     pub includes: Vec<Include>,
+    /// The last `units` line: (line, the style). granavg converts no units and labels its
+    /// columns in SI.
+    pub units: Option<(u64, String)>,
     /// Lines only LIGGGHTS has (`pair_style gran model`, `fix property/global`, `primitive`
     /// or `mesh` walls, `communicate`, `compute pair/gran/local`): LIGGGHTS starts its time
     /// again with `reset_timestep`, where LAMMPS keeps it.
@@ -521,6 +524,9 @@ impl InputScript {
                     set: Clock::Undump(words[1].clone()),
                 }),
                 Some("communicate") => s.liggghts = true,
+                Some("units") if words.len() >= 2 => {
+                    s.units = Some((first_line, words[1].clone()));
+                }
                 Some("include") if words.len() >= 2 => {
                     let file = words[1].clone();
                     let mut inc = Include {
@@ -719,6 +725,25 @@ impl InputScript {
                 Ok(_) => None,
             })
             .collect()
+    }
+
+    /// The warning for a script in other units than SI (probe 15: `units cgs` numbers went
+    /// out labelled Pa and kg/m^3); `None` for `units si` or no `units` line (LIGGGHTS'
+    /// default is si; LAMMPS' lj, which a granular script rarely keeps).
+    pub fn units_warning(&self) -> Option<String> {
+        let (line, style) = self.units.as_ref()?;
+        if style == "si" {
+            return None;
+        }
+        let scale = match style.as_str() {
+            "cgs" => " (cgs: stress in dyn/cm^2 = 0.1 Pa, density in g/cm^3 = 1000 kg/m^3, lengths in cm)",
+            "lj" => " (lj: reduced units, dimensionless)",
+            _ => "",
+        };
+        Some(format!(
+            "{}:{line}: units {style}: granavg converts no units, so every number is in the run's {style} units{scale}, while the units fields.json gives its columns are SI's",
+            self.path.display()
+        ))
     }
 
     /// The warning for a script whose contacts carry moments of their own (rolling or
@@ -1163,6 +1188,24 @@ mod tests {
         let s = InputScript::parse("in.t", "include settings.in\n");
         assert!(s.dt().unwrap().is_none());
         assert!(s.include_warnings()[0].contains("not read"));
+    }
+
+    #[test]
+    fn units_other_than_si_are_warned_about() {
+        let w = |t: &str| InputScript::parse("in.u", t).units_warning();
+        assert_eq!(w("units si\n"), None);
+        assert_eq!(w("atom_style sphere\n"), None);
+        let cgs = w("units cgs\n").unwrap();
+        assert!(
+            cgs.starts_with("in.u:1: units cgs: granavg converts no units"),
+            "{cgs}"
+        );
+        assert!(cgs.contains("0.1 Pa"), "{cgs}");
+        // The last line counts.
+        assert!(w("units lj\nunits si\n").is_none());
+        assert!(w("units si\nunits micro\n")
+            .unwrap()
+            .starts_with("in.u:2: units micro"));
     }
 
     #[test]

@@ -944,6 +944,9 @@ fn average(
     if let Some(w) = opts.input_script.as_ref().and_then(|s| s.jkr_warning()) {
         warnings.push(w);
     }
+    if let Some(w) = opts.input_script.as_ref().and_then(|s| s.units_warning()) {
+        warnings.push(w);
+    }
     if let Some(w) = opts
         .input_script
         .as_ref()

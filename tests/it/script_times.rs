@@ -280,3 +280,34 @@ fn info_gives_the_scripts_times_as_average_does() {
     assert!(json["files"][0]["snapshots"][0]["time"].is_null());
     assert!(json.get("times_from").is_none());
 }
+
+/// A script in other units than SI: the run's numbers are its own, and fields.json's SI
+/// unit strings would mislabel them, so a warning names the `units` line (probe 15).
+#[test]
+fn a_script_in_cgs_units_is_warned_about() {
+    let dir = tempdir("times_cgs");
+    let script = std::fs::read_to_string(fixture("lammps", "in.reset")).unwrap();
+    assert!(script.contains("\nunits si\n"));
+    let path = dir.join("in.cgs");
+    std::fs::write(&path, script.replace("\nunits si\n", "\nunits cgs\n")).unwrap();
+    let (_, json) = series_times(
+        &fixture("lammps", "dump.untimed"),
+        &path,
+        &[],
+        "times_cgs_out",
+    );
+    let w = script_warnings(&json, &path);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with(&format!(
+            "{}:2: units cgs: granavg converts no units",
+            path.display()
+        )),
+        "{}",
+        w[0]
+    );
+    assert_eq!(
+        json["columns"]["sigma_xx"]["unit"], "Pa",
+        "the labels stay SI's"
+    );
+}
