@@ -70,5 +70,27 @@ fn render(
         )
         .with_errors(points.iter().map(|p| p.2).collect()),
     );
-    figure::render(&[panel], (640, 420))
+    let mut svg = figure::render(&[panel], (640, 420))?;
+    // After the root element, where XML allows a comment: what tells a later run's
+    // `StaleOutputs` that the file is granavg's to replace, not a figure of the user's.
+    svg.push_str(PLOT_MARK);
+    Ok(svg)
+}
+
+/// The last line of every plot granavg writes (see [`is_granavg_plot`]).
+pub const PLOT_MARK: &str = "\n<!-- written by granavg average --plots -->\n";
+
+/// Whether the file at `path` ends with [`PLOT_MARK`]: a plot of an earlier run (probe 15:
+/// every `.svg` in `plots/` was taken for one, and a user's figures there were deleted).
+pub fn is_granavg_plot(path: &Path) -> bool {
+    use std::io::{Read, Seek, SeekFrom};
+    let Ok(mut f) = std::fs::File::open(path) else {
+        return false;
+    };
+    let n = PLOT_MARK.len() as u64;
+    if f.seek(SeekFrom::End(-(n as i64))).is_err() {
+        return false;
+    }
+    let mut tail = Vec::with_capacity(PLOT_MARK.len());
+    f.take(n).read_to_end(&mut tail).is_ok() && tail == PLOT_MARK.as_bytes()
 }

@@ -20,8 +20,9 @@ pub struct StaleOutputs {
 /// The folder `--plots` writes into, inside the output folder.
 pub const PLOTS: &str = "plots";
 
-/// The plots in `plots`: its `.svg` files, which are granavg's (`--plots` writes one per
-/// field and nothing else there). A run's plots are named after its columns, so an earlier
+/// The plots in `plots`: its `.svg` files that granavg wrote (they end with its mark,
+/// [`super::plots::PLOT_MARK`]; any other file there is the user's and stays). A run's plots
+/// are named after its columns, so an earlier
 /// run's plots are not all replaced by a later one (a 3D run's `sigma_zz.svg` after a 2D
 /// run), and one without `--plots` replaces none: every one of them is an earlier run's.
 fn plot_files(plots: &Path) -> Vec<PathBuf> {
@@ -39,6 +40,7 @@ fn plot_files(plots: &Path) -> Vec<PathBuf> {
                     .unwrap_or_default()
                     .to_string_lossy()
                     .starts_with('.')
+                && super::plots::is_granavg_plot(p)
         })
         .collect();
     files.sort();

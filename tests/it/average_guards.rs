@@ -1031,9 +1031,27 @@ fn an_earlier_runs_plots_do_not_outlive_it() {
         assert!(columns.contains_key(stem), "{name} is no column of the run");
     }
     std::fs::write(out.join("plots/notes.txt"), "mine").unwrap();
+    // A figure of the user's, an svg granavg did not write (probe 15: deleted), stays
+    // through runs with and without --plots, and one named as a plot of the run too.
+    let mine = "<svg xmlns=\"http://www.w3.org/2000/svg\"><circle r=\"1\"/></svg>\n";
+    std::fs::write(out.join("plots/figure3.svg"), mine).unwrap();
+    std::fs::write(out.join("plots/nu.svg"), mine).unwrap();
+    with(two, false);
+    assert_eq!(plot_names(&out), ["figure3.svg", "nu.svg"]);
+    assert_eq!(std::fs::read(out.join("plots/notes.txt")).unwrap(), b"mine");
+    with(two, true);
+    assert_eq!(
+        std::fs::read_to_string(out.join("plots/figure3.svg")).unwrap(),
+        mine
+    );
+    assert_ne!(
+        std::fs::read_to_string(out.join("plots/nu.svg")).unwrap(),
+        mine,
+        "the run's own plot"
+    );
+    std::fs::remove_file(out.join("plots/figure3.svg")).unwrap();
     with(two, false);
     assert_eq!(plot_names(&out), Vec::<String>::new());
-    assert_eq!(std::fs::read(out.join("plots/notes.txt")).unwrap(), b"mine");
     std::fs::remove_file(out.join("plots/notes.txt")).unwrap();
     with(two, true);
     with(two, false);
