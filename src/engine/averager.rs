@@ -400,6 +400,10 @@ impl Averager {
                 w.once("bad-mass", || format!("snapshot at TIMESTEP {t}: {bad} particle(s) with zero mass: they add their volume to nu but nothing to rho, mom, ekin, sigdyn"));
             }
         }
+        if let (true, Some(a)) = (p.radius.is_present(), config.radius) {
+            // Probe 15: dropped without a word, where --density was warned about.
+            w.once("radius-unused", || format!("--radius {a} is not used: the snapshot at TIMESTEP {t} carries its particles' radii"));
+        }
         if let (true, Some(rho)) = (p.mass.is_present(), config.density) {
             w.once("density-unused", || format!("--density {rho} is not used: the snapshot at TIMESTEP {t} carries its particles' masses (a mass column, LIGGGHTS' density column, or for MercuryDPM the species' densities of the .restart file beside the .data file)"));
         }

@@ -605,15 +605,21 @@ fn a_density_column_gives_liggghts_own_masses() {
         );
     }
     // Two materials really: rho is not that of one density alone.
-    let (one, json) = run(&f("dump.density"), &["--density", "2500"], "density_one");
-    assert_eq!(one["rho"], truth["rho"], "the column wins over --density");
-    assert!(
-        warnings(&json)
-            .iter()
-            .any(|w| w.starts_with("--density 2500 is not used")),
-        "{:?}",
-        warnings(&json)
+    let (one, json) = run(
+        &f("dump.density"),
+        &["--density", "2500", "--radius", "0.001"],
+        "density_one",
     );
+    assert_eq!(one["rho"], truth["rho"], "the column wins over --density");
+    assert_eq!(one["nu"], truth["nu"], "the column wins over --radius");
+    // Both flags said to be unused (probe 15: --radius was dropped without a word).
+    for flag in ["--density 2500 is not used", "--radius 0.001 is not used"] {
+        assert!(
+            warnings(&json).iter().any(|w| w.starts_with(flag)),
+            "{flag}: {:?}",
+            warnings(&json)
+        );
+    }
     let text = std::fs::read_to_string(d.join("dump.density")).unwrap();
     let kinds: std::collections::BTreeSet<&str> = text
         .lines()
