@@ -594,11 +594,11 @@ fn check_volume_count(args: &AverageArgs, spec: &GeometrySpec) -> Result<()> {
         usage!("--bins {flag}: {n} volumes; granavg numbers them in 32 bits (at most {}); give fewer bins", u32::MAX);
     }
     let need = n.saturating_mul(BYTES_PER_VOLUME);
-    if let Some(have) = total_memory() {
+    if let Some(have) = available_memory() {
         if need > have {
             let gb = |b: u64| b as f64 / 1e9;
             usage!(
-                "--bins {flag}: {n} volumes need about {:.3} GB of memory (about {BYTES_PER_VOLUME} bytes each), more than this machine's {:.3} GB; give fewer bins",
+                "--bins {flag}: {n} volumes need about {:.3} GB of memory (about {BYTES_PER_VOLUME} bytes each), more than the {:.3} GB this machine has available now; give fewer bins",
                 gb(need),
                 gb(have)
             );
@@ -607,10 +607,15 @@ fn check_volume_count(args: &AverageArgs, spec: &GeometrySpec) -> Result<()> {
     Ok(())
 }
 
-/// The machine's memory in bytes (`MemTotal` of /proc/meminfo), where it says.
-fn total_memory() -> Option<u64> {
+/// The memory the machine can give without swapping (`MemAvailable` of /proc/meminfo, else
+/// `MemTotal`): probe 15's 5 000 000 rings passed a check against the total (20 of 23 GB)
+/// and grew to 22 GB beside other work.
+fn available_memory() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = info.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let line = info
+        .lines()
+        .find(|l| l.starts_with("MemAvailable:"))
+        .or_else(|| info.lines().find(|l| l.starts_with("MemTotal:")))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)
 }

@@ -242,8 +242,8 @@ fn more_volumes_than_can_be_held_is_a_usage_error() {
     // 1e9 volumes × 4096 bytes = 4096 GB, more than any machine the tests run on.
     let e = with("1000,1000,1000");
     assert!(
-        e.starts_with("--bins 1000,1000,1000: 1000000000 volumes need about 4096.000 GB of memory (about 4096 bytes each), more than this machine's ")
-            && e.ends_with(" GB; give fewer bins (see granavg --help)"),
+        e.starts_with("--bins 1000,1000,1000: 1000000000 volumes need about 4096.000 GB of memory (about 4096 bytes each), more than the ")
+            && e.ends_with(" GB this machine has available now; give fewer bins (see granavg --help)"),
         "{e}"
     );
     assert!(
