@@ -63,6 +63,9 @@ pub struct InputScript {
     pub clock: Vec<ClockLine>,
     /// `include` lines and what became of them: the file read, or why it was not.
     pub includes: Vec<Include>,
+    /// The first LIGGGHTS material line that makes the contacts damped
+    /// (`coefficientRestitution` below 1, or `gamman`/`gammat` above 0): (line, what).
+    pub damping: Option<(u64, String)>,
     /// The last `units` line: (line, the style). granavg converts no units and labels its
     /// columns in SI.
     pub units: Option<(u64, String)>,
@@ -196,6 +199,26 @@ fn contact_moment(words: &[String]) -> Option<String> {
             _ => None,
         }
     })
+}
+
+/// Whether a LIGGGHTS `fix ID group property/global NAME STYLE [N] values...` makes the
+/// contacts damped: a `coefficientRestitution` below 1, or a damping coefficient
+/// (`gamman`, `gammat`, `gamman_abs`, `gammat_abs`) above 0; what it sets, where so.
+fn damped_material(words: &[String]) -> Option<String> {
+    let name = words.get(4)?.as_str();
+    let style = words.get(5)?.as_str();
+    // `peratomtypepair N v...` and `peratomtype v...`: the numbers after the count.
+    let values = match style {
+        "peratomtypepair" => words.get(7..)?,
+        _ => words.get(6..)?,
+    };
+    let nums = values.iter().filter_map(|v| v.parse::<f64>().ok());
+    let damped = match name {
+        "coefficientRestitution" => nums.clone().any(|e| e < 1.0),
+        "gamman" | "gammat" | "gamman_abs" | "gammat_abs" => nums.clone().any(|g| g > 0.0),
+        _ => false,
+    };
+    damped.then(|| format!("{name} {}", values.join(" ")))
 }
 
 /// The value names of a `pair/local` or `property/local` compute, without the optional
@@ -479,6 +502,9 @@ impl InputScript {
                 // LIGGGHTS' material properties, which LAMMPS has no fix for.
                 Some("fix") if words.len() >= 4 && words[3] == "property/global" => {
                     s.liggghts = true;
+                    if s.damping.is_none() {
+                        s.damping = damped_material(&words).map(|w| (first_line, w));
+                    }
                 }
                 Some("unfix") if words.len() >= 2 => {
                     s.wall_fixes.retain(|f| f.id != words[1]);
@@ -725,6 +751,20 @@ impl InputScript {
                 Ok(_) => None,
             })
             .collect()
+    }
+
+    /// The warning for damped LIGGGHTS contacts: `pair/gran/local` recomputes each row's
+    /// force at dump time, its damping part from the velocities then, not those of the step
+    /// the engine took, so σ from the rows is not LIGGGHTS' own stress in a flow. Acceptance
+    /// probe 15 measured it in a LIGGGHTS annular shear cell (restitution 0.5): 0.5 % over
+    /// the cell, up to 1.9 % ring by ring against `compute stress/atom`, and 2e-16 with
+    /// restitution 1 (the same cell; a damped LAMMPS run: 1.5e-6).
+    pub fn damping_warning(&self) -> Option<String> {
+        let (line, what) = self.damping.as_ref()?;
+        Some(format!(
+            "{}:{line}: {what}: damped contacts: LIGGGHTS' compute pair/gran/local recomputes the damping force at dump time from the velocities then, so sigma and the fields from the contact rows may differ from LIGGGHTS' own stress (compute stress/atom, pressure) where the flow is sheared (by 0.5 % over an annular shear cell and up to 1.9 % per ring at restitution 0.5, in an acceptance probe)",
+            self.path.display()
+        ))
     }
 
     /// The warning for a script in other units than SI (probe 15: `units cgs` numbers went
@@ -1188,6 +1228,29 @@ mod tests {
         let s = InputScript::parse("in.t", "include settings.in\n");
         assert!(s.dt().unwrap().is_none());
         assert!(s.include_warnings()[0].contains("not read"));
+    }
+
+    #[test]
+    fn damped_liggghts_materials_are_found() {
+        let w = |t: &str| InputScript::parse("in.d", t).damping_warning();
+        let fix = "fix m3 all property/global";
+        assert!(w(&format!(
+            "{fix} coefficientRestitution peratomtypepair 2 1 1 1 1\n"
+        ))
+        .is_none());
+        assert!(w(&format!("{fix} gamman peratomtypepair 1 0\n")).is_none());
+        // The count 2 of peratomtypepair is no value.
+        let d = w(&format!(
+            "{fix} youngsModulus peratomtype 5e6 5e6\n{fix} coefficientRestitution peratomtypepair 2 1 0.5 0.5 1\n"
+        ))
+        .unwrap();
+        assert!(
+            d.starts_with("in.d:2: coefficientRestitution 1 0.5 0.5 1: damped contacts"),
+            "{d}"
+        );
+        assert!(w(&format!("{fix} gamman peratomtypepair 1 1000\n"))
+            .unwrap()
+            .starts_with("in.d:1: gamman 1000: damped"));
     }
 
     #[test]

@@ -952,6 +952,13 @@ fn average(
     if let Some(w) = opts.input_script.as_ref().and_then(|s| s.units_warning()) {
         warnings.push(w);
     }
+    // Only where contact rows are averaged.
+    if let (false, Some(w)) = (
+        args.contacts.is_empty() && args.walls.is_empty(),
+        opts.input_script.as_ref().and_then(|s| s.damping_warning()),
+    ) {
+        warnings.push(w);
+    }
     if let Some(w) = opts
         .input_script
         .as_ref()
