@@ -176,6 +176,16 @@ pub fn detect_head(
     } else if head.bytes.starts_with(&[0x28, 0xb5, 0x2f, 0xfd]) {
         // gzip is read transparently; zstd (LAMMPS `dump custom/zstd`, `local/zstd`) is not.
         "; it is zstd-compressed (LAMMPS `dump custom/zstd` or `local/zstd`; granavg reads gzip, not zstd): decompress it first (`zstd -d`)"
+    } else if head.bytes.len() >= 4
+        && head.bytes.starts_with(b"BZh")
+        && (b'1'..=b'9').contains(&head.bytes[3])
+    {
+        "; it is bzip2-compressed (granavg reads gzip, not bzip2): decompress it first (`bunzip2`), or compress with gzip"
+    } else if head
+        .bytes
+        .starts_with(&[0xfd, b'7', b'z', b'X', b'Z', 0x00])
+    {
+        "; it is xz-compressed (granavg reads gzip, not xz): decompress it first (`unxz`), or compress with gzip"
     } else if lammps_binary(head.bytes) {
         "; it looks like a LAMMPS binary dump (a dump file named *.bin; granavg reads text dumps): convert it with LAMMPS' tools/binary2txt, or dump to a name without .bin"
     } else {

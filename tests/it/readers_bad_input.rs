@@ -678,15 +678,19 @@ fn companions_of_gzipped_files_are_found_and_read() {
 /// Files that are no dump granavg reads get words for what they are (an acceptance probe
 /// found every headerless text told to give the file of rank 0 of a per-processor dump
 /// local): a dump written with `dump_modify header no`, LAMMPS `dump xyz` and `dump yaml`,
-/// and a zstd-compressed dump (`dump custom/zstd`, magic bytes 28 b5 2f fd).
+/// and a zstd-, bzip2- or xz-compressed dump (`dump custom/zstd`, magic bytes 28 b5 2f fd;
+/// `BZh9`; fd 37 7a 58 5a 00).
 #[test]
 fn files_that_are_no_dump_say_what_they_are() {
     let dir = crate::support::tempdir("bad-input-not-dumps");
-    let cases: [(&str, &[u8], &str); 4] = [
+    let cases: [(&str, &[u8], &str); 6] = [
         ("dump.h", b"1 1 0.002 0.002 0.002 0.01 0 0 0.001 1.0472e-05\n", "holds rows without a header: granavg needs the ITEM: lines (TIMESTEP, BOX BOUNDS, the column names), which `dump_modify header no` leaves out"),
         ("dump.xyz", b"48\nAtoms. Timestep: 200\n1 0.00574611 0.00574994 0.00518738\n", "is a LAMMPS `dump xyz` file"),
         ("dump.yaml", b"---\ncreator: LAMMPS\ntimestep: 0\n", "is a YAML document (LAMMPS `dump yaml`?)"),
         ("dump.zst", &[0x28, 0xb5, 0x2f, 0xfd, 0x24, 0x00, 0x01, 0x00], "it is zstd-compressed"),
+        // Probe 15: these two were "not a file of a known format" only.
+        ("dump.bz2", b"BZh91AY&SY\x8b\x1c", "it is bzip2-compressed"),
+        ("dump.xz", &[0xfd, b'7', b'z', b'X', b'Z', 0x00, 0x00, 0x04], "it is xz-compressed"),
     ];
     for (name, bytes, says) in cases {
         let path = dir.join(name);
