@@ -190,7 +190,7 @@ pub struct SpecError(pub String);
 ///
 /// LIGGGHTS 3.8 writes the groups in this fixed order whatever the order of the keywords
 /// on the compute line (verified here with `liggghts`; see docs/formats.md).
-pub const LIGGGHTS_KEYWORDS: [(&str, usize); 11] = [
+pub const LIGGGHTS_KEYWORDS: [(&str, usize); 12] = [
     ("pos", 6),
     ("vel", 6),
     ("id", 3),
@@ -202,7 +202,14 @@ pub const LIGGGHTS_KEYWORDS: [(&str, usize); 11] = [
     ("contactArea", 1),
     ("delta", 1),
     ("contactPoint", 3),
+    // With `fix heat/gran`: after contactPoint (measured with LIGGGHTS 3.8.0,
+    // fixtures/liggghts/heatflux), read as no field.
+    ("heatFlux", 1),
 ];
+
+/// The keywords whose 35 columns are inferred without being given (every keyword but
+/// `heatFlux`, which only runs with heat transfer write).
+pub const INFERRED_KEYWORDS: usize = 11;
 
 /// History values of `tangential history`, the tangential spring ξ: what the `history`
 /// keyword writes for every model except those below.
@@ -436,6 +443,12 @@ impl ContactLayout {
                 // wall/gran/local writes zeros here (LIGGGHTS 3.8): the wall point of `pos` is the contact point.
                 ("contactPoint", true) => put(&mut layout, None, 3),
                 ("contactPoint", false) => put(&mut layout, Some(F::Cp), 3),
+                ("heatFlux", _) => {
+                    put(&mut layout, None, 1);
+                    if let Some(n) = layout.notes.last_mut() {
+                        *n = Some("heat flux (fix heat/gran): not used".into());
+                    }
+                }
                 _ => unreachable!("every LIGGGHTS keyword is matched"),
             }
         }
@@ -574,9 +587,19 @@ mod tests {
     fn all_keywords_match_the_contract_example() {
         // The README's `--contact-columns id1=13,id2=14,force=16:18,cp=33:35` is the full
         // keyword list's layout; this pins both against each other.
-        let all: Vec<&str> = LIGGGHTS_KEYWORDS.iter().map(|k| k.0).collect();
+        let all: Vec<&str> = LIGGGHTS_KEYWORDS[..INFERRED_KEYWORDS]
+            .iter()
+            .map(|k| k.0)
+            .collect();
         let l = ContactLayout::from_liggghts_keywords(&all, false).unwrap();
         assert_eq!(l.width(), 35);
+        // heatFlux (fix heat/gran) adds one column, last.
+        let mut heat = all.clone();
+        heat.push("heatFlux");
+        let h = ContactLayout::from_liggghts_keywords(&heat, false).unwrap();
+        assert_eq!(h.width(), 36);
+        assert_eq!(&h.columns[..35], &l.columns[..]);
+        assert_eq!(h.columns[35], None);
         let s = ContactLayout::parse_spec("id1=13,id2=14,force=16:18,cp=33:35", false).unwrap();
         for f in [
             ContactField::Id1,
@@ -606,14 +629,17 @@ mod tests {
 
     #[test]
     fn wall_layout_puts_the_particle_first() {
-        let all: Vec<&str> = LIGGGHTS_KEYWORDS.iter().map(|k| k.0).collect();
+        let all: Vec<&str> = LIGGGHTS_KEYWORDS[..INFERRED_KEYWORDS]
+            .iter()
+            .map(|k| k.0)
+            .collect();
         let l = ContactLayout::from_liggghts_keywords(&all, true).unwrap();
         assert_eq!(l.find(ContactField::Id1).unwrap()[0], 14);
         assert_eq!(l.find(ContactField::Id2).unwrap()[0], 12);
         assert_eq!(l.find(ContactField::Pos1).unwrap(), [3, 4, 5]);
         assert_eq!(l.find(ContactField::Cp), None);
         assert!(
-            ContactLayout::parse_liggghts_keywords("pos,heatFlux", false)
+            ContactLayout::parse_liggghts_keywords("pos,contactVelocity", false)
                 .unwrap_err()
                 .0
                 .contains("--contact-columns")

@@ -628,3 +628,54 @@ fn a_density_column_gives_liggghts_own_masses() {
         .collect();
     assert_eq!(kinds.into_iter().collect::<Vec<_>>(), ["2500", "7800"]);
 }
+
+/// LIGGGHTS' `heatFlux` keyword of `compute pair/gran/local` (with `fix heat/gran`): one
+/// column after contactPoint, read as no field (probe 15: the script's compute was refused
+/// as an unknown keyword). The whole-box σ is LIGGGHTS' own pressure at TIMESTEP 200
+/// (log.heat), through the script and through `--liggghts-keywords` (fixtures/liggghts/heatflux:
+/// 27 spheres, restitution 1, so the rows are the step's forces).
+#[test]
+fn a_heat_flux_column_is_read_as_liggghts_writes_it() {
+    let d = repo().join("fixtures/liggghts/heatflux");
+    let f = |n: &str| d.join(n).display().to_string();
+    let log = std::fs::read_to_string(d.join("log.heat")).unwrap();
+    let at: Vec<f64> = log
+        .lines()
+        .find(|l| l.split_whitespace().next() == Some("200"))
+        .unwrap()
+        .split_whitespace()
+        .skip(2)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let p: [f64; 6] = at.try_into().unwrap();
+    assert!(p[3].abs() > 0.1, "a sheared step: pxy {}", p[3]);
+    let keywords = "pos,vel,id,force,force_normal,force_tangential,torque,history,contactArea,delta,contactPoint,heatFlux";
+    for (how, extra) in [
+        ("script", ["--input-script", &f("in.heat")]),
+        ("keywords", ["--liggghts-keywords", keywords]),
+    ] {
+        let mut args = vec![f("dump.p"), "--contacts".into(), f("dump.c")];
+        args.extend(extra.iter().map(|s| s.to_string()));
+        args.extend(["--bins", "1", "--dt", "1", "--t-min", "200"].map(String::from));
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (rows, json) = average_fields(&a, &tempdir(&format!("heatflux_{how}")));
+        assert_eq!(json["snapshots_used"], 1);
+        let r = &rows[0];
+        assert_sigma_is_pressure(r, p, 1e-14, how);
+        // The shear components to their own digits, not only to the pressure's scale.
+        for (col, want) in [("sigma_yx", p[3]), ("sigma_zx", p[4]), ("sigma_zy", p[5])] {
+            assert!(
+                (r[col] - want).abs() <= 1e-12 * want.abs(),
+                "{how}: {col} {} for LIGGGHTS' {want}",
+                r[col]
+            );
+        }
+    }
+    let o = run(&["info", &f("dump.c"), "--input-script", &f("in.heat")]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.lines()
+            .any(|l| l.contains("c_cpgl[36]") && l.contains("heat flux (fix heat/gran): not used")),
+        "{text}"
+    );
+}

@@ -10,7 +10,7 @@ use super::text::{
 use crate::chunk_pipeline::{ChunkPipeline, RowSlices, RowTable};
 use crate::contact_layout::{
     ContactField, ContactFields, ContactLayout, HISTORY_ROLLING_SPRING, HISTORY_TANGENTIAL,
-    LIGGGHTS_KEYWORDS,
+    INFERRED_KEYWORDS, LIGGGHTS_KEYWORDS,
 };
 use crate::error::{ErrorKind, ReadError};
 use crate::read_options::ReadOptions;
@@ -683,7 +683,8 @@ fn abbreviate(cols: &[String]) -> String {
 /// of one compute, which only the full LIGGGHTS keyword list produces, or 38, the same
 /// with a rolling spring's three more history values (rolling_friction epsd/epsd2/epsd3).
 fn infer(cols: &[String], wall: bool) -> Option<ContactLayout> {
-    let full: usize = LIGGGHTS_KEYWORDS.iter().map(|k| k.1).sum();
+    let inferred = &LIGGGHTS_KEYWORDS[..INFERRED_KEYWORDS];
+    let full: usize = inferred.iter().map(|k| k.1).sum();
     let history = match cols.len() {
         n if n == full => HISTORY_TANGENTIAL,
         n if n == full + HISTORY_ROLLING_SPRING - HISTORY_TANGENTIAL => HISTORY_ROLLING_SPRING,
@@ -697,7 +698,7 @@ fn infer(cols: &[String], wall: bool) -> Option<ContactLayout> {
     if !all_one_compute {
         return None;
     }
-    let kws: Vec<&str> = LIGGGHTS_KEYWORDS.iter().map(|k| k.0).collect();
+    let kws: Vec<&str> = inferred.iter().map(|k| k.0).collect();
     let mut l = ContactLayout::from_liggghts_keywords_with_history(&kws, wall, history).ok()?;
     l.origin = format!("inferred from {} columns", cols.len());
     Some(l)
