@@ -416,6 +416,18 @@ impl InputScript {
         let mut first_line = 0;
         // Every definition's style, arguments and line, uncompute or not.
         let mut defined: HashMap<String, (String, Vec<String>, u64)> = HashMap::new();
+        // `variable NAME equal NUMBER` as the script goes: what `timestep ${NAME}` and
+        // `run ${NAME}` mean (probe 15: the idiom gave no times). Other styles (`index`,
+        // which the command line's -var can set) and expressions are not evaluated.
+        let mut numbers: HashMap<String, String> = HashMap::new();
+        let value = |numbers: &HashMap<String, String>, w: &str| -> String {
+            let name = w
+                .strip_prefix("${")
+                .and_then(|n| n.strip_suffix('}'))
+                .or_else(|| w.strip_prefix('$').filter(|n| n.len() == 1));
+            name.and_then(|n| numbers.get(n).cloned())
+                .unwrap_or_else(|| w.to_string())
+        };
         for (i, raw) in text.lines().enumerate() {
             let line = raw.split('#').next().unwrap_or("").trim_end();
             if pending.is_empty() {
@@ -510,8 +522,17 @@ impl InputScript {
                     s.wall_fixes.retain(|f| f.id != words[1]);
                     s.clump_fixes.retain(|f| f.1 != words[1]);
                 }
+                Some("variable") if words.len() >= 3 => {
+                    let literal = words.get(3).filter(|v| {
+                        words[2] == "equal" && words.len() == 4 && v.parse::<f64>().is_ok()
+                    });
+                    match literal {
+                        Some(v) => numbers.insert(words[1].clone(), v.clone()),
+                        None => numbers.remove(&words[1]),
+                    };
+                }
                 Some("timestep") if words.len() >= 2 => {
-                    let set = Clock::Timestep(words[1].clone());
+                    let set = Clock::Timestep(value(&numbers, &words[1]));
                     s.clock.push(ClockLine {
                         at: at(&s, first_line),
                         set,
@@ -533,7 +554,7 @@ impl InputScript {
                 }
                 Some("run") if words.len() >= 2 => {
                     let set = Clock::Run {
-                        steps: words[1].parse().ok(),
+                        steps: value(&numbers, &words[1]).parse().ok(),
                         upto: words[2..].iter().any(|w| w == "upto"),
                     };
                     s.clock.push(ClockLine {
@@ -1086,11 +1107,23 @@ mod tests {
             e.starts_with("in.t:3: timestep 2e-5 after timestep 1e-5 at in.t:1: "),
             "{e}"
         );
-        let e = dt("variable d equal 1e-5\ntimestep ${d}\n").unwrap_err();
+        // A variable of one number is that number (probe 15: the common idiom gave none);
+        // one granavg cannot evaluate gives no times.
+        assert_eq!(
+            dt("variable d equal 1e-5\ntimestep ${d}\n"),
+            Ok(Some((1e-5, "in.t:2".into())))
+        );
+        assert_eq!(
+            dt("variable d equal 2e-5\nvariable d equal 1e-5\ntimestep $d\n"),
+            Ok(Some((1e-5, "in.t:3".into())))
+        );
+        let e = dt("variable d equal 2*1e-5\ntimestep ${d}\n").unwrap_err();
         assert!(
             e.starts_with("in.t:2: timestep ${d} is no positive number"),
             "{e}"
         );
+        let e = dt("variable d index 1e-5\ntimestep ${d}\n").unwrap_err();
+        assert!(e.contains("timestep ${d}"), "{e}");
         assert!(dt("timestep -1\n").is_err());
     }
 
@@ -1132,6 +1165,10 @@ mod tests {
             .unwrap();
         assert_eq!((t.dt, t.origin), (1e-5, None));
         // What the script does not count, or a dump on both sides, gives no times.
+        let t = time("variable n equal 300\ntimestep 1e-5\nrun ${n}\nreset_timestep 0\n")
+            .unwrap()
+            .unwrap();
+        assert_eq!(t.origin, Some((300.0 * 1e-5, 0, "in.t:4".to_string())));
         let e = time("timestep 1e-5\nrun ${n}\nreset_timestep 0\n").unwrap_err();
         assert!(
             e.starts_with("in.t:3: reset_timestep 0: LAMMPS' time goes on"),

@@ -195,7 +195,8 @@ fn a_script_without_times_says_why_where_times_are_needed_only() {
     let script = std::fs::read_to_string(fixture("lammps", "in.reset")).unwrap();
     let script = script.replace(
         "\ntimestep 2e-5\n",
-        "\nvariable d equal 2e-5\ntimestep ${d}\n",
+        // An expression, which granavg does not evaluate (one number it does, below).
+        "\nvariable d equal 4e-5/2\ntimestep ${d}\n",
     );
     let path = dir.join("in.var");
     std::fs::write(&path, script).unwrap();
@@ -310,4 +311,31 @@ fn a_script_in_cgs_units_is_warned_about() {
         json["columns"]["sigma_xx"]["unit"], "Pa",
         "the labels stay SI's"
     );
+}
+
+/// `variable dt equal 2e-5` and `timestep ${dt}`, the common idiom (probe 15: no times):
+/// the times are those of the literal `timestep 2e-5`, LAMMPS' own.
+#[test]
+fn a_timestep_from_a_variable_of_one_number_gives_the_times() {
+    let truth = dump_times(&fixture("lammps", "dump.timed"));
+    let dir = tempdir("times_variable_number");
+    let script = std::fs::read_to_string(fixture("lammps", "in.reset")).unwrap();
+    let path = dir.join("in.varnum");
+    std::fs::write(
+        &path,
+        script.replace(
+            "\ntimestep 2e-5\n",
+            "\nvariable dt equal 2e-5\ntimestep ${dt}\n",
+        ),
+    )
+    .unwrap();
+    let (rows, json) = series_times(
+        &fixture("lammps", "dump.untimed"),
+        &path,
+        &[],
+        "times_varnum",
+    );
+    assert_times(&rows, &truth, "timestep ${dt}");
+    let w = script_warnings(&json, &path);
+    assert!(w.is_empty(), "{w:?}");
 }
