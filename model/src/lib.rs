@@ -25,4 +25,4 @@ pub use id_index::IdIndex;
 pub use math::{Arith, Dimension, Matrix, Real, Vector};
 pub use particles::Particles;
 pub use sim_box::{Boundary, SimBox};
-pub use snapshot::Snapshot;
+pub use snapshot::{step_time, Snapshot};

@@ -89,6 +89,16 @@ impl Snapshot {
     }
 }
 
+/// The time of TIMESTEP `timestep` at step length `dt`: TIMESTEP × dt, or, where the count
+/// started again at TIMESTEP `s0` while the time went on from `t0` (a LAMMPS
+/// `reset_timestep`), t0 + (TIMESTEP − s0) × dt, as LAMMPS computes its own.
+pub fn step_time(timestep: u64, dt: Real, origin: Option<(Real, u64)>) -> Real {
+    match origin {
+        None => timestep as Real * dt,
+        Some((t0, s0)) => t0 + (timestep as Real - s0 as Real) * dt,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -119,13 +119,14 @@ pub struct ScriptTime {
 }
 
 impl ScriptTime {
-    /// The time of the snapshot at `timestep`: TIMESTEP × dt, or from the origin where the
-    /// count started again (the same sum as `TimeWindow::time_of`).
+    /// The time of the snapshot at `timestep` ([`granavg_model::step_time`]).
     pub fn time_of(&self, timestep: u64) -> f64 {
-        match &self.origin {
-            None => timestep as f64 * self.dt,
-            Some((t0, s0, _)) => t0 + (timestep as f64 - *s0 as f64) * self.dt,
-        }
+        granavg_model::step_time(timestep, self.dt, self.origin())
+    }
+
+    /// The (time, TIMESTEP) the count started again at, where it did.
+    pub fn origin(&self) -> Option<(f64, u64)> {
+        self.origin.as_ref().map(|(t, step, _)| (*t, *step))
     }
 
     /// What gives the times, for a note: `the timestep 2e-5 of in.x:13` and the origin.
@@ -411,7 +412,10 @@ impl InputScript {
             path: path.into(),
             ..Default::default()
         };
-        let at = |s: &InputScript, line: u64| format!("{}:{line}", s.path.display());
+        let clock = |s: &mut InputScript, line: u64, set: Clock| {
+            let at = format!("{}:{line}", s.path.display());
+            s.clock.push(ClockLine { at, set });
+        };
         let mut pending = String::new();
         let mut first_line = 0;
         // Every definition's style, arguments and line, uncompute or not.
@@ -533,43 +537,27 @@ impl InputScript {
                 }
                 Some("timestep") if words.len() >= 2 => {
                     let set = Clock::Timestep(value(&numbers, &words[1]));
-                    s.clock.push(ClockLine {
-                        at: at(&s, first_line),
-                        set,
-                    });
+                    clock(&mut s, first_line, set);
                 }
                 Some("reset_timestep") if words.len() >= 2 => {
                     let set = Clock::Reset(words[1].clone());
-                    s.clock.push(ClockLine {
-                        at: at(&s, first_line),
-                        set,
-                    });
+                    clock(&mut s, first_line, set);
                 }
                 Some("fix") if words.len() >= 4 && words[3] == "dt/reset" => {
                     let set = Clock::DtReset(words[1].clone());
-                    s.clock.push(ClockLine {
-                        at: at(&s, first_line),
-                        set,
-                    });
+                    clock(&mut s, first_line, set);
                 }
                 Some("run") if words.len() >= 2 => {
                     let set = Clock::Run {
                         steps: value(&numbers, &words[1]).parse().ok(),
                         upto: words[2..].iter().any(|w| w == "upto"),
                     };
-                    s.clock.push(ClockLine {
-                        at: at(&s, first_line),
-                        set,
-                    });
+                    clock(&mut s, first_line, set);
                 }
-                Some("minimize") => s.clock.push(ClockLine {
-                    at: at(&s, first_line),
-                    set: Clock::Minimize,
-                }),
-                Some("undump") if words.len() >= 2 => s.clock.push(ClockLine {
-                    at: at(&s, first_line),
-                    set: Clock::Undump(words[1].clone()),
-                }),
+                Some("minimize") => clock(&mut s, first_line, Clock::Minimize),
+                Some("undump") if words.len() >= 2 => {
+                    clock(&mut s, first_line, Clock::Undump(words[1].clone()))
+                }
                 Some("communicate") => s.liggghts = true,
                 Some("units") if words.len() >= 2 => {
                     s.units = Some((first_line, words[1].clone()));
@@ -600,10 +588,7 @@ impl InputScript {
                     s.computes.remove(&words[1]);
                 }
                 Some("dump") if words.len() >= 5 => {
-                    s.clock.push(ClockLine {
-                        at: at(&s, first_line),
-                        set: Clock::Dump(words[1].clone()),
-                    });
+                    clock(&mut s, first_line, Clock::Dump(words[1].clone()));
                     s.dumps.push(DumpDef {
                         id: words[1].clone(),
                         style: words[3].clone(),
@@ -697,8 +682,7 @@ impl InputScript {
                         ));
                     };
                     // LAMMPS: atime += (ntimestep - atimestep) dt; atimestep = ntimestep.
-                    let (t0, s0) = origin.as_ref().map_or((0.0, 0), |o| (o.0, o.1));
-                    let t = t0 + (now as f64 - s0 as f64) * x;
+                    let t = granavg_model::step_time(now, x, origin.as_ref().map(|o| (o.0, o.1)));
                     origin = Some((t, n, c.at.clone()));
                     step = Some(n);
                 }
@@ -732,15 +716,16 @@ impl InputScript {
             )
             .chain(self.wall_fixes.iter().map(|f| (f.line, "fix".to_string())))
             .chain(self.clump_fixes.iter().map(|f| (f.0, "fix".to_string())))
-            .chain(self.jkr.iter().map(|l| (*l, "pair_style".to_string())))
+            // pair_coeff lines too (and wall fixes, listed already): by their line.
+            .chain(self.jkr.iter().map(|l| (*l, "contact model".to_string())))
             .chain(
                 self.contact_moments
                     .iter()
-                    .map(|m| (m.0, "pair_style".to_string())),
+                    .map(|m| (m.0, "contact model".to_string())),
             )
             .collect();
         out.sort();
-        out.dedup();
+        out.dedup_by_key(|d| d.0);
         out
     }
 

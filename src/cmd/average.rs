@@ -13,7 +13,9 @@ use granavg::output::series_writer::SeriesWriter;
 use granavg::output::{csv_writer, json_writer, plots, vtk_writer, StaleOutputs};
 use granavg::volumes::cartesian_grid::SPAN_TOLERANCE;
 use granavg::volumes::{CartesianGrid, GeometrySpec, Volumes, WeightScheme};
-use granavg_readers::{ContactField, ContactFields, FileSet, Kind, ReadOptions, SnapshotStream};
+use granavg_readers::{
+    ContactField, ContactFields, FileSet, Kind, ReadOptions, ScriptTime, SnapshotStream,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -644,32 +646,32 @@ fn check_time_window(args: &AverageArgs) -> Result<()> {
 /// The snapshots `average` uses: `--t-min`, `--t-max`, `--dt` (or the input script's
 /// `timestep`), `--every`.
 fn time_window(args: &AverageArgs, opts: &ReadOptions) -> TimeWindow {
-    let script = match args.dt {
-        None => opts
-            .input_script
-            .as_ref()
-            .and_then(|s| s.dt().ok().flatten()),
-        Some(_) => None,
-    };
+    let script = script_time(args, opts);
     TimeWindow {
         t_min: args.t_min,
         t_max: args.t_max,
-        dt: dt(args, opts).map(|(dt, _)| dt),
+        dt: args.dt.or(script.as_ref().map(|t| t.dt)),
         every: args.every,
-        origin: script.and_then(|s| s.origin).map(|(t, step, _)| (t, step)),
+        origin: script.and_then(|t| t.origin()),
+    }
+}
+
+/// The input script's times, where no `--dt` replaces them.
+fn script_time(args: &AverageArgs, opts: &ReadOptions) -> Option<ScriptTime> {
+    match args.dt {
+        None => opts.input_script.as_ref()?.dt().ok()?,
+        Some(_) => None,
     }
 }
 
 /// The timestep length that turns TIMESTEPs into times where the files carry none, and what
 /// gave it: `--dt`, else the `timestep` line of `--input-script` (as the engine's own
-/// `TIMESTEP x dt` time; a script whose timestep changes or is a variable gives none).
+/// time; a script whose timestep changes or is a variable gives none).
 fn dt(args: &AverageArgs, opts: &ReadOptions) -> Option<(f64, String)> {
-    if let Some(dt) = args.dt {
-        return Some((dt, format!("--dt {dt}")));
+    match args.dt {
+        Some(dt) => Some((dt, format!("--dt {dt}"))),
+        None => script_time(args, opts).map(|t| (t.dt, t.describe())),
     }
-    let script = opts.input_script.as_ref()?;
-    let t = script.dt().ok()??;
-    Some((t.dt, t.describe()))
 }
 
 /// An error of the averaging engine, named with the file; a missing time says why the

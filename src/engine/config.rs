@@ -55,10 +55,8 @@ impl TimeWindow {
     /// one, else TIMESTEP × dt (from the `origin`, where there is one).
     pub fn time_of(&self, timestep: u64, time: Option<Real>) -> Option<Real> {
         time.or_else(|| {
-            self.dt.map(|dt| match self.origin {
-                None => timestep as Real * dt,
-                Some((t0, s0)) => t0 + (timestep as Real - s0 as Real) * dt,
-            })
+            self.dt
+                .map(|dt| granavg_model::step_time(timestep, dt, self.origin))
         })
     }
 
